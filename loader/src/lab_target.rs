@@ -34,18 +34,26 @@ pub struct LabTarget {
     /// cycles = 10 ms emulated).
     pub slice: u64,
     fast_forward: bool,
+    /// Called with the cycle count after every slice (a progress display).
+    progress: Option<Box<dyn FnMut(u64) + Send>>,
 }
 
 impl LabTarget {
     pub fn new(cfg: LabConfig, bench: BenchConfig) -> LabTarget {
         let (chip, lia) = seed_chip(&cfg, bench.clone());
-        LabTarget { cfg, bench, chip, lia, status: DspStatus::Reset, slice: 250_000, fast_forward: true }
+        LabTarget { cfg, bench, chip, lia, status: DspStatus::Reset, slice: 250_000, fast_forward: true, progress: None }
     }
 
     /// The chip's main-loop fast-forward (on by default); kept across reboots.
     pub fn set_fast_forward(&mut self, on: bool) {
         self.fast_forward = on;
         self.chip.fast_forward = on;
+    }
+
+    /// Calls `f(cycles)` after every emulation slice (e.g. to draw a progress bar); kept
+    /// across reboots.
+    pub fn set_progress(&mut self, f: impl FnMut(u64) + Send + 'static) {
+        self.progress = Some(Box::new(f));
     }
 
     pub fn chip(&self) -> &C40<SeedBoard> {
@@ -132,6 +140,9 @@ impl Target for LabTarget {
                 return RunStop::Deadline;
             }
             let stop = self.chip.run_until(deadline.min(now.saturating_add(self.slice.max(1))));
+            if let Some(p) = self.progress.as_mut() {
+                p(self.chip.cycles());
+            }
             if let Some(f) = self.chip.board().fault() {
                 self.status = DspStatus::Faulted(format!("board: {f} (PC 0x{:08X})", self.chip.cpu.pc));
                 continue;

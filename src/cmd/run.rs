@@ -1,6 +1,7 @@
 //! `c40emu run [KERNEL.out] [--kernel sdof|ddof|ddof-printed|ddoff] [--bench beam|beam2|sdof|2dof]
-//! [--seed N] [--seconds S] [--out DIR] [--set SYMBOL=VALUE]… [--adc-lag S]
-//! [--record-adc FILE] [--no-fast-forward]`: the whole chain of one lab run.
+//! [--input FILE.wav|FILE.csv] [--seed N] [--seconds S] [--out DIR] [--set SYMBOL=VALUE]…
+//! [--adc-lag S] [--record-adc FILE] [--netapi-cfg FILE] [--unmapped fault|warn] [--no-fast-forward] [--no-plots]
+//! [--no-progress] [--json-wall-time]`: the whole chain of one lab run.
 //!
 //! The kernel (a COFF file, or one of the seed's kernels compiled and linked from the
 //! embedded sources) goes through the NetAPI mirror onto the emulated lab
@@ -15,6 +16,26 @@
 //! C40 single-precision float when the symbol's COFF type is float/double, or when the
 //! type is unknown and VALUE has a `.`, `e` or `E`; otherwise as a 32-bit integer.
 //! `SYMBOL[K]=VALUE` patches element K of an array.
+//!
+//! `--input FILE` plays a recording into the DM instead of the simulated bench (formats:
+//! [`c40_peripherals::bench::recording`]): frame 0 of the file is the DM's **first conversion
+//! after its calibration delay** (`--adc-lag`), frame `k` its `k`-th, at the DM rate the kernel
+//! programs — the same numbering `--record-adc` writes. So a run replayed from its own
+//! recording feeds the kernel the same codes at the same cycles and gives byte-identical
+//! output, whatever the lag (the recording's `cycle` column is informational; a different
+//! `--adc-lag` on replay shifts the whole run in emulated time, not the sample sequence the
+//! ISR sees). The file is read through once before the run, so a malformed row fails at
+//! once with `file:line`; a recording shorter than the run stops it with an error naming the
+//! sample it ran out at.
+//!
+//! `--unmapped fault` (default): the first access to an address nothing decodes stops the run
+//! with the address, the cycle and the PC. `--unmapped warn`: such reads give 0, writes are
+//! dropped, each address is warned about once, and the counts go into the summary and the
+//! JSON (`run.unmapped`).
+//!
+//! Determinism: the .dat, CSV and JSON files depend only on the inputs and the seed. The wall
+//! time is printed; it goes into the JSON (`run.wall_s`) only with `--json-wall-time`, which
+//! makes that file differ from run to run.
 
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -24,12 +45,13 @@ use c40_isr_kernel::cc::{self, BuildOptions};
 use c40_loader::coff::Coff;
 use c40_loader::host::{
     run_program, summary, write_outputs, Executable, HostOptions, OutputOptions, Program, ReadPolicy, RunFacts,
-    TimeAxis,
+    TimeAxis, UnmappedAccesses,
 };
 use c40_loader::lab_target::LabTarget;
 use c40_loader::netapi::NetApi;
-use c40_peripherals::bench::BenchConfig;
+use c40_peripherals::bench::{BenchConfig, InputRecording, RecordingSource};
 use c40_peripherals::lab_board::{set_record_adc, LabConfig};
+use c40_peripherals::warnings::UnmappedPolicy;
 
 /// H1 cycles per second (50 MHz CLKIN / 2).
 const H1_HZ: f64 = 25.0e6;
@@ -44,12 +66,22 @@ pub struct Args {
     #[arg(long, value_name = "NAME")]
     pub kernel: Option<String>,
     /// The analog bench: beam (default: §5.4.1's cantilever, one mode), beam2 (two modes),
-    /// sdof, 2dof.
+    /// sdof (§3.1: 11 Hz, ζ 0.01, modal constant 1), 2dof (§3.2's chain, excite 1, respond 2).
     #[arg(long, default_value = "beam")]
     pub bench: String,
+    /// Play a recording into the DM instead of the simulated bench: a 2-channel 16-bit WAV
+    /// of DM codes (channel 0 response, 1 excitation; ±32768 = ∓2 V), a `sample,cycle,ch0,ch1`
+    /// CSV (what --record-adc writes) or a `t,ch0_volts,ch1_volts` CSV. Frame 0 is the first
+    /// conversion after the calibration delay.
+    #[arg(long, value_name = "FILE", conflicts_with_all = ["bench", "seed"])]
+    pub input: Option<PathBuf>,
     /// Seed of the bench's random streams.
     #[arg(long)]
     pub seed: Option<u64>,
+    /// The system configuration file NetAPI reads (default: the seed's, App. B). The host
+    /// programs open its processor CPU_A.
+    #[arg(long, value_name = "FILE")]
+    pub netapi_cfg: Option<PathBuf>,
     /// Emulated-time limit of each host read, seconds (default: NetAPI's 60 s).
     #[arg(long, value_name = "S")]
     pub seconds: Option<f64>,
@@ -71,6 +103,24 @@ pub struct Args {
     /// Skip the PNG/SVG figures.
     #[arg(long)]
     pub no_plots: bool,
+    /// Accesses to unmapped addresses: fault (stop the run, naming address and PC) or warn
+    /// (read 0 / drop the write, count them in the summary and the JSON).
+    #[arg(long, value_enum, default_value_t = Unmapped::Fault)]
+    pub unmapped: Unmapped,
+    /// No progress bar (it is drawn on stderr only when stderr is a terminal).
+    #[arg(long)]
+    pub no_progress: bool,
+    /// Also write the wall time into the JSON summary (`run.wall_s`): the file then differs
+    /// from run to run.
+    #[arg(long)]
+    pub json_wall_time: bool,
+}
+
+/// `--unmapped`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum Unmapped {
+    Fault,
+    Warn,
 }
 
 struct Seed {
@@ -235,16 +285,45 @@ pub fn run(a: Args) -> Result<(), super::Error> {
     if let Some(s) = a.seed {
         bench.seed = s;
     }
+    let mut input_frames = None;
+    if let Some(f) = &a.input {
+        let rec = InputRecording::new(f);
+        input_frames = Some(RecordingSource::check(&rec).map_err(|e| format!("run: --input {e}"))?);
+        bench.input = Some(rec);
+    }
     if let Some(f) = &a.record_adc {
         set_record_adc(&mut bench, f).map_err(|e| format!("run: {e}"))?;
     }
     let mut cfg = LabConfig::default();
+    cfg.unmapped = match a.unmapped {
+        Unmapped::Fault => UnmappedPolicy::Fault,
+        Unmapped::Warn => UnmappedPolicy::Warn,
+    };
     if let Some(l) = a.adc_lag {
         cfg.dm = cfg.dm.with_lag_seconds(l).map_err(|e| format!("run: --adc-lag: {e}"))?;
     }
     let mut target = LabTarget::new(cfg, bench);
     target.set_fast_forward(!a.no_fast_forward);
-    let mut api = NetApi::with_seed_config(target);
+    let bar = progress_bar(&a, program, cfg_lag_s(a.adc_lag));
+    if let Some(b) = &bar {
+        let b = b.clone();
+        target.set_progress(move |cycles| {
+            let ms = cycles * 1000 / H1_HZ as u64;
+            if b.length().is_some_and(|l| ms > l) {
+                b.set_length(ms);
+            }
+            b.set_position(ms);
+        });
+    }
+    let mut api = match &a.netapi_cfg {
+        None => NetApi::with_seed_config(target),
+        Some(p) => {
+            let text = std::fs::read(p).map_err(|e| format!("run: --netapi-cfg {}: {e}", p.display()))?;
+            let cfg = c40_loader::netapi::cfg::parse_bytes(&text, &p.display().to_string())
+                .map_err(|e| format!("run: --netapi-cfg {e}"))?;
+            NetApi::new(cfg, target)
+        }
+    };
     if let Some(s) = a.seconds {
         api.set_read_timeout_s(s);
     }
@@ -253,8 +332,11 @@ pub fn run(a: Args) -> Result<(), super::Error> {
     let opts = HostOptions { out_dir: a.out.clone(), read_policy: ReadPolicy::Strict };
     let stdout = std::io::stdout();
     let mut console = stdout.lock();
-    let received = run_program(&mut api, program, Executable::Bytes { name: &name, bytes: &bytes }, &opts, &mut console)
-        .map_err(|e| format!("run: {name}: {e}"))?;
+    let received = run_program(&mut api, program, Executable::Bytes { name: &name, bytes: &bytes }, &opts, &mut console);
+    if let Some(b) = &bar {
+        b.finish_and_clear();
+    }
+    let received = received.map_err(|e| format!("run: {name}: {e}"))?;
     drop(console);
     let mut target = api.into_target();
     target.finish().map_err(|e| format!("run: {e}"))?;
@@ -274,8 +356,18 @@ pub fn run(a: Args) -> Result<(), super::Error> {
         lost_samples: report.dm.map(|d| d.lost),
         emulated_s: Some(cycles as f64 / H1_HZ),
         emulated_cycles: Some(cycles),
-        // Wall time is printed, not written: the files stay byte-identical between runs.
-        wall_s: None,
+        // Wall time is printed, and written only on request: the files stay byte-identical
+        // between runs.
+        wall_s: a.json_wall_time.then(|| wall.elapsed().as_secs_f64()),
+        unmapped: Some(UnmappedAccesses {
+            policy: match a.unmapped {
+                Unmapped::Fault => "fault",
+                Unmapped::Warn => "warn",
+            }
+            .to_string(),
+            reads: report.unmapped.reads,
+            writes: report.unmapped.writes,
+        }),
     };
     let spec = program.spec();
     let average_from = spec.buf_size - spec.buf_size / 10;
@@ -286,7 +378,12 @@ pub fn run(a: Args) -> Result<(), super::Error> {
     let sum = summary(&received, &axis, &facts, Some(average_from));
     let mut o = std::io::stdout().lock();
     writeln!(o)?;
-    writeln!(o, "kernel      {kernel_label} ({}), bench {}", spec.name, a.bench)?;
+    match (&a.input, input_frames) {
+        (Some(f), Some(n)) => {
+            writeln!(o, "kernel      {kernel_label} ({}), input {} ({n} frames)", spec.name, f.display())?
+        }
+        _ => writeln!(o, "kernel      {kernel_label} ({}), bench {}", spec.name, a.bench)?,
+    }
     for m in &sum.modes {
         let f = |p: &c40_loader::host::output::ModalParameters| {
             format!(
@@ -306,6 +403,13 @@ pub fn run(a: Args) -> Result<(), super::Error> {
             d.interrupts, d.read, d.lost, d.unacknowledged
         )?;
     }
+    if a.unmapped == Unmapped::Warn {
+        writeln!(
+            o,
+            "unmapped    {} reads (returned 0), {} writes (dropped)",
+            report.unmapped.reads, report.unmapped.writes
+        )?;
+    }
     for w in report.warnings.entries() {
         writeln!(o, "warning     {w}")?;
     }
@@ -319,4 +423,33 @@ pub fn run(a: Args) -> Result<(), super::Error> {
     )?;
     writeln!(o, "files       {}", received.dat_files.iter().chain(written.iter()).map(|p| p.display().to_string()).collect::<Vec<_>>().join(", "))?;
     Ok(())
+}
+
+fn cfg_lag_s(adc_lag: Option<f64>) -> f64 {
+    adc_lag.unwrap_or(1.0)
+}
+
+/// The progress bar (emulated time, ms) on stderr, when stderr is a terminal and
+/// `--no-progress` is not given. Its length is the emulated time a seed kernel needs:
+/// the calibration delay plus BUF_SIZE stored points (a FILE kernel may take longer; the bar
+/// then stays full).
+fn progress_bar(a: &Args, program: Program, lag_s: f64) -> Option<indicatif::ProgressBar> {
+    use std::io::IsTerminal;
+    if a.no_progress || !std::io::stderr().is_terminal() {
+        return None;
+    }
+    let axis = TimeAxis::for_program(program);
+    let points = program.spec().buf_size as f64;
+    let expect_s = lag_s + points * axis.samples_per_point as f64 / axis.adc_rate_hz;
+    let bar = indicatif::ProgressBar::with_draw_target(
+        Some((expect_s * 1000.0).ceil() as u64),
+        indicatif::ProgressDrawTarget::stderr(),
+    );
+    let style = indicatif::ProgressStyle::with_template(
+        "{msg} [{bar:30}] {pos}/{len} ms emulated, {elapsed} wall",
+    )
+    .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar());
+    bar.set_style(style.progress_chars("=> "));
+    bar.set_message(program.spec().name);
+    Some(bar)
 }

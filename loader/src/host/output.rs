@@ -119,8 +119,23 @@ pub struct RunFacts {
     pub emulated_s: Option<f64>,
     /// Emulated cycles of the run.
     pub emulated_cycles: Option<u64>,
-    /// Host wall-clock time of the run, seconds.
+    /// Host wall-clock time of the run, seconds. `c40emu run` leaves it out (null) unless
+    /// asked (`--json-wall-time`): it differs from run to run, the rest of the file does not.
     pub wall_s: Option<f64>,
+    /// Accesses to unmapped addresses and the policy that served them (omitted when the
+    /// caller does not say).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub unmapped: Option<UnmappedAccesses>,
+}
+
+/// Accesses to addresses where nothing is mapped, under `c40emu run --unmapped`.
+#[derive(Debug, Clone, Default, PartialEq, Serialize)]
+pub struct UnmappedAccesses {
+    /// `"fault"` (the first one stops the run) or `"warn"` (counted; reads give 0, writes
+    /// are dropped).
+    pub policy: String,
+    pub reads: u64,
+    pub writes: u64,
 }
 
 /// ISR cost statistics (in [`RunFacts::cycle_unit`] cycles).

@@ -336,6 +336,22 @@ impl RecordingSource {
         Ok(src)
     }
 
+    /// Reads the whole recording once, as playback would, and returns its number of frames:
+    /// every malformed row or chunk comes back as the same [`BenchError`] playback would give
+    /// (`file:line` for CSV), before any run starts. The rate is not checked (playback checks
+    /// it against the DM rate when the DM starts): the WAV header's and the volts CSV's `t`
+    /// column are accepted as they are. Bounded memory, any length.
+    pub fn check(rec: &InputRecording) -> Result<u64, BenchError> {
+        let mut r = rec.clone();
+        r.allow_rate_mismatch = true;
+        let mut src = RecordingSource::open(&r, 4000.0)?;
+        let mut n = 0u64;
+        while src.frame()?.is_some() {
+            n += 1;
+        }
+        Ok(n)
+    }
+
     /// Sample rate stated in the file (WAV header), if any.
     pub fn file_rate(&self) -> Option<f64> {
         self.file_rate
