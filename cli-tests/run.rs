@@ -76,3 +76,436 @@ fn errors_name_their_cause() {
     assert_ne!(code, Some(0));
     assert!(err.contains("junk.out"), "{err}");
 }
+
+// ---------------------------------------------------------------------------------------
+// Helpers for the tests below.
+
+/// `c40emu run --out OUT extra…` in `d`: (exit code, stdout, stderr).
+fn run_in(d: &Path, out: &str, extra: &[&str]) -> (Option<i32>, String, String) {
+    let mut args = vec!["run", "--out", out, "--no-plots"];
+    args.extend_from_slice(extra);
+    c40emu(d, &args)
+}
+
+/// Column `col` (0, 1, 2) of a .dat file: the seed's host programs write three arrays of
+/// BUF_SIZE−1 = 2999 lines each, one after the other.
+fn dat_column(path: &Path, col: usize) -> Vec<f64> {
+    let t = std::fs::read_to_string(path).unwrap();
+    let v: Vec<f64> = t.lines().map(|l| l.trim().parse().unwrap()).collect();
+    assert_eq!(v.len(), 3 * 2999, "{}", path.display());
+    v[col * 2999..(col + 1) * 2999].to_vec()
+}
+
+/// The last 10 % (300) of the 2999 stored points.
+fn last_tenth(v: &[f64]) -> &[f64] {
+    &v[v.len() - 300..]
+}
+
+fn mean(v: &[f64]) -> f64 {
+    v.iter().sum::<f64>() / v.len() as f64
+}
+
+fn median(v: &[f64]) -> f64 {
+    let mut s: Vec<f64> = v.iter().copied().filter(|x| x.is_finite()).collect();
+    s.sort_by(|a, b| a.partial_cmp(b).unwrap());
+    if s.is_empty() {
+        return f64::NAN;
+    }
+    s[s.len() / 2]
+}
+
+fn same_file(a: &Path, b: &Path) -> bool {
+    std::fs::read(a).unwrap() == std::fs::read(b).unwrap()
+}
+
+/// The seed kernel C40SDOF.C with `extra` C statements inserted after its first
+/// statement on the board (`dummy = *DM1_RESET;`), built with its .cmd by `c40emu build`.
+fn sdof_variant(d: &Path, name: &str, extra: &str) -> PathBuf {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let src = std::fs::read_to_string(root.join("isr-kernel/kernels/C40SDOF.C")).unwrap();
+    let anchor = "dummy = *DM1_RESET;";
+    assert!(src.contains(anchor));
+    let c = d.join(format!("{name}.C"));
+    std::fs::write(&c, src.replacen(anchor, &format!("{anchor} {extra}"), 1)).unwrap();
+    let cmd = d.join("C40SDOF.CMD");
+    std::fs::copy(root.join("isr-kernel/cmd/C40SDOF.CMD"), &cmd).unwrap();
+    let out = d.join(format!("{name}.OUT"));
+    let (code, so, se) = c40emu(
+        d,
+        &["build", c.to_str().unwrap(), "--cmd", cmd.to_str().unwrap(), "-o", out.to_str().unwrap()],
+    );
+    assert_eq!(code, Some(0), "{so}\n{se}");
+    out
+}
+
+// ---------------------------------------------------------------------------------------
+// Issue #6: recorded input.
+
+/// `--record-adc rec.csv`, then `--input rec.csv` (and the same with a WAV, replayed with
+/// another calibration delay, and with the CSV rewritten as volts): the kernel output is
+/// byte-identical. Frame 0 of a recording is the first conversion after the calibration
+/// delay, so the ISR sees the same sample sequence whatever `--adc-lag` is on replay.
+#[test]
+fn replay_from_own_recording_gives_identical_kernel_output() {
+    let d = temp_dir("replay");
+    let opts = ["--bench", "sdof", "--set", "alpha=0.1"];
+    let ok = |r: (Option<i32>, String, String)| {
+        assert_eq!(r.0, Some(0), "stdout:\n{}\nstderr:\n{}", r.1, r.2);
+        r.1
+    };
+    ok(run_in(&d, "a", &[&opts[..], &["--record-adc", "rec.csv"]].concat()));
+    let so = ok(run_in(&d, "b", &["--set", "alpha=0.1", "--input", "rec.csv", "--record-adc", "again.csv"]));
+    assert!(so.contains("input rec.csv ("), "{so}");
+    for f in ["SDModPar.dat", "SDWeight.dat", "PCSDOF.csv"] {
+        assert!(same_file(&d.join("a").join(f), &d.join("b").join(f)), "{f} differs after the CSV replay");
+    }
+    // Same lag: the replay's own recording is the original, cycle column included.
+    assert!(same_file(&d.join("rec.csv"), &d.join("again.csv")));
+
+    // WAV, replayed 0.25 s earlier (--adc-lag 0.75 instead of the default 1 s).
+    ok(run_in(&d, "c", &[&opts[..], &["--record-adc", "rec.wav"]].concat()));
+    ok(run_in(&d, "w", &["--set", "alpha=0.1", "--input", "rec.wav", "--adc-lag", "0.75"]));
+    for f in ["SDModPar.dat", "SDWeight.dat"] {
+        assert!(same_file(&d.join("a").join(f), &d.join("c").join(f)), "{f}: recording to WAV changed the run");
+        assert!(same_file(&d.join("c").join(f), &d.join("w").join(f)), "{f} differs after the WAV replay");
+    }
+
+    // The `t,ch0_volts,ch1_volts` flavour: code c stands for −c/16384 V (exact in decimal
+    // with enough digits), row k at t = k/4000 s.
+    let rec = std::fs::read_to_string(d.join("rec.csv")).unwrap();
+    let mut volts = String::from("t,ch0_volts,ch1_volts\n");
+    for (k, line) in rec.lines().skip(1).enumerate() {
+        let f: Vec<i64> = line.split(',').map(|x| x.parse().unwrap()).collect();
+        assert_eq!(f[0], k as i64);
+        volts += &format!("{},{:.17},{:.17}\n", k as f64 / 4000.0, -f[2] as f64 / 16384.0, -f[3] as f64 / 16384.0);
+    }
+    std::fs::write(d.join("volts.csv"), volts).unwrap();
+    ok(run_in(&d, "v", &["--set", "alpha=0.1", "--input", "volts.csv"]));
+    for f in ["SDModPar.dat", "SDWeight.dat"] {
+        assert!(same_file(&d.join("a").join(f), &d.join("v").join(f)), "{f} differs after the volts replay");
+    }
+}
+
+/// A canonical 44-byte-header PCM WAV.
+fn wav_bytes(channels: u16, bits: u16, rate: u32, data: &[u8]) -> Vec<u8> {
+    let block = channels * bits / 8;
+    let mut v = Vec::new();
+    v.extend_from_slice(b"RIFF");
+    v.extend_from_slice(&(36 + data.len() as u32).to_le_bytes());
+    v.extend_from_slice(b"WAVEfmt ");
+    v.extend_from_slice(&16u32.to_le_bytes());
+    v.extend_from_slice(&1u16.to_le_bytes());
+    v.extend_from_slice(&channels.to_le_bytes());
+    v.extend_from_slice(&rate.to_le_bytes());
+    v.extend_from_slice(&(rate * u32::from(block)).to_le_bytes());
+    v.extend_from_slice(&block.to_le_bytes());
+    v.extend_from_slice(&bits.to_le_bytes());
+    v.extend_from_slice(b"data");
+    v.extend_from_slice(&(data.len() as u32).to_le_bytes());
+    v.extend_from_slice(data);
+    v
+}
+
+#[test]
+fn malformed_input_files_are_clear_errors() {
+    let d = temp_dir("badinput");
+    let fails = |extra: &[&str], want: &[&str]| {
+        let (code, so, se) = run_in(&d, "o", extra);
+        assert!(code.is_some() && code != Some(0), "exit {code:?}\n{so}\n{se}");
+        for w in want {
+            assert!(se.contains(w), "stderr lacks `{w}`:\n{se}");
+        }
+        assert!(!se.contains("panicked"), "{se}");
+    };
+    std::fs::write(d.join("badrow.csv"), "sample,cycle,ch0,ch1\n0,100,5,-5\n# a comment\n1,200,x,3\n").unwrap();
+    fails(&["--input", "badrow.csv"], &["badrow.csv:4:", "ch0 = `x` is not an integer"]);
+    std::fs::write(d.join("gap.csv"), "sample,cycle,ch0,ch1\n0,1,0,0\n1,2,0,0\n3,4,0,0\n").unwrap();
+    fails(&["--input", "gap.csv"], &["gap.csv:4:", "sample 3 follows sample 1"]);
+    std::fs::write(d.join("range.csv"), "sample,cycle,ch0,ch1\n0,1,40000,0\n").unwrap();
+    fails(&["--input", "range.csv"], &["range.csv:2:", "outside the 16-bit code range"]);
+    std::fs::write(d.join("header.csv"), "time,a,b\n0,0,0\n").unwrap();
+    fails(&["--input", "header.csv"], &["header.csv:1:", "header `time,a,b`"]);
+    std::fs::write(d.join("volts.csv"), "t,ch0_volts,ch1_volts\n0,0.1,0.2\n0.00025,0.1\n").unwrap();
+    fails(&["--input", "volts.csv"], &["volts.csv:3:", "2 fields where the header has 3"]);
+    std::fs::write(d.join("mono.wav"), wav_bytes(1, 16, 4000, &[0; 8])).unwrap();
+    fails(&["--input", "mono.wav"], &["mono.wav", "1 channel(s)"]);
+    std::fs::write(d.join("eight.wav"), wav_bytes(2, 8, 4000, &[0; 8])).unwrap();
+    fails(&["--input", "eight.wav"], &["eight.wav", "16-bit"]);
+    std::fs::write(d.join("junk.wav"), b"RIFF....not a wave").unwrap();
+    fails(&["--input", "junk.wav"], &["junk.wav", "not a readable WAV"]);
+    // A WAV recorded at another rate fails when the kernel starts the DM at 4 kHz.
+    std::fs::write(d.join("rate.wav"), wav_bytes(2, 16, 8000, &[0; 400])).unwrap();
+    fails(&["--input", "rate.wav"], &["rate.wav", "recorded at 8000 Hz but the DM samples at 4000 Hz"]);
+    fails(&["--input", "nothere.csv"], &["nothere.csv"]);
+    fails(&["--input", "rec.txt"], &["rec.txt", ".wav or .csv"]);
+    // Too short for the run: the run stops at the first missing sample.
+    let mut short = String::from("sample,cycle,ch0,ch1\n");
+    for k in 0..100 {
+        short += &format!("{k},0,{},{}\n", k % 7, -(k % 5));
+    }
+    std::fs::write(d.join("short.csv"), short).unwrap();
+    fails(&["--input", "short.csv"], &["short.csv: the recording ends after 100 samples", "sample 100"]);
+    // --input replaces the bench: --bench/--seed with it is a usage error.
+    fails(&["--input", "short.csv", "--bench", "sdof"], &["--bench"]);
+}
+
+// ---------------------------------------------------------------------------------------
+// Issue #6: unmapped accesses.
+
+/// C40SDOF.C with one extra read of DSPLINK space 1 (nothing fitted there, 0xB0000000):
+/// `--unmapped fault` (default) stops the run naming the address and the PC; `--unmapped
+/// warn` reads 0, goes on, and counts the access in the summary and the JSON.
+#[test]
+fn unmapped_access_faults_or_is_counted() {
+    let d = temp_dir("unmapped");
+    let k = sdof_variant(&d, "UNMAP", "dummy = *((volatile long *) 0xB0000000);");
+    let k = k.to_str().unwrap();
+    let (code, so, se) = run_in(&d, "f", &[k, "--seconds", "2"]);
+    assert!(code.is_some() && code != Some(0), "{so}\n{se}");
+    assert!(se.contains("read of unmapped address 0xb0000000") && se.contains("DSPLINK space 1"), "{se}");
+    assert!(se.contains("PC 0x"), "{se}");
+    let (code, so, se) = run_in(&d, "w", &[k, "--unmapped", "warn"]);
+    assert_eq!(code, Some(0), "{so}\n{se}");
+    assert!(so.contains("unmapped    1 reads (returned 0), 0 writes (dropped)"), "{so}");
+    assert!(so.contains("read of unmapped address 0xb0000000"), "{so}");
+    let j: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(d.join("w/PCSDOF.json")).unwrap()).unwrap();
+    assert_eq!(j["run"]["unmapped"], serde_json::json!({"policy": "warn", "reads": 1, "writes": 0}));
+    let (code, _, se) = run_in(&d, "x", &[k, "--unmapped", "ignore"]);
+    assert_ne!(code, Some(0));
+    assert!(se.contains("ignore"), "{se}");
+}
+
+// ---------------------------------------------------------------------------------------
+// Issue #7: identification on the benches whose modal parameters are known.
+
+/// The kernel's 4th-order Butterworth (C40SDOF.C's ISR, the printed coefficients), in f64.
+struct Butter {
+    x: [f64; 5],
+    y: [f64; 5],
+}
+
+impl Butter {
+    fn step(&mut self, xin: f64) -> f64 {
+        self.x.copy_within(0..4, 1);
+        self.x[0] = xin;
+        self.y.copy_within(1..4, 2);
+        self.y[1] = self.y[0];
+        let (x, y) = (&self.x, &self.y);
+        self.y[0] = 3.917907865 * y[1] - 5.757076379 * y[2] + 3.760349508 * y[3] - 0.921181929 * y[4]
+            + 1.0e-08 * (5.845142437 * x[0] + 23.380569747 * x[1] + 35.070854487 * x[2] + 23.380569747 * x[3] + 5.845142437 * x[4]);
+        self.y[0]
+    }
+}
+
+/// The report's off-line identification (§3.1, eq. 3.1: `W = P⁺Y`, here by the normal
+/// equations) on a `sample,cycle,ch0,ch1` recording, filtered and decimated by 12 as
+/// C40SDOF.C does, in f64: the modal constant `4b/(1−a₁+a₂)` the data hold. Independent of
+/// the emulated kernel.
+fn offline_modal_constant(rec: &Path) -> f64 {
+    let t = std::fs::read_to_string(rec).unwrap();
+    let (mut fy, mut fu) = (Butter { x: [0.0; 5], y: [0.0; 5] }, Butter { x: [0.0; 5], y: [0.0; 5] });
+    let (mut ys, mut us) = (Vec::new(), Vec::new());
+    for (j, line) in t.lines().skip(1).take(36000).enumerate() {
+        let f: Vec<i64> = line.split(',').map(|x| x.parse().unwrap()).collect();
+        // TY = −code/16384 (volts), as the ISR computes.
+        let (y, u) = (fy.step(-(f[2] as f64) / 16384.0), fu.step(-(f[3] as f64) / 16384.0));
+        if (j + 1) % 12 == 0 {
+            ys.push(y);
+            us.push(u);
+        }
+    }
+    let mut a = [[0.0f64; 3]; 3];
+    let mut b = [0.0f64; 3];
+    for k in 100..ys.len() {
+        let p = [us[k] - 2.0 * us[k - 1] + us[k - 2], ys[k - 1], ys[k - 2]];
+        for i in 0..3 {
+            b[i] += p[i] * ys[k];
+            for j in 0..3 {
+                a[i][j] += p[i] * p[j];
+            }
+        }
+    }
+    // Cramer's rule on the 3×3 normal equations.
+    let det = |m: &[[f64; 3]; 3]| {
+        m[0][0] * (m[1][1] * m[2][2] - m[1][2] * m[2][1]) - m[0][1] * (m[1][0] * m[2][2] - m[1][2] * m[2][0])
+            + m[0][2] * (m[1][0] * m[2][1] - m[1][1] * m[2][0])
+    };
+    let w: Vec<f64> = (0..3)
+        .map(|c| {
+            let mut m = a;
+            for r in 0..3 {
+                m[r][c] = b[r];
+            }
+            det(&m) / det(&a)
+        })
+        .collect();
+    let (bb, a1, a2) = (w[0], -w[1], -w[2]);
+    4.0 * bb / (1.0 - a1 + a2)
+}
+
+/// `--kernel sdof --bench sdof --set alpha=0.1`: §3.1's system (11 Hz, ζ 0.01, A = 1/kg).
+/// The kernel's modal constant is `TY/TU` in volts per volt; the bench's sensors are
+/// 0.03 V/(m/s²) and 0.03 V/N, so its true value in the kernel's units is A = 1.
+/// The mean of the last 10 % of the stored frequencies is within 5 % of 11 Hz (the
+/// bilinear warp at fs = 333.33 Hz moves 11 Hz to 11.04 Hz only). The data the kernel saw hold
+/// the modal constant: the report's off-line least squares on the recording gives it within
+/// 15 %. The on-line NLMS value does not get there in 3000 points (see the ignored test below).
+#[test]
+fn sdof_kernel_identifies_the_sdof_bench() {
+    let d = temp_dir("sdof-id");
+    let (code, so, se) = run_in(&d, "o", &["--bench", "sdof", "--set", "alpha=0.1", "--record-adc", "rec.csv"]);
+    assert_eq!(code, Some(0), "{so}\n{se}");
+    let w = dat_column(&d.join("o/SDModPar.dat"), 0);
+    let hz = mean(last_tenth(&w)) / std::f64::consts::TAU;
+    assert!((hz - 11.0).abs() < 0.05 * 11.0, "mean of the last 10 %: {hz} Hz\n{so}");
+    let a = offline_modal_constant(&d.join("rec.csv"));
+    assert!((a - 1.0).abs() < 0.15, "off-line modal constant {a}");
+}
+
+/// Issue #7's acceptance as written: the on-line modal constant (mean of the last 10 % of
+/// TempM) within 15 % of 1. Fails: C40SDOF.C's first update sets W1 = α·y/u of one sample
+/// (about −4.9 at α = 0.1 on the stationary bench), and W1's NLMS step afterwards is
+/// α·P1²/(P1²+P2²+P3²) ≈ 1.3·10⁻⁴ per point (P1, the second difference of the 20 Hz
+/// low-passed force, is small beside the response), a time constant of ≈ 8000 points
+/// against the 3000 stored — the report's own §5.4.1 remark ("the modal constant should
+/// have converged to a value near 1, but ... it is slowly moving towards that value").
+/// Measured: −4.56 (seed 1998).
+#[test]
+#[ignore = "known: the seed kernel's W1 converges too slowly for 3000 points (report §5.4.1)"]
+fn sdof_kernel_modal_constant_within_15_percent() {
+    let d = temp_dir("sdof-a");
+    let (code, so, se) = run_in(&d, "o", &["--bench", "sdof", "--set", "alpha=0.1"]);
+    assert_eq!(code, Some(0), "{so}\n{se}");
+    let a = mean(last_tenth(&dat_column(&d.join("o/SDModPar.dat"), 2)));
+    assert!((a - 1.0).abs() < 0.15, "on-line modal constant {a}");
+}
+
+/// §3.2's chain (m₁ = m₂ = 3 kg, k₁ = 35 kN/m, k₂ = 150 kN/m): undamped modes from the
+/// 2×2 eigenproblem of M⁻¹K, then the bilinear warp the kernel's identification sees at
+/// fs = 200 Hz: f' = 2·fs·tan(π·f/fs)/(2π).
+fn two_dof_warped_modes() -> [f64; 2] {
+    let (m, k1, k2): (f64, f64, f64) = (3.0, 35_000.0, 150_000.0);
+    let (a, b, c) = ((k1 + k2) / m, -k2 / m, k2 / m);
+    let tr = a + c;
+    let det = a * c - b * b;
+    let disc = (tr * tr - 4.0 * det).sqrt();
+    let f = |l: f64| l.sqrt() / std::f64::consts::TAU;
+    let (f1, f2) = (f((tr - disc) / 2.0), f((tr + disc) / 2.0));
+    assert!((f1 - 11.80).abs() < 0.01 && (f2 - 51.86).abs() < 0.01, "{f1} {f2}");
+    let fs = 200.0;
+    let warp = |f: f64| 2.0 * fs * (std::f64::consts::PI * f / fs).tan() / std::f64::consts::TAU;
+    [warp(f1), warp(f2)]
+}
+
+/// The medians of the last 10 % of the two stored frequency arrays (DDMP1.dat, DDMP2.dat).
+fn ddof_frequencies(out: &Path) -> [f64; 2] {
+    let m = |f: &str| median(last_tenth(&dat_column(&out.join(f), 0))) / std::f64::consts::TAU;
+    [m("DDMP1.dat"), m("DDMP2.dat")]
+}
+
+fn both_within_5_percent(got: [f64; 2], want: [f64; 2]) -> bool {
+    let close = |g: f64, w: f64| (g - w).abs() < 0.05 * w;
+    (close(got[0], want[0]) && close(got[1], want[1])) || (close(got[0], want[1]) && close(got[1], want[0]))
+}
+
+/// `--kernel ddof` on the 2DOF chain (excite 1, respond 2) identifies both warped modes
+/// (≈ 11.9 and ≈ 67.5 Hz); the printed `+W4³` variant does not.
+#[test]
+fn ddof_kernel_identifies_both_modes_and_the_printed_sign_does_not() {
+    let want = two_dof_warped_modes();
+    assert!((want[0] - 11.9).abs() < 0.1 && (want[1] - 67.5).abs() < 0.1, "{want:?}");
+    let d = temp_dir("ddof-id");
+    let (code, so, se) = run_in(&d, "ok", &["--kernel", "ddof", "--bench", "2dof"]);
+    assert_eq!(code, Some(0), "{so}\n{se}");
+    let got = ddof_frequencies(&d.join("ok"));
+    assert!(both_within_5_percent(got, want), "identified {got:?} Hz, warped modes {want:?} Hz\n{so}");
+    let (code, so, se) = run_in(&d, "printed", &["--kernel", "ddof-printed", "--bench", "2dof"]);
+    assert_eq!(code, Some(0), "{so}\n{se}");
+    let got = ddof_frequencies(&d.join("printed"));
+    assert!(!both_within_5_percent(got, want), "the printed sign identified {got:?} Hz\n{so}");
+}
+
+// ---------------------------------------------------------------------------------------
+// Issue #7: error paths.
+
+#[test]
+fn netapi_cfg_errors_name_line_and_processor() {
+    let d = temp_dir("netapi");
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let seed = std::fs::read_to_string(root.join("loader/netapi/netapi.cfg")).unwrap();
+    // A line of the file with a syntax error: the message names file:line:col.
+    let lines: Vec<&str> = seed.lines().collect();
+    let at = lines.iter().position(|l| l.trim_start().starts_with("Clock_Speed")).unwrap();
+    let mut bad = lines.clone();
+    bad[at] = "        Clock_Speed 50 }}";
+    std::fs::write(d.join("bad.cfg"), bad.join("\n")).unwrap();
+    let (code, _, se) = run_in(&d, "o", &["--netapi-cfg", "bad.cfg"]);
+    assert!(code.is_some() && code != Some(0));
+    assert!(se.contains(&format!("bad.cfg:{}:", at + 1)), "want line {}:\n{se}", at + 1);
+    // The seed file itself runs (same as the embedded one).
+    std::fs::write(d.join("netapi.cfg"), &seed).unwrap();
+    let (code, so, se) = run_in(&d, "seed", &["--netapi-cfg", "netapi.cfg", "--seconds", "20"]);
+    assert_eq!(code, Some(0), "{so}\n{se}");
+    // A file whose processor is CPU_B: PCSDOF opens CPU_A.
+    std::fs::write(d.join("cpub.cfg"), seed.replace("Processor CPU_A", "Processor CPU_B")).unwrap();
+    let (code, _, se) = run_in(&d, "o", &["--netapi-cfg", "cpub.cfg"]);
+    assert!(code.is_some() && code != Some(0));
+    assert!(se.contains("no processor \"CPU_A\" in cpub.cfg"), "{se}");
+    let (code, _, se) = run_in(&d, "o", &["--netapi-cfg", "missing.cfg"]);
+    assert!(code.is_some() && code != Some(0));
+    assert!(se.contains("missing.cfg"), "{se}");
+}
+
+/// A COFF file for another TI target (target ID 0x0099, the C6000, at byte 20 of a COFF2
+/// header) and a DSP fault during the run (an illegal opcode): clear messages, non-zero exit.
+#[test]
+fn wrong_target_and_dsp_fault_are_clear_errors() {
+    let d = temp_dir("fault");
+    let ill = sdof_variant(&d, "ILLEGAL", "asm(\" .word 0FFFFFFFFh\");");
+    let mut bytes = std::fs::read(&ill).unwrap();
+    assert_eq!(u16::from_le_bytes([bytes[0], bytes[1]]), 0x00c2, "COFF2 magic");
+    assert_eq!(u16::from_le_bytes([bytes[20], bytes[21]]), 0x0093, "C3x/C4x target ID");
+    bytes[20..22].copy_from_slice(&0x0099u16.to_le_bytes());
+    std::fs::write(d.join("C6X.OUT"), &bytes).unwrap();
+    let (code, _, se) = run_in(&d, "o", &["C6X.OUT"]);
+    assert!(code.is_some() && code != Some(0));
+    assert!(se.contains("C6X.OUT") && se.contains("another target") && se.contains("0x0099"), "{se}");
+
+    let (code, so, se) = run_in(&d, "o", &[ill.to_str().unwrap(), "--seconds", "2"]);
+    assert!(code.is_some() && code != Some(0), "{so}\n{se}");
+    assert!(se.contains("illegal instruction ffffffff at 8000"), "{se}");
+    assert!(se.contains("PC 0x8000"), "{se}");
+    // Jumping to an address nothing decodes: a fetch fault naming it.
+    let jump = sdof_variant(&d, "JUMP", "((void (*)(void)) 0x00500000)();");
+    let (code, so, se) = run_in(&d, "o", &[jump.to_str().unwrap(), "--seconds", "2"]);
+    assert!(code.is_some() && code != Some(0), "{so}\n{se}");
+    assert!(se.contains("fetch of unmapped address 0x00500000") && se.contains("PC 0x00500000"), "{se}");
+}
+
+// ---------------------------------------------------------------------------------------
+// Issue #7: the JSON's wall time.
+
+/// The JSON summary always has the emulated time; the wall time only with
+/// `--json-wall-time` (it would make the file differ between otherwise identical runs —
+/// `same_seed_same_bytes_and_set_patches_cinit` compares the default files byte for byte).
+#[test]
+fn json_wall_time_only_on_request() {
+    let d = temp_dir("wall");
+    let (code, so, se) = run_in(&d, "a", &["--seed", "3"]);
+    assert_eq!(code, Some(0), "{so}\n{se}");
+    assert!(so.contains(" s wall"), "{so}");
+    let (code, so, se) = run_in(&d, "b", &["--seed", "3", "--json-wall-time"]);
+    assert_eq!(code, Some(0), "{so}\n{se}");
+    let read = |p: &str| -> serde_json::Value {
+        serde_json::from_str(&std::fs::read_to_string(d.join(p)).unwrap()).unwrap()
+    };
+    let (mut a, mut b) = (read("a/PCSDOF.json"), read("b/PCSDOF.json"));
+    assert_eq!(a["run"]["wall_s"], serde_json::Value::Null);
+    assert_eq!(a["run"]["emulated_s"].as_f64(), Some(10.08));
+    let wall = b["run"]["wall_s"].as_f64().unwrap();
+    assert!(wall > 0.0 && wall < 600.0, "{wall}");
+    // Otherwise the same file.
+    a["run"]["wall_s"] = serde_json::Value::Null;
+    b["run"]["wall_s"] = serde_json::Value::Null;
+    assert_eq!(a, b);
+}
