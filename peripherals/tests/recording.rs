@@ -337,3 +337,26 @@ fn malformed_wav_names_the_problem() {
     ));
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+/// `RecordingSource::check` reads the whole file up front: it counts the frames of a good
+/// recording (any rate), and finds a malformed row far into the file, naming its line.
+#[test]
+fn check_reads_the_whole_file() {
+    let dir = tmpdir("check");
+    let p = dir.join("rec.csv");
+    let mut text = String::from("sample,cycle,ch0,ch1\n");
+    for k in 0..5000 {
+        text += &format!("{k},{},{},{}\n", k * 6250, k % 100, -(k % 77));
+    }
+    write(&p, &text);
+    assert_eq!(RecordingSource::check(&InputRecording::new(&p)).unwrap(), 5000);
+    text += "5000,31256250,1,oops\n";
+    write(&p, &text);
+    let e = RecordingSource::check(&InputRecording::new(&p)).unwrap_err().to_string();
+    assert!(e.contains("rec.csv:5002: ch1 = `oops`"), "{e}");
+    // A volts CSV at another rate is not refused by the check (playback checks the rate).
+    let v = dir.join("v.csv");
+    write(&v, "t,ch0_volts,ch1_volts\n0,0.5,0.25\n0.001,0.5,0.25\n0.002,0,0\n");
+    assert_eq!(RecordingSource::check(&InputRecording::new(&v)).unwrap(), 3);
+    std::fs::remove_dir_all(&dir).unwrap();
+}
