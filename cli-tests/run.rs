@@ -236,6 +236,9 @@ fn malformed_input_files_are_clear_errors() {
     // A WAV recorded at another rate fails when the kernel starts the DM at 4 kHz.
     std::fs::write(d.join("rate.wav"), wav_bytes(2, 16, 8000, &[0; 400])).unwrap();
     fails(&["--input", "rate.wav"], &["rate.wav", "recorded at 8000 Hz but the DM samples at 4000 Hz"]);
+    // … unless told to play it anyway: then it runs until the 100 frames are used up.
+    fails(&["--input", "rate.wav", "--input-any-rate"], &["rate.wav: the recording ends after 100 samples"]);
+    fails(&["--input-any-rate"], &["--input"]);
     fails(&["--input", "nothere.csv"], &["nothere.csv"]);
     fails(&["--input", "rec.txt"], &["rec.txt", ".wav or .csv"]);
     // Too short for the run: the run stops at the first missing sample.
@@ -493,6 +496,8 @@ fn json_wall_time_only_on_request() {
     let d = temp_dir("wall");
     let (code, so, se) = run_in(&d, "a", &["--seed", "3"]);
     assert_eq!(code, Some(0), "{so}\n{se}");
+    // Not a terminal: no progress bar, nothing on stderr.
+    assert!(se.is_empty(), "{se}");
     assert!(so.contains(" s wall"), "{so}");
     let (code, so, se) = run_in(&d, "b", &["--seed", "3", "--json-wall-time"]);
     assert_eq!(code, Some(0), "{so}\n{se}");

@@ -1,5 +1,5 @@
 //! `c40emu run [KERNEL.out] [--kernel sdof|ddof|ddof-printed|ddoff] [--bench beam|beam2|sdof|2dof]
-//! [--input FILE.wav|FILE.csv] [--seed N] [--seconds S] [--out DIR] [--set SYMBOL=VALUE]…
+//! [--input FILE.wav|FILE.csv [--input-any-rate]] [--seed N] [--seconds S] [--out DIR] [--set SYMBOL=VALUE]…
 //! [--adc-lag S] [--record-adc FILE] [--netapi-cfg FILE] [--unmapped fault|warn] [--no-fast-forward] [--no-plots]
 //! [--no-progress] [--json-wall-time]`: the whole chain of one lab run.
 //!
@@ -75,6 +75,10 @@ pub struct Args {
     /// conversion after the calibration delay.
     #[arg(long, value_name = "FILE", conflicts_with_all = ["bench", "seed"])]
     pub input: Option<PathBuf>,
+    /// With --input: play a WAV whose header rate, or a volts CSV whose `t` column, differs
+    /// from the DM rate anyway, one frame per DM sample (time-scaled).
+    #[arg(long, requires = "input")]
+    pub input_any_rate: bool,
     /// Seed of the bench's random streams.
     #[arg(long)]
     pub seed: Option<u64>,
@@ -287,7 +291,8 @@ pub fn run(a: Args) -> Result<(), super::Error> {
     }
     let mut input_frames = None;
     if let Some(f) = &a.input {
-        let rec = InputRecording::new(f);
+        let mut rec = InputRecording::new(f);
+        rec.allow_rate_mismatch = a.input_any_rate;
         input_frames = Some(RecordingSource::check(&rec).map_err(|e| format!("run: --input {e}"))?);
         bench.input = Some(rec);
     }

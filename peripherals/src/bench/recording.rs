@@ -306,8 +306,8 @@ impl RecordingSource {
                 return Err(wav_err(
                     &path,
                     format!(
-                        "recorded at {r} Hz but the DM samples at {fs} Hz (set \
-                         allow_rate_mismatch to play it sample by sample anyway)"
+                        "recorded at {r} Hz but the DM samples at {fs} Hz (allow_rate_mismatch, \
+                         `c40emu run --input-any-rate`, plays it sample by sample anyway)"
                     ),
                 ));
             }
@@ -452,7 +452,7 @@ impl RecordingSource {
                             line,
                             format!(
                                 "t = {t} s but row {frame} plays at {expect} s at the DM rate of {} Hz \
-                                 (set allow_rate_mismatch to play it sample by sample anyway)",
+                                 (allow_rate_mismatch, `c40emu run --input-any-rate`, plays it sample by sample anyway)",
                                 self.fs
                             ),
                         ));
