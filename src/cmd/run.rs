@@ -299,17 +299,19 @@ pub fn run(a: Args) -> Result<(), super::Error> {
     if let Some(f) = &a.record_adc {
         set_record_adc(&mut bench, f).map_err(|e| format!("run: {e}"))?;
     }
-    let mut cfg = LabConfig::default();
-    cfg.unmapped = match a.unmapped {
-        Unmapped::Fault => UnmappedPolicy::Fault,
-        Unmapped::Warn => UnmappedPolicy::Warn,
+    let mut cfg = LabConfig {
+        unmapped: match a.unmapped {
+            Unmapped::Fault => UnmappedPolicy::Fault,
+            Unmapped::Warn => UnmappedPolicy::Warn,
+        },
+        ..LabConfig::default()
     };
     if let Some(l) = a.adc_lag {
         cfg.dm = cfg.dm.with_lag_seconds(l).map_err(|e| format!("run: --adc-lag: {e}"))?;
     }
     let mut target = LabTarget::new(cfg, bench);
     target.set_fast_forward(!a.no_fast_forward);
-    let bar = progress_bar(&a, program, cfg_lag_s(a.adc_lag));
+    let bar = progress_bar(&a, program, a.adc_lag.unwrap_or(1.0));
     if let Some(b) = &bar {
         let b = b.clone();
         target.set_progress(move |cycles| {
@@ -428,10 +430,6 @@ pub fn run(a: Args) -> Result<(), super::Error> {
     )?;
     writeln!(o, "files       {}", received.dat_files.iter().chain(written.iter()).map(|p| p.display().to_string()).collect::<Vec<_>>().join(", "))?;
     Ok(())
-}
-
-fn cfg_lag_s(adc_lag: Option<f64>) -> f64 {
-    adc_lag.unwrap_or(1.0)
 }
 
 /// The progress bar (emulated time, ms) on stderr, when stderr is a terminal and
