@@ -372,7 +372,7 @@ fn sdof_kernel_identifies_the_sdof_bench() {
 /// low-passed force, is small beside the response), a time constant of ≈ 8000 points
 /// against the 3000 stored — the report's own §5.4.1 remark ("the modal constant should
 /// have converged to a value near 1, but ... it is slowly moving towards that value").
-/// Measured: −4.56 (seed 1998).
+/// Measured: −4.56 (seed 1998); seeds 1, 2, 3 give 0.83, −0.30, 0.42 (the first jump decides).
 #[test]
 #[ignore = "known: the seed kernel's W1 converges too slowly for 3000 points (report §5.4.1)"]
 fn sdof_kernel_modal_constant_within_15_percent() {
