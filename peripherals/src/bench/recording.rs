@@ -306,8 +306,8 @@ impl RecordingSource {
                 return Err(wav_err(
                     &path,
                     format!(
-                        "recorded at {r} Hz but the DM samples at {fs} Hz (set \
-                         allow_rate_mismatch to play it sample by sample anyway)"
+                        "recorded at {r} Hz but the DM samples at {fs} Hz (allow_rate_mismatch, \
+                         `c40emu run --input-any-rate`, plays it sample by sample anyway)"
                     ),
                 ));
             }
@@ -334,6 +334,22 @@ impl RecordingSource {
             }
         }
         Ok(src)
+    }
+
+    /// Reads the whole recording once, as playback would, and returns its number of frames:
+    /// every malformed row or chunk comes back as the same [`BenchError`] playback would give
+    /// (`file:line` for CSV), before any run starts. The rate is not checked (playback checks
+    /// it against the DM rate when the DM starts): the WAV header's and the volts CSV's `t`
+    /// column are accepted as they are. Bounded memory, any length.
+    pub fn check(rec: &InputRecording) -> Result<u64, BenchError> {
+        let mut r = rec.clone();
+        r.allow_rate_mismatch = true;
+        let mut src = RecordingSource::open(&r, 4000.0)?;
+        let mut n = 0u64;
+        while src.frame()?.is_some() {
+            n += 1;
+        }
+        Ok(n)
     }
 
     /// Sample rate stated in the file (WAV header), if any.
@@ -436,7 +452,7 @@ impl RecordingSource {
                             line,
                             format!(
                                 "t = {t} s but row {frame} plays at {expect} s at the DM rate of {} Hz \
-                                 (set allow_rate_mismatch to play it sample by sample anyway)",
+                                 (allow_rate_mismatch, `c40emu run --input-any-rate`, plays it sample by sample anyway)",
                                 self.fs
                             ),
                         ));
