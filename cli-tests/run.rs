@@ -454,7 +454,8 @@ fn netapi_cfg_errors_name_line_and_processor() {
     let (code, _, se) = run_in(&d, "o", &["--netapi-cfg", "cpub.cfg"]);
     assert!(code.is_some() && code != Some(0));
     assert!(se.contains("no processor \"CPU_A\" in cpub.cfg"), "{se}");
-    let (code, _, se) = run_in(&d, "o", &["--netapi-cfg", "missing.cfg"]);
+    // `--board` is the name for the same switch.
+    let (code, _, se) = run_in(&d, "o", &["--board", "missing.cfg"]);
     assert!(code.is_some() && code != Some(0));
     assert!(se.contains("missing.cfg"), "{se}");
 }

@@ -1,6 +1,6 @@
 //! `c40emu run [KERNEL.out] [--kernel sdof|ddof|ddof-printed|ddoff] [--bench beam|beam2|sdof|2dof]
 //! [--input FILE.wav|FILE.csv [--input-any-rate]] [--seed N] [--seconds S] [--out DIR] [--set SYMBOL=VALUE]…
-//! [--adc-lag S] [--record-adc FILE] [--netapi-cfg FILE] [--unmapped fault|warn] [--no-fast-forward] [--no-plots]
+//! [--adc-lag S] [--record-adc FILE] [--netapi-cfg|--board FILE] [--unmapped fault|warn] [--no-fast-forward] [--no-plots]
 //! [--no-progress] [--json-wall-time]`: the whole chain of one lab run.
 //!
 //! The kernel (a COFF file, or one of the seed's kernels compiled and linked from the
@@ -83,8 +83,8 @@ pub struct Args {
     #[arg(long)]
     pub seed: Option<u64>,
     /// The system configuration file NetAPI reads (default: the seed's, App. B). The host
-    /// programs open its processor CPU_A.
-    #[arg(long, value_name = "FILE")]
+    /// programs open its processor CPU_A. `--board` is the same switch (the name).
+    #[arg(long, visible_alias = "board", value_name = "FILE")]
     pub netapi_cfg: Option<PathBuf>,
     /// Emulated-time limit of each host read, seconds (default: NetAPI's 60 s).
     #[arg(long, value_name = "S")]
