@@ -14,7 +14,131 @@ pub enum BusError {
     UnmappedWrite { addr: u32 },
 }
 
+/// The path one access takes through the C40 (reference timing §5.1, §2.5, §4).
+///
+/// The on-chip instruction cache is not a port: it sits in front of the external ports
+/// for program fetches and is the CPU's (the CPU asks [`Bus::access_timing`] about a fetch
+/// only when the fetch really goes to a bus, i.e. on a cache miss or with the cache
+/// disabled; see `cpu::timing`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Port {
+    /// On-chip RAM block 0, 0x2FF800–0x2FFBFF: dual-access (2 accesses per cycle).
+    Ram0,
+    /// On-chip RAM block 1, 0x2FFC00–0x2FFFFF: dual-access.
+    Ram1,
+    /// On-chip boot-loader ROM (0x000000–0x000FFF while ROMEN = 1): internal, single
+    /// cycle, not cached. [`port_of`] never returns it (it assumes ROMEN = 0); a board
+    /// that maps the ROM says so from its `access_timing`.
+    Rom,
+    /// The on-chip peripheral bus, 0x100000–0x2FF7FF (memory-interface, timer, comm-port,
+    /// DMA registers; the rest reserved).
+    Peripheral,
+    /// The external local bus (addresses below 0x80000000 outside the on-chip ranges),
+    /// with the strobe that serves the address.
+    Local(Strobe),
+    /// The external global bus (0x80000000–0xFFFFFFFF), with its strobe.
+    Global(Strobe),
+}
+
+impl Port {
+    /// An external bus (local or global): one access per bus cycle, wait states apply,
+    /// program fetches from it go through the instruction cache.
+    #[inline(always)]
+    pub const fn is_external(self) -> bool {
+        matches!(self, Port::Local(_) | Port::Global(_))
+    }
+}
+
+/// The two memory strobes of each external bus (STRB0, STRB1; reference timing §4.1).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Strobe {
+    Strb0,
+    Strb1,
+}
+
+/// What an access is for.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum AccessKind {
+    /// Program fetch (F stage).
+    Fetch,
+    /// Data read (R stage; also the pop of a return, the interrupt-vector read).
+    Read,
+    /// Data write (E stage; also the pushes of CALL/TRAP/interrupt entry).
+    Write,
+    /// The IACK instruction's dummy read (IACK pin asserted; reference timing §6.7).
+    Iack,
+}
+
+/// How an access is served: the port, and the wait states it adds (0 = the 1-cycle
+/// access; an access costs `1 + wait` cycles of its bus, reference timing §3, §4.3).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub struct AccessTiming {
+    pub port: Port,
+    /// Wait states: from the strobe's SWW/WTCNT fields and/or the device's RDY.
+    pub wait: u32,
+}
+
+impl AccessTiming {
+    /// `port` with no wait states.
+    #[inline(always)]
+    pub const fn zero_wait(port: Port) -> Self {
+        AccessTiming { port, wait: 0 }
+    }
+}
+
+/// The on-chip RAM block of `addr`, if it is in on-chip RAM (the CPU's own decode: the
+/// RAM blocks are fixed on the chip, so the CPU classifies these without asking the bus).
+#[inline(always)]
+pub const fn ram_block(addr: u32) -> Option<Port> {
+    if addr.wrapping_sub(0x002F_F800) < 0x800 {
+        Some(if addr & 0x400 == 0 { Port::Ram0 } else { Port::Ram1 })
+    } else {
+        None
+    }
+}
+
+/// The default classifier: the port of `addr` from the TMS320C40 memory map (reference
+/// timing §5.1), STRB0 for every external address (the memory-interface control
+/// registers' STRB ACTIVE field, which can hand part of each bus's range to STRB1, is the
+/// chip's: `chip` overrides [`Bus::access_timing`]). Boot ROM is taken as disabled
+/// (ROMEN = 0: the boot loader is host-side), so 0x000000–0x0FFFFF is local memory.
+///
+/// | range | port |
+/// |---|---|
+/// | 0x00000000–0x000FFFFF | local bus |
+/// | 0x00100000–0x002FF7FF | peripheral bus |
+/// | 0x002FF800–0x002FFBFF | RAM block 0 |
+/// | 0x002FFC00–0x002FFFFF | RAM block 1 |
+/// | 0x00300000–0x7FFFFFFF | local bus |
+/// | 0x80000000–0xFFFFFFFF | global bus |
+#[inline(always)]
+pub const fn port_of(addr: u32) -> Port {
+    if addr >= 0x8000_0000 {
+        Port::Global(Strobe::Strb0)
+    } else if let Some(p) = ram_block(addr) {
+        p
+    } else if addr.wrapping_sub(0x0010_0000) < 0x002F_F800 - 0x0010_0000 {
+        Port::Peripheral
+    } else {
+        Port::Local(Strobe::Strb0)
+    }
+}
+
 /// Word-addressed 32-bit memory as the CPU sees it.
+///
+/// # Timing protocol (for boards and the chip)
+/// - [`Bus::access_timing`] is asked once per access that leaves the CPU core: every data
+///   access outside the on-chip RAM blocks (the CPU classifies those itself with
+///   [`ram_block`]) and every program fetch that really goes to a bus (a fetch from
+///   on-chip RAM never asks; an external fetch asks only when the instruction cache
+///   misses or is disabled). It is asked **before** the access itself
+///   ([`Bus::read`] / [`Bus::write`] / [`Bus::fetch`] / [`Bus::iack`]), and its answer
+///   only affects cycle counts, never values.
+/// - [`Bus::set_now`] is called right before `access_timing` with the cycle at which the
+///   access's stage begins (F for fetches, R for reads, E for writes), counted like
+///   `Cpu::cycles` (see `cpu::timing` for the exact definition). It is called only on
+///   those same slow-path accesses, so a board that needs the time of a peripheral or
+///   external access (a timer counter read, a FIFO) gets it without the fast path paying.
 pub trait Bus {
     /// Program fetch of the word at `addr`.
     fn fetch(&mut self, addr: u32) -> Result<u32, BusError> {
@@ -29,6 +153,18 @@ pub trait Bus {
     /// default is a plain read whose value is discarded.
     fn iack(&mut self, addr: u32) -> Result<(), BusError> {
         self.read(addr).map(|_| ())
+    }
+    /// How the access `kind` to `addr` is served (see the trait doc for when it is
+    /// asked). Default: [`port_of`]'s port, no wait states.
+    #[inline(always)]
+    fn access_timing(&mut self, addr: u32, kind: AccessKind) -> AccessTiming {
+        let _ = kind;
+        AccessTiming::zero_wait(port_of(addr))
+    }
+    /// The cycle of the access about to be made (see the trait doc). Default: ignored.
+    #[inline(always)]
+    fn set_now(&mut self, cycle: u64) {
+        let _ = cycle;
     }
 }
 

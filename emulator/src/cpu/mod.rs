@@ -25,9 +25,12 @@
 //! post-modify, a first memory write) remain.
 //!
 //! # Timing
-//! `cycles` counts one cycle per instruction (and one per interrupt entry) for now: the
-//! hooks are [`Cpu::cost`] and [`Cpu::interrupt_cost`]; the pipeline-timing work replaces
-//! them.
+//! [`Cpu::cycles`] counts H1 cycles. Every step (instruction, RPTS repetition, interrupt
+//! entry) adds its cost, so `cycles` before a step is that step's **start cycle**, the
+//! number [`Cpu::run_until`] compares with its limit. The pipeline model (`timing`)
+//! computes the costs; the bus tells it, per access that leaves the core, the port and
+//! wait states ([`crate::bus::Bus::access_timing`]) and learns the access's cycle from
+//! [`crate::bus::Bus::set_now`] (see the `Bus` trait doc).
 //!
 //! # Facts this executor depends on
 //! Checked against TI's guides (PDF page numbers of the TMS320C4x User's Guide, "C4UG",
@@ -223,6 +226,9 @@ pub enum StopReason {
     Halt { pc: u32 },
     /// SWI reached (emulation breakpoint), `pc` = its address.
     Swi { pc: u32 },
+    /// [`Cpu::run_until`]: the next instruction (or interrupt entry) would start at or
+    /// after the cycle limit; nothing of it has happened.
+    CycleLimit,
 }
 
 /// Observes memory traffic and branch decisions during execution. The fast loop uses a
@@ -630,12 +636,28 @@ impl Cpu {
     }
 
     /// The fast execute loop: at most `max_instructions` steps (interrupt entries count as
-    /// steps), no outcome collection.
+    /// steps), no outcome collection. Same as [`Cpu::run_until`] without a cycle limit.
     pub fn run<B: Bus>(&mut self, bus: &mut B, max_instructions: u64) -> StopReason {
+        self.run_until(bus, u64::MAX, max_instructions)
+    }
+
+    /// The fast execute loop bounded by time, for a scheduler that runs the CPU in slices
+    /// between device events.
+    ///
+    /// Exactly: before each step (an instruction, one RPTS repetition, or an interrupt
+    /// entry) the loop stops with [`StopReason::CycleLimit`] if [`Cpu::cycles`] (the
+    /// step's start cycle) is ≥ `cycle_limit`, and with [`StopReason::Limit`] if
+    /// `max_instructions` steps were taken; a step that starts before the limit always
+    /// completes, so `cycles` may end past `cycle_limit` by at most the cost of one step
+    /// (less one). Interrupts raised between two calls are seen at the first step of the
+    /// next call. `run_until(bus, c, n)` followed by `run_until(bus, u64::MAX, m)` executes
+    /// the same instructions with the same cycle counts as one `run` (slicing never
+    /// changes timing).
+    pub fn run_until<B: Bus>(&mut self, bus: &mut B, cycle_limit: u64, max_instructions: u64) -> StopReason {
         // The decode cache is lent to the loop for its whole duration, so instructions
         // execute in place from their cache entries (no copies).
         let mut cache = std::mem::take(&mut self.cache);
-        let r = self.run_loop(&mut cache, bus, max_instructions);
+        let r = self.run_loop(&mut cache, bus, max_instructions, cycle_limit);
         self.cache = cache;
         r
     }
@@ -649,9 +671,14 @@ impl Cpu {
         cache: &mut cache::DecodeCache,
         bus: &mut B,
         max_instructions: u64,
+        cycle_limit: u64,
     ) -> StopReason {
         let mut rec = NoRecord;
         let mut pc = self.pc;
+        let base = self.cycles;
+        // Cycles of this run, relative to `base`; the loop stops once `cycles` reaches
+        // `budget`.
+        let budget = cycle_limit.saturating_sub(base);
         let mut cycles = 0u64;
         let mut executed = 0u64;
         let mut n = 0u64;
@@ -659,13 +686,20 @@ impl Cpu {
             if n >= max_instructions {
                 break StopReason::Limit;
             }
+            if cycles >= budget {
+                break StopReason::CycleLimit;
+            }
             n += 1;
             if self.irq_pending != 0 || self.idle {
                 if let Some(v) = self.acceptable_interrupt() {
                     self.pc = pc;
+                    let c0 = self.cycles;
                     if self.take_interrupt(bus, &mut rec, v).is_err() {
                         break StopReason::Fault(self.fault);
                     }
+                    // The entry's cost went to `self.cycles`; count it in the local.
+                    cycles += self.cycles - c0;
+                    self.cycles = c0;
                     pc = self.pc;
                     continue;
                 }
@@ -702,7 +736,8 @@ impl Cpu {
                             // operand arrangement resolved once for all repetitions.
                             if let Some(m) = mac.filter(|m| m.float_ext()) {
                                 let mut ctx = exec::Ctx { cpu: self, bus, rec: &mut rec, pc, word };
-                                let (k, r) = ctx.mac_repeat_f(&m, max_instructions - n);
+                                let by_cycles = (budget.saturating_sub(cycles)).div_ceil(cost.max(1));
+                                let (k, r) = ctx.mac_repeat_f(&m, (max_instructions - n).min(by_cycles));
                                 n += k;
                                 cycles += k * cost;
                                 executed += k;
@@ -717,7 +752,7 @@ impl Cpu {
                                 }
                                 continue;
                             }
-                            while n < max_instructions {
+                            while n < max_instructions && cycles < budget {
                                 n += 1;
                                 let mut ctx = exec::Ctx { cpu: self, bus, rec: &mut rec, pc, word };
                                 let ok = match mac {
