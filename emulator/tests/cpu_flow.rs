@@ -364,7 +364,8 @@ fn rpts_fast_path_limits_faults_and_interrupts() {
     assert_eq!(cpu.run(&mut bus, 5), StopReason::Limit);
     assert_eq!((cpu.reg(R0), cpu.instructions, cpu.pc, cpu.in_rpts()), (4, 5, 1, true));
     assert_eq!(cpu.run(&mut bus, 100), StopReason::Halt { pc: 2 });
-    assert_eq!((cpu.reg(R0), cpu.instructions, cpu.cycles), (10, 12, 12));
+    // Pipeline timing: RPTS 4 (standard class), 10 repetitions × 1, BR 4.
+    assert_eq!((cpu.reg(R0), cpu.instructions, cpu.cycles), (10, 12, 18));
     // step and run agree on the whole sequence.
     let (mut a, mut bus_a) = machine();
     load_words(&mut bus_a, 0, &prog);

@@ -6,6 +6,7 @@
 //! belongs to the timing model.
 
 use super::exec::{mac_spec, MacSpec};
+use super::timing::Static;
 use crate::isa::{Instr, Op};
 
 /// Entries (a power of two).
@@ -19,6 +20,8 @@ struct Entry {
     instr: Instr,
     /// A parallel multiply-add's operand arrangement, resolved at fill time.
     mac: Option<MacSpec>,
+    /// The pipeline facts of the instruction (register use/def masks, timing class).
+    tim: Static,
 }
 
 /// `entries` is `None` only in the placeholder left in the CPU while the real cache is
@@ -31,7 +34,7 @@ pub(crate) struct DecodeCache {
 
 impl DecodeCache {
     pub(crate) fn new() -> Self {
-        let v = vec![Entry { addr: 0, word: 0, instr: Instr::Plain { op: Op::NOP }, mac: None }; ENTRIES];
+        let v = vec![Entry { addr: 0, word: 0, instr: Instr::Plain { op: Op::NOP }, mac: None, tim: Static::default() }; ENTRIES];
         let entries: Box<[Entry; ENTRIES]> = match v.into_boxed_slice().try_into() {
             Ok(b) => b,
             Err(_) => unreachable!("length is ENTRIES"),
@@ -82,6 +85,12 @@ impl DecodeCache {
         (e.word, &e.instr, &e.mac)
     }
 
+    /// The pipeline facts of the instruction in `slot`.
+    #[inline(always)]
+    pub(crate) fn timing(&self, slot: usize) -> &Static {
+        &self.table()[slot & (ENTRIES - 1)].tim
+    }
+
     #[inline]
     pub(crate) fn insert(&mut self, slot: usize, addr: u32, word: u32, instr: Instr) {
         if let Some(t) = &mut self.entries {
@@ -91,7 +100,8 @@ impl DecodeCache {
                 }
                 _ => None,
             };
-            t[slot & (ENTRIES - 1)] = Entry { addr, word, instr, mac };
+            let tim = Static::of(&instr);
+            t[slot & (ENTRIES - 1)] = Entry { addr, word, instr, mac, tim };
         }
     }
 }

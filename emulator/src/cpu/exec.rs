@@ -10,8 +10,9 @@
 //! `ldisti`).
 
 use super::alu::{self, IRes, C, LUF, LV, N, NZVU, UF, V};
+use super::timing::{Out, Static};
 use super::{fpu, Cpu, Fault, Flow, Recorder, Stop};
-use crate::bus::Bus;
+use crate::bus::{AccessKind, Bus};
 use crate::float::{FResult, F40};
 use crate::isa::{IllegalReason, Ind, Instr, Op, PSrc, Src};
 use crate::regs::{is_ext, num, St};
@@ -51,6 +52,7 @@ impl<B: Bus, R: Recorder> Ctx<'_, B, R> {
 
     #[inline(always)]
     pub(crate) fn load(&mut self, addr: u32) -> Result<u32, Stop> {
+        self.cpu.pipe.note(self.bus, addr, AccessKind::Read);
         match self.bus.read(addr) {
             Ok(v) => {
                 self.rec.read(addr, v);
@@ -62,6 +64,7 @@ impl<B: Bus, R: Recorder> Ctx<'_, B, R> {
 
     #[inline(always)]
     pub(crate) fn store(&mut self, addr: u32, v: u32) -> Result<(), Stop> {
+        self.cpu.pipe.note(self.bus, addr, AccessKind::Write);
         match self.bus.write(addr, v) {
             Ok(()) => {
                 self.rec.write(addr, v);
@@ -529,6 +532,7 @@ impl<B: Bus, R: Recorder> Ctx<'_, B, R> {
             // IACK: dummy read of the operand address with the IACK pin asserted.
             IACK => {
                 if let Some(a) = self.ea(src) {
+                    self.cpu.pipe.note(self.bus, a, AccessKind::Iack);
                     if self.bus.iack(a).is_err() {
                         return Err(self.fault(Fault::Bus { pc: self.pc, addr: a, write: false }));
                     }
@@ -834,17 +838,32 @@ impl<B: Bus, R: Recorder> Ctx<'_, B, R> {
     /// is taken and the instruction writes only R0–R3 and ARs). Returns the repetitions
     /// done and whether the repeat finished.
     #[inline(always)]
-    pub(crate) fn mac_repeat_f(&mut self, m: &MacSpec, budget: u64) -> (u64, Result<bool, Stop>) {
+    ///
+    /// Each repetition is also scheduled through the pipeline (`tim`, no fetch); the loop
+    /// stops before a repetition that would start at or after `limit_t` (internal time).
+    pub(crate) fn mac_repeat_f(
+        &mut self,
+        m: &MacSpec,
+        budget: u64,
+        tim: &Static,
+        limit_t: u64,
+    ) -> (u64, Result<bool, Stop>) {
         match m.p {
-            0 => self.mac_repeat_f_p::<0>(m, budget),
-            1 => self.mac_repeat_f_p::<1>(m, budget),
-            2 => self.mac_repeat_f_p::<2>(m, budget),
-            _ => self.mac_repeat_f_p::<3>(m, budget),
+            0 => self.mac_repeat_f_p::<0>(m, budget, tim, limit_t),
+            1 => self.mac_repeat_f_p::<1>(m, budget, tim, limit_t),
+            2 => self.mac_repeat_f_p::<2>(m, budget, tim, limit_t),
+            _ => self.mac_repeat_f_p::<3>(m, budget, tim, limit_t),
         }
     }
 
     #[inline(always)]
-    fn mac_repeat_f_p<const P: u8>(&mut self, m: &MacSpec, budget: u64) -> (u64, Result<bool, Stop>) {
+    fn mac_repeat_f_p<const P: u8>(
+        &mut self,
+        m: &MacSpec,
+        budget: u64,
+        tim: &Static,
+        limit_t: u64,
+    ) -> (u64, Result<bool, Stop>) {
         let (d1, d2) = (m.d1 & 31, m.d2 & 31);
         let (r1, r2) = (m.r1 & 31, m.r2 & 31);
         // Which register operand each result lands in (d2 is written after d1).
@@ -852,7 +871,8 @@ impl<B: Bus, R: Recorder> Ctx<'_, B, R> {
         let mut st = self.st();
         let mut rc = self.cpu.r[num::RC as usize];
         let mut k = 0u64;
-        while k < budget {
+        while k < budget && self.cpu.pipe.le < limit_t {
+            self.cpu.pipe.pre(self.bus, self.pc, 0, tim, false);
             let (a3, a4) = self.cpu.indirect_pair(m.i3, m.i4);
             let w3 = match self.load(a3) {
                 Ok(w) => w,
@@ -871,6 +891,7 @@ impl<B: Bus, R: Recorder> Ctx<'_, B, R> {
             self.cpu.r[d2 as usize] = s.value.man;
             self.cpu.exp[d2 as usize] = s.value.exp;
             st = mac_st(st, p.flags, s.flags);
+            self.cpu.pipe.post(tim, Out::Next);
             k += 1;
             rc = rc.wrapping_sub(1);
             self.cpu.r[num::RC as usize] = rc;

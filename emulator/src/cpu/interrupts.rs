@@ -1,8 +1,9 @@
 //! Interrupt acceptance (reference `c4x-timing-and-peripherals.md` §6; TMS320C4x User's
 //! Guide §7.4, PDF p.182–189). The basics only: requests are latched per vector by
 //! [`Cpu::raise_interrupt`] (the board / peripherals call it), checked between
-//! instructions, and taken with the documented entry sequence. Latency, pin sampling
-//! and IIF flag bits are the timing work's.
+//! instructions, and taken with the documented entry sequence. Latency: `timing`
+//! (rule `irq.latency`: acknowledged in a fetch slot, first ISR instruction in E 8 cycles
+//! later). Pin sampling and IIF flag bits are the chip's.
 //!
 //! Acceptance: only at an instruction boundary that is not inside the three slots of a
 //! delayed branch nor inside RPTS (from the RPTS instruction to its last repetition) —
@@ -110,12 +111,6 @@ impl Cpu {
         None
     }
 
-    /// Cost of an interrupt entry in cycles: the timing hook (1 until the pipeline model).
-    #[inline(always)]
-    pub fn interrupt_cost(&self) -> u64 {
-        1
-    }
-
     pub(crate) fn take_interrupt<B: Bus, R: Recorder>(
         &mut self,
         bus: &mut B,
@@ -124,6 +119,10 @@ impl Cpu {
     ) -> Result<(), Stop> {
         let ret = self.pc;
         let ivtp = self.ivtp;
+        // Acknowledged in the fetch slot of the instruction that becomes the return
+        // address (while IDLE: now). Timing: rule irq.latency.
+        let ack = self.next_fetch_cycle() + super::timing::T0;
+        self.pipe.entry_begin(ack);
         let mut ctx = Ctx { cpu: self, bus, rec, pc: ret, word: 0 };
         ctx.push(ret)?;
         let target = ctx.load(ivtp.wrapping_add(v as u32))?;
@@ -131,7 +130,9 @@ impl Cpu {
         self.irq_pending &= !(1u64 << v);
         self.idle = false;
         self.pc = target;
-        self.cycles += self.interrupt_cost();
+        self.pipe.entry_end(ack);
+        self.last_ack = ack - super::timing::T0;
+        self.cycles = self.pipe.cycles();
         Ok(())
     }
 }

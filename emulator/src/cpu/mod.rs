@@ -64,6 +64,7 @@ mod exec;
 mod flow;
 mod fpu;
 pub mod interrupts;
+pub mod timing;
 
 use crate::bus::Bus;
 use crate::decode::decode;
@@ -72,6 +73,7 @@ use crate::isa::{IllegalReason, Instr};
 use crate::regs::{is_ext, num, St};
 
 pub use flow::condition;
+pub use timing::{Confirmation, RuleId, TimingRule, N_RULES, RULES};
 
 /// ST bits that exist on the C4x (bits 15-0, reference §2.1). Bits 31-16 are reserved and
 /// read as 0 [UNVERIFIED for the C4x: reference §2.1 marks it so; the C4x guide's ST
@@ -387,6 +389,11 @@ pub struct Cpu {
     /// The fault of the last failed instruction (valid right after a `Stop`).
     fault: Fault,
     cache: cache::DecodeCache,
+    /// Pipeline timing state (stage times, resource windows, instruction cache, rule
+    /// counters).
+    pub(crate) pipe: timing::Pipe,
+    /// Cycle of the last interrupt acknowledge.
+    last_ack: u64,
 }
 
 impl Default for Cpu {
@@ -435,6 +442,8 @@ impl Cpu {
             last_cost: 0,
             fault: Fault::Bus { pc: 0, addr: 0, write: false },
             cache: cache::DecodeCache::default(),
+            pipe: timing::Pipe::default(),
+            last_ack: 0,
         }
     }
 
@@ -477,6 +486,12 @@ impl Cpu {
     #[inline]
     fn write_st(&mut self, v: u32) {
         let mut v = v & ST_IMPLEMENTED;
+        if v & St::CC.bits() != 0 {
+            // CC: clear the instruction cache; the bit itself reads 0 (rule
+            // icache.control).
+            self.pipe.icache.clear();
+            v &= !St::CC.bits();
+        }
         let rc = self.r[num::RC as usize];
         if rc == 0 || rc == u32::MAX {
             v &= !St::RM.bits();
@@ -541,11 +556,83 @@ impl Cpu {
         self.cache.clear();
     }
 
-    /// Cost in cycles of one executed instruction: **the timing hook**. One cycle for
-    /// every instruction until the pipeline model replaces it.
+    // ----------------------------------------------------------------- timing
+
+    /// Cycles each timing rule contributed since the counters were last cleared, indexed
+    /// like [`RULES`] (by [`RuleId`]). `base` is one per step executed (instruction or
+    /// RPTS repetition), the rest come from the counters; over a run they sum to the
+    /// cycles elapsed (idle time included).
+    pub fn rule_cycles(&self) -> [u64; N_RULES] {
+        let mut c = self.pipe.counters;
+        c[RuleId::Base as usize] = self.instructions - self.pipe.counted_base_from;
+        c
+    }
+
+    /// Rules that contributed cycles and are not confirmed by the C4x guide, with their
+    /// cycles (for the cycle-budget report).
+    pub fn unconfirmed_contributions(&self) -> Vec<(&'static TimingRule, u64)> {
+        let c = self.rule_cycles();
+        RULES
+            .iter()
+            .filter(|r| r.confirmed != Confirmation::C4xGuide && c[r.id as usize] != 0)
+            .map(|r| (r, c[r.id as usize]))
+            .collect()
+    }
+
+    /// Zero the rule counters.
+    pub fn clear_rule_counters(&mut self) {
+        self.pipe.counters = [0; N_RULES];
+        self.pipe.counted_base_from = self.instructions;
+    }
+
+    /// The cycle in which the next instruction's fetch would happen (an interrupt taken
+    /// now is acknowledged there; while IDLE, at `cycles`).
+    pub fn next_fetch_cycle(&self) -> u64 {
+        if self.idle {
+            self.cycles.max(self.pipe.next_fetch_cycle())
+        } else {
+            self.pipe.next_fetch_cycle()
+        }
+    }
+
+    /// Cycle at which the last interrupt was acknowledged (its fetch slot); the ISR's
+    /// first instruction executes (E) 8 cycles later when the vector and stack are
+    /// zero-wait (rule `irq.latency`).
+    pub fn last_interrupt_ack(&self) -> u64 {
+        self.last_ack
+    }
+
+    /// Words held by the instruction cache (0–128).
+    pub fn icache_words(&self) -> u32 {
+        self.pipe.icache.words()
+    }
+
+    /// Advance time to `cycle` (≥ `cycles`) without executing: the chip's idle
+    /// fast-forward, or a stall the chip imposes. The pipeline is empty afterwards (the
+    /// next fetch is at `cycle − 2`, an interrupt taken while IDLE is acknowledged at
+    /// `cycle`). Writing [`Cpu::cycles`] directly has the same effect at the next step.
+    pub fn advance_to(&mut self, cycle: u64) {
+        if cycle > self.cycles {
+            self.cycles = cycle;
+        }
+        self.sync_time();
+    }
+
+    /// Re-align the pipeline when `cycles` was changed from outside.
     #[inline(always)]
-    pub fn cost(&self, _instr: &Instr) -> u64 {
-        1
+    fn sync_time(&mut self) {
+        if self.cycles != self.pipe.cycles() {
+            self.resync_time();
+        }
+    }
+
+    #[cold]
+    fn resync_time(&mut self) {
+        let now = self.pipe.cycles();
+        if self.cycles > now && self.idle {
+            self.pipe.counters[RuleId::Idle as usize] += self.cycles - now;
+        }
+        self.pipe.restart(self.cycles);
     }
 
     // ----------------------------------------------------------------- stepping
@@ -580,6 +667,7 @@ impl Cpu {
         out: &mut StepOutcome,
         given: Option<(u32, Instr)>,
     ) -> Result<StepEvent, Fault> {
+        self.sync_time();
         if self.irq_pending != 0 || self.idle {
             if let Some(v) = self.acceptable_interrupt() {
                 let c0 = self.cycles;
@@ -595,7 +683,8 @@ impl Cpu {
         let flow = match given {
             Some((word, instr)) => {
                 out.word = word;
-                self.execute_counted(bus, out, pc, word, &instr).map_err(|_| self.fault)?
+                let tim = timing::Static::of(&instr);
+                self.execute_counted(bus, out, pc, word, &instr, &tim).map_err(|_| self.fault)?
             }
             None => {
                 // Lend the decode cache out so the instruction executes in place.
@@ -603,8 +692,9 @@ impl Cpu {
                 let r = match Self::fetch_decode(&mut cache, self.rpts, bus, pc) {
                     Ok(slot) => {
                         let (word, instr, _) = cache.entry(slot);
+                        let tim = cache.timing(slot);
                         out.word = word;
-                        self.execute_counted(bus, out, pc, word, instr).map_err(|_| self.fault)
+                        self.execute_counted(bus, out, pc, word, instr, tim).map_err(|_| self.fault)
                     }
                     Err(f) => Err(f),
                 };
@@ -625,11 +715,15 @@ impl Cpu {
         pc: u32,
         word: u32,
         instr: &Instr,
+        tim: &timing::Static,
     ) -> Result<Flow, Stop> {
-        let cost = self.cost(instr);
+        let fetched = !matches!(self.rpts, Rpts::Active { .. });
+        let st = self.r[num::ST as usize];
+        self.pipe.pre(bus, pc, st, tim, fetched);
         let flow = self.execute(bus, rec, pc, word, instr)?;
         self.pc = self.sequence(pc, flow);
-        self.cycles += cost;
+        let cost = self.pipe.post(tim, timing::out_of(tim.kind, flow.kind()));
+        self.cycles = self.pipe.cycles();
         self.last_cost = cost;
         self.instructions += 1;
         Ok(flow)
@@ -674,32 +768,26 @@ impl Cpu {
         cycle_limit: u64,
     ) -> StopReason {
         let mut rec = NoRecord;
+        self.sync_time();
         let mut pc = self.pc;
-        let base = self.cycles;
-        // Cycles of this run, relative to `base`; the loop stops once `cycles` reaches
-        // `budget`.
-        let budget = cycle_limit.saturating_sub(base);
-        let mut cycles = 0u64;
+        // Stop before a step that would start at or after the limit (internal time).
+        let limit_t = cycle_limit.saturating_add(timing::T0);
         let mut executed = 0u64;
         let mut n = 0u64;
         let stop = 'run: loop {
             if n >= max_instructions {
                 break StopReason::Limit;
             }
-            if cycles >= budget {
+            if self.pipe.le >= limit_t {
                 break StopReason::CycleLimit;
             }
             n += 1;
             if self.irq_pending != 0 || self.idle {
                 if let Some(v) = self.acceptable_interrupt() {
                     self.pc = pc;
-                    let c0 = self.cycles;
                     if self.take_interrupt(bus, &mut rec, v).is_err() {
                         break StopReason::Fault(self.fault);
                     }
-                    // The entry's cost went to `self.cycles`; count it in the local.
-                    cycles += self.cycles - c0;
-                    self.cycles = c0;
                     pc = self.pc;
                     continue;
                 }
@@ -707,12 +795,15 @@ impl Cpu {
                     break StopReason::Idle { pc };
                 }
             }
+            let fetched = !matches!(self.rpts, Rpts::Active { .. });
             let slot = match Self::fetch_decode(cache, self.rpts, bus, pc) {
                 Ok(x) => x,
                 Err(f) => break StopReason::Fault(f),
             };
             let (word, instr, mac) = cache.entry(slot);
-            let cost = self.cost(instr);
+            let tim = cache.timing(slot);
+            let st = self.r[num::ST as usize];
+            self.pipe.pre(bus, pc, st, tim, fetched);
             let r = match mac {
                 Some(m) => self.execute_mac(bus, &mut rec, pc, word, m),
                 None => self.execute(bus, &mut rec, pc, word, instr),
@@ -720,7 +811,7 @@ impl Cpu {
             match r {
                 Ok(flow) => {
                     let next = self.sequence(pc, flow);
-                    cycles += cost;
+                    self.pipe.post(tim, timing::out_of(tim.kind, flow.kind()));
                     executed += 1;
                     if flow == Flow::SWI {
                         break StopReason::Swi { pc };
@@ -729,17 +820,15 @@ impl Cpu {
                         if let Rpts::Active { .. } = self.rpts {
                             // RPTS fast path: the held instruction repeats with nothing
                             // fetched and no interrupt acceptance (reference timing §6.5),
-                            // so only execution and the RC count remain. It is not
-                            // flow control (checked on its first execution), so every
-                            // repetition's flow is NEXT.
+                            // so only execution, its pipeline timing and the RC count
+                            // remain. It is not flow control (checked on its first
+                            // execution), so every repetition's flow is NEXT.
                             // The canonical DSP kernel, RPTS ∥ MPYF3/ADDF3, gets its
                             // operand arrangement resolved once for all repetitions.
                             if let Some(m) = mac.filter(|m| m.float_ext()) {
                                 let mut ctx = exec::Ctx { cpu: self, bus, rec: &mut rec, pc, word };
-                                let by_cycles = (budget.saturating_sub(cycles)).div_ceil(cost.max(1));
-                                let (k, r) = ctx.mac_repeat_f(&m, (max_instructions - n).min(by_cycles));
+                                let (k, r) = ctx.mac_repeat_f(&m, max_instructions - n, tim, limit_t);
                                 n += k;
-                                cycles += k * cost;
                                 executed += k;
                                 match r {
                                     Err(Stop) => break 'run StopReason::Fault(self.fault),
@@ -752,8 +841,9 @@ impl Cpu {
                                 }
                                 continue;
                             }
-                            while n < max_instructions && cycles < budget {
+                            while n < max_instructions && self.pipe.le < limit_t {
                                 n += 1;
+                                self.pipe.pre(bus, pc, st, tim, false);
                                 let mut ctx = exec::Ctx { cpu: self, bus, rec: &mut rec, pc, word };
                                 let ok = match mac {
                                     Some(m) => ctx.mac_step(m).is_ok(),
@@ -762,7 +852,7 @@ impl Cpu {
                                 if !ok {
                                     break 'run StopReason::Fault(self.fault);
                                 }
-                                cycles += cost;
+                                self.pipe.post(tim, timing::Out::Next);
                                 executed += 1;
                                 if !self.rpts_continue() {
                                     self.rpts = Rpts::Off;
@@ -783,7 +873,7 @@ impl Cpu {
             }
         };
         self.pc = pc;
-        self.cycles += cycles;
+        self.cycles = self.pipe.cycles();
         self.instructions += executed;
         stop
     }

@@ -1,0 +1,1345 @@
+//! Pipeline timing: what each instruction really costs on the TMS320C40 (H1 cycles).
+//!
+//! # The model
+//! The C4x pipeline has four stages, F (fetch), D (decode and address generation,
+//! including every ARn/SP update of indirect addressing and the stack), R (operand reads)
+//! and E (execution, register writes, memory writes); one instruction per stage, in
+//! order, and a stalled stage holds every stage behind it (reference timing §2.1, §2.2).
+//! The executor runs each instruction's semantics at once; this module schedules the same
+//! instruction through the four stages **in program order**: for instruction *i*
+//!
+//! ```text
+//! F starts  when i−1 left F (= entered D)          fetch: RAM slot / cache / bus (+waits)
+//! D starts  ≥ F done + 1, ≥ i−1 entered R,           ≥ the register interlocks' release
+//! R starts  ≥ D + 1,      ≥ i−1 entered E             reads: RAM slots / bus (+waits)
+//! E starts  ≥ R done + 1, ≥ i−1 left E                writes: RAM slots / bus (+waits)
+//! ```
+//!
+//! Memory resources are reserved per cycle in small occupancy windows: each on-chip RAM
+//! block takes 2 accesses a cycle, each external bus (and the peripheral bus) one access
+//! at a time for `1 + wait` cycles. Older instructions are scheduled first, so they win
+//! every conflict with younger ones — the E > R > D > F priority of the guide — except
+//! that a younger access that is *earlier in time* can use a free gap before an older
+//! one (a fetch that fits in before a read). What is not modelled: a younger multi-cycle
+//! fetch that has already started blocking an older instruction's later access (the
+//! model lets the older one go first; the total bus time is the same), DMA.
+//!
+//! # Counting
+//! [`Cpu::cycles`](super::Cpu::cycles) is the cycle in which the last step's E stage
+//! ended, counted so that a straight line of n single-cycle instructions from a fresh CPU
+//! ends at n (the "total" of reference §2.7: from the first instruction's E to the last
+//! one's, inclusive). A transfer that empties the pipeline (standard branch, call,
+//! return, trap, RPTS/RPTB set-up) is charged its refill at once: after a standard
+//! branch `cycles` is 3 past its E, and the first instruction at the target then costs
+//! 1. An interrupt entry is charged likewise: the entry step ends 1 before the ISR's
+//! first E.
+//!
+//! # Rules
+//! Every rule is a row of [`RULES`] (id, value, source, and whether the C4x guide itself
+//! confirms it). [`Cpu::rule_cycles`](super::Cpu::rule_cycles) reports per rule the
+//! cycles it contributed since the counters were last cleared; the counters are plain
+//! array increments on the paths that add cycles (the conflict-free path adds none).
+
+use crate::bus::{AccessKind, AccessTiming, Bus, Port};
+use crate::isa::{Ind, Instr, Op, PSrc, Src};
+use crate::regs::St;
+
+/// How far a rule is confirmed by the sources.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Confirmation {
+    /// Read in the TMS320C4x User's Guide (SPRU063) or the C40 data sheet.
+    C4xGuide,
+    /// Read only in the TMS320C3x User's Guide (SPRU031), whose pipeline is the C4x's
+    /// predecessor; not contradicted by any C4x source reached.
+    C3xGuideOnly,
+    /// Only secondary evidence: a textbook paraphrasing the C4x guide, GCC's c4x back
+    /// end, MAME's C3x core.
+    Secondary,
+    /// Not documented in any source reached: the model's decision, argued in the row.
+    Decision,
+}
+
+/// One timing rule of the model.
+#[derive(Clone, Copy, Debug)]
+pub struct TimingRule {
+    pub id: RuleId,
+    /// Short stable name (report key).
+    pub name: &'static str,
+    pub description: &'static str,
+    /// The value the model uses, in H1 cycles.
+    pub cycles: &'static str,
+    /// Where it comes from (reference `c4x-timing-and-peripherals.md` section / guide
+    /// page).
+    pub source: &'static str,
+    pub confirmed: Confirmation,
+}
+
+/// Rule identifiers: the index of the rule's row in [`RULES`] and of its counter.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+#[repr(u8)]
+pub enum RuleId {
+    Base = 0,
+    StdTaken,
+    StdNotTaken,
+    Trap,
+    RptsSetup,
+    RptbSetup,
+    Delayed,
+    Annulled,
+    RegConflict,
+    RegLda,
+    RegReadModify,
+    RamDual,
+    FetchWait,
+    DataWait,
+    BusSerial,
+    IrqEntry,
+    Idle,
+    RptsRepeat,
+    RptbLoop,
+    ICache,
+    ICacheControl,
+    StdNoPrefetch,
+    IrqHold,
+    Iack,
+}
+
+/// Number of rules (counters).
+pub const N_RULES: usize = RuleId::Iack as usize + 1;
+
+use Confirmation::*;
+
+/// Every timing rule of the model, indexed by [`RuleId`].
+pub const RULES: &[TimingRule] = &[
+    TimingRule {
+        id: RuleId::Base,
+        name: "base",
+        description: "every instruction, and every RPTS repetition, takes one cycle in each stage when nothing conflicts (arithmetic, logic, loads, stores, parallel and 3-operand forms, MPYx, FIX/FLOAT, RCPF/RSQRF, TOIEEE/FRIEEE, LDA/LDPK/LDEP/LDPE, NOP, IACK, IDLE, SWI)",
+        cycles: "1",
+        source: "reference §3 (textbook S7-49: instruction times assume no conflicts; C40 data sheet S4/S5: one-cycle IEEE conversion, RCPF/RSQRF); C3x guide §8.1 one execution per cycle",
+        confirmed: Secondary,
+    },
+    TimingRule {
+        id: RuleId::StdTaken,
+        name: "flow.standard",
+        description: "standard (non-delayed) transfer that is taken — BR, Bcond, CALL, CALLcond, DBcond, RETScond, RETIcond: the pipeline is emptied, the target is fetched after the transfer's E",
+        cycles: "4 (1 + 3 refill)",
+        source: "C3x guide §7.2 p.7-9 (standard branches empty the pipeline, 4 cycles; repeats, calls, returns, traps in the class), Bcond page p.13-? 'Cycles 4' (reference S3-537); reference §2.3, T2",
+        confirmed: C3xGuideOnly,
+    },
+    TimingRule {
+        id: RuleId::StdNotTaken,
+        name: "flow.standard.not_taken",
+        description: "standard conditional transfer whose condition is false (Bcond, CALLcond, DBcond, RETScond, RETIcond): costs the same 4 cycles. Decision for reference Q5: the guide gives Bcond one cycle count (4) with no taken/not-taken split, and the decode unit empties the pipeline when it sees a standard branch, before E evaluates the condition; MAME's 1-cycle not-taken branch is not TI's",
+        cycles: "4 (1 + 3)",
+        source: "C3x guide Bcond page 'Cycles 4' (reference S3-537) + §7.2; MAME differs (reference §11)",
+        confirmed: Decision,
+    },
+    TimingRule {
+        id: RuleId::Trap,
+        name: "flow.trap",
+        description: "TRAPcond N, taken or not (the guide's single count): push, vector read, refill",
+        cycles: "5 (1 + 4)",
+        source: "C3x guide TRAPcond page p.13-243 'Cycles 5' (read in this pass); MAME: 4 + 1 conditional (reference §11)",
+        confirmed: C3xGuideOnly,
+    },
+    TimingRule {
+        id: RuleId::RptsSetup,
+        name: "flow.rpts",
+        description: "RPTS: a standard-class transfer (4 cycles), then the next instruction is fetched once",
+        cycles: "4 (1 + 3)",
+        source: "C3x guide §7.2 (repeats in the standard class); reference §2.6, T10",
+        confirmed: C3xGuideOnly,
+    },
+    TimingRule {
+        id: RuleId::RptbSetup,
+        name: "flow.rptb",
+        description: "RPTB (standard form): 4-cycle set-up; RPTBD is delayed (1 + 3 slots)",
+        cycles: "4 (1 + 3)",
+        source: "C3x guide §7.2 (repeats in the standard class); reference §2.6, T11",
+        confirmed: C3xGuideOnly,
+    },
+    TimingRule {
+        id: RuleId::Delayed,
+        name: "flow.delayed",
+        description: "delayed transfers — BRD, BcondD, DBcondD, LAJ, LAJcond, LATcond, RETIcondD, RPTBD: the three following instructions execute, the target is fetched right after the third; the transfer itself costs one cycle",
+        cycles: "1 (+0)",
+        source: "C3x guide §7.2 p.7-9 and Example 8-2 (reference S3-193, S3-539, S3-542, T3); C4x forms: GCC c4x.md (S11)",
+        confirmed: C3xGuideOnly,
+    },
+    TimingRule {
+        id: RuleId::Annulled,
+        name: "flow.annulled",
+        description: "BcondAT/BcondAF whose slots are annulled: the three slots still occupy their cycles as no-ops (the annul decision is made when the branch is in E, after the slots entered the pipeline). The executor skips them without their effects",
+        cycles: "+3 (1 per annulled slot)",
+        source: "reference §2.3 / T4 [U]; GCC c4x.md annul notes (S11)",
+        confirmed: Decision,
+    },
+    TimingRule {
+        id: RuleId::RegConflict,
+        name: "reg.write_then_address",
+        description: "an instruction writes (in E) a register of a group used for address generation and one of the next two instructions uses a register of that group in D: that D waits until the cycle after the write's E (2 stalls when adjacent, 1 with one instruction between). Groups: AR0–AR7/IR0/IR1/BK; DP; SP",
+        cycles: "+2 adjacent, +1 at distance 2",
+        source: "C3x guide §8.2.2 p.8-6 (groups; 'until the instruction execution is completed'), reference §2.4, T5, T6; GCC's per-register model differs",
+        confirmed: C3xGuideOnly,
+    },
+    TimingRule {
+        id: RuleId::RegLda,
+        name: "reg.lda",
+        description: "LDA (C4x) writes its address register one stage early (end of R): an immediately following user waits 1 cycle, none at distance 2",
+        cycles: "+1 adjacent",
+        source: "GCC c4x.c c4x_adjust_cost (LDA set→use cost 2), reference §2.4, T7 [U]",
+        confirmed: Secondary,
+    },
+    TimingRule {
+        id: RuleId::RegReadModify,
+        name: "reg.read_then_modify",
+        description: "an instruction reads an address-group register as data in E and the next instruction modifies the same register in D (indirect update, PUSH/POP SP): the D waits until that E",
+        cycles: "+1 adjacent",
+        source: "GCC c4x.c c4x_adjust_cost (READ cost 2), reference §2.4 [U]",
+        confirmed: Secondary,
+    },
+    TimingRule {
+        id: RuleId::RamDual,
+        name: "mem.ram_dual_access",
+        description: "each on-chip RAM block serves 2 accesses per cycle (fetch, reads, writes, interrupt vector/push); a third waits a cycle, the lower-priority stage losing (E > R > F)",
+        cycles: "+1 per cycle waited",
+        source: "C40 data sheet (dual-access RAM, S4); textbook S7-53 Examples 1.3/1.4 (reference T8, T9)",
+        confirmed: Secondary,
+    },
+    TimingRule {
+        id: RuleId::FetchWait,
+        name: "mem.fetch_wait",
+        description: "a program fetch that goes to an external or peripheral bus (cache miss, cache disabled) takes 1 + W cycles, W from the bus timing view (STRB wait-state fields, RDY); everything behind F waits",
+        cycles: "+W",
+        source: "reference §3 'wait states add directly', §4.3 [D]; W from Bus::access_timing",
+        confirmed: Decision,
+    },
+    TimingRule {
+        id: RuleId::DataWait,
+        name: "mem.data_wait",
+        description: "a data read (R), write (E), IACK dummy read or interrupt-entry push/vector read on an external or peripheral bus takes 1 + W cycles",
+        cycles: "+W",
+        source: "reference §3, §4.3, T12 [D]; W from Bus::access_timing",
+        confirmed: Decision,
+    },
+    TimingRule {
+        id: RuleId::BusSerial,
+        name: "mem.bus_one_per_cycle",
+        description: "each external bus (local, global) and the peripheral bus carries one access at a time: two external operands of one instruction on the same bus, or a fetch and a data access on the same bus, are serialised (one on the global and one on the local bus overlap)",
+        cycles: "+1 + W per access waited for",
+        source: "C40 data sheet: one word per cycle per bus (S4); reference §2.5, §4.3 [D]",
+        confirmed: Decision,
+    },
+    TimingRule {
+        id: RuleId::IrqEntry,
+        name: "irq.latency",
+        description: "interrupt entry: acknowledged at a fetch boundary (the fetch slot of the instruction that becomes the return address), the ISR's first instruction executes (E) 8 cycles later when the vector table and stack are zero-wait; wait states of the vector read and the push add",
+        cycles: "8 from acknowledge to the ISR's first E",
+        source: "C4x guide p.7-20 (PDF p.187, S1-187: at least 8 cycles from acknowledge to the first ISR instruction), reference §6.5, §6.6, T13",
+        confirmed: C4xGuide,
+    },
+    TimingRule {
+        id: RuleId::Idle,
+        name: "idle",
+        description: "cycles spent halted by IDLE (time advanced by the chip while no interrupt wakes the CPU)",
+        cycles: "as elapsed",
+        source: "reference §2.6 [E]",
+        confirmed: Secondary,
+    },
+    TimingRule {
+        id: RuleId::RptsRepeat,
+        name: "flow.rpts.repeat",
+        description: "each RPTS repetition: the held instruction re-enters D without a fetch, one cycle per repetition when conflict-free; no interrupt is taken inside",
+        cycles: "1 per repetition (in base)",
+        source: "C3x guide p.7-? RPTS (fetched once), C4x guide p.7-20 (no interrupts during RPTS); reference §2.6, T10",
+        confirmed: C3xGuideOnly,
+    },
+    TimingRule {
+        id: RuleId::RptbLoop,
+        name: "flow.rptb.loop",
+        description: "RPTB block end: the fetch after RE goes to RS with no extra cycle",
+        cycles: "0",
+        source: "reference §2.6 (MAME, C3x behaviour) [D], T11",
+        confirmed: Secondary,
+    },
+    TimingRule {
+        id: RuleId::ICache,
+        name: "icache",
+        description: "the 128-word instruction cache: 4 segments of 32 words, a 27-bit segment address per segment, a present bit per word, LRU replacement of whole segments (a segment miss clears the segment's present bits and loads the one word; a word miss loads the word). Only fetches from external memory use it; a hit needs no bus cycle. On-chip RAM and the peripheral space are not cached",
+        cycles: "hit: no bus access; miss: the external fetch",
+        source: "C4x guide §4.3.1 p.4-10 (PDF p.91: 128 words, four 32-word segments, 27-bit SSA, P flags, LRU); algorithm: C3x guide §4.3.2 p.4-21 and textbook S7 p.17 (C4x)",
+        confirmed: C4xGuide,
+    },
+    TimingRule {
+        id: RuleId::ICacheControl,
+        name: "icache.control",
+        description: "ST.CE = 0: cache disabled (every external fetch goes to the bus, the cache is not touched; CE = 0 after reset). ST.CF = 1: frozen (hits are served, misses go to the bus, nothing is loaded or reordered). Writing ST.CC = 1 clears every present bit; CC always reads 0",
+        cycles: "—",
+        source: "ST masks CF 0x400, CE 0x800, CC 0x1000 (RTEMS, reference §2.5); semantics as the C3x guide's cache-control bits (§4.3.3), not read in this pass",
+        confirmed: Decision,
+    },
+    TimingRule {
+        id: RuleId::StdNoPrefetch,
+        name: "flow.standard.no_prefetch",
+        description: "after a standard transfer the words following it are not fetched (no bus traffic, no cache update) until the target fetch (reference Q6)",
+        cycles: "—",
+        source: "reference T2 table (fetch column empty after BR) [D]; Q6 open",
+        confirmed: Decision,
+    },
+    TimingRule {
+        id: RuleId::IrqHold,
+        name: "irq.hold",
+        description: "no interrupt is acknowledged inside the three slots of a delayed transfer nor from RPTS to its last repetition; it waits for the next fetch boundary",
+        cycles: "as the held instructions take",
+        source: "C4x guide p.7-20 (PDF p.187, S1-187)",
+        confirmed: C4xGuide,
+    },
+    TimingRule {
+        id: RuleId::Iack,
+        name: "iack",
+        description: "IACK: one cycle; its dummy read of an external operand address is a data access in R (1 + W, counted under mem.data_wait)",
+        cycles: "1 + W",
+        source: "C4x guide p.7-20 (PDF p.187: IACK drives the pin, dummy read if external) [V]; cost [U] reference §6.7",
+        confirmed: Decision,
+    },
+];
+
+/// The counters' row for `id`.
+#[inline]
+pub fn rule(id: RuleId) -> &'static TimingRule {
+    &RULES[id as usize]
+}
+
+// ------------------------------------------------------------------ static info
+
+/// Registers of the address-generation interlock, one bit each.
+mod rb {
+    pub const AR_ALL: u16 = 0x00FF;
+    pub const IR0: u16 = 1 << 8;
+    pub const IR1: u16 = 1 << 9;
+    pub const BK: u16 = 1 << 10;
+    pub const DP: u16 = 1 << 11;
+    pub const SP: u16 = 1 << 12;
+    /// Group 1 of the C3x guide §8.2.2: AR0–AR7, IR0, IR1, BK.
+    pub const GROUP1: u16 = AR_ALL | IR0 | IR1 | BK;
+}
+
+/// Bit of register number `r` in the interlock masks (0 when it is not one of them).
+#[inline]
+const fn reg_bit(r: u8) -> u16 {
+    match r & 31 {
+        8..=15 => 1 << ((r & 31) - 8),
+        0x10 => rb::DP,
+        0x11 => rb::IR0,
+        0x12 => rb::IR1,
+        0x13 => rb::BK,
+        0x14 => rb::SP,
+        _ => 0,
+    }
+}
+
+/// A written register's bit expanded to its group (the C3x guide's group rule).
+#[inline]
+const fn group_of(bits: u16) -> u16 {
+    let mut g = 0;
+    if bits & rb::GROUP1 != 0 {
+        g |= rb::GROUP1;
+    }
+    g | (bits & (rb::DP | rb::SP))
+}
+
+/// Timing class of an instruction.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub(crate) enum Kind {
+    #[default]
+    Normal,
+    /// Standard transfer: BR, Bcond, CALL, CALLcond, DBcond, RETScond, RETIcond.
+    Std,
+    /// RPTB (standard form).
+    Rptb,
+    /// RPTS.
+    Rpts,
+    /// TRAPcond.
+    Trap,
+    /// Any delayed transfer (annulled ones report `Flow::skip`).
+    Delayed,
+}
+
+/// What the pipeline needs to know of an instruction, computed once per decode-cache
+/// fill.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub(crate) struct Static {
+    /// Registers the D stage reads to form addresses.
+    pub use_: u16,
+    /// Registers the D stage modifies (indirect updates, SP of stack operations).
+    pub modm: u16,
+    /// Registers written in E, expanded to their groups.
+    pub def: u16,
+    /// Address-group registers read as data in E.
+    pub rd: u16,
+    /// `def` is written at the end of R (LDA), not in E.
+    pub early: bool,
+    pub kind: Kind,
+}
+
+#[inline]
+fn ind_use(i: Ind) -> (u16, u16) {
+    let ar = 1u16 << (i.ar & 7);
+    let mode = i.mode & 0x1F;
+    let mut u = ar;
+    match mode {
+        0x08..=0x0F | 0x19 => u |= rb::IR0,
+        0x10..=0x17 => u |= rb::IR1,
+        _ => {}
+    }
+    if matches!(mode, 0x06 | 0x07 | 0x0E | 0x0F | 0x16 | 0x17) {
+        u |= rb::BK;
+    }
+    // Modes 0/1 (and 8/9, 0x10/0x11) form ARn ± d without update; 0x18 is *ARn.
+    let modifies = !matches!(mode & 7, 0 | 1) && mode != 0x18 || mode == 0x19;
+    let modifies = modifies && mode < 0x1A;
+    (u, if modifies { ar } else { 0 })
+}
+
+#[inline]
+fn src_use(s: Src) -> (u16, u16, u16) {
+    match s {
+        Src::Direct(_) => (rb::DP, 0, 0),
+        Src::Ind(i) => {
+            let (u, m) = ind_use(i);
+            (u, m, 0)
+        }
+        Src::Reg(r) => (0, 0, reg_bit(r)),
+        _ => (0, 0, 0),
+    }
+}
+
+#[inline]
+fn psrc_use(s: PSrc) -> (u16, u16, u16) {
+    match s {
+        PSrc::Ind(i) => {
+            let (u, m) = ind_use(i);
+            (u, m, 0)
+        }
+        PSrc::Reg(r) => (0, 0, reg_bit(r)),
+    }
+}
+
+impl Static {
+    /// The static timing facts of `i`.
+    pub(crate) fn of(i: &Instr) -> Static {
+        let mut s = Static::default();
+        let add = |(u, m, r): (u16, u16, u16), s: &mut Static| {
+            s.use_ |= u;
+            s.modm |= m;
+            s.rd |= r;
+        };
+        let mut def = 0u16;
+        match *i {
+            Instr::Gen { op, src, dst } => {
+                add(src_use(src), &mut s);
+                match op {
+                    Op::PUSH | Op::PUSHF => {
+                        s.use_ |= rb::SP;
+                        s.modm |= rb::SP;
+                        s.rd |= reg_bit(dst);
+                    }
+                    Op::POP | Op::POPF => {
+                        s.use_ |= rb::SP;
+                        s.modm |= rb::SP;
+                        def |= reg_bit(dst);
+                    }
+                    Op::NOP | Op::IACK | Op::IDLE | Op::IDLE2 | Op::SWI | Op::RPTS => {
+                        if op == Op::RPTS {
+                            s.kind = Kind::Rpts;
+                        }
+                    }
+                    Op::CMPI | Op::TSTB | Op::CMPF => s.rd |= reg_bit(dst),
+                    Op::LDA => {
+                        def |= reg_bit(dst);
+                        s.early = true;
+                    }
+                    Op::LDI | Op::LDII | Op::LDF | Op::LDFI | Op::LDPK | Op::LDHI | Op::SIGI
+                    | Op::ABSI | Op::NEGI | Op::NEGB | Op::NOT | Op::FIX | Op::FLOAT => {
+                        def |= reg_bit(dst)
+                    }
+                    _ => {
+                        // dst OP src → dst: read and written in E.
+                        s.rd |= reg_bit(dst);
+                        def |= reg_bit(dst);
+                    }
+                }
+            }
+            Instr::Store { src, dst, .. } => {
+                add(src_use(dst), &mut s);
+                s.rd |= reg_bit(src);
+            }
+            Instr::StoreImm { dst, .. } => add(src_use(dst), &mut s),
+            Instr::Tri { op, src1, src2, dst, .. } => {
+                add(src_use(src1), &mut s);
+                add(src_use(src2), &mut s);
+                if !matches!(op, Op::CMPI3 | Op::CMPF3 | Op::TSTB3) {
+                    def |= reg_bit(dst);
+                }
+            }
+            Instr::CondLoad { src, dst, .. } => {
+                add(src_use(src), &mut s);
+                def |= reg_bit(dst);
+            }
+            Instr::ParStore { src1, src2, dst1, src3, dst2, .. } => {
+                add(src_use(Src::Ind(src2)), &mut s);
+                add(src_use(Src::Ind(dst2)), &mut s);
+                if let Some(r) = src1 {
+                    s.rd |= reg_bit(r);
+                }
+                s.rd |= reg_bit(src3);
+                def |= reg_bit(dst1);
+            }
+            Instr::ParLoad { src_a, dst_a, src_b, dst_b, .. } => {
+                add(src_use(Src::Ind(src_a)), &mut s);
+                add(src_use(Src::Ind(src_b)), &mut s);
+                def |= reg_bit(dst_a) | reg_bit(dst_b);
+            }
+            Instr::ParStore2 { src_a, dst_a, src_b, dst_b, .. } => {
+                add(src_use(Src::Ind(dst_a)), &mut s);
+                add(src_use(Src::Ind(dst_b)), &mut s);
+                s.rd |= reg_bit(src_a) | reg_bit(src_b);
+            }
+            Instr::ParMpy { ma, mb, aa, ab, d1, d2, .. } => {
+                for p in [ma, mb, aa, ab] {
+                    add(psrc_use(p), &mut s);
+                }
+                def |= reg_bit(d1) | reg_bit(d2);
+            }
+            Instr::Branch { op, .. } => {
+                s.kind = match op {
+                    Op::BR | Op::Bcond | Op::CALL | Op::CALLcond => Kind::Std,
+                    Op::RPTB => Kind::Rptb,
+                    _ => Kind::Delayed,
+                };
+                if matches!(op, Op::CALL | Op::CALLcond) {
+                    s.use_ |= rb::SP;
+                    s.modm |= rb::SP;
+                }
+            }
+            Instr::DecBranch { op, ar, .. } => {
+                // The AR decrement is address-unit work in D.
+                let b = 1u16 << (ar & 7);
+                s.use_ |= b;
+                s.modm |= b;
+                s.kind = if op == Op::DBcond { Kind::Std } else { Kind::Delayed };
+            }
+            Instr::Trap { op, .. } => {
+                s.kind = if op == Op::TRAPcond { Kind::Trap } else { Kind::Delayed };
+                if op == Op::TRAPcond {
+                    s.use_ |= rb::SP;
+                    s.modm |= rb::SP;
+                }
+            }
+            Instr::Return { op, .. } => {
+                s.kind = if op == Op::RETIcondD { Kind::Delayed } else { Kind::Std };
+                s.use_ |= rb::SP;
+                s.modm |= rb::SP;
+            }
+            Instr::Ldep { dst, .. } => def |= reg_bit(dst),
+            Instr::Ldpe { src, .. } => s.rd |= reg_bit(src),
+            Instr::Plain { .. } => {}
+        }
+        s.def = group_of(def);
+        s
+    }
+}
+
+// ------------------------------------------------------------------ resources
+
+/// Index of a resource window.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[repr(u8)]
+pub(crate) enum Res {
+    Ram0 = 0,
+    Ram1 = 1,
+    Local = 2,
+    Global = 3,
+    Periph = 4,
+    /// On-chip, no contention modelled (boot ROM).
+    None = 5,
+}
+
+#[inline]
+fn res_of(p: Port) -> Res {
+    match p {
+        Port::Ram0 => Res::Ram0,
+        Port::Ram1 => Res::Ram1,
+        Port::Local(_) => Res::Local,
+        Port::Global(_) => Res::Global,
+        Port::Peripheral => Res::Periph,
+        Port::Rom => Res::None,
+    }
+}
+
+/// Occupancy of one resource over 128 cycles from `base`: bit k of `m1` = at least one
+/// access in cycle base+k, of `m2` = a second one (RAM blocks only; `m2 ⊆ m1`).
+#[derive(Clone, Copy, Debug, Default)]
+struct Window {
+    base: u64,
+    m1: u128,
+    m2: u128,
+}
+
+impl Window {
+    /// Make cycle `t` addressable, dropping history before `floor` only (no future query
+    /// is below it). A span beyond the window (a stall of > ~100 cycles) forgets the
+    /// oldest entries: an approximation that only matters for such stalls.
+    #[inline(always)]
+    fn fit(&mut self, t: u64, floor: u64) -> u32 {
+        let k = t.wrapping_sub(self.base);
+        if k < 120 {
+            return k as u32;
+        }
+        self.refit(t, floor)
+    }
+
+    #[cold]
+    #[inline(never)]
+    fn refit(&mut self, t: u64, floor: u64) -> u32 {
+        if t < self.base {
+            // Only after a rebase of the whole pipeline: start afresh.
+            *self = Window { base: t, m1: 0, m2: 0 };
+            return 0;
+        }
+        let want = t - 64;
+        let nb = if floor > self.base { floor.min(want).max(t.saturating_sub(119)) } else { t.saturating_sub(119) };
+        let nb = nb.max(self.base);
+        let sh = nb - self.base;
+        if sh >= 128 {
+            self.m1 = 0;
+            self.m2 = 0;
+        } else {
+            self.m1 >>= sh;
+            self.m2 >>= sh;
+        }
+        self.base = nb;
+        (t - nb) as u32
+    }
+
+    /// First cycle ≥ t with room for `n` (1 or 2) more RAM accesses; books them.
+    #[inline(always)]
+    fn take_ram(&mut self, t: u64, n: u32, floor: u64) -> u64 {
+        let k = self.fit(t, floor);
+        let busy = if n == 1 { self.m2 } else { self.m1 };
+        let free = !(busy >> k);
+        let k2 = k + free.trailing_zeros();
+        if k2 >= 124 {
+            return self.take_ram_far(t + (k2 - k) as u64, n, floor);
+        }
+        let bit = 1u128 << k2;
+        if n == 1 {
+            if self.m1 & bit != 0 {
+                self.m2 |= bit;
+            } else {
+                self.m1 |= bit;
+            }
+        } else {
+            self.m1 |= bit;
+            self.m2 |= bit;
+        }
+        self.base + k2 as u64
+    }
+
+    #[cold]
+    fn take_ram_far(&mut self, t: u64, n: u32, floor: u64) -> u64 {
+        self.refit(t, floor);
+        self.take_ram(t, n, floor)
+    }
+
+    /// Room for `n` RAM accesses at exactly cycle t?
+    #[inline(always)]
+    fn ram_room(&mut self, t: u64, n: u32, floor: u64) -> bool {
+        let k = self.fit(t, floor);
+        let busy = if n == 1 { self.m2 } else { self.m1 };
+        (busy >> k) & 1 == 0
+    }
+
+    /// First cycle s ≥ t such that cycles s..s+d are free on a one-access resource;
+    /// books them and returns s.
+    #[inline(always)]
+    fn take_bus(&mut self, t: u64, d: u32, floor: u64) -> u64 {
+        let d = d.clamp(1, 64);
+        let mut s = t;
+        loop {
+            let k = self.fit(s, floor);
+            if k + d >= 126 {
+                self.refit(s + d as u64 + 8, floor);
+                continue;
+            }
+            let run = if d >= 128 { u128::MAX } else { (1u128 << d) - 1 };
+            let occ = (self.m1 >> k) & run;
+            if occ == 0 {
+                self.m1 |= run << k;
+                return self.base + k as u64;
+            }
+            // Skip past the last busy cycle inside the run.
+            let last = 127 - occ.leading_zeros();
+            s = self.base + (k + last + 1) as u64;
+        }
+    }
+}
+
+// ------------------------------------------------------------------ instruction cache
+
+/// The C4x instruction cache (see [`RuleId::ICache`]).
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct ICache {
+    /// Segment addresses (pc >> 5); `u32::MAX` = never loaded.
+    tag: [u32; 4],
+    /// Present bits, bit w = word w of the segment.
+    present: [u32; 4],
+    /// LRU stack: `lru[0]` most recently used segment … `lru[3]` least.
+    lru: [u8; 4],
+}
+
+impl Default for ICache {
+    fn default() -> Self {
+        ICache { tag: [u32::MAX; 4], present: [0; 4], lru: [0, 1, 2, 3] }
+    }
+}
+
+impl ICache {
+    /// Fetch of external word `pc` with the cache enabled: true on a hit. Updates
+    /// contents and LRU order unless `frozen`.
+    #[inline(always)]
+    fn fetch(&mut self, pc: u32, frozen: bool) -> bool {
+        let seg = pc >> 5;
+        let bit = 1u32 << (pc & 31);
+        let m = self.lru[0] as usize & 3;
+        if self.tag[m] == seg && self.present[m] & bit != 0 {
+            return true;
+        }
+        self.fetch_slow(seg, bit, frozen)
+    }
+
+    #[inline(never)]
+    fn fetch_slow(&mut self, seg: u32, bit: u32, frozen: bool) -> bool {
+        let hit_seg = (0..4).find(|&s| self.tag[s] == seg);
+        match hit_seg {
+            Some(s) if self.present[s] & bit != 0 => {
+                if !frozen {
+                    self.touch(s as u8);
+                }
+                true
+            }
+            Some(s) => {
+                // Word (subsegment) miss.
+                if !frozen {
+                    self.present[s] |= bit;
+                    self.touch(s as u8);
+                }
+                false
+            }
+            None => {
+                // Segment miss: the LRU segment is replaced.
+                if !frozen {
+                    let s = self.lru[3] as usize & 3;
+                    self.tag[s] = seg;
+                    self.present[s] = bit;
+                    self.touch(s as u8);
+                }
+                false
+            }
+        }
+    }
+
+    fn touch(&mut self, s: u8) {
+        let pos = self.lru.iter().position(|&x| x == s).unwrap_or(3);
+        let mut k = pos;
+        while k > 0 {
+            self.lru[k] = self.lru[k - 1];
+            k -= 1;
+        }
+        self.lru[0] = s;
+    }
+
+    /// ST.CC: every present bit cleared.
+    pub(crate) fn clear(&mut self) {
+        self.present = [0; 4];
+    }
+
+    /// Words present (tests, debuggers).
+    pub(crate) fn words(&self) -> u32 {
+        self.present.iter().map(|p| p.count_ones()).sum()
+    }
+}
+
+// ------------------------------------------------------------------ the pipeline
+
+/// Internal time origin: stage times are `cycles + T0`, so that the pipeline fill before
+/// cycle 0 needs no negative numbers.
+pub(crate) const T0: u64 = 16;
+
+/// One external (or peripheral) access noted during execution.
+#[derive(Clone, Copy, Debug, Default)]
+struct Ext {
+    res: u8,
+    write: bool,
+    /// 1 + wait states.
+    dur: u32,
+}
+
+/// Interlock history of one earlier instruction.
+#[derive(Clone, Copy, Debug, Default)]
+struct Hist {
+    def: u16,
+    rd: u16,
+    early: bool,
+    /// Its R start (+1 = when an early write is usable) and E end.
+    be: u64,
+    le: u64,
+}
+
+/// The pipeline state carried from one instruction to the next.
+#[derive(Clone, Debug)]
+pub(crate) struct Pipe {
+    /// Stage starts of the last scheduled instruction (internal time): D, R, E; and the
+    /// end of its E (including any refill charged to it).
+    pub bd: u64,
+    pub br: u64,
+    pub be: u64,
+    pub le: u64,
+    /// Lower bound of every future resource query (the current instruction's F slot).
+    floor: u64,
+    win: [Window; 5],
+    /// i−1, i−2.
+    hist: [Hist; 2],
+    /// `hist[0].def | hist[1].def`, for the one-AND interlock test.
+    def_or: u16,
+    pub icache: ICache,
+    // The instruction in flight (between `pre` and `post`):
+    /// D start and the earliest R start.
+    cur_bd: u64,
+    cur_br: u64,
+    /// Its D push by the fetch and by interlocks (for attribution), with the fetch's
+    /// wait states and the rule of the rest of the fetch delay.
+    push_fetch: u64,
+    push_reg: u64,
+    rule_reg: RuleId,
+    f_wait: u64,
+    f_rule: RuleId,
+    /// Delays of the data stages (latest first), valid after `data_stages`.
+    stage_causes: [(RuleId, u64); 6],
+    /// On-chip RAM accesses, 4 byte counters: reads block 0, block 1, writes block 0, 1.
+    ram: u32,
+    n_ext: u8,
+    ext: [Ext; 4],
+    /// The cycle handed to `Bus::set_now` for this instruction's R accesses.
+    now_r: u64,
+    pub counters: [u64; N_RULES],
+    /// `Cpu::instructions` when the counters were last cleared (base = the difference).
+    pub counted_base_from: u64,
+}
+
+impl Default for Pipe {
+    fn default() -> Self {
+        let mut p = Pipe {
+            bd: 0,
+            br: 0,
+            be: 0,
+            le: 0,
+            floor: 0,
+            win: [Window::default(); 5],
+            hist: [Hist::default(); 2],
+            def_or: 0,
+            icache: ICache::default(),
+            cur_bd: 0,
+            cur_br: 0,
+            push_fetch: 0,
+            push_reg: 0,
+            rule_reg: RuleId::RegConflict,
+            f_wait: 0,
+            f_rule: RuleId::BusSerial,
+            stage_causes: [(RuleId::DataWait, 0); 6],
+            ram: 0,
+            n_ext: 0,
+            ext: [Ext::default(); 4],
+            now_r: 0,
+            counters: [0; N_RULES],
+            counted_base_from: 0,
+        };
+        p.restart(0);
+        p
+    }
+}
+
+/// What flowed out of an executed instruction, as the timing sees it.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) enum Out {
+    /// Fell through (or a delayed transfer, or RPTB end-of-block).
+    Next,
+    /// A standard transfer happened: refill.
+    RefillTaken,
+    /// A standard conditional transfer was not taken: refill all the same.
+    RefillNotTaken,
+    /// Delayed branch whose slots were annulled.
+    Annulled,
+}
+
+/// The timing outcome of an instruction of class `kind` that ended with flow kind
+/// `flow` (`super::FLOW_*`).
+#[inline(always)]
+pub(crate) fn out_of(kind: Kind, flow: u64) -> Out {
+    match kind {
+        Kind::Normal => Out::Next,
+        Kind::Delayed => {
+            if flow == super::FLOW_SKIP {
+                Out::Annulled
+            } else {
+                Out::Next
+            }
+        }
+        Kind::Std => {
+            if flow == super::FLOW_NEXT {
+                Out::RefillNotTaken
+            } else {
+                Out::RefillTaken
+            }
+        }
+        Kind::Rpts | Kind::Rptb | Kind::Trap => Out::RefillTaken,
+    }
+}
+
+impl Pipe {
+    /// An empty pipeline whose next fetch is at cycle `cycles − 2` (as after a refill
+    /// ending at `cycles`): a fresh CPU, a reset, time advanced from outside.
+    pub(crate) fn restart(&mut self, cycles: u64) {
+        let l = cycles + T0 - 3;
+        self.flush_after(l);
+        self.hist = [Hist::default(); 2];
+        self.def_or = 0;
+        self.win = [Window { base: l, m1: 0, m2: 0 }; 5];
+        self.floor = l;
+    }
+
+    /// Pipeline emptied by an instruction whose E ended at `l`: the next fetch is at
+    /// l+1, its E at l+4; `le` = l+3 charges the refill to that instruction.
+    #[inline(always)]
+    fn flush_after(&mut self, l: u64) {
+        self.bd = l + 1;
+        self.br = l + 2;
+        self.be = l + 3;
+        self.le = l + 3;
+    }
+
+    /// `cycles` in H1 cycles.
+    #[inline(always)]
+    pub(crate) fn cycles(&self) -> u64 {
+        self.le - T0
+    }
+
+    /// The F slot of the next instruction (cycles): where an interrupt is acknowledged.
+    #[inline(always)]
+    pub(crate) fn next_fetch_cycle(&self) -> u64 {
+        self.bd - T0
+    }
+
+    #[inline(always)]
+    fn count(&mut self, r: RuleId, n: u64) {
+        self.counters[r as usize] += n;
+    }
+
+    // ------------------------------------------------------------ per instruction
+
+    /// Schedule F and D of the instruction at `pc` (fetched from memory unless
+    /// `fetched` is false: an RPTS repetition) and open its access record.
+    #[inline(always)]
+    pub(crate) fn pre<B: Bus>(&mut self, bus: &mut B, pc: u32, st: u32, s: &Static, fetched: bool) {
+        let bf = self.bd;
+        self.floor = bf;
+        let df = if !fetched {
+            bf
+        } else {
+            let off = pc.wrapping_sub(0x002F_F800);
+            if off < 0x800 {
+                let w = (off >> 10) as usize;
+                let floor = self.floor;
+                let t = self.win[w].take_ram(bf, 1, floor);
+                if t != bf {
+                    self.f_wait = 0;
+                    self.f_rule = RuleId::RamDual;
+                }
+                t
+            } else {
+                self.fetch_ext(bus, pc, st, bf)
+            }
+        };
+        let nominal = (bf + 1).max(self.br);
+        let mut bd = (df + 1).max(self.br);
+        self.push_fetch = bd - nominal;
+        if (s.use_ & self.def_or) | (s.modm & self.hist[0].rd) != 0 {
+            let b0 = bd;
+            bd = self.interlock(s, bd);
+            self.push_reg = bd - b0;
+        } else {
+            self.push_reg = 0;
+        }
+        self.cur_bd = bd;
+        let br = (bd + 1).max(self.be);
+        self.cur_br = br;
+        self.now_r = br - T0;
+        self.ram = 0;
+        self.n_ext = 0;
+    }
+
+    /// A fetch outside on-chip RAM: the cache (external memory with CE = 1), else a bus.
+    #[inline(always)]
+    fn fetch_ext<B: Bus>(&mut self, bus: &mut B, pc: u32, st: u32, bf: u64) -> u64 {
+        let cacheable = pc.wrapping_sub(0x0010_0000) >= 0x0020_0000;
+        if cacheable && st & St::CE.bits() != 0 && self.icache.fetch(pc, st & St::CF.bits() != 0) {
+            return bf;
+        }
+        self.fetch_bus(bus, pc, bf)
+    }
+
+    #[inline(never)]
+    fn fetch_bus<B: Bus>(&mut self, bus: &mut B, pc: u32, bf: u64) -> u64 {
+        bus.set_now(bf - T0);
+        let at = bus.access_timing(pc, AccessKind::Fetch);
+        let floor = self.floor;
+        self.f_wait = at.wait as u64;
+        self.f_rule = RuleId::BusSerial;
+        match res_of(at.port) {
+            Res::None => bf + at.wait as u64,
+            r @ (Res::Ram0 | Res::Ram1) => {
+                self.f_rule = RuleId::RamDual;
+                self.win[r as usize].take_ram(bf, 1, floor) + at.wait as u64
+            }
+            r => {
+                let d = 1 + at.wait;
+                let s = self.win[r as usize].take_bus(bf, d, floor);
+                s + d as u64 - 1
+            }
+        }
+    }
+
+    /// D start after the register interlocks (slow path).
+    #[cold]
+    #[inline(never)]
+    fn interlock(&mut self, s: &Static, bd: u64) -> u64 {
+        let mut t = bd;
+        let mut why = RuleId::RegConflict;
+        for h in &self.hist {
+            if s.use_ & h.def != 0 {
+                let avail = if h.early { h.be } else { h.le + 1 };
+                if avail > t {
+                    t = avail;
+                    why = if h.early { RuleId::RegLda } else { RuleId::RegConflict };
+                }
+            }
+        }
+        if s.modm & self.hist[0].rd != 0 && self.hist[0].be > t {
+            t = self.hist[0].be;
+            why = RuleId::RegReadModify;
+        }
+        self.rule_reg = why;
+        t
+    }
+
+    /// Note one data access of the instruction in flight (called by the executor before
+    /// the access). On-chip RAM is classified here; anything else asks the bus.
+    #[inline(always)]
+    pub(crate) fn note<B: Bus>(&mut self, bus: &mut B, addr: u32, kind: AccessKind) {
+        let off = addr.wrapping_sub(0x002F_F800);
+        if off < 0x800 {
+            let w = (kind == AccessKind::Write) as u32;
+            self.ram += 1 << (((off >> 10) + 2 * w) * 8);
+        } else {
+            self.note_bus(bus, addr, kind);
+        }
+    }
+
+    #[inline(never)]
+    fn note_bus<B: Bus>(&mut self, bus: &mut B, addr: u32, kind: AccessKind) {
+        let write = kind == AccessKind::Write;
+        // Estimated start of the access's stage: R for reads, E for writes, later
+        // accesses of the same stage after the earlier ones.
+        let mut now = self.now_r + write as u64;
+        for e in &self.ext[..self.n_ext as usize] {
+            if e.write == write {
+                now += e.dur as u64;
+            }
+        }
+        bus.set_now(now);
+        let at: AccessTiming = bus.access_timing(addr, kind);
+        let res = res_of(at.port);
+        match res {
+            Res::Ram0 | Res::Ram1 => {
+                self.ram += 1 << ((res as u32 + 2 * write as u32) * 8);
+                if at.wait != 0 {
+                    self.push_ext(Res::None, write, 1 + at.wait);
+                }
+            }
+            r => self.push_ext(r, write, 1 + at.wait),
+        }
+    }
+
+    fn push_ext(&mut self, res: Res, write: bool, dur: u32) {
+        let n = self.n_ext as usize;
+        if n < self.ext.len() {
+            self.ext[n] = Ext { res: res as u8, write, dur };
+            self.n_ext += 1;
+        } else if let Some(e) = self.ext.last_mut() {
+            e.dur += dur;
+        }
+    }
+
+    /// Schedule R and E of the instruction in flight and close it. Returns the cycles it
+    /// cost (the advance of `le`).
+    #[inline(always)]
+    pub(crate) fn post(&mut self, s: &Static, out: Out) -> u64 {
+        let br = self.cur_br;
+        let le_prev = self.le;
+        let (de, be, data) = if self.ram == 0 && self.n_ext == 0 {
+            // No data access at all: R and E one cycle each.
+            let be = (br + 1).max(le_prev + 1);
+            (be, be, false)
+        } else {
+            let (de, be) = self.data_stages(br, le_prev);
+            (de, be, true)
+        };
+        let mut le = de;
+        let cost_core = le - le_prev;
+        if cost_core > 1 {
+            self.attribute(cost_core - 1, data);
+        }
+        // Interlock history.
+        self.hist[1] = self.hist[0];
+        self.hist[0] = Hist { def: s.def, rd: s.rd, early: s.early, be, le };
+        self.def_or = self.hist[0].def | self.hist[1].def;
+        self.bd = self.cur_bd;
+        self.br = br;
+        self.be = be;
+        self.le = le;
+        match out {
+            Out::Next => {}
+            Out::RefillTaken | Out::RefillNotTaken => {
+                let (rule, extra) = match s.kind {
+                    Kind::Trap => (RuleId::Trap, 1),
+                    Kind::Rpts => (RuleId::RptsSetup, 0),
+                    Kind::Rptb => (RuleId::RptbSetup, 0),
+                    _ if out == Out::RefillTaken => (RuleId::StdTaken, 0),
+                    _ => (RuleId::StdNotTaken, 0),
+                };
+                self.flush_after(le + extra);
+                self.count(rule, 3 + extra);
+                le = self.le;
+            }
+            Out::Annulled => {
+                self.bd += 3;
+                self.br += 3;
+                self.be += 3;
+                self.le += 3;
+                self.count(RuleId::Annulled, 3);
+                le = self.le;
+            }
+        }
+        le - le_prev
+    }
+
+    /// Open an interrupt entry acknowledged at internal time `ack` (its vector read and
+    /// push are noted like an instruction's accesses).
+    pub(crate) fn entry_begin(&mut self, ack: u64) {
+        self.floor = self.floor.max(ack.min(self.bd));
+        self.now_r = ack + 3 - T0;
+        self.ram = 0;
+        self.n_ext = 0;
+    }
+
+    /// Close the interrupt entry. The instructions already in D, R and E at the
+    /// acknowledge complete by `ack + 2`; the entry then reads the vector (`ack + 3`),
+    /// pushes the return address (`ack + 4`) and fetches the ISR's first instruction
+    /// (`ack + 5`), whose E is at `ack + 8` (rule irq.latency); the accesses' wait states
+    /// and conflicts add. Returns the entry's cost.
+    pub(crate) fn entry_end(&mut self, ack: u64) -> u64 {
+        let le_prev = self.le;
+        let floor = self.floor;
+        let ram = self.ram;
+        let (r0, r1, w0, w1) = (ram & 0xFF, (ram >> 8) & 0xFF, (ram >> 16) & 0xFF, (ram >> 24) & 0xFF);
+        let mut late = 0u64;
+        let mut waits = 0u64;
+        let mut conf = 0u64;
+        let t = ack + 3;
+        let mut cur = if r0 + r1 != 0 { self.ram_cycle(t, r0, r1, floor) } else { t };
+        conf += cur - t;
+        let mut end = cur;
+        for k in 0..self.n_ext as usize {
+            let e = self.ext[k];
+            if e.write {
+                continue;
+            }
+            let (s, l) = self.ext_access(e, cur, floor);
+            conf += s - cur;
+            waits += e.dur as u64 - 1;
+            cur = l + 1;
+            end = end.max(l);
+        }
+        let t = end + 1;
+        let mut cur = if w0 + w1 != 0 { self.ram_cycle(t, w0, w1, floor) } else { t };
+        conf += cur - t;
+        let mut end = cur;
+        for k in 0..self.n_ext as usize {
+            let e = self.ext[k];
+            if !e.write {
+                continue;
+            }
+            let (s, l) = self.ext_access(e, cur, floor);
+            conf += s - cur;
+            waits += e.dur as u64 - 1;
+            cur = l + 1;
+            end = end.max(l);
+        }
+        // ISR fetch at max(ack + 5, after the push).
+        let l = (ack + 4).max(end);
+        late += l - (ack + 4);
+        self.flush_after(l);
+        self.hist = [Hist::default(); 2];
+        self.def_or = 0;
+        let cost = self.le - le_prev;
+        let w = waits.min(late);
+        self.count(RuleId::DataWait, w);
+        let c = conf.min(late - w);
+        self.count(RuleId::BusSerial, c);
+        self.count(RuleId::IrqEntry, cost - w - c);
+        cost
+    }
+
+    /// R and E with data accesses (the general path): (E end, E start).
+    #[inline(never)]
+    fn data_stages(&mut self, br: u64, le_prev: u64) -> (u64, u64) {
+        let floor = self.floor;
+        let ram = self.ram;
+        let (r0, r1, w0, w1) = (ram & 0xFF, (ram >> 8) & 0xFF, (ram >> 16) & 0xFF, (ram >> 24) & 0xFF);
+        // --- R: on-chip reads in one cycle (each block 2 per cycle), then the external
+        // reads one after another on their buses.
+        let mut r_conf = 0u64;
+        let mut r_wait = 0u64;
+        let mut r_bus = 0u64;
+        let mut s = br;
+        if r0 + r1 != 0 {
+            s = self.ram_cycle(br, r0, r1, floor);
+            r_conf += s - br;
+        }
+        // Each external read starts with the stage on its own bus; two on one bus
+        // serialise there.
+        let mut dr = s;
+        for k in 0..self.n_ext as usize {
+            let e = self.ext[k];
+            if e.write {
+                continue;
+            }
+            let (start, end) = self.ext_access(e, s, floor);
+            r_bus += start - s;
+            r_wait += e.dur as u64 - 1;
+            dr = dr.max(end);
+        }
+        // --- E.
+        let be = (dr + 1).max(le_prev + 1);
+        let mut w_conf = 0u64;
+        let mut w_wait = 0u64;
+        let mut w_bus = 0u64;
+        let mut de = be;
+        if w0 + w1 != 0 {
+            let t = self.ram_cycle(be, w0, w1, floor);
+            w_conf += t - be;
+            de = t;
+        }
+        let ws = de;
+        for k in 0..self.n_ext as usize {
+            let e = self.ext[k];
+            if !e.write {
+                continue;
+            }
+            let (start, end) = self.ext_access(e, ws, floor);
+            w_bus += start - ws;
+            w_wait += e.dur as u64 - 1;
+            de = de.max(end);
+        }
+        self.stage_causes = [
+            (RuleId::DataWait, w_wait),
+            (RuleId::BusSerial, w_bus),
+            (RuleId::RamDual, w_conf),
+            (RuleId::DataWait, r_wait),
+            (RuleId::BusSerial, r_bus),
+            (RuleId::RamDual, r_conf),
+        ];
+        (de, be)
+    }
+
+    /// First cycle ≥ t where block 0 has room for n0 and block 1 for n1 accesses; books.
+    fn ram_cycle(&mut self, t: u64, n0: u32, n1: u32, floor: u64) -> u64 {
+        let (n0, n1) = (n0.min(2), n1.min(2));
+        let mut t = t;
+        loop {
+            let ok0 = n0 == 0 || self.win[0].ram_room(t, n0, floor);
+            let ok1 = n1 == 0 || self.win[1].ram_room(t, n1, floor);
+            if ok0 && ok1 {
+                if n0 != 0 {
+                    self.win[0].take_ram(t, n0, floor);
+                }
+                if n1 != 0 {
+                    self.win[1].take_ram(t, n1, floor);
+                }
+                return t;
+            }
+            t += 1;
+        }
+    }
+
+    /// Book one external access at ≥ t: (start, last cycle).
+    fn ext_access(&mut self, e: Ext, t: u64, floor: u64) -> (u64, u64) {
+        if e.res == Res::None as u8 {
+            return (t, t + e.dur as u64 - 1);
+        }
+        let s = self.win[e.res as usize & 7].take_bus(t, e.dur, floor);
+        (s, s + e.dur as u64 - 1)
+    }
+
+    /// Spread an instruction's `extra` cycles over the causes, latest stage first (a
+    /// delay of an earlier stage only costs what the later stages did not absorb).
+    #[cold]
+    #[inline(never)]
+    fn attribute(&mut self, extra: u64, data: bool) {
+        let mut left = extra;
+        if data {
+            let causes = self.stage_causes;
+            for (r, n) in causes {
+                let k = n.min(left);
+                if k != 0 {
+                    self.count(r, k);
+                    left -= k;
+                }
+            }
+        }
+        let k = self.push_reg.min(left);
+        if k != 0 {
+            let r = self.rule_reg;
+            self.count(r, k);
+            left -= k;
+        }
+        let k = self.push_fetch.min(left);
+        if k != 0 {
+            let w = self.f_wait.min(k);
+            if w != 0 {
+                self.count(RuleId::FetchWait, w);
+            }
+            if k > w {
+                let r = self.f_rule;
+                self.count(r, k - w);
+            }
+            left -= k;
+        }
+        // Anything left is a conflict the causes above did not name (an E stage held by
+        // the previous instruction's long E, counted with it).
+        if left != 0 {
+            self.count(RuleId::BusSerial, left);
+        }
+    }
+}
