@@ -10,7 +10,7 @@
 //! `ldisti`).
 
 use super::alu::{self, IRes, C, LUF, LV, N, NZVU, UF, V};
-use super::timing::{Out, Static};
+use super::timing::Static;
 use super::{fpu, Cpu, Fault, Flow, Recorder, Stop};
 use crate::bus::{AccessKind, Bus};
 use crate::float::{FResult, F40};
@@ -848,12 +848,14 @@ impl<B: Bus, R: Recorder> Ctx<'_, B, R> {
         tim: &Static,
         limit_t: u64,
     ) -> (u64, Result<bool, Stop>) {
-        match m.p {
+        let r = match m.p {
             0 => self.mac_repeat_f_p::<0>(m, budget, tim, limit_t),
             1 => self.mac_repeat_f_p::<1>(m, budget, tim, limit_t),
             2 => self.mac_repeat_f_p::<2>(m, budget, tim, limit_t),
             _ => self.mac_repeat_f_p::<3>(m, budget, tim, limit_t),
-        }
+        };
+        self.cpu.pipe.rep_stop();
+        r
     }
 
     #[inline(always)]
@@ -872,7 +874,7 @@ impl<B: Bus, R: Recorder> Ctx<'_, B, R> {
         let mut rc = self.cpu.r[num::RC as usize];
         let mut k = 0u64;
         while k < budget && self.cpu.pipe.le < limit_t {
-            self.cpu.pipe.pre(self.bus, self.pc, 0, tim, false);
+            self.cpu.pipe.rep_begin();
             let (a3, a4) = self.cpu.indirect_pair(m.i3, m.i4);
             let w3 = match self.load(a3) {
                 Ok(w) => w,
@@ -891,7 +893,7 @@ impl<B: Bus, R: Recorder> Ctx<'_, B, R> {
             self.cpu.r[d2 as usize] = s.value.man;
             self.cpu.exp[d2 as usize] = s.value.exp;
             st = mac_st(st, p.flags, s.flags);
-            self.cpu.pipe.post(tim, Out::Next);
+            self.cpu.pipe.rep_end(tim);
             k += 1;
             rc = rc.wrapping_sub(1);
             self.cpu.r[num::RC as usize] = rc;

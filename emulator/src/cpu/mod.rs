@@ -843,16 +843,17 @@ impl Cpu {
                             }
                             while n < max_instructions && self.pipe.le < limit_t {
                                 n += 1;
-                                self.pipe.pre(bus, pc, st, tim, false);
+                                self.pipe.rep_begin();
                                 let mut ctx = exec::Ctx { cpu: self, bus, rec: &mut rec, pc, word };
                                 let ok = match mac {
                                     Some(m) => ctx.mac_step(m).is_ok(),
                                     None => ctx.exec(instr).is_ok(),
                                 };
                                 if !ok {
+                                    self.pipe.rep_stop();
                                     break 'run StopReason::Fault(self.fault);
                                 }
-                                self.pipe.post(tim, timing::Out::Next);
+                                self.pipe.rep_end(tim);
                                 executed += 1;
                                 if !self.rpts_continue() {
                                     self.rpts = Rpts::Off;
@@ -861,6 +862,7 @@ impl Cpu {
                                     break;
                                 }
                             }
+                            self.pipe.rep_stop();
                             continue;
                         }
                         if flow::is_halt_loop(instr) && self.acceptable_interrupt().is_none() {

@@ -578,23 +578,27 @@ fn res_of(p: Port) -> Res {
     }
 }
 
-/// Occupancy of one resource over 128 cycles from `base`: bit k of `m1` = at least one
+/// Occupancy of one resource over 64 cycles from `base`: bit k of `m1` = at least one
 /// access in cycle base+k, of `m2` = a second one (RAM blocks only; `m2 ⊆ m1`).
 #[derive(Clone, Copy, Debug, Default)]
 struct Window {
     base: u64,
-    m1: u128,
-    m2: u128,
+    m1: u64,
+    m2: u64,
 }
 
+/// Queries beyond this offset from `base` move the window.
+const WIN_FIT: u64 = 40;
+
 impl Window {
-    /// Make cycle `t` addressable, dropping history before `floor` only (no future query
-    /// is below it). A span beyond the window (a stall of > ~100 cycles) forgets the
+    /// Make cycle `t` addressable (offset < `WIN_FIT`), dropping history before `floor`
+    /// only (no future query is below it). A span beyond the window (a stall of more
+    /// than ~40 cycles between an instruction's fetch and its last access) forgets the
     /// oldest entries: an approximation that only matters for such stalls.
     #[inline(always)]
     fn fit(&mut self, t: u64, floor: u64) -> u32 {
         let k = t.wrapping_sub(self.base);
-        if k < 120 {
+        if k < WIN_FIT {
             return k as u32;
         }
         self.refit(t, floor)
@@ -608,11 +612,11 @@ impl Window {
             *self = Window { base: t, m1: 0, m2: 0 };
             return 0;
         }
-        let want = t - 64;
-        let nb = if floor > self.base { floor.min(want).max(t.saturating_sub(119)) } else { t.saturating_sub(119) };
-        let nb = nb.max(self.base);
+        // Keep history back to `floor` when it fits, else as much as fits.
+        let lo = t - (WIN_FIT - 8);
+        let nb = floor.clamp(lo, t).max(self.base);
         let sh = nb - self.base;
-        if sh >= 128 {
+        if sh >= 64 {
             self.m1 = 0;
             self.m2 = 0;
         } else {
@@ -628,12 +632,11 @@ impl Window {
     fn take_ram(&mut self, t: u64, n: u32, floor: u64) -> u64 {
         let k = self.fit(t, floor);
         let busy = if n == 1 { self.m2 } else { self.m1 };
-        let free = !(busy >> k);
-        let k2 = k + free.trailing_zeros();
-        if k2 >= 124 {
+        let k2 = k + (!(busy >> k)).trailing_zeros();
+        if k2 >= 60 {
             return self.take_ram_far(t + (k2 - k) as u64, n, floor);
         }
-        let bit = 1u128 << k2;
+        let bit = 1u64 << k2;
         if n == 1 {
             if self.m1 & bit != 0 {
                 self.m2 |= bit;
@@ -648,6 +651,7 @@ impl Window {
     }
 
     #[cold]
+    #[inline(never)]
     fn take_ram_far(&mut self, t: u64, n: u32, floor: u64) -> u64 {
         self.refit(t, floor);
         self.take_ram(t, n, floor)
@@ -662,25 +666,39 @@ impl Window {
     }
 
     /// First cycle s ≥ t such that cycles s..s+d are free on a one-access resource;
-    /// books them and returns s.
+    /// books them (at most the window's reach for very long accesses) and returns s.
     #[inline(always)]
     fn take_bus(&mut self, t: u64, d: u32, floor: u64) -> u64 {
-        let d = d.clamp(1, 64);
+        let k = self.fit(t, floor);
+        if d == 1 {
+            let k2 = k + (!(self.m1 >> k)).trailing_zeros();
+            if k2 < 60 {
+                self.m1 |= 1u64 << k2;
+                return self.base + k2 as u64;
+            }
+        }
+        self.take_bus_slow(t, d, floor)
+    }
+
+    #[inline(never)]
+    fn take_bus_slow(&mut self, t: u64, d: u32, floor: u64) -> u64 {
+        let db = d.clamp(1, 20);
+        let run = (1u64 << db) - 1;
         let mut s = t;
         loop {
-            let k = self.fit(s, floor);
-            if k + d >= 126 {
-                self.refit(s + d as u64 + 8, floor);
+            let mut k = self.fit(s, floor);
+            if k + db >= 62 {
+                k = self.refit(s + db as u64 + 2, floor);
+                let _ = k;
                 continue;
             }
-            let run = if d >= 128 { u128::MAX } else { (1u128 << d) - 1 };
             let occ = (self.m1 >> k) & run;
             if occ == 0 {
                 self.m1 |= run << k;
                 return self.base + k as u64;
             }
             // Skip past the last busy cycle inside the run.
-            let last = 127 - occ.leading_zeros();
+            let last = 63 - occ.leading_zeros();
             s = self.base + (k + last + 1) as u64;
         }
     }
@@ -786,6 +804,18 @@ struct Ext {
     dur: u32,
 }
 
+impl Ext {
+    /// 3 bits resource, 1 bit write, 12 bits duration (saturating).
+    #[inline(always)]
+    fn pack(self) -> u64 {
+        (self.res as u64 & 7) | ((self.write as u64) << 3) | ((self.dur.min(4095) as u64) << 4)
+    }
+    #[inline(always)]
+    fn unpack(v: u64) -> Ext {
+        Ext { res: (v & 7) as u8, write: v & 8 != 0, dur: ((v >> 4) & 4095) as u32 }
+    }
+}
+
 /// Interlock history of one earlier instruction.
 #[derive(Clone, Copy, Debug, Default)]
 struct Hist {
@@ -830,12 +860,34 @@ pub(crate) struct Pipe {
     /// On-chip RAM accesses, 4 byte counters: reads block 0, block 1, writes block 0, 1.
     ram: u32,
     n_ext: u8,
-    ext: [Ext; 4],
+    /// The external accesses, 16 bits each (see [`Ext::pack`]), first in the low bits.
+    ext_sig: u64,
     /// The cycle handed to `Bus::set_now` for this instruction's R accesses.
     now_r: u64,
     pub counters: [u64; N_RULES],
     /// `Cpu::instructions` when the counters were last cleared (base = the difference).
     pub counted_base_from: u64,
+    /// RPTS periodic steady state (see [`Pipe::rep_end`]).
+    rep: Rep,
+}
+
+/// The RPTS steady state: once three repetitions in a row had the same accesses (same
+/// on-chip blocks, same buses and wait states), the same cost and the same pipeline
+/// state relative to their E, every further repetition with the same accesses is that
+/// state shifted by the cost: only `le` advances, the rest is shifted once when the
+/// steady state ends. Exact, because nothing else enters the pipeline during RPTS (no
+/// fetch, no interrupt) and everything older is below the resource floor by then.
+#[derive(Clone, Debug, Default)]
+struct Rep {
+    on: bool,
+    pending: u64,
+    cost: u64,
+    ram: u32,
+    ext: u64,
+    rel: [u64; 7],
+    streak: u32,
+    attr: [(u8, u64); 4],
+    n_attr: u8,
 }
 
 impl Default for Pipe {
@@ -860,10 +912,11 @@ impl Default for Pipe {
             stage_causes: [(RuleId::DataWait, 0); 6],
             ram: 0,
             n_ext: 0,
-            ext: [Ext::default(); 4],
+            ext_sig: 0,
             now_r: 0,
             counters: [0; N_RULES],
             counted_base_from: 0,
+            rep: Rep::default(),
         };
         p.restart(0);
         p
@@ -948,10 +1001,117 @@ impl Pipe {
 
     // ------------------------------------------------------------ per instruction
 
+    // ------------------------------------------------------------ RPTS repetitions
+
+    /// Open the access record of an RPTS repetition (no fetch; its D/R/E are scheduled
+    /// by [`Pipe::rep_end`] once the accesses are known).
+    #[inline(always)]
+    pub(crate) fn rep_begin(&mut self) {
+        self.ram = 0;
+        self.n_ext = 0;
+        self.ext_sig = 0;
+    }
+
+    /// Close an RPTS repetition.
+    #[inline(always)]
+    pub(crate) fn rep_end(&mut self, s: &Static) {
+        if self.rep.on && self.ram == self.rep.ram && self.ext_sig == self.rep.ext {
+            self.le += self.rep.cost;
+            self.now_r += self.rep.cost;
+            self.rep.pending += 1;
+            return;
+        }
+        self.rep_general(s);
+    }
+
+    #[inline(never)]
+    fn rep_general(&mut self, s: &Static) {
+        self.rep_flush();
+        let snap = self.counters;
+        self.schedule_fd(s, self.bd, self.bd);
+        let cost = self.post(s, Out::Next);
+        let le = self.le;
+        let rel = [
+            le - self.bd,
+            le - self.br,
+            le - self.be,
+            le - self.hist[0].le,
+            le - self.hist[0].be,
+            le - self.hist[1].le,
+            le - self.hist[1].be,
+        ];
+        let mut attr = [(0u8, 0u64); 4];
+        let mut n_attr = 0u8;
+        let mut fits = true;
+        for (k, (&a, &b)) in self.counters.iter().zip(snap.iter()).enumerate() {
+            if a != b {
+                if (n_attr as usize) < attr.len() {
+                    attr[n_attr as usize] = (k as u8, a - b);
+                    n_attr += 1;
+                } else {
+                    fits = false;
+                }
+            }
+        }
+        let r = &mut self.rep;
+        let same = fits
+            && r.ram == self.ram
+            && r.ext == self.ext_sig
+            && r.rel == rel
+            && r.cost == cost
+            && r.n_attr == n_attr
+            && r.attr == attr;
+        if same {
+            r.streak += 1;
+        } else {
+            *r = Rep { on: false, pending: 0, cost, ram: self.ram, ext: self.ext_sig, rel, streak: 0, attr, n_attr };
+        }
+        r.on = r.streak >= 3 && fits;
+    }
+
+    /// Apply the shift of the repetitions taken in the steady state.
+    #[inline(always)]
+    fn rep_flush(&mut self) {
+        if self.rep.pending != 0 {
+            self.rep_flush_now();
+        }
+    }
+
+    #[inline(never)]
+    fn rep_flush_now(&mut self) {
+        let n = self.rep.pending;
+        let d = n * self.rep.cost;
+        self.bd += d;
+        self.br += d;
+        self.be += d;
+        self.floor += d;
+        for h in &mut self.hist {
+            h.be += d;
+            h.le += d;
+        }
+        for w in &mut self.win {
+            w.base += d;
+        }
+        for k in 0..self.rep.n_attr as usize {
+            let (r, a) = self.rep.attr[k];
+            self.counters[r as usize] += a * n;
+        }
+        self.rep.pending = 0;
+    }
+
+    /// End of an RPTS run of repetitions (last one done, or the loop left early).
+    #[inline(always)]
+    pub(crate) fn rep_stop(&mut self) {
+        self.rep_flush();
+        self.rep.on = false;
+        self.rep.streak = 0;
+    }
+
     /// Schedule F and D of the instruction at `pc` (fetched from memory unless
     /// `fetched` is false: an RPTS repetition) and open its access record.
     #[inline(always)]
     pub(crate) fn pre<B: Bus>(&mut self, bus: &mut B, pc: u32, st: u32, s: &Static, fetched: bool) {
+        debug_assert!(self.rep.pending == 0, "RPTS steady state not flushed");
         let bf = self.bd;
         self.floor = bf;
         let df = if !fetched {
@@ -971,6 +1131,17 @@ impl Pipe {
                 self.fetch_ext(bus, pc, st, bf)
             }
         };
+        self.schedule_fd(s, bf, df);
+        self.ram = 0;
+        self.n_ext = 0;
+        self.ext_sig = 0;
+    }
+
+    /// D and the earliest R of the instruction whose F slot was `bf` and whose fetch
+    /// ended at `df`.
+    #[inline(always)]
+    fn schedule_fd(&mut self, s: &Static, bf: u64, df: u64) {
+        self.floor = bf;
         let nominal = (bf + 1).max(self.br);
         let mut bd = (df + 1).max(self.br);
         self.push_fetch = bd - nominal;
@@ -985,8 +1156,6 @@ impl Pipe {
         let br = (bd + 1).max(self.be);
         self.cur_br = br;
         self.now_r = br - T0;
-        self.ram = 0;
-        self.n_ext = 0;
     }
 
     /// A fetch outside on-chip RAM: the cache (external memory with CE = 1), else a bus.
@@ -1048,47 +1217,53 @@ impl Pipe {
     #[inline(always)]
     pub(crate) fn note<B: Bus>(&mut self, bus: &mut B, addr: u32, kind: AccessKind) {
         let off = addr.wrapping_sub(0x002F_F800);
-        if off < 0x800 {
-            let w = (kind == AccessKind::Write) as u32;
-            self.ram += 1 << (((off >> 10) + 2 * w) * 8);
-        } else {
-            self.note_bus(bus, addr, kind);
-        }
-    }
-
-    #[inline(never)]
-    fn note_bus<B: Bus>(&mut self, bus: &mut B, addr: u32, kind: AccessKind) {
         let write = kind == AccessKind::Write;
-        // Estimated start of the access's stage: R for reads, E for writes, later
-        // accesses of the same stage after the earlier ones.
-        let mut now = self.now_r + write as u64;
-        for e in &self.ext[..self.n_ext as usize] {
-            if e.write == write {
-                now += e.dur as u64;
+        if off < 0x800 {
+            self.ram += 1 << (((off >> 10) + 2 * write as u32) * 8);
+        } else {
+            // The estimated start of the access's stage: R for reads, E for writes,
+            // later accesses of the instruction a cycle later each.
+            bus.set_now(self.now_r + write as u64 + self.n_ext as u64);
+            let at: AccessTiming = bus.access_timing(addr, kind);
+            match at.port {
+                Port::Ram0 | Port::Ram1 => self.note_ram_port(at, write),
+                p => self.push_ext(res_of(p), write, 1 + at.wait),
             }
-        }
-        bus.set_now(now);
-        let at: AccessTiming = bus.access_timing(addr, kind);
-        let res = res_of(at.port);
-        match res {
-            Res::Ram0 | Res::Ram1 => {
-                self.ram += 1 << ((res as u32 + 2 * write as u32) * 8);
-                if at.wait != 0 {
-                    self.push_ext(Res::None, write, 1 + at.wait);
-                }
-            }
-            r => self.push_ext(r, write, 1 + at.wait),
         }
     }
 
-    fn push_ext(&mut self, res: Res, write: bool, dur: u32) {
-        let n = self.n_ext as usize;
-        if n < self.ext.len() {
-            self.ext[n] = Ext { res: res as u8, write, dur };
-            self.n_ext += 1;
-        } else if let Some(e) = self.ext.last_mut() {
-            e.dur += dur;
+    /// The bus says on-chip RAM for an address outside the RAM blocks (a board remap).
+    #[cold]
+    fn note_ram_port(&mut self, at: AccessTiming, write: bool) {
+        let res = res_of(at.port);
+        self.ram += 1 << ((res as u32 + 2 * write as u32) * 8);
+        if at.wait != 0 {
+            self.push_ext(Res::None, write, 1 + at.wait);
         }
+    }
+
+    #[inline(always)]
+    fn push_ext(&mut self, res: Res, write: bool, dur: u32) {
+        let n = self.n_ext as u32;
+        if n < 4 {
+            self.ext_sig |= Ext { res: res as u8, write, dur }.pack() << (16 * n);
+            self.n_ext += 1;
+        } else {
+            self.push_ext_fold(dur);
+        }
+    }
+
+    /// More than 4 external accesses in one instruction: fold into the last one.
+    #[cold]
+    fn push_ext_fold(&mut self, dur: u32) {
+        let mut e = self.ext_at(3);
+        e.dur += dur;
+        self.ext_sig = (self.ext_sig & 0x0000_FFFF_FFFF_FFFF) | (e.pack() << 48);
+    }
+
+    #[inline(always)]
+    fn ext_at(&self, k: usize) -> Ext {
+        Ext::unpack(self.ext_sig >> (16 * k))
     }
 
     /// Schedule R and E of the instruction in flight and close it. Returns the cycles it
@@ -1151,6 +1326,7 @@ impl Pipe {
         self.now_r = ack + 3 - T0;
         self.ram = 0;
         self.n_ext = 0;
+        self.ext_sig = 0;
     }
 
     /// Close the interrupt entry. The instructions already in D, R and E at the
@@ -1171,7 +1347,7 @@ impl Pipe {
         conf += cur - t;
         let mut end = cur;
         for k in 0..self.n_ext as usize {
-            let e = self.ext[k];
+            let e = self.ext_at(k);
             if e.write {
                 continue;
             }
@@ -1186,7 +1362,7 @@ impl Pipe {
         conf += cur - t;
         let mut end = cur;
         for k in 0..self.n_ext as usize {
-            let e = self.ext[k];
+            let e = self.ext_at(k);
             if !e.write {
                 continue;
             }
@@ -1231,7 +1407,7 @@ impl Pipe {
         // serialise there.
         let mut dr = s;
         for k in 0..self.n_ext as usize {
-            let e = self.ext[k];
+            let e = self.ext_at(k);
             if e.write {
                 continue;
             }
@@ -1253,7 +1429,7 @@ impl Pipe {
         }
         let ws = de;
         for k in 0..self.n_ext as usize {
-            let e = self.ext[k];
+            let e = self.ext_at(k);
             if !e.write {
                 continue;
             }
