@@ -62,6 +62,18 @@ impl<B: Bus, R: Recorder> Ctx<'_, B, R> {
         }
     }
 
+    /// [`Ctx::load`] without the timing note (the caller classified the access).
+    #[inline(always)]
+    pub(crate) fn load_untimed(&mut self, addr: u32) -> Result<u32, Stop> {
+        match self.bus.read(addr) {
+            Ok(v) => {
+                self.rec.read(addr, v);
+                Ok(v)
+            }
+            Err(_) => Err(self.fault(Fault::Bus { pc: self.pc, addr, write: false })),
+        }
+    }
+
     #[inline(always)]
     pub(crate) fn store(&mut self, addr: u32, v: u32) -> Result<(), Stop> {
         self.cpu.pipe.note(self.bus, addr, AccessKind::Write);
@@ -837,7 +849,6 @@ impl<B: Bus, R: Recorder> Ctx<'_, B, R> {
     /// kept in locals between passes (nothing else changes them during RPTS: no interrupt
     /// is taken and the instruction writes only R0–R3 and ARs). Returns the repetitions
     /// done and whether the repeat finished.
-    #[inline(always)]
     ///
     /// Each repetition is also scheduled through the pipeline (`tim`, no fetch); the loop
     /// stops before a repetition that would start at or after `limit_t` (internal time).
@@ -873,16 +884,36 @@ impl<B: Bus, R: Recorder> Ctx<'_, B, R> {
         let mut st = self.st();
         let mut rc = self.cpu.r[num::RC as usize];
         let mut k = 0u64;
-        while k < budget && self.cpu.pipe.le < limit_t {
-            self.cpu.pipe.rep_begin();
+        // Timing in loop locals: `tf` with the repetitions since `k0` in the steady
+        // state; `kmax` bounds the loop by the budget and the cycle limit.
+        let mut tf = self.cpu.pipe.rep_fast();
+        let mut k0 = 0u64;
+        let mut kmax = tf.kmax(0, budget, limit_t);
+        while k < kmax {
             let (a3, a4) = self.cpu.indirect_pair(m.i3, m.i4);
-            let w3 = match self.load(a3) {
-                Ok(w) => w,
-                Err(e) => return (k, Err(e)),
+            // Timing: the two reads classified here (the steady state compares them with
+            // the previous repetition's), then loaded without the per-access notes.
+            let c3 = match tf.class(a3, 0) {
+                Some(c) => c,
+                None => self.cpu.pipe.classify_slow(&mut tf, self.bus, a3, AccessKind::Read, 0),
             };
-            let w4 = match self.load(a4) {
+            let c4 = match tf.class(a4, 1) {
+                Some(c) => c,
+                None => self.cpu.pipe.classify_slow(&mut tf, self.bus, a4, AccessKind::Read, 1),
+            };
+            let w3 = match self.load_untimed(a3) {
                 Ok(w) => w,
-                Err(e) => return (k, Err(e)),
+                Err(e) => {
+                    self.cpu.pipe.rep_fast_done(tf, k - k0);
+                    return (k, Err(e));
+                }
+            };
+            let w4 = match self.load_untimed(a4) {
+                Ok(w) => w,
+                Err(e) => {
+                    self.cpu.pipe.rep_fast_done(tf, k - k0);
+                    return (k, Err(e));
+                }
             };
             let y1 = F40 { exp: self.cpu.exp[r1 as usize], man: self.cpu.r[r1 as usize] };
             let y2 = F40 { exp: self.cpu.exp[r2 as usize], man: self.cpu.r[r2 as usize] };
@@ -893,17 +924,23 @@ impl<B: Bus, R: Recorder> Ctx<'_, B, R> {
             self.cpu.r[d2 as usize] = s.value.man;
             self.cpu.exp[d2 as usize] = s.value.exp;
             st = mac_st(st, p.flags, s.flags);
-            self.cpu.pipe.rep_end(tim);
+            if !tf.steady(c3, c4) {
+                self.cpu.pipe.rep_slow(&mut tf, k - k0, tim, c3, c4);
+                k0 = k + 1;
+                kmax = tf.kmax(k + 1, budget, limit_t);
+            }
             k += 1;
             rc = rc.wrapping_sub(1);
             self.cpu.r[num::RC as usize] = rc;
             if (rc as i32) < 0 {
                 st &= !St::RM.bits();
                 self.cpu.r[num::ST as usize] = st;
+                self.cpu.pipe.rep_fast_done(tf, k - k0);
                 return (k, Ok(true));
             }
             self.cpu.r[num::ST as usize] = st;
         }
+        self.cpu.pipe.rep_fast_done(tf, k - k0);
         (k, Ok(false))
     }
 
