@@ -381,6 +381,11 @@ pub(crate) struct Static {
     /// `def` is written at the end of R (LDA), not in E.
     pub early: bool,
     pub kind: Kind,
+    /// `def | early << 13 | rd << 16`: the instruction's entry in the interlock history.
+    pub hist: u32,
+    /// The instruction can access data memory (memory operands, stack, IACK, vector
+    /// reads); without, its access record is never opened.
+    pub mem: bool,
 }
 
 #[inline]
@@ -423,6 +428,27 @@ fn psrc_use(s: PSrc) -> (u16, u16, u16) {
             (u, m, 0)
         }
         PSrc::Reg(r) => (0, 0, reg_bit(r)),
+    }
+}
+
+/// Can `i` make a data access? (Conservative: anything with a memory operand, the stack,
+/// traps, returns, IACK.)
+fn mem_capable(i: &Instr) -> bool {
+    let m = |s: &Src| matches!(s, Src::Direct(_) | Src::Ind(_));
+    match i {
+        Instr::Gen { op, src, .. } => {
+            m(src) || matches!(op, Op::PUSH | Op::PUSHF | Op::POP | Op::POPF | Op::IACK)
+        }
+        Instr::Tri { src1, src2, .. } => m(src1) || m(src2),
+        Instr::CondLoad { src, .. } => m(src),
+        Instr::Store { .. } | Instr::StoreImm { .. } => true,
+        Instr::ParStore { .. } | Instr::ParLoad { .. } | Instr::ParStore2 { .. } => true,
+        Instr::ParMpy { ma, mb, aa, ab, .. } => [ma, mb, aa, ab].iter().any(|p| matches!(p, PSrc::Ind(_))),
+        Instr::Branch { op, .. } => matches!(op, Op::CALL | Op::CALLcond),
+        Instr::DecBranch { .. } => false,
+        Instr::Trap { .. } | Instr::Return { .. } => true,
+        Instr::Ldep { .. } | Instr::Ldpe { .. } => false,
+        Instr::Plain { .. } => false,
     }
 }
 
@@ -547,6 +573,8 @@ impl Static {
             Instr::Plain { .. } => {}
         }
         s.def = group_of(def);
+        s.hist = s.def as u32 | (s.early as u32) << 13 | (s.rd as u32) << 16;
+        s.mem = mem_capable(i);
         s
     }
 }
@@ -677,6 +705,19 @@ impl Window {
         let k = self.fit(t, floor);
         let busy = if n == 1 { self.m2 } else { self.m1 };
         (busy >> k) & 1 == 0
+    }
+
+    /// Book cycle t on a one-access resource if it is free.
+    #[inline(always)]
+    fn try_take1(&mut self, t: u64, floor: u64) -> bool {
+        let k = self.fit(t, floor);
+        let bit = 1u64 << k;
+        if self.m1 & bit == 0 {
+            self.m1 |= bit;
+            true
+        } else {
+            false
+        }
     }
 
     /// First cycle s ≥ t such that cycles s..s+d are free on a one-access resource;
@@ -830,17 +871,6 @@ impl Ext {
     }
 }
 
-/// Interlock history of one earlier instruction.
-#[derive(Clone, Copy, Debug, Default)]
-struct Hist {
-    def: u16,
-    rd: u16,
-    early: bool,
-    /// Its R start (+1 = when an early write is usable) and E end.
-    be: u64,
-    le: u64,
-}
-
 /// The pipeline state carried from one instruction to the next.
 #[derive(Clone, Debug)]
 pub(crate) struct Pipe {
@@ -854,9 +884,11 @@ pub(crate) struct Pipe {
     floor: u64,
     win: [Window; 5],
     /// i−1, i−2.
-    hist: [Hist; 2],
-    /// `hist[0].def | hist[1].def`, for the one-AND interlock test.
-    def_or: u16,
+    /// Interlock history: [`Static::hist`] of i−1 (bits 31-0) and i−2 (63-32); i−1's
+    /// R start / E end are `be`/`le`, i−2's are `be2`/`le2`.
+    defs: u64,
+    be2: u64,
+    le2: u64,
     pub icache: ICache,
     // The instruction in flight (between `pre` and `post`):
     /// D start and the earliest R start.
@@ -939,8 +971,9 @@ impl Default for Pipe {
             le: 0,
             floor: 0,
             win: [Window::default(); 5],
-            hist: [Hist::default(); 2],
-            def_or: 0,
+            defs: 0,
+            be2: 0,
+            le2: 0,
             icache: ICache::default(),
             cur_bd: 0,
             cur_br: 0,
@@ -1055,8 +1088,9 @@ impl Pipe {
     pub(crate) fn restart(&mut self, cycles: u64) {
         let l = cycles + T0 - 3;
         self.flush_after(l);
-        self.hist = [Hist::default(); 2];
-        self.def_or = 0;
+        self.defs = 0;
+        self.be2 = 0;
+        self.le2 = 0;
         self.win = [Window { base: l, m1: 0, m2: 0 }; 5];
         self.floor = l;
     }
@@ -1210,10 +1244,10 @@ impl Pipe {
             le - self.bd,
             le - self.br,
             le - self.be,
-            le - self.hist[0].le,
-            le - self.hist[0].be,
-            le - self.hist[1].le,
-            le - self.hist[1].be,
+            le - self.be2.min(le),
+            le - self.le2.min(le),
+            0,
+            0,
         ];
         let mut attr = [(0u8, 0u64); 4];
         let mut n_attr = 0u8;
@@ -1267,10 +1301,8 @@ impl Pipe {
         self.br += d;
         self.be += d;
         self.floor += d;
-        for h in &mut self.hist {
-            h.be += d;
-            h.le += d;
-        }
+        self.be2 += d;
+        self.le2 += d;
         for w in &mut self.win {
             w.base += d;
         }
@@ -1316,9 +1348,11 @@ impl Pipe {
             }
         };
         self.schedule_fd(s, bf, df);
-        self.ram = 0;
-        self.n_ext = 0;
-        self.ext_sig = 0;
+        if s.mem {
+            self.ram = 0;
+            self.n_ext = 0;
+            self.ext_sig = 0;
+        }
     }
 
     /// D and the earliest R of the instruction whose F slot was `bf` and whose fetch
@@ -1329,7 +1363,8 @@ impl Pipe {
         let nominal = (bf + 1).max(self.br);
         let mut bd = (df + 1).max(self.br);
         self.push_fetch = bd - nominal;
-        if (s.use_ & self.def_or) | (s.modm & self.hist[0].rd) != 0 {
+        let h = self.defs;
+        if (s.use_ as u64 & (h | h >> 32) & 0x1FFF) | (s.modm as u64 & (h >> 16) & 0x1FFF) != 0 {
             let b0 = bd;
             bd = self.interlock(s, bd);
             self.push_reg = bd - b0;
@@ -1351,10 +1386,23 @@ impl Pipe {
         self.fetch_bus(bus, pc, bf)
     }
 
-    #[inline(never)]
+    #[inline(always)]
     fn fetch_bus<B: Bus>(&mut self, bus: &mut B, pc: u32, bf: u64) -> u64 {
         bus.set_now(bf - T0);
         let at = bus.access_timing(pc, AccessKind::Fetch);
+        if at.wait == 0 && at.port.is_external() {
+            // Zero-wait external fetch: the common case of code on a bus.
+            let floor = self.floor;
+            let r = res_of(at.port) as usize;
+            if self.win[r & 7].try_take1(bf, floor) {
+                return bf;
+            }
+        }
+        self.fetch_bus_slow(at, bf)
+    }
+
+    #[inline(never)]
+    fn fetch_bus_slow(&mut self, at: AccessTiming, bf: u64) -> u64 {
         let floor = self.floor;
         self.f_wait = at.wait as u64;
         self.f_rule = RuleId::BusSerial;
@@ -1378,17 +1426,20 @@ impl Pipe {
     fn interlock(&mut self, s: &Static, bd: u64) -> u64 {
         let mut t = bd;
         let mut why = RuleId::RegConflict;
-        for h in &self.hist {
-            if s.use_ & h.def != 0 {
-                let avail = if h.early { h.be } else { h.le + 1 };
+        for (bits, be, le) in [(self.defs as u32, self.be, self.le), ((self.defs >> 32) as u32, self.be2, self.le2)] {
+            let def = (bits & 0x1FFF) as u16;
+            let early = bits & 0x2000 != 0;
+            if s.use_ & def != 0 {
+                let avail = if early { be } else { le + 1 };
                 if avail > t {
                     t = avail;
-                    why = if h.early { RuleId::RegLda } else { RuleId::RegConflict };
+                    why = if early { RuleId::RegLda } else { RuleId::RegConflict };
                 }
             }
         }
-        if s.modm & self.hist[0].rd != 0 && self.hist[0].be > t {
-            t = self.hist[0].be;
+        let rd0 = ((self.defs >> 16) & 0x1FFF) as u16;
+        if s.modm & rd0 != 0 && self.be > t {
+            t = self.be;
             why = RuleId::RegReadModify;
         }
         self.rule_reg = why;
@@ -1456,9 +1507,11 @@ impl Pipe {
     pub(crate) fn post(&mut self, s: &Static, out: Out) -> u64 {
         let br = self.cur_br;
         let le_prev = self.le;
-        let (de, be, data) = if self.ram == 0 && self.n_ext == 0 {
+        let (de, be, data) = if !s.mem || (self.ram == 0 && self.n_ext == 0) {
             // No data access at all: R and E one cycle each.
             let be = (br + 1).max(le_prev + 1);
+            (be, be, false)
+        } else if let Some(be) = self.data_nominal(br, le_prev) {
             (be, be, false)
         } else {
             let (de, be) = self.data_stages(br, le_prev);
@@ -1470,9 +1523,9 @@ impl Pipe {
             self.attribute(cost_core - 1, data);
         }
         // Interlock history.
-        self.hist[1] = self.hist[0];
-        self.hist[0] = Hist { def: s.def, rd: s.rd, early: s.early, be, le };
-        self.def_or = self.hist[0].def | self.hist[1].def;
+        self.be2 = self.be;
+        self.le2 = self.le;
+        self.defs = (self.defs << 32) | s.hist as u64;
         self.bd = self.cur_bd;
         self.br = br;
         self.be = be;
@@ -1559,8 +1612,7 @@ impl Pipe {
         let l = (ack + 4).max(end);
         late += l - (ack + 4);
         self.flush_after(l);
-        self.hist = [Hist::default(); 2];
-        self.def_or = 0;
+        self.defs = 0;
         let cost = self.le - le_prev;
         let w = waits.min(late);
         self.count(RuleId::DataWait, w);
@@ -1568,6 +1620,54 @@ impl Pipe {
         self.count(RuleId::BusSerial, c);
         self.count(RuleId::IrqEntry, cost - w - c);
         cost
+    }
+
+    /// The common cases of R and E without conflict: only on-chip accesses, or one
+    /// zero-wait external access, each with room in its nominal cycle (reads in R at
+    /// `br`, writes in E). Books them and returns the E start, or `None` (nothing
+    /// booked) for the general path.
+    #[inline(always)]
+    fn data_nominal(&mut self, br: u64, le_prev: u64) -> Option<u64> {
+        let be = (br + 1).max(le_prev + 1);
+        let floor = self.floor;
+        let ram = self.ram;
+        let (r0, r1, w0, w1) = (ram & 0xFF, (ram >> 8) & 0xFF, (ram >> 16) & 0xFF, ram >> 24);
+        match self.n_ext {
+            0 => {
+                let ok = (r0 == 0 || self.win[0].ram_room(br, r0, floor))
+                    && (r1 == 0 || self.win[1].ram_room(br, r1, floor))
+                    && (w0 == 0 || self.win[0].ram_room(be, w0, floor))
+                    && (w1 == 0 || self.win[1].ram_room(be, w1, floor));
+                if !ok || r0 > 2 || r1 > 2 || w0 > 2 || w1 > 2 {
+                    return None;
+                }
+                if r0 != 0 {
+                    self.win[0].take_ram(br, r0, floor);
+                }
+                if r1 != 0 {
+                    self.win[1].take_ram(br, r1, floor);
+                }
+                if w0 != 0 {
+                    self.win[0].take_ram(be, w0, floor);
+                }
+                if w1 != 0 {
+                    self.win[1].take_ram(be, w1, floor);
+                }
+                Some(be)
+            }
+            1 if ram == 0 => {
+                let e = self.ext_at(0);
+                if e.dur != 1 || e.res >= Res::None as u8 {
+                    return None;
+                }
+                let t = if e.write { be } else { br };
+                if !self.win[e.res as usize & 7].try_take1(t, floor) {
+                    return None;
+                }
+                Some(be)
+            }
+            _ => None,
+        }
     }
 
     /// R and E with data accesses (the general path): (E end, E start).
