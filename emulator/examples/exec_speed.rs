@@ -137,6 +137,91 @@ fn ldi_rpts() -> (Cpu, FlatBus) {
     (Cpu::new(), bus)
 }
 
+/// Timing variants: the same kernels with code and data where a C40 program keeps them
+/// (on-chip RAM, or external code with the instruction cache on), so the pipeline model
+/// runs its conflict-free paths.
+fn load_at(bus: &mut FlatBus, base: u32, prog: &[Instr]) {
+    for (a, i) in prog.iter().enumerate() {
+        let addr = base + a as u32;
+        let w = encode(i, addr).unwrap_or_else(|e| panic!("encode {i:?}: {e}"));
+        bus.load(addr, &[w]);
+    }
+}
+
+const RAM0: u32 = 0x2FF800;
+const RAM1: u32 = 0x2FFC00;
+/// Code at the top of RAM1, above the 1000-word vector.
+const CODE: u32 = 0x2FFFE8;
+
+fn dot_db_onchip() -> (Cpu, FlatBus) {
+    let mut bus = FlatBus::new();
+    let a: Vec<u32> = (0..1000).map(|k| F40 { exp: -1, man: (k as u32) << 12 }.to_single()).collect();
+    bus.load(RAM0, &a);
+    bus.load(RAM1, &a);
+    let prog = [
+        Instr::Gen { op: Op::LDA, src: Src::Imm(0), dst: AR0 }, // placeholder, patched below
+        Instr::Gen { op: Op::LDF, src: Src::FImm(F40::ZERO), dst: 2 },
+        ldi(999, AR2),
+        mac(), // CODE + 3
+        Instr::DecBranch { op: Op::DBcond, cond: Cond::U, ar: 2, target: Target::Abs(CODE + 3) },
+        Instr::Branch { op: Op::BR, cond: Cond::U, target: Target::Abs(CODE) },
+    ];
+    // The vector pointers are set by the loop start: AR0/AR1 reloaded from memory.
+    let prog = [
+        Instr::Gen { op: Op::LDI, src: Src::Direct(0xFFF0), dst: AR0 },
+        Instr::Gen { op: Op::LDI, src: Src::Direct(0xFFF1), dst: AR1 },
+        prog[1],
+        prog[2],
+        prog[3],
+        prog[4],
+        prog[5],
+    ];
+    let fix: Vec<Instr> = prog
+        .iter()
+        .map(|i| match *i {
+            Instr::DecBranch { op, cond, ar, .. } => Instr::DecBranch { op, cond, ar, target: Target::Abs(CODE + 4) },
+            x => x,
+        })
+        .collect();
+    load_at(&mut bus, CODE, &fix);
+    bus.load(0x2FFFF0, &[RAM0, RAM1]);
+    let mut cpu = Cpu::new();
+    cpu.pc = CODE;
+    cpu.r[0x10] = 0x2F; // DP
+    (cpu, bus)
+}
+
+fn dot_rpts_onchip() -> (Cpu, FlatBus) {
+    let (mut cpu, mut bus) = dot_db_onchip();
+    let prog = [
+        Instr::Gen { op: Op::LDI, src: Src::Direct(0xFFF0), dst: AR0 },
+        Instr::Gen { op: Op::LDI, src: Src::Direct(0xFFF1), dst: AR1 },
+        Instr::Gen { op: Op::LDF, src: Src::FImm(F40::ZERO), dst: 2 },
+        Instr::Gen { op: Op::RPTS, src: Src::Imm(999), dst: RC },
+        mac(),
+        Instr::Branch { op: Op::BR, cond: Cond::U, target: Target::Abs(CODE) },
+    ];
+    load_at(&mut bus, CODE, &prog);
+    cpu.pc = CODE;
+    (cpu, bus)
+}
+
+fn int_loop_cached() -> (Cpu, FlatBus) {
+    let (mut cpu, bus) = int_loop();
+    cpu.r[0x15] = 0x800; // ST.CE
+    (cpu, bus)
+}
+
+fn nop_loop_onchip() -> (Cpu, FlatBus) {
+    let mut bus = FlatBus::new();
+    let mut prog = vec![Instr::Gen { op: Op::NOP, src: Src::Reg(0), dst: 0 }; 100];
+    prog.push(Instr::Branch { op: Op::BR, cond: Cond::U, target: Target::Abs(RAM1) });
+    load_at(&mut bus, RAM1, &prog);
+    let mut cpu = Cpu::new();
+    cpu.pc = RAM1;
+    (cpu, bus)
+}
+
 fn main() {
     let steps: u64 = std::env::var("C40_STEPS").ok().and_then(|s| s.parse().ok()).unwrap_or(20_000_000);
     for (name, make) in [
@@ -146,6 +231,10 @@ fn main() {
         ("nop_loop", nop_loop),
         ("nop_rpts", nop_rpts),
         ("addi_rpts", ldi_rpts),
+        ("dot_rpts_onchip", dot_rpts_onchip),
+        ("dot_db_onchip", dot_db_onchip),
+        ("int_loop_cached", int_loop_cached),
+        ("nop_loop_onchip", nop_loop_onchip),
     ] {
         if let Some(only) = std::env::args().nth(1) {
             if only != name {

@@ -242,6 +242,21 @@ fn step_run_and_slices_agree() {
     }
 }
 
+/// The fast paths (lockstep, RPTS steady state) give exactly the general scheduler's
+/// cycles.
+#[test]
+fn fast_paths_are_exact() {
+    for seed in 1..=300 {
+        let fast = by_run(seed);
+        let (mut cpu, mut bus, steps, irq_at) = machine_for(seed);
+        cpu.set_timing_fast_paths(false);
+        cpu.run(&mut bus, irq_at);
+        cpu.raise_interrupt(4);
+        cpu.run(&mut bus, steps - irq_at);
+        assert_eq!(fast, fingerprint(&cpu), "seed {seed}: fast paths vs general");
+    }
+}
+
 #[test]
 fn deterministic() {
     for seed in [3, 17, 99] {

@@ -579,6 +579,15 @@ impl Cpu {
             .collect()
     }
 
+    /// Turn the timing model's fast paths (the lockstep state, the RPTS steady state) on
+    /// or off. They are exact: with them off every instruction goes through the general
+    /// scheduler and the cycle counts are the same (tests compare the two).
+    #[doc(hidden)]
+    pub fn set_timing_fast_paths(&mut self, on: bool) {
+        self.pipe.unlock();
+        self.pipe.fast = on;
+    }
+
     /// Zero the rule counters.
     pub fn clear_rule_counters(&mut self) {
         self.pipe.counters = [0; N_RULES];

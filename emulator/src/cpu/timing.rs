@@ -913,6 +913,23 @@ pub(crate) struct Pipe {
     pub counted_base_from: u64,
     /// RPTS periodic steady state (see [`Pipe::rep_end`]).
     rep: Rep,
+    /// The lockstep state: the last three instructions ran without any delay, each
+    /// stage one cycle after the previous instruction's, so their stage times follow
+    /// from `le` (D = le−2, R = le−1, E = le for i−1, each earlier one a cycle before)
+    /// and their resource use is `sums`; `bd`, `br`, `be`, `be2`, `le2` and the windows
+    /// are stale until [`Pipe::unlock`] rebuilds them. An instruction that keeps the
+    /// lockstep (no fetch wait, no interlock, its accesses in their nominal cycles with
+    /// room there) costs one cycle and is checked against `sums` only.
+    lock: bool,
+    /// [`Sum`]s of i−1 (bits 15-0), i−2 (31-16), i−3 (47-32).
+    sums: u64,
+    /// Consecutive general-path instructions that kept the lockstep shape.
+    streak: u32,
+    /// The fetch class of the instruction in flight, and a slow fetch's bus answer.
+    fc: u8,
+    f_at: AccessTiming,
+    /// Fast paths on (tests compare against the general path with them off).
+    pub fast: bool,
 }
 
 /// The RPTS steady state: once three repetitions in a row had the same accesses (same
@@ -989,6 +1006,12 @@ impl Default for Pipe {
             counters: [0; N_RULES],
             counted_base_from: 0,
             rep: Rep::default(),
+            lock: false,
+            sums: 0,
+            streak: 0,
+            fc: 0,
+            f_at: AccessTiming::zero_wait(Port::Rom),
+            fast: true,
         };
         p.restart(0);
         p
@@ -1045,6 +1068,19 @@ impl RepFast {
     }
 }
 
+// Fetch classes (`Pipe::fc`).
+const FC_NONE: u8 = 0;
+const FC_RAM0: u8 = 1;
+const FC_RAM1: u8 = 2;
+const FC_SLOW: u8 = 3;
+/// `FC_BUS + Res` for a zero-wait fetch on an external bus.
+const FC_BUS: u8 = 8;
+
+/// One instruction's data accesses in the lockstep state, 16 bits: reads in RAM block 0
+/// and 1 (2 bits each), writes in block 0 and 1, buses read (bits 8-10 for Local,
+/// Global, Periph) and written (bits 11-13).
+type Sum = u64;
+
 /// What flowed out of an executed instruction, as the timing sees it.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub(crate) enum Out {
@@ -1093,6 +1129,7 @@ impl Pipe {
         self.le2 = 0;
         self.win = [Window { base: l, m1: 0, m2: 0 }; 5];
         self.floor = l;
+        self.relock();
     }
 
     /// Pipeline emptied by an instruction whose E ended at `l`: the next fetch is at
@@ -1105,6 +1142,124 @@ impl Pipe {
         self.le = l + 3;
     }
 
+    /// After a refill (nothing in flight uses a resource from the next fetch slot on):
+    /// lockstep with an empty history.
+    #[inline(always)]
+    fn relock(&mut self) {
+        // Older writers cannot stall anything after a refill (≥ 3 cycles of gap), and
+        // the lockstep history would misplace their times: forget them.
+        self.defs = 0;
+        self.sums = 0;
+        self.streak = 3;
+        self.lock = self.fast;
+    }
+
+    /// Leave the lockstep state: materialise the stage times and rebuild the windows
+    /// from `sums` (only what can still meet a future access: from the next fetch slot
+    /// `le − 2` on).
+    #[inline(never)]
+    pub(crate) fn unlock(&mut self) {
+        if !self.lock {
+            return;
+        }
+        self.lock = false;
+        let le = self.le;
+        self.bd = le - 2;
+        self.br = le - 1;
+        self.be = le;
+        self.be2 = le - 1;
+        self.le2 = le - 1;
+        self.floor = le - 2;
+        self.win = [Window { base: le - 8, m1: 0, m2: 0 }; 5];
+        let s1 = self.sums & 0xFFFF;
+        let s2 = (self.sums >> 16) & 0xFFFF;
+        let s3 = (self.sums >> 32) & 0xFFFF;
+        if s1 != 0 {
+            self.book_sum(s1, true, le - 1);
+            self.book_sum(s1, false, le);
+        }
+        if s2 != 0 {
+            self.book_sum(s2, true, le - 2);
+            self.book_sum(s2, false, le - 1);
+        }
+        if s3 != 0 {
+            self.book_sum(s3, false, le - 2);
+        }
+    }
+
+    /// Book a [`Sum`]'s reads (or writes) at cycle t.
+    fn book_sum(&mut self, sum: Sum, reads: bool, t: u64) {
+        let floor = self.floor;
+        let (ram, buses) = if reads { (sum & 0xF, (sum >> 8) & 7) } else { ((sum >> 4) & 0xF, (sum >> 11) & 7) };
+        for b in 0..2 {
+            let n = ((ram >> (2 * b)) & 3) as u32;
+            if n != 0 {
+                self.win[b as usize].take_ram(t, n, floor);
+            }
+        }
+        for k in 0..3 {
+            if buses >> k & 1 != 0 {
+                self.win[Res::Local as usize + k].take_bus(t, 1, floor);
+            }
+        }
+    }
+
+    /// The [`Sum`] of the instruction in flight, if its accesses fit the lockstep form
+    /// (at most 2 per RAM block and stage, zero-wait external accesses, one per bus and
+    /// stage).
+    #[inline(always)]
+    fn cur_sum(&self, s: &Static) -> Option<Sum> {
+        if !s.mem {
+            return Some(0);
+        }
+        let ram = self.ram;
+        let mut sum: Sum = 0;
+        if ram != 0 {
+            if ram & 0xFCFC_FCFC != 0 {
+                return None; // 3 or more in a block
+            }
+            let r = ram as u64;
+            sum = (r & 3) | ((r >> 8 & 3) << 2) | ((r >> 16 & 3) << 4) | ((r >> 24 & 3) << 6);
+        }
+        for k in 0..self.n_ext as usize {
+            let e = self.ext_at(k);
+            if e.dur != 1 || !(2..=4).contains(&e.res) {
+                return None;
+            }
+            let bit = 1u64 << (8 + (e.res - 2) as u64 + 3 * e.write as u64);
+            if sum & bit != 0 {
+                return None;
+            }
+            sum |= bit;
+        }
+        Some(sum)
+    }
+
+    /// The lockstep test of the instruction in flight with access sum `cur`: its fetch
+    /// (at le−2, with i−2's reads and i−3's writes) and its reads (at le, with i−1's
+    /// writes) have room; its writes (at le+1) meet only younger stages.
+    #[inline(always)]
+    fn lock_fits(&self, cur: Sum) -> bool {
+        let s1 = self.sums & 0xFFFF;
+        let s2 = (self.sums >> 16) & 0xFFFF;
+        let s3 = (self.sums >> 32) & 0xFFFF;
+        // Reads of i against writes of i−1, per RAM block (2 bits each) and per bus.
+        let r_ram = cur & 0xF;
+        let w1 = (s1 >> 4) & 0xF;
+        let ok_r = (r_ram & 3) + (w1 & 3) <= 2 && (r_ram >> 2) + (w1 >> 2) <= 2 && (cur >> 8) & (s1 >> 11) & 7 == 0;
+        let ok_f = match self.fc {
+            FC_NONE => true,
+            FC_RAM0 => 1 + (s2 & 3) + ((s3 >> 4) & 3) <= 2,
+            FC_RAM1 => 1 + ((s2 >> 2) & 3) + ((s3 >> 6) & 3) <= 2,
+            FC_SLOW => false,
+            r => {
+                let bit = 1u64 << ((r - FC_BUS - Res::Local as u8) & 7);
+                ((s2 >> 8) | (s3 >> 11)) & bit == 0
+            }
+        };
+        ok_r && ok_f
+    }
+
     /// `cycles` in H1 cycles.
     #[inline(always)]
     pub(crate) fn cycles(&self) -> u64 {
@@ -1114,7 +1269,7 @@ impl Pipe {
     /// The F slot of the next instruction (cycles): where an interrupt is acknowledged.
     #[inline(always)]
     pub(crate) fn next_fetch_cycle(&self) -> u64 {
-        self.bd - T0
+        self.f_slot() - T0
     }
 
     #[inline(always)]
@@ -1235,10 +1390,14 @@ impl Pipe {
 
     #[inline(never)]
     fn rep_general(&mut self, s: &Static) {
+        self.unlock();
         self.rep_flush();
         let snap = self.counters;
         self.schedule_fd(s, self.bd, self.bd);
-        let cost = self.post(s, Out::Next);
+        let cost = self.post_general(s, Out::Next);
+        // No lockstep under RPTS: the steady state below shifts the materialised times.
+        self.lock = false;
+        self.streak = 0;
         let le = self.le;
         let rel = [
             le - self.bd,
@@ -1281,7 +1440,7 @@ impl Pipe {
             r.attr = attr;
             r.n_attr = n_attr;
         }
-        r.on = r.streak >= 3 && fits;
+        r.on = r.streak >= 3 && fits && self.fast;
         r.le0 = le;
     }
 
@@ -1325,34 +1484,101 @@ impl Pipe {
 
     /// Schedule F and D of the instruction at `pc` (fetched from memory unless
     /// `fetched` is false: an RPTS repetition) and open its access record.
+    ///
+    /// In the lockstep state (see [`Pipe::lock`]) only the fetch is classified and
+    /// the interlocks tested; `post` checks the rest.
     #[inline(always)]
     pub(crate) fn pre<B: Bus>(&mut self, bus: &mut B, pc: u32, st: u32, s: &Static, fetched: bool) {
         debug_assert!(!self.rep.on || self.le == self.rep.le0, "RPTS steady state not flushed");
-        let bf = self.bd;
-        self.floor = bf;
-        let df = if !fetched {
-            bf
+        let fc = if !fetched {
+            FC_NONE
         } else {
             let off = pc.wrapping_sub(0x002F_F800);
             if off < 0x800 {
-                let w = (off >> 10) as usize;
-                let floor = self.floor;
-                let t = self.win[w].take_ram(bf, 1, floor);
-                if t != bf {
-                    self.f_wait = 0;
-                    self.f_rule = RuleId::RamDual;
-                }
-                t
+                FC_RAM0 + (off >> 10) as u8
             } else {
-                self.fetch_ext(bus, pc, st, bf)
+                self.fetch_class(bus, pc, st)
             }
         };
-        self.schedule_fd(s, bf, df);
+        self.fc = fc;
         if s.mem {
             self.ram = 0;
             self.n_ext = 0;
             self.ext_sig = 0;
         }
+        if self.lock {
+            let h = self.defs;
+            let ilk = (s.use_ as u64 & (h | h >> 32) & 0x1FFF) | (s.modm as u64 & (h >> 16) & 0x1FFF);
+            if ilk == 0 && fc != FC_SLOW {
+                return;
+            }
+            self.unlock();
+        }
+        self.pre_general(s, fc);
+    }
+
+    /// F and D on the resource windows (the general path).
+    #[inline(always)]
+    fn pre_general(&mut self, s: &Static, fc: u8) {
+        let bf = self.bd;
+        self.floor = bf;
+        let floor = bf;
+        let df = match fc {
+            FC_NONE => bf,
+            FC_RAM0 | FC_RAM1 => {
+                let t = self.win[(fc - FC_RAM0) as usize].take_ram(bf, 1, floor);
+                if t != bf {
+                    self.f_wait = 0;
+                    self.f_rule = RuleId::RamDual;
+                }
+                t
+            }
+            FC_SLOW => {
+                let at = self.f_at;
+                self.fetch_bus_slow(at, bf)
+            }
+            r => {
+                // Zero-wait external fetch on bus `r - FC_BUS`.
+                let w = &mut self.win[(r - FC_BUS) as usize & 7];
+                if w.try_take1(bf, floor) {
+                    bf
+                } else {
+                    let s = w.take_bus(bf, 1, floor);
+                    self.f_wait = 0;
+                    self.f_rule = RuleId::BusSerial;
+                    s
+                }
+            }
+        };
+        self.schedule_fd(s, bf, df);
+    }
+
+    /// The F slot of the instruction being classified (internal time).
+    #[inline(always)]
+    fn f_slot(&self) -> u64 {
+        if self.lock {
+            self.le - 2
+        } else {
+            self.bd
+        }
+    }
+
+    /// A fetch outside on-chip RAM: the cache (external memory with CE = 1), else a
+    /// bus: `FC_NONE` (hit), `FC_BUS + r` (zero-wait external bus r) or `FC_SLOW`
+    /// (anything else; the answer kept in `f_at`).
+    #[inline(always)]
+    fn fetch_class<B: Bus>(&mut self, bus: &mut B, pc: u32, st: u32) -> u8 {
+        let cacheable = pc.wrapping_sub(0x0010_0000) >= 0x0020_0000;
+        if cacheable && st & St::CE.bits() != 0 && self.icache.fetch(pc, st & St::CF.bits() != 0) {
+            return FC_NONE;
+        }
+        bus.set_now(self.f_slot() - T0);
+        let at = bus.access_timing(pc, AccessKind::Fetch);
+        if at.wait == 0 && at.port.is_external() {
+            return FC_BUS + res_of(at.port) as u8;
+        }
+        self.f_at = at;
+        FC_SLOW
     }
 
     /// D and the earliest R of the instruction whose F slot was `bf` and whose fetch
@@ -1374,31 +1600,6 @@ impl Pipe {
         self.cur_bd = bd;
         let br = (bd + 1).max(self.be);
         self.cur_br = br;
-    }
-
-    /// A fetch outside on-chip RAM: the cache (external memory with CE = 1), else a bus.
-    #[inline(always)]
-    fn fetch_ext<B: Bus>(&mut self, bus: &mut B, pc: u32, st: u32, bf: u64) -> u64 {
-        let cacheable = pc.wrapping_sub(0x0010_0000) >= 0x0020_0000;
-        if cacheable && st & St::CE.bits() != 0 && self.icache.fetch(pc, st & St::CF.bits() != 0) {
-            return bf;
-        }
-        self.fetch_bus(bus, pc, bf)
-    }
-
-    #[inline(always)]
-    fn fetch_bus<B: Bus>(&mut self, bus: &mut B, pc: u32, bf: u64) -> u64 {
-        bus.set_now(bf - T0);
-        let at = bus.access_timing(pc, AccessKind::Fetch);
-        if at.wait == 0 && at.port.is_external() {
-            // Zero-wait external fetch: the common case of code on a bus.
-            let floor = self.floor;
-            let r = res_of(at.port) as usize;
-            if self.win[r & 7].try_take1(bf, floor) {
-                return bf;
-            }
-        }
-        self.fetch_bus_slow(at, bf)
     }
 
     #[inline(never)]
@@ -1505,8 +1706,59 @@ impl Pipe {
     /// cost (the advance of `le`).
     #[inline(always)]
     pub(crate) fn post(&mut self, s: &Static, out: Out) -> u64 {
+        if self.lock {
+            if let Some(cur) = self.cur_sum(s) {
+                if self.lock_fits(cur) {
+                    self.le += 1;
+                    self.sums = ((self.sums << 16) | cur) & 0xFFFF_FFFF_FFFF;
+                    self.defs = (self.defs << 32) | s.hist as u64;
+                    if out == Out::Next {
+                        return 1;
+                    }
+                    return 1 + self.lock_transfer(s, out);
+                }
+            }
+            self.unlock();
+            let fc = self.fc;
+            self.pre_general(s, fc);
+        }
+        self.post_general(s, out)
+    }
+
+    /// A transfer that kept the lockstep up to its own E (`le`): the refill or the
+    /// annulled slots, after which the pipeline is lockstep again with an empty
+    /// history. Returns the extra cycles.
+    #[inline(never)]
+    fn lock_transfer(&mut self, s: &Static, out: Out) -> u64 {
+        let le = self.le;
+        match out {
+            Out::Annulled => {
+                self.le += 3;
+                self.count(RuleId::Annulled, 3);
+            }
+            _ => {
+                let (rule, extra) = match s.kind {
+                    Kind::Trap => (RuleId::Trap, 1),
+                    Kind::Rpts => (RuleId::RptsSetup, 0),
+                    Kind::Rptb => (RuleId::RptbSetup, 0),
+                    _ if out == Out::RefillTaken => (RuleId::StdTaken, 0),
+                    _ => (RuleId::StdNotTaken, 0),
+                };
+                self.flush_after(le + extra);
+                self.count(rule, 3 + extra);
+            }
+        }
+        self.relock();
+        self.le - le
+    }
+
+    /// R and E on the resource windows (the general path).
+    #[inline(never)]
+    fn post_general(&mut self, s: &Static, out: Out) -> u64 {
         let br = self.cur_br;
         let le_prev = self.le;
+        let bd_prev = self.bd;
+        let prev_shaped = bd_prev + 2 == le_prev && self.br + 1 == le_prev && self.be == le_prev;
         let (de, be, data) = if !s.mem || (self.ram == 0 && self.n_ext == 0) {
             // No data access at all: R and E one cycle each.
             let be = (br + 1).max(le_prev + 1);
@@ -1517,6 +1769,14 @@ impl Pipe {
             let (de, be) = self.data_stages(br, le_prev);
             (de, be, true)
         };
+        // Did this instruction keep the lockstep shape (no delay anywhere)?
+        let nominal = prev_shaped
+            && !data
+            && self.push_fetch == 0
+            && self.push_reg == 0
+            && self.cur_bd == bd_prev + 1
+            && de == le_prev + 1
+            && be == de;
         let mut le = de;
         let cost_core = le - le_prev;
         if cost_core > 1 {
@@ -1531,7 +1791,19 @@ impl Pipe {
         self.be = be;
         self.le = le;
         match out {
-            Out::Next => {}
+            Out::Next => {
+                let sum = if nominal { self.cur_sum(s) } else { None };
+                match sum {
+                    Some(sum) => {
+                        self.sums = ((self.sums << 16) | sum) & 0xFFFF_FFFF_FFFF;
+                        self.streak += 1;
+                        if self.streak >= 3 && self.fast {
+                            self.lock = true;
+                        }
+                    }
+                    None => self.streak = 0,
+                }
+            }
             Out::RefillTaken | Out::RefillNotTaken => {
                 let (rule, extra) = match s.kind {
                     Kind::Trap => (RuleId::Trap, 1),
@@ -1543,14 +1815,21 @@ impl Pipe {
                 self.flush_after(le + extra);
                 self.count(rule, 3 + extra);
                 le = self.le;
+                self.relock();
             }
             Out::Annulled => {
+                let shaped = self.bd + 2 == self.le && self.br + 1 == self.le && self.be == self.le;
                 self.bd += 3;
                 self.br += 3;
                 self.be += 3;
                 self.le += 3;
                 self.count(RuleId::Annulled, 3);
                 le = self.le;
+                if shaped {
+                    self.relock();
+                } else {
+                    self.streak = 0;
+                }
             }
         }
         le - le_prev
@@ -1559,6 +1838,7 @@ impl Pipe {
     /// Open an interrupt entry acknowledged at internal time `ack` (its vector read and
     /// push are noted like an instruction's accesses).
     pub(crate) fn entry_begin(&mut self, ack: u64) {
+        self.unlock();
         self.floor = self.floor.max(ack.min(self.bd));
         self.ram = 0;
         self.n_ext = 0;
@@ -1613,6 +1893,7 @@ impl Pipe {
         late += l - (ack + 4);
         self.flush_after(l);
         self.defs = 0;
+        self.relock();
         let cost = self.le - le_prev;
         let w = waits.min(late);
         self.count(RuleId::DataWait, w);
