@@ -133,12 +133,20 @@ pub const fn port_of(addr: u32) -> Port {
 ///   on-chip RAM never asks; an external fetch asks only when the instruction cache
 ///   misses or is disabled). It is asked **before** the access itself
 ///   ([`Bus::read`] / [`Bus::write`] / [`Bus::fetch`] / [`Bus::iack`]), and its answer
-///   only affects cycle counts, never values.
-/// - [`Bus::set_now`] is called right before `access_timing` with the cycle at which the
-///   access's stage begins (F for fetches, R for reads, E for writes), counted like
-///   `Cpu::cycles` (see `cpu::timing` for the exact definition). It is called only on
-///   those same slow-path accesses, so a board that needs the time of a peripheral or
-///   external access (a timer counter read, a FIFO) gets it without the fast path paying.
+///   only affects cycle counts, never values. One exception: under RPTS the parallel
+///   multiply-add reuses an answer for a **local- or global-bus** address for the rest of
+///   its 1024-word page until the repeat ends (the memory-interface configuration
+///   cannot change in between); peripheral-bus accesses are always asked. So the answer
+///   for external memory should depend on the address range and the configuration, not
+///   on the individual word.
+/// - [`Bus::set_now`] is called right before each `access_timing` with the model's
+///   estimate of the cycle in which the access happens, counted like `Cpu::cycles`:
+///   fetches their F slot; data reads the cycle the previous instruction's E ended (the
+///   R cycle in a steady pipeline), writes one later, a second access of the same
+///   instruction one later again. Conflicts and wait states of the instruction itself
+///   can move the real cycle by a few. It is called only on those same slow-path
+///   accesses, so a board that needs the time of a peripheral or external access (a
+///   timer counter read, a FIFO) gets it without the fast path paying.
 pub trait Bus {
     /// Program fetch of the word at `addr`.
     fn fetch(&mut self, addr: u32) -> Result<u32, BusError> {

@@ -508,3 +508,17 @@ fn calls_returns_traps() {
     ];
     assert_eq!(total(&p, RAM1, 4, &none).0, 4);
 }
+
+/// IACK (rule iack): its dummy read of an external operand is a data access in R.
+#[test]
+fn iack_external_cycle() {
+    let dp = |c: &mut Cpu, _: &mut FlatBus| c.r[DP as usize] = 0x8000;
+    let p = [gen(Op::IACK, Src::Direct(0x0040), 0)];
+    let (t, cpu) = total_with(&p, RAM1, 1, &dp, &|m| WaitBus { mem: m, wait: global3 });
+    assert_eq!(t, 4);
+    assert_eq!(cpu.rule_cycles()[RuleId::DataWait as usize], 3);
+    // On chip: one cycle.
+    let on = |c: &mut Cpu, _: &mut FlatBus| c.r[DP as usize] = 0x2F;
+    let p = [gen(Op::IACK, Src::Direct(0xF840), 0)];
+    assert_eq!(total(&p, RAM1, 1, &on).0, 1);
+}

@@ -27,10 +27,15 @@
 //! # Timing
 //! [`Cpu::cycles`] counts H1 cycles. Every step (instruction, RPTS repetition, interrupt
 //! entry) adds its cost, so `cycles` before a step is that step's **start cycle**, the
-//! number [`Cpu::run_until`] compares with its limit. The pipeline model (`timing`)
-//! computes the costs; the bus tells it, per access that leaves the core, the port and
-//! wait states ([`crate::bus::Bus::access_timing`]) and learns the access's cycle from
-//! [`crate::bus::Bus::set_now`] (see the `Bus` trait doc).
+//! number [`Cpu::run_until`] compares with its limit. The pipeline model ([`timing`]:
+//! four stages in order, register interlocks, on-chip RAM dual access, external buses
+//! with wait states, the 128-word instruction cache, transfers, RPTS/RPTB, the 8-cycle
+//! interrupt latency) computes the costs; every rule it applies is a row of
+//! [`timing::RULES`], and [`Cpu::rule_cycles`] reports the cycles each contributed. The
+//! bus tells the model, per access that leaves the core, the port and wait states
+//! ([`crate::bus::Bus::access_timing`]) and learns the access's cycle from
+//! [`crate::bus::Bus::set_now`] (see the `Bus` trait doc). `step`, `run` and
+//! `run_until` (in any slicing) give the same cycles: tests `timing_diff`.
 //!
 //! # Facts this executor depends on
 //! Checked against TI's guides (PDF page numbers of the TMS320C4x User's Guide, "C4UG",
@@ -369,7 +374,10 @@ pub struct Cpu {
     pub ivtp: u32,
     /// Trap-vector table pointer (expansion register 1).
     pub tvtp: u32,
-    /// Cycle counter (see the module doc: 1 per instruction until the timing work).
+    /// H1 cycle counter: the cycle in which the last step's E stage ended (refills of
+    /// standard transfers and interrupt entries charged to them; module `timing`).
+    /// Writing a larger value from outside (the chip's idle fast-forward; or use
+    /// [`Cpu::advance_to`]) empties the pipeline at the next step.
     pub cycles: u64,
     /// Instructions executed (each RPTS repetition counts).
     pub instructions: u64,

@@ -124,7 +124,7 @@ pub const RULES: &[TimingRule] = &[
         name: "flow.standard",
         description: "standard (non-delayed) transfer that is taken — BR, Bcond, CALL, CALLcond, DBcond, RETScond, RETIcond: the pipeline is emptied, the target is fetched after the transfer's E",
         cycles: "4 (1 + 3 refill)",
-        source: "C3x guide §7.2 p.7-9 (standard branches empty the pipeline, 4 cycles; repeats, calls, returns, traps in the class), Bcond page p.13-? 'Cycles 4' (reference S3-537); reference §2.3, T2",
+        source: "C3x guide §7.2 p.7-9 (PDF p.193, read: standard branches empty the pipeline, 4 cycles; repeats, calls, returns, traps are in the class); Bcond page 'Cycles 4' (PDF p.537, reference S3-537); reference §2.3, T2",
         confirmed: C3xGuideOnly,
     },
     TimingRule {
@@ -140,7 +140,7 @@ pub const RULES: &[TimingRule] = &[
         name: "flow.trap",
         description: "TRAPcond N, taken or not (the guide's single count): push, vector read, refill",
         cycles: "5 (1 + 4)",
-        source: "C3x guide TRAPcond page p.13-243 'Cycles 5' (read in this pass); MAME: 4 + 1 conditional (reference §11)",
+        source: "C3x guide TRAPcond page p.13-243 (manualshive PDF p.701, read: 'Cycles 5', one count for true and false conditions); resolves reference §3's '4 or 5'; MAME: 4 + 1 conditional (reference §11)",
         confirmed: C3xGuideOnly,
     },
     TimingRule {
@@ -180,7 +180,7 @@ pub const RULES: &[TimingRule] = &[
         name: "reg.write_then_address",
         description: "an instruction writes (in E) a register of a group used for address generation and one of the next two instructions uses a register of that group in D: that D waits until the cycle after the write's E (2 stalls when adjacent, 1 with one instruction between). Groups: AR0–AR7/IR0/IR1/BK; DP; SP",
         cycles: "+2 adjacent, +1 at distance 2",
-        source: "C3x guide §8.2.2 p.8-6 (groups; 'until the instruction execution is completed'), reference §2.4, T5, T6; GCC's per-register model differs",
+        source: "C3x guide §8.2.2 p.8-6 (manualsdump PDF p.242, read: three groups; the decode unit waits until the writing instruction's execution is completed), reference §2.4, T5, T6; GCC's per-register model differs",
         confirmed: C3xGuideOnly,
     },
     TimingRule {
@@ -236,7 +236,7 @@ pub const RULES: &[TimingRule] = &[
         name: "irq.latency",
         description: "interrupt entry: acknowledged at a fetch boundary (the fetch slot of the instruction that becomes the return address), the ISR's first instruction executes (E) 8 cycles later when the vector table and stack are zero-wait; wait states of the vector read and the push add",
         cycles: "8 from acknowledge to the ISR's first E",
-        source: "C4x guide p.7-20 (PDF p.187, S1-187: at least 8 cycles from acknowledge to the first ISR instruction), reference §6.5, §6.6, T13",
+        source: "C4x guide p.7-20 (PDF p.187, S1-187, as quoted by the reference: at least 8 cycles from acknowledge to the first ISR instruction; the split — vector read at +3, push at +4, ISR fetch at +5 — is the model's), reference §6.5, §6.6, T13",
         confirmed: C4xGuide,
     },
     TimingRule {
@@ -268,7 +268,7 @@ pub const RULES: &[TimingRule] = &[
         name: "icache",
         description: "the 128-word instruction cache: 4 segments of 32 words, a 27-bit segment address per segment, a present bit per word, LRU replacement of whole segments (a segment miss clears the segment's present bits and loads the one word; a word miss loads the word). Only fetches from external memory use it; a hit needs no bus cycle. On-chip RAM and the peripheral space are not cached",
         cycles: "hit: no bus access; miss: the external fetch",
-        source: "C4x guide §4.3.1 p.4-10 (PDF p.91: 128 words, four 32-word segments, 27-bit SSA, P flags, LRU); algorithm: C3x guide §4.3.2 p.4-21 and textbook S7 p.17 (C4x)",
+        source: "C4x guide §4.3.1 p.4-10 (hkdtupc PDF p.91, read: 128 words, four 32-word segments, 27-bit SSA, a P flag per word, LRU); algorithm (hit / word miss / segment miss): C3x guide §4.3.2 p.4-21 (read) and the C4x textbook S7 p.17 (read)",
         confirmed: C4xGuide,
     },
     TimingRule {
