@@ -267,7 +267,7 @@ fn deterministic() {
 #[test]
 fn coverage_of_the_rules() {
     // The random programs exercise most rules (sanity of the generator).
-    let mut total = vec![0u64; c40_emulator::cpu::N_RULES];
+    let mut total = [0u64; c40_emulator::cpu::N_RULES];
     for seed in 1..=300 {
         let f = by_run(seed);
         for (t, v) in total.iter_mut().zip(f.4.iter()) {

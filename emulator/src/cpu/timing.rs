@@ -31,8 +31,19 @@
 //! one's, inclusive). A transfer that empties the pipeline (standard branch, call,
 //! return, trap, RPTS/RPTB set-up) is charged its refill at once: after a standard
 //! branch `cycles` is 3 past its E, and the first instruction at the target then costs
-//! 1. An interrupt entry is charged likewise: the entry step ends 1 before the ISR's
-//! first E.
+//! one cycle. An interrupt entry is charged likewise: the entry step ends 1 before the
+//! ISR's first E.
+//!
+//! # Fast paths (exact)
+//! - Lockstep: while the last three instructions ran undelayed, their stage times follow
+//!   from `cycles` and their resource use fits in 16 bits each; an instruction that
+//!   keeps the lockstep is checked against those and costs one cycle, without the
+//!   windows (rebuilt when the lockstep ends).
+//! - RPTS steady state: repetitions with the same accesses, cost and relative pipeline
+//!   state as the three before are the previous state shifted by the cost.
+//!
+//! Both give exactly the general scheduler's cycles (test `timing_diff`,
+//! `fast_paths_are_exact`).
 //!
 //! # Rules
 //! Every rule is a row of [`RULES`] (id, value, source, and whether the C4x guide itself
