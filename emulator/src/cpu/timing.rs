@@ -936,6 +936,9 @@ pub(crate) struct Pipe {
     sums: u64,
     /// Consecutive general-path instructions that kept the lockstep shape.
     streak: u32,
+    /// `le` when the lockstep began: until 3 lockstep instructions have run, the
+    /// windows still hold bookings that `sums` also describes.
+    lock_le: u64,
     /// The fetch class of the instruction in flight, and a slow fetch's bus answer.
     fc: u8,
     f_at: AccessTiming,
@@ -1020,6 +1023,7 @@ impl Default for Pipe {
             lock: false,
             sums: 0,
             streak: 0,
+            lock_le: 0,
             fc: 0,
             f_at: AccessTiming::zero_wait(Port::Rom),
             fast: true,
@@ -1163,6 +1167,9 @@ impl Pipe {
         self.sums = 0;
         self.streak = 3;
         self.lock = self.fast;
+        // Every booking so far is before the next fetch slot: the windows need no
+        // clearing when the lockstep ends.
+        self.lock_le = self.le.saturating_sub(3);
     }
 
     /// Leave the lockstep state: materialise the stage times and rebuild the windows
@@ -1181,7 +1188,10 @@ impl Pipe {
         self.be2 = le - 1;
         self.le2 = le - 1;
         self.floor = le - 2;
-        self.win = [Window { base: le - 8, m1: 0, m2: 0 }; 5];
+        if le - self.lock_le < 3 {
+            // Bookings of the instructions in `sums` may still be in the windows.
+            self.win = [Window { base: le - 8, m1: 0, m2: 0 }; 5];
+        }
         let s1 = self.sums & 0xFFFF;
         let s2 = (self.sums >> 16) & 0xFFFF;
         let s3 = (self.sums >> 32) & 0xFFFF;
@@ -1810,6 +1820,7 @@ impl Pipe {
                         self.streak += 1;
                         if self.streak >= 3 && self.fast {
                             self.lock = true;
+                            self.lock_le = self.le;
                         }
                     }
                     None => self.streak = 0,
