@@ -80,6 +80,8 @@ impl Cpu {
                         return RunStop::FlagWrite;
                     }
                 }
+                // run(bus, 1) has no cycle limit
+                StopReason::CycleLimit => return RunStop::Deadline,
                 StopReason::Halt { pc } => return RunStop::Halt { pc },
                 StopReason::Idle { pc } => return RunStop::Idle { pc },
                 StopReason::Swi { pc } => return RunStop::Swi { pc },
