@@ -168,7 +168,7 @@ fn machine_for(seed: u64) -> (Cpu, Board, u64, u64) {
     cpu.r[AR3 as usize] = 0x8000_8000; // global
     cpu.r[SP as usize] = [0x2FFA00, 0x0031_0000][r.below(2) as usize];
     cpu.r[DP as usize] = 0x2F;
-    cpu.r[IIF as usize] = 1 << 4;
+    cpu.r[IIF as usize] = 1 << 7; // EIIOF1 (IIF bit 4n+3)
     cpu.r[ST as usize] = GIE | if r.below(2) == 0 { 0x800 } else { 0 };
     let steps = 200 + r.below(800);
     let irq_at = r.below(steps);

@@ -367,7 +367,7 @@ fn t13_interrupt_latency() {
     cpu.r[SP as usize] = RAM0 + 0x200;
     cpu.pc = RAM1;
     cpu.r[ST as usize] = GIE;
-    cpu.r[IIF as usize] = 1 << 4; // EIIOF1
+    cpu.r[IIF as usize] = 1 << 7; // EIIOF1 (IIF bit 4n+3)
     for _ in 0..5 {
         cpu.step(&mut bus);
     }
@@ -393,7 +393,7 @@ fn t13_interrupt_latency() {
     b.r[SP as usize] = RAM0 + 0x200;
     b.pc = RAM1;
     b.r[ST as usize] = GIE;
-    b.r[IIF as usize] = 1 << 4;
+    b.r[IIF as usize] = 1 << 7; // EIIOF1 (IIF bit 4n+3)
     b.run(&mut bus_b, 5);
     b.raise_interrupt(4);
     b.run(&mut bus_b, 2);
@@ -412,7 +412,7 @@ fn interrupt_latency_with_external_vector_and_stack() {
     cpu.r[SP as usize] = 0x8000_1000;
     cpu.pc = RAM1;
     cpu.r[ST as usize] = GIE;
-    cpu.r[IIF as usize] = 1 << 4;
+    cpu.r[IIF as usize] = 1 << 7; // EIIOF1 (IIF bit 4n+3)
     cpu.step(&mut bus);
     cpu.step(&mut bus);
     cpu.raise_interrupt(4);
@@ -435,7 +435,7 @@ fn interrupts_held_by_slots_and_rpts() {
     cpu.r[SP as usize] = RAM0 + 0x200;
     cpu.pc = RAM1;
     cpu.r[ST as usize] = GIE;
-    cpu.r[IIF as usize] = 1 << 4;
+    cpu.r[IIF as usize] = 1 << 7; // EIIOF1 (IIF bit 4n+3)
     cpu.step(&mut bus); // BRD
     cpu.raise_interrupt(4);
     for _ in 0..3 {
@@ -455,7 +455,7 @@ fn idle_wake_up_latency() {
     bus.load(RAM0 + 4, &[RAM1 + 0x100]);
     cpu.r[SP as usize] = RAM0 + 0x200;
     cpu.pc = RAM1;
-    cpu.r[IIF as usize] = 1 << 4;
+    cpu.r[IIF as usize] = 1 << 7; // EIIOF1 (IIF bit 4n+3)
     assert_eq!(cpu.run(&mut bus, 10), StopReason::Idle { pc: RAM1 + 1 });
     let idle_at = cpu.cycles;
     cpu.advance_to(1000);
