@@ -82,7 +82,11 @@ fn max_cycles_stops_with_a_message() {
     let (code, out, err) = c40emu(&d, &["exec", "spin.out", "--max-cycles", "1000", "--dump", "start:x"]);
     assert_eq!(code, Some(1));
     assert!(err.contains("cycle limit"), "{err}");
-    assert!(out.contains("cycles: 1000 "), "{out}");
+    // `ADDI` 1 cycle + `B start` 4 (rule flow.standard): 5 per pass, pass j's ADDI
+    // fetched at 5j − 2 and its B at 5j − 1. The limit stops before the first step
+    // fetched at ≥ 1000, so pass 200's B (fetched at 999) runs and ends at 1005:
+    // 201 passes, 402 instructions.
+    assert!(out.contains("cycles: 1005 (402 instructions"), "{out}");
 }
 
 #[test]

@@ -83,9 +83,15 @@ fn slow_reader_stalls_the_dma_and_nothing_is_lost() {
     let ctl = c.peek(0x1000B0).unwrap();
     assert_eq!((ctl >> 22) & 3, 2);
     assert_eq!(c.peek(0x1000B3), Some(0));
-    // The CPU was never stalled by the DMA (DMA PRI 00, internal DMA buses): one cycle per
-    // instruction throughout.
-    assert_eq!(c.cpu.instructions, c.cpu.cycles);
+    // The CPU was never stalled by the DMA (DMA PRI 00, internal DMA buses): no cycle of
+    // data wait (the rule a chip stall is charged to) and none of bus serialisation. The
+    // poller's cycles are its rules' exactly: code in RAM0, `LDI @0x1000B3,R0`
+    // (peripheral-bus read, zero-wait) 1 cycle (rule base) + `BNE` 4 (rule
+    // flow.standard: 1 + 3 refill), so 5 per poll, and the rest is the final `BR $`.
+    let r = c.cpu.rule_cycles();
+    use c40_emulator::cpu::RuleId;
+    assert_eq!((r[RuleId::DataWait as usize], r[RuleId::BusSerial as usize]), (0, 0));
+    assert_eq!(r.iter().sum::<u64>(), c.cpu.cycles, "every cycle is a rule's");
     // the output FIFO emptied when the reader's FIFO had room for the last words:
     // t_done ≈ first + (N + 1 − 9) k
     assert!(t_done >= first + (N as u64 - 9) * k && t_done <= first + (N as u64 + 1) * k, "{t_done}");
@@ -122,7 +128,10 @@ fn dma_external_source_with_dma_priority_steals_cpu_cycles() {
     s.write(0x1000B0, 0x00C0_0087).unwrap();
     c.cpu.r[DIE as usize] = 0x40;
     assert!(matches!(c.run_until(1_000_000), Stop::Halt { .. }));
-    assert_eq!(c.cpu.cycles - c.cpu.instructions, 16, "one stolen cycle per external DMA read");
+    // Each stolen cycle holds the CPU's pipeline one cycle (a chip stall, charged to rule
+    // mem.data_wait); the poller itself (on-chip code, peripheral reads) has no wait.
+    let r = c.cpu.rule_cycles();
+    assert_eq!(r[c40_emulator::cpu::RuleId::DataWait as usize], 16, "one stolen cycle per external DMA read");
 }
 
 #[test]
@@ -140,10 +149,22 @@ fn timer_period_is_exact_over_a_long_run() {
     let total = 100_000_000u64;
     assert_eq!(c.run_until(total), Stop::Limit);
     assert_eq!(c.cpu.reg(R5) as u64, total / 25_000 - 1, "the entry at exactly 10^8 is not yet run");
-    c.run_until(total + 2);
+    // TINT0 at 10^8 is acknowledged at the first fetch slot after it. Main is `BR $` from
+    // cycle 0: 4 cycles a pass (rule flow.standard), fetch slots at 0, 4, 8, … so the slot
+    // at 10^8 itself is too early (the request is sampled in cycle 10^8) and the
+    // acknowledge is at 10^8 + 4. The ISR's first instruction is fetched at ack + 5 and in
+    // E at ack + 8 (rule irq.latency): 10^8 + 12. A run to 10^8 + 9 does not fetch it yet,
+    // one to 10^8 + 10 does.
+    c.run_until(total + 9);
+    assert_eq!(c.cpu.reg(R5) as u64, total / 25_000 - 1);
+    assert_eq!(c.cpu.last_interrupt_ack(), total + 4);
+    c.run_until(total + 10);
     assert_eq!(c.cpu.reg(R5) as u64, total / 25_000);
-    // the counter reads exactly: at total + 2 it has counted one tick since the match
-    assert_eq!(c.peek(0x100024), Some(1));
+    assert_eq!(c.cycles(), total + 12, "the ISR's ADDI in E at ack + 8");
+    // the counter reads exactly: at total + 14 it has counted 7 ticks (f(H1)/2) since the
+    // match
+    c.sys.run_events(total + 14);
+    assert_eq!(c.peek(0x100024), Some(7));
 }
 
 

@@ -260,6 +260,14 @@ impl<M: Board> Board for LabBoard<M> {
         }
     }
 
+    fn wait_states(&self, addr: u32, kind: ChipAccess) -> u32 {
+        if DspLink::contains(addr) {
+            self.dsplink.wait_states(addr)
+        } else {
+            self.memory.wait_states(addr, kind)
+        }
+    }
+
     fn iiof(&self) -> u8 {
         let p = self.memory.iiof() & 0xF;
         if self.dsplink.iiof1_asserted() {

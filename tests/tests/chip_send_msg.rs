@@ -128,7 +128,9 @@ fn run(k: u64, ff: bool) -> (Rc<RefCell<Log>>, u64, u64, u64, u32) {
     let stop = chip.run_until(100_000_000);
     assert!(matches!(stop, Stop::Halt { .. }), "{stop:?}");
     let t = chip.cycles();
-    let steal = chip.cpu.cycles - chip.cpu.instructions;
+    // Cycles the CPU was held by the chip (DMA cycle stealing, READY stalls) are charged
+    // to rule mem.data_wait; this board has no wait states, so nothing else is.
+    let steal = chip.cpu.rule_cycles()[c40_emulator::cpu::RuleId::DataWait as usize];
     chip.sys.run_events(t + 20 * k + 100);
     (log, t, steal, chip.cpu.instructions, chip.peek(polls).unwrap())
 }

@@ -80,6 +80,15 @@ pub trait Board {
     fn iack(&mut self, a: &ExtAccess) -> Result<u64, BusError> {
         self.read(a).map(|r| r.waits)
     }
+    /// The wait states the device at `addr` adds to a CPU access of `kind` (its RDY
+    /// timing: extra cycles beyond the one-cycle access), without side effects. The chip
+    /// asks this for the pipeline model (`Bus::access_timing`) and combines it with the
+    /// strobe's SWW/WTCNT settings; the `waits` a CPU access's [`Board::read`] /
+    /// [`Board::write`] returns are not added again (DMA accesses still use them).
+    /// Default: 0.
+    fn wait_states(&self, _addr: u32, _kind: AccessKind) -> u32 {
+        0
+    }
     /// Levels of IIOF0–IIOF3, bit n = 1 if IIOFn is high (inactive). All high by default.
     fn iiof(&self) -> u8 {
         0xF

@@ -76,6 +76,8 @@ struct Snapshot {
     ivtp: u32,
     tvtp: u32,
     pending: u64,
+    /// The pipeline's state relative to `cycles` (only comparable in its lockstep form).
+    pipe: [u64; 8],
 }
 
 impl Snapshot {
@@ -83,7 +85,8 @@ impl Snapshot {
         if c.in_delay_slots() || c.in_rpts() || c.is_idle() {
             return None;
         }
-        Some(Snapshot { r: c.r, exp: c.exp, pc: c.pc, ivtp: c.ivtp, tvtp: c.tvtp, pending: c.pending_interrupts() })
+        let pipe = c.pipeline_key()?;
+        Some(Snapshot { r: c.r, exp: c.exp, pc: c.pc, ivtp: c.ivtp, tvtp: c.tvtp, pending: c.pending_interrupts(), pipe })
     }
 }
 
@@ -91,6 +94,7 @@ struct Probe {
     start: Snapshot,
     cycles: u64,
     instructions: u64,
+    rules: [u64; crate::cpu::N_RULES],
     steps: u32,
 }
 
@@ -159,11 +163,21 @@ impl<B: Board> C40<B> {
         self.sys.attach_link(n, link);
     }
 
-    /// Bring devices to the CPU's cycle and the CPU's interrupt view up to date.
+    /// The CPU's next fetch slot: where the next step starts (and an interrupt is
+    /// acknowledged).
+    fn fetch_slot(&self) -> u64 {
+        self.cpu.next_fetch_cycle()
+    }
+
+    /// Bring devices up to the CPU's next fetch slot (every event before it) and the CPU's
+    /// interrupt view up to date.
     fn sync(&mut self) {
         loop {
             self.sys.set_die(self.cpu.r[num::DIE as usize]);
-            self.sys.run_events(self.cpu.cycles);
+            let f = self.fetch_slot();
+            if f > 0 {
+                self.sys.run_events(f - 1);
+            }
             let steal = std::mem::take(&mut self.sys.steal);
             if steal == 0 {
                 break;
@@ -233,27 +247,30 @@ impl<B: Board> C40<B> {
                 }
                 return Stop::Blocked { pc: self.cpu.pc, why };
             }
-            if self.cpu.cycles >= limit {
+            let f = self.fetch_slot();
+            if f >= limit {
                 return Stop::Limit;
             }
-            let next = self.sys.next_event_time().map_or(limit, |t| t.min(limit));
+            // An event at cycle t is handled before any step fetched after t.
+            let next = self.sys.next_event_time().map_or(limit, |t| t.saturating_add(1).min(limit));
             let mut deadline = next;
             if self.fast_forward {
-                if self.probe.is_none() && self.cpu.cycles >= self.next_probe && next - self.cpu.cycles > 64 {
+                if self.probe.is_none() && f >= self.next_probe && next - f > 64 {
                     if let Some(s) = Snapshot::of(&self.cpu) {
                         self.ff_stats.probes += 1;
                         self.probe = Some(Probe {
                             start: s,
                             cycles: self.cpu.cycles,
                             instructions: self.cpu.instructions,
+                            rules: self.cpu.rule_cycles(),
                             steps: 0,
                         });
                     }
                 }
                 deadline = if self.probe.is_some() {
-                    deadline.min(self.cpu.cycles + 1)
+                    deadline.min(f + 1)
                 } else {
-                    deadline.min(self.next_probe.max(self.cpu.cycles + 1))
+                    deadline.min(self.next_probe.max(f + 1))
                 };
                 self.sys.volatile = false;
             }
@@ -272,8 +289,9 @@ impl<B: Board> C40<B> {
                     if !self.can_wake() {
                         return Stop::Idle { pc };
                     }
-                    let next = self.sys.next_event_time().map_or(limit, |t| t.min(limit));
-                    self.cpu.cycles = self.cpu.cycles.max(next);
+                    // Woken in the cycle after the next event (its fetch boundary).
+                    let next = self.sys.next_event_time().map_or(limit, |t| t.saturating_add(1).min(limit));
+                    self.cpu.advance_to(next);
                     continue;
                 }
                 RunStop::Halt { pc } => {
@@ -292,17 +310,18 @@ impl<B: Board> C40<B> {
 
     /// One step of an active probe has run (or a slice without a probe ended).
     fn probe_step(&mut self, r: RunStop, next: u64) {
+        let f = self.fetch_slot();
         let Some(p) = self.probe.as_mut() else {
-            if self.cpu.cycles >= self.next_probe {
-                self.next_probe = self.cpu.cycles;
+            if f >= self.next_probe {
+                self.next_probe = f;
             }
             return;
         };
         let ok = matches!(r, RunStop::Deadline | RunStop::Halt { .. }) && !self.sys.volatile && self.sys.blocked.is_none();
         p.steps += 1;
-        if !ok || p.steps > PROBE_STEPS || self.cpu.cycles >= next {
+        if !ok || p.steps > PROBE_STEPS || f >= next {
             self.probe = None;
-            self.next_probe = self.cpu.cycles + PROBE_INTERVAL;
+            self.next_probe = f + PROBE_INTERVAL;
             return;
         }
         if self.cpu.pc != p.start.pc || Snapshot::of(&self.cpu).as_ref() != Some(&p.start) {
@@ -311,13 +330,16 @@ impl<B: Board> C40<B> {
         // One pass came back to the same state having changed nothing: repeat it.
         let len = self.cpu.cycles - p.cycles;
         let n = self.cpu.instructions - p.instructions;
+        let now = self.cpu.rule_cycles();
+        let rules: [u64; crate::cpu::N_RULES] = std::array::from_fn(|i| now[i] - p.rules[i]);
         self.probe = None;
         if len == 0 {
             return;
         }
-        let k = (next - self.cpu.cycles) / len;
-        self.cpu.cycles += k * len;
-        self.cpu.instructions += k * n;
+        // Stepping would run every instruction fetched before `next`; pass j (j = 1..k)
+        // fetches in [f + (j−1)·len, f + j·len).
+        let k = (next - f) / len;
+        self.cpu.repeat_passes(k, len, n, &rules);
         self.ff_stats.jumps += 1;
         self.ff_stats.cycles_skipped += k * len;
         self.next_probe = next;

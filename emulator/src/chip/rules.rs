@@ -151,16 +151,71 @@ pub const RULES: &[Rule] = &[
         confirmed: Confirmed::C4xGuide,
     },
     Rule {
-        name: "interrupt latency: next instruction boundary + the CPU's interrupt_cost() (1 until the pipeline model; the guide says ≥ 8)",
-        value: 1,
+        name: "interrupt latency: a request raised (pin sampled, flag set) in cycle N is acknowledged at the first fetch slot after N (N + 1 in straight-line code); the ISR's first instruction is in E 8 cycles after the acknowledge (CPU rule irq.latency): N + 9",
+        value: IRQ_LATENCY_FROM_REQUEST,
         unit: "H1 cycles",
-        source: "cpu::interrupts (model); C4UG p.187 '≥ 8 cycles'",
+        source: "ref §6.6 (t0 + 1 acknowledge, ≥ t0 + 9 first ISR E); C4UG p.187 (7-20) '≥ 8 cycles' from the acknowledge",
+        confirmed: Confirmed::Derived,
+    },
+    Rule {
+        name: "memory-interface control (0x100000 global, 0x100004 local): SWW0 bits 5–4, WTCNT0 8–6, SWW1 15–14, WTCNT1 18–16, STRB ACTIVE 28–24 (C3x-style positions, as peripherals::dsplink reads NetAPI's GMCR); STRB0 serves bus offsets below 2^(STRB ACTIVE + 14) words, STRB1 the rest",
+        value: 0,
+        unit: "bit layout",
+        source: "ref §4.1/§4.2 (field names; positions and STRB ACTIVE meaning [U], Q1)",
+        confirmed: Confirmed::Assumed,
+    },
+    Rule {
+        name: "strobe wait states: SWW 00 = the device's RDY only, 01 = WTCNT only, 10 = whichever ends first (min), 11 = both (max); reset value 0 (SWW 00: the board's own wait states)",
+        value: 0,
+        unit: "H1 cycles per access",
+        source: "ref §4.2 (SWW encoding, C3x-style [U]); ref §4.3 (1 + W per access)",
         confirmed: Confirmed::Assumed,
     },
 ];
 
+/// From the cycle a request is raised to the E of the ISR's first instruction, straight-line
+/// single-cycle code, vector table and stack on chip: 1 (to the next fetch boundary) + 8.
+pub const IRQ_LATENCY_FROM_REQUEST: u64 = 9;
+
+/// The strobe and wait states of an external CPU access under the memory-interface control
+/// register `ctl` of its bus (layout and semantics: the rows above), given the board's
+/// own wait states `rdy` for the address (its RDY timing). `offset` is the address's
+/// offset in its bus (0x80000000 subtracted on the global bus).
+pub fn strobe_waits(ctl: u32, offset: u32, rdy: u32) -> (crate::bus::Strobe, u32) {
+    use crate::bus::Strobe;
+    let active = (ctl >> 24) & 0x1F;
+    let strb1 = active + 14 < 32 && offset >> (active + 14) != 0;
+    let (sww, wtcnt, strobe) = if strb1 {
+        ((ctl >> 14) & 3, (ctl >> 16) & 7, Strobe::Strb1)
+    } else {
+        ((ctl >> 4) & 3, (ctl >> 6) & 7, Strobe::Strb0)
+    };
+    let w = match sww {
+        0 => rdy,
+        1 => wtcnt,
+        2 => rdy.min(wtcnt),
+        _ => rdy.max(wtcnt),
+    };
+    (strobe, w)
+}
+
 #[cfg(test)]
 mod tests {
+    #[test]
+    fn strobe_decode() {
+        use super::strobe_waits;
+        use crate::bus::Strobe;
+        // reset: SWW 00, the board's RDY decides
+        assert_eq!(strobe_waits(0, 0, 3), (Strobe::Strb0, 3));
+        // NetAPI's GMCR 0x2F778010: STRB ACTIVE 15 → STRB0 below 2^29 words; STRB0
+        // SWW 01 WTCNT 0; STRB1 SWW 10 WTCNT 7
+        assert_eq!(strobe_waits(0x2F77_8010, 0, 5), (Strobe::Strb0, 0));
+        assert_eq!(strobe_waits(0x2F77_8010, 0x3000_0300, 7), (Strobe::Strb1, 7));
+        assert_eq!(strobe_waits(0x2F77_8010, 0x3000_0300, 9), (Strobe::Strb1, 7));
+        // SWW 11: the longer of the two
+        assert_eq!(strobe_waits(3 << 4 | 2 << 6, 0, 1), (Strobe::Strb0, 2));
+    }
+
     #[test]
     fn every_rule_has_a_source() {
         for r in super::RULES {

@@ -1,11 +1,16 @@
 //! Everything on the chip but the CPU: internal RAM, the peripheral bus, the event engine,
 //! and the [`Bus`] the CPU sees (routing to internal RAM, peripherals or the [`Board`]).
 //!
-//! Time inside a CPU step is `now`, the cycle the step started (the hook sets it); every
-//! peripheral access is timestamped with it. Device events happen only between steps
-//! (the chip runs the CPU up to the next event), or inside a step while a CPU access waits
-//! on a comm-port FIFO (READY stall: the events run until the FIFO can take or give the
-//! word, and the wait is charged to the CPU).
+//! Time inside a CPU step is `now`: the pipeline model's cycle of the access in progress
+//! ([`Bus::set_now`], asked before every peripheral and external access; the hook's
+//! `set_cycle` gives the step's last E before that). Every peripheral and board access is
+//! timestamped with it. Wait states are the pipeline's: [`Bus::access_timing`] answers
+//! with the board's RDY timing and the strobe settings, and the CPU model places them.
+//! Device events happen only between steps (the chip runs the CPU up to the next event:
+//! an event at cycle t is handled before the first step fetched after t), or inside a
+//! step while a CPU access waits on a comm-port FIFO (READY stall: the events run until
+//! the FIFO can take or give the word, and the wait is charged to the CPU as a stall,
+//! which shifts its pipeline).
 //!
 //! Anything a CPU access does that changes device state (FIFO push/pop, a timer, DMA or
 //! comm-port register write, a board pin change) ends the current run slice
@@ -19,7 +24,7 @@ use super::irq;
 use super::rules::*;
 use super::sched::{Scheduler, Source};
 use super::timer::Timer;
-use crate::bus::{Bus, BusError};
+use crate::bus::{AccessTiming, Bus, BusError, Port};
 use crate::cpu::hooks::Clocked;
 
 /// On-chip RAM: block 0 at 0x2FF800, block 1 at 0x2FFC00, 1K words each.
@@ -207,7 +212,7 @@ impl<B: Board> System<B> {
     }
 
     /// Handle every event at or before `until`, each at its own cycle; `now` ends at
-    /// `until` (or stays, if later).
+    /// `until` (or at the last event's cycle, if later).
     pub fn run_events(&mut self, until: u64) {
         let mut last = u64::MAX;
         let mut same = 0u32;
@@ -222,9 +227,9 @@ impl<B: Board> System<B> {
                 last = t;
                 same = 0;
             }
-            if t > self.now {
-                self.now = t;
-            }
+            // Each event at its own cycle (the CPU's last access may be a few cycles
+            // later: its pipeline runs ahead of the fetch boundary the chip syncs to).
+            self.now = t;
             for i in 0..Source::COUNT {
                 if self.sched.at_index(i) <= t {
                     let s = Source::from_index(i);
@@ -705,9 +710,8 @@ impl<B: Board> System<B> {
             self.volatile = true;
         }
         let a = ExtAccess { cycle: self.now, addr, kind, bus: ExtBus::of(addr) };
+        // Wait states were reported by `access_timing` (the pipeline places them).
         let r = self.board.read(&a)?;
-        self.stall += r.waits;
-        self.now += r.waits;
         if self.sample_pins() {
             self.touch();
         }
@@ -770,9 +774,7 @@ impl<B: Board> Bus for System<B> {
             return Ok(());
         }
         let a = ExtAccess { cycle: self.now, addr, kind: AccessKind::Write, bus: ExtBus::of(addr) };
-        let w = self.board.write(&a, value)?;
-        self.stall += w;
-        self.now += w;
+        self.board.write(&a, value)?;
         if self.sample_pins() {
             self.touch();
         }
@@ -785,13 +787,44 @@ impl<B: Board> Bus for System<B> {
             return Ok(());
         }
         let a = ExtAccess { cycle: self.now, addr, kind: AccessKind::Iack, bus: ExtBus::of(addr) };
-        let w = self.board.iack(&a)?;
-        self.stall += w;
-        self.now += w;
+        self.board.iack(&a)?;
         if self.sample_pins() {
             self.touch();
         }
         Ok(())
+    }
+
+    /// The port and strobe of a CPU access, and its wait states: the board's RDY timing
+    /// for the address ([`Board::wait_states`]) combined with the strobe's SWW/WTCNT in
+    /// the bus's memory-interface control register ([`strobe_waits`]; reference §4.2,
+    /// §4.3). On-chip RAM, the peripheral bus and the reserved on-chip space add none.
+    #[inline]
+    fn access_timing(&mut self, addr: u32, kind: crate::bus::AccessKind) -> AccessTiming {
+        if let Some(p) = crate::bus::ram_block(addr) {
+            return AccessTiming::zero_wait(p);
+        }
+        if (PERIPH_BASE..RAM_BASE).contains(&addr) {
+            return AccessTiming::zero_wait(Port::Peripheral);
+        }
+        let k = match kind {
+            crate::bus::AccessKind::Fetch => AccessKind::Fetch,
+            crate::bus::AccessKind::Read => AccessKind::Read,
+            crate::bus::AccessKind::Write => AccessKind::Write,
+            crate::bus::AccessKind::Iack => AccessKind::Iack,
+        };
+        let rdy = self.board.wait_states(addr, k);
+        let global = addr >= 0x8000_0000;
+        // mem_ctl[0] = global (0x100000), mem_ctl[1] = local (0x100004)
+        let (strobe, wait) = strobe_waits(self.mem_ctl[!global as usize], addr & 0x7FFF_FFFF, rdy);
+        let port = if global { Port::Global(strobe) } else { Port::Local(strobe) };
+        AccessTiming { port, wait }
+    }
+
+    /// The cycle of the access about to be made: peripheral and board accesses are
+    /// timestamped with it.
+    #[inline]
+    fn set_now(&mut self, cycle: u64) {
+        self.now = cycle;
     }
 }
 

@@ -1,17 +1,21 @@
 //! What the chip (`crate::chip`) needs on [`Cpu`] beyond the executor's public API: a
 //! cycle-bounded run that hands the bus the start cycle of every instruction.
 //!
-//! **For the timing engineer.** This is the simple, exact version built on [`Cpu::run`]
-//! one instruction at a time;
-//! replace it by a faster one with the same signature and contract when the pipeline
-//! model lands. The contract ([`Cpu::run_until`]):
+//! Built on [`Cpu::run`] one step at a time (the chip's slices are short: every device
+//! event and every peripheral write ends one). The contract ([`Cpu::run_until`]):
 //!
-//! 1. No instruction (and no interrupt entry) *starts* at or after `bus.deadline()`; the
-//!    deadline is re-read before every step (a peripheral write may lower it).
+//! 1. No instruction (and no interrupt entry) *starts* at or after `bus.deadline()`: a
+//!    step starts in its fetch slot ([`Cpu::next_fetch_cycle`]; an interrupt entry is
+//!    acknowledged there, reference timing §6.5), so the run stops before the first step
+//!    whose fetch slot is ≥ the deadline. `cycles` (the last E) is then up to 3 past the
+//!    deadline (more after a stall). The deadline is re-read before every step (a
+//!    peripheral write may lower it).
 //! 2. Before every step, `bus.set_cycle(cycles)` tells the bus the cycle the step starts at
 //!    (the chip timestamps peripheral accesses with it).
-//! 3. After every step, `bus.take_stall()` cycles (wait states, comm-port READY stalls)
-//!    are added to `cycles`.
+//! 3. After every step, `bus.take_stall()` cycles (comm-port READY stalls: waits that
+//!    are not wait states) are added to `cycles`, which shifts the whole pipeline by that
+//!    much (`timing::Pipe::shift`). Wait states are not stalls: the bus reports them
+//!    through [`crate::bus::Bus::access_timing`] and the pipeline model places them.
 //! 4. The run returns right after a step that took an interrupt (the chip acknowledges it:
 //!    IIF flag clearing, level re-triggering), or that changed IIF, IIE or DIE (the chip
 //!    owns the interrupt-flag and DMA-synchronisation logic that depends on them), and on
@@ -34,7 +38,7 @@ pub trait Clocked: Bus {
 /// Why [`Cpu::run_until`] returned.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum RunStop {
-    /// `cycles >= bus.deadline()`.
+    /// The next step's fetch slot is ≥ `bus.deadline()`.
     Deadline,
     /// The last step was the entry of interrupt `vector`.
     Interrupt(u8),
@@ -55,7 +59,7 @@ impl Cpu {
     /// One instruction per `run(bus, 1)` (cheaper than `step`: no outcome record).
     pub fn run_until<B: Clocked>(&mut self, bus: &mut B) -> RunStop {
         loop {
-            if self.cycles >= bus.deadline() {
+            if self.next_fetch_cycle() >= bus.deadline() {
                 return RunStop::Deadline;
             }
             bus.set_cycle(self.cycles);

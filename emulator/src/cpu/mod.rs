@@ -377,8 +377,8 @@ pub struct Cpu {
     pub tvtp: u32,
     /// H1 cycle counter: the cycle in which the last step's E stage ended (refills of
     /// standard transfers and interrupt entries charged to them; module `timing`).
-    /// Writing a larger value from outside (the chip's idle fast-forward; or use
-    /// [`Cpu::advance_to`]) empties the pipeline at the next step.
+    /// Writing a larger value from outside (the chip's stalls and fast-forward; or use
+    /// [`Cpu::advance_to`]) shifts the pipeline at the next step (empties it while IDLE).
     pub cycles: u64,
     /// Instructions executed (each RPTS repetition counts).
     pub instructions: u64,
@@ -613,6 +613,33 @@ impl Cpu {
         }
     }
 
+    /// Repeat `k` times a loop pass that took `cycles` cycles, `instructions` steps and
+    /// contributed `rules` (the difference of two [`Cpu::rule_cycles`]), without executing
+    /// it: the chip's fast-forward, for a pass that returned to the same machine state and
+    /// the same [`Cpu::pipeline_key`]. The pipeline is shifted by `k · cycles` (exact, see
+    /// `timing::Pipe::shift`) and the rule counters grow by `k · rules`, so cycles,
+    /// counters and later costs are those of stepping the `k` passes.
+    pub fn repeat_passes(&mut self, k: u64, cycles: u64, instructions: u64, rules: &[u64; N_RULES]) {
+        self.sync_time();
+        let d = k * cycles;
+        self.pipe.shift(d);
+        self.cycles += d;
+        self.instructions += k * instructions;
+        for (i, (c, r)) in self.pipe.counters.iter_mut().zip(rules.iter()).enumerate() {
+            if i != RuleId::Base as usize {
+                *c += k * r;
+            }
+        }
+    }
+
+    /// The pipeline's timing state relative to [`Cpu::cycles`] when it is in a compact,
+    /// comparable form (see `timing::Pipe::steady_key`), else `None`. Equal keys at two
+    /// instruction boundaries with equal machine state mean equal costs from there on,
+    /// shifted in time: the chip's fast-forward adds whole loop passes only then.
+    pub fn pipeline_key(&self) -> Option<[u64; 8]> {
+        self.pipe.steady_key()
+    }
+
     /// Cycle at which the last interrupt was acknowledged (its fetch slot); the ISR's
     /// first instruction executes (E) 8 cycles later when the vector and stack are
     /// zero-wait (rule `irq.latency`).
@@ -626,9 +653,10 @@ impl Cpu {
     }
 
     /// Advance time to `cycle` (≥ `cycles`) without executing: the chip's idle
-    /// fast-forward, or a stall the chip imposes. The pipeline is empty afterwards (the
-    /// next fetch is at `cycle − 2`, an interrupt taken while IDLE is acknowledged at
-    /// `cycle`). Writing [`Cpu::cycles`] directly has the same effect at the next step.
+    /// fast-forward, or a stall the chip imposes. While IDLE the pipeline is empty
+    /// afterwards (an interrupt taken is acknowledged at `cycle`); otherwise the pipeline
+    /// state is shifted by the difference (see `resync_time`), so later costs do not
+    /// change. Writing [`Cpu::cycles`] directly has the same effect at the next step.
     pub fn advance_to(&mut self, cycle: u64) {
         if cycle > self.cycles {
             self.cycles = cycle;
@@ -644,10 +672,25 @@ impl Cpu {
         }
     }
 
+    ///
+    /// While IDLE the pipeline is empty: it restarts at the new time (the next fetch, or
+    /// an interrupt's acknowledge, at `cycles`; rule `idle`). Otherwise time moved forward
+    /// by a stall the chip charged after a step (comm-port READY, DMA cycle stealing) or
+    /// by whole loop passes the chip's fast-forward added: the pipeline state is shifted
+    /// by the difference ([`timing::Pipe::shift`]), so the following instructions cost
+    /// exactly what they would have cost unshifted; the cycles count as data wait
+    /// (`mem.data_wait`: the access waited for READY / for the DMA). Time moved backwards
+    /// (a test rewinding `cycles`) restarts the pipeline.
     #[cold]
     fn resync_time(&mut self) {
         let now = self.pipe.cycles();
-        if self.cycles > now && self.idle {
+        if self.cycles > now && !self.idle {
+            let d = self.cycles - now;
+            self.pipe.counters[RuleId::DataWait as usize] += d;
+            self.pipe.shift(d);
+            return;
+        }
+        if self.cycles > now {
             self.pipe.counters[RuleId::Idle as usize] += self.cycles - now;
         }
         self.pipe.restart(self.cycles);
@@ -702,7 +745,8 @@ impl Cpu {
             Some((word, instr)) => {
                 out.word = word;
                 let tim = timing::Static::of(&instr);
-                self.execute_counted(bus, out, pc, word, &instr, &tim).map_err(|_| self.fault)?
+                // no scheduler memo for an instruction not from memory
+                self.execute_counted(bus, out, pc, word, &instr, &tim, u64::MAX).map_err(|_| self.fault)?
             }
             None => {
                 // Lend the decode cache out so the instruction executes in place.
@@ -712,7 +756,8 @@ impl Cpu {
                         let (word, instr, _) = cache.entry(slot);
                         let tim = cache.timing(slot);
                         out.word = word;
-                        self.execute_counted(bus, out, pc, word, instr, tim).map_err(|_| self.fault)
+                        self.execute_counted(bus, out, pc, word, instr, tim, (pc as u64) << 32 | word as u64)
+                            .map_err(|_| self.fault)
                     }
                     Err(f) => Err(f),
                 };
@@ -734,10 +779,11 @@ impl Cpu {
         word: u32,
         instr: &Instr,
         tim: &timing::Static,
+        key: u64,
     ) -> Result<Flow, Stop> {
         let fetched = !matches!(self.rpts, Rpts::Active { .. });
         let st = self.r[num::ST as usize];
-        self.pipe.pre(bus, pc, st, tim, fetched);
+        self.pipe.pre(bus, pc, key, st, tim, fetched);
         let flow = self.execute(bus, rec, pc, word, instr)?;
         self.pc = self.sequence(pc, flow);
         let cost = self.pipe.post(tim, timing::out_of(tim.kind, flow.kind()));
@@ -821,7 +867,7 @@ impl Cpu {
             let (word, instr, mac) = cache.entry(slot);
             let tim = cache.timing(slot);
             let st = self.r[num::ST as usize];
-            self.pipe.pre(bus, pc, st, tim, fetched);
+            self.pipe.pre(bus, pc, (pc as u64) << 32 | word as u64, st, tim, fetched);
             let r = match mac {
                 Some(m) => self.execute_mac(bus, &mut rec, pc, word, m),
                 None => self.execute(bus, &mut rec, pc, word, instr),

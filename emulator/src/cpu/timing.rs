@@ -944,6 +944,76 @@ pub(crate) struct Pipe {
     f_at: AccessTiming,
     /// Fast paths on (tests compare against the general path with them off).
     pub fast: bool,
+    /// The scheduler memo (see [`Memo`]): one entry per decode-cache slot.
+    memo: Box<[Memo]>,
+    /// Identity of the current pipeline state (see [`Memo`]); 0 = unknown.
+    cur_id: u64,
+    /// The real fields are stale: the state is `memo[vslot].snap` (with `le` real).
+    virt: bool,
+    vslot: u32,
+    /// `le − F slot of the next instruction` of the virtual state.
+    virt_f: u64,
+    /// The instruction in flight: its memo key (`pc << 32 | word`, `u64::MAX` = no memo)
+    /// and whether its scheduling (`pre_sched`) is deferred to `post`.
+    cur_key: u64,
+    deferred: bool,
+    /// Source of fresh state identities.
+    next_id: u64,
+}
+
+/// Entries of the scheduler memo (the decode cache's size: slot = pc & (MEMO − 1)).
+const MEMO: usize = 4096;
+
+/// The pipeline state relative to `le`, in a canonical form: everything the scheduler's
+/// later decisions depend on (see [`Pipe::snap`]).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+struct Snap {
+    lock: bool,
+    /// `le −` bd, br, be, floor, be2, le2 (unlocked; be2/le2 0 when i−2 defines
+    /// nothing); in the lockstep state only `rel[0]` = min(le − lock_le, 3).
+    rel: [u32; 6],
+    streak: u32,
+    defs: u64,
+    sums: u64,
+    /// Windows from `floor` (unlocked only): m1, m2.
+    win: [(u64, u64); 5],
+}
+
+/// Scheduler memo entry: the last general scheduling of the instruction `key` from the
+/// state `in_id` with the access signature (`fsig`, `ram`, `ext`, `out`): its cost, the
+/// rule counters it added and the state it left (`snap`, identity `out_id`).
+///
+/// Exactness: the scheduler only compares times with each other, so an instruction's
+/// cost and the state it leaves, relative to `le`, are a function of the state it
+/// found, relative to `le`, and of its accesses' classification (fetch class, on-chip
+/// blocks, external buses and wait states, transfer outcome). A state identity names
+/// one relative state: a state left by a recorded scheduling gets a fresh identity
+/// unless it equals the state that entry left last time (then it keeps that one), so
+/// equal identities mean equal states, and a hit replays exactly what the scheduler
+/// would compute. Recorded only when the instruction's E ends within 20 cycles of its
+/// fetch slot (its resource queries then stay within 32 cycles of `floor`, where the
+/// windows never drop a booking a query can meet, so the canonical snapshot — windows
+/// re-based at `floor` — is equivalent to the real one). The one thing a replay can
+/// change: after one, a later instruction whose accesses span more than 32 cycles meets
+/// windows based at `floor` rather than wherever they were, which moves the model's
+/// own approximation for such spans (see [`Window::fit`]). Test `timing_diff` compares
+/// against the general scheduler.
+#[derive(Clone, Copy, Debug, Default)]
+struct Memo {
+    key: u64,
+    in_id: u64,
+    fsig: u32,
+    ram: u32,
+    ext: u64,
+    n_ext: u8,
+    out: u8,
+    n_attr: u8,
+    cost: u32,
+    /// `le − next F slot` after.
+    f_rel: u32,
+    attr: [(u8, u32); 4],
+    out_id: u64,
+    snap: Snap,
 }
 
 /// The RPTS steady state: once three repetitions in a row had the same accesses (same
@@ -1027,6 +1097,14 @@ impl Default for Pipe {
             fc: 0,
             f_at: AccessTiming::zero_wait(Port::Rom),
             fast: true,
+            memo: vec![Memo::default(); MEMO].into_boxed_slice(),
+            cur_id: 0,
+            virt: false,
+            vslot: 0,
+            virt_f: 0,
+            cur_key: u64::MAX,
+            deferred: false,
+            next_id: 1,
         };
         p.restart(0);
         p
@@ -1137,6 +1215,8 @@ impl Pipe {
     /// An empty pipeline whose next fetch is at cycle `cycles − 2` (as after a refill
     /// ending at `cycles`): a fresh CPU, a reset, time advanced from outside.
     pub(crate) fn restart(&mut self, cycles: u64) {
+        self.virt = false;
+        self.cur_id = 0;
         let l = cycles + T0 - 3;
         self.flush_after(l);
         self.defs = 0;
@@ -1145,6 +1225,30 @@ impl Pipe {
         self.win = [Window { base: l, m1: 0, m2: 0 }; 5];
         self.floor = l;
         self.relock();
+    }
+
+    /// Time moved on by `d` cycles from outside (a comm-port READY stall or DMA cycle
+    /// stealing charged by the chip after a step, the chip's idle fast-forward adding
+    /// whole loop passes): every stage time, resource booking and the RPTS steady-state
+    /// origin move by `d`, so the pipeline continues exactly as if everything in it had
+    /// been held `d` cycles (a held stage holds every stage behind it, reference §2.2).
+    /// The state relative to `le` is unchanged, so later costs are those of the
+    /// unshifted pipeline: the scheduler only ever compares times with each other.
+    pub(crate) fn shift(&mut self, d: u64) {
+        self.bd += d;
+        self.br += d;
+        self.be += d;
+        self.le += d;
+        self.floor += d;
+        self.be2 += d;
+        self.le2 += d;
+        self.lock_le += d;
+        self.cur_bd += d;
+        self.cur_br += d;
+        self.rep.le0 += d;
+        for w in &mut self.win {
+            w.base += d;
+        }
     }
 
     /// Pipeline emptied by an instruction whose E ended at `l`: the next fetch is at
@@ -1177,6 +1281,7 @@ impl Pipe {
     /// `le − 2` on).
     #[inline(never)]
     pub(crate) fn unlock(&mut self) {
+        self.materialize();
         if !self.lock {
             return;
         }
@@ -1281,6 +1386,117 @@ impl Pipe {
         ok_r && ok_f
     }
 
+    /// The pipeline state relative to `le`, when it is compact enough to compare: in
+    /// the lockstep state (no RPTS steady state) everything later costs depend on is the
+    /// interlock history, the access sums, the streak (≥ 3 all alike), how long ago the
+    /// lockstep began (only `< 3` matters, see [`Pipe::unlock`]) and the instruction
+    /// cache; the stage times follow from `le` and the resource windows hold nothing a
+    /// later access can meet. Two pipelines with equal keys schedule every later
+    /// instruction identically up to a shift of time. `None` outside the lockstep state.
+    pub(crate) fn steady_key(&self) -> Option<[u64; 8]> {
+        let (lock, sums, defs, streak, since) = if self.virt {
+            let n = &self.memo[self.vslot as usize].snap;
+            (n.lock, n.sums, n.defs, n.streak, n.rel[0] as u64)
+        } else {
+            (self.lock, self.sums, self.defs, self.streak.min(3), (self.le - self.lock_le).min(3))
+        };
+        if !lock || self.rep.on {
+            return None;
+        }
+        let c = &self.icache;
+        let tp = |k: usize| (c.tag[k] as u64) << 32 | c.present[k] as u64;
+        let lru = u32::from_le_bytes(c.lru) as u64;
+        let misc = (streak as u64) | since << 8 | (self.fast as u64) << 16 | lru << 32;
+        Some([sums, defs, misc, tp(0), tp(1), tp(2), tp(3), 0])
+    }
+
+    /// The canonical relative state (see [`Snap`]); `None` if the windows cannot be
+    /// re-based at `floor` (a booking before it that still matters cannot happen, one
+    /// more than 64 cycles after it).
+    fn snap(&self) -> Option<Snap> {
+        let le = self.le;
+        let mut n = Snap { lock: self.lock, streak: self.streak.min(3), defs: self.defs, sums: self.sums, ..Snap::default() };
+        if self.lock {
+            n.rel[0] = (le - self.lock_le).min(3) as u32;
+            return Some(n);
+        }
+        let two = (self.defs >> 32) & 0x3FFF != 0;
+        let r = |x: u64| le.checked_sub(x).filter(|&d| d < 1 << 20).map(|d| d as u32);
+        n.rel = [
+            r(self.bd)?,
+            r(self.br)?,
+            r(self.be)?,
+            r(self.floor)?,
+            if two { r(self.be2)? } else { 0 },
+            if two { r(self.le2)? } else { 0 },
+        ];
+        let f = self.floor;
+        for (k, w) in self.win.iter().enumerate() {
+            n.win[k] = if w.base <= f {
+                let sh = f - w.base;
+                if sh >= 64 {
+                    (0, 0)
+                } else {
+                    (w.m1 >> sh, w.m2 >> sh)
+                }
+            } else {
+                let sh = w.base - f;
+                if sh >= 64 || (sh > 0 && w.m1 >> (64 - sh) != 0) {
+                    return None;
+                }
+                (w.m1 << sh, w.m2 << sh)
+            };
+        }
+        Some(n)
+    }
+
+    /// Make the real fields the state `n` at the current `le`.
+    fn restore(&mut self, n: &Snap) {
+        let le = self.le;
+        self.lock = n.lock;
+        self.streak = n.streak;
+        self.defs = n.defs;
+        self.sums = n.sums;
+        if n.lock {
+            self.lock_le = le - n.rel[0] as u64;
+            self.bd = le - 2;
+            self.br = le - 1;
+            self.be = le;
+            self.floor = le - 2;
+            self.be2 = le;
+            self.le2 = le;
+            self.win = [Window { base: le - 8, m1: 0, m2: 0 }; 5];
+            return;
+        }
+        self.bd = le - n.rel[0] as u64;
+        self.br = le - n.rel[1] as u64;
+        self.be = le - n.rel[2] as u64;
+        self.floor = le - n.rel[3] as u64;
+        self.be2 = le - n.rel[4] as u64;
+        self.le2 = le - n.rel[5] as u64;
+        self.lock_le = le;
+        let f = self.floor;
+        for (w, &(m1, m2)) in self.win.iter_mut().zip(n.win.iter()) {
+            *w = Window { base: f, m1, m2 };
+        }
+    }
+
+    /// Leave the virtual state: the real fields become the state it names.
+    #[inline(always)]
+    fn materialize(&mut self) {
+        if self.virt {
+            self.materialize_now();
+        }
+    }
+
+    #[cold]
+    #[inline(never)]
+    fn materialize_now(&mut self) {
+        self.virt = false;
+        let n = self.memo[self.vslot as usize].snap;
+        self.restore(&n);
+    }
+
     /// `cycles` in H1 cycles.
     #[inline(always)]
     pub(crate) fn cycles(&self) -> u64 {
@@ -1290,7 +1506,7 @@ impl Pipe {
     /// The F slot of the next instruction (cycles): where an interrupt is acknowledged.
     #[inline(always)]
     pub(crate) fn next_fetch_cycle(&self) -> u64 {
-        self.f_slot() - T0
+        self.f_slot().saturating_sub(T0)
     }
 
     #[inline(always)]
@@ -1412,6 +1628,7 @@ impl Pipe {
     #[inline(never)]
     fn rep_general(&mut self, s: &Static) {
         self.unlock();
+        self.cur_id = 0;
         self.rep_flush();
         let snap = self.counters;
         self.schedule_fd(s, self.bd, self.bd);
@@ -1509,8 +1726,9 @@ impl Pipe {
     /// In the lockstep state (see [`Pipe::lock`]) only the fetch is classified and
     /// the interlocks tested; `post` checks the rest.
     #[inline(always)]
-    pub(crate) fn pre<B: Bus>(&mut self, bus: &mut B, pc: u32, st: u32, s: &Static, fetched: bool) {
+    pub(crate) fn pre<B: Bus>(&mut self, bus: &mut B, pc: u32, key: u64, st: u32, s: &Static, fetched: bool) {
         debug_assert!(!self.rep.on || self.le == self.rep.le0, "RPTS steady state not flushed");
+        self.cur_key = key;
         let fc = if !fetched {
             FC_NONE
         } else {
@@ -1527,6 +1745,18 @@ impl Pipe {
             self.n_ext = 0;
             self.ext_sig = 0;
         }
+        if self.virt || (self.cur_id != 0 && self.fast) {
+            // Scheduling deferred to `post`: a memo hit needs none.
+            self.deferred = true;
+            return;
+        }
+        self.deferred = false;
+        self.pre_sched(s, fc);
+    }
+
+    /// The scheduling part of [`Pipe::pre`] (the fetch already classified as `fc`).
+    #[inline(always)]
+    fn pre_sched(&mut self, s: &Static, fc: u8) {
         if self.lock {
             let h = self.defs;
             let ilk = (s.use_ as u64 & (h | h >> 32) & 0x1FFF) | (s.modm as u64 & (h >> 16) & 0x1FFF);
@@ -1577,7 +1807,9 @@ impl Pipe {
     /// The F slot of the instruction being classified (internal time).
     #[inline(always)]
     fn f_slot(&self) -> u64 {
-        if self.lock {
+        if self.virt {
+            self.le - self.virt_f
+        } else if self.lock {
             self.le - 2
         } else {
             self.bd
@@ -1727,6 +1959,117 @@ impl Pipe {
     /// cost (the advance of `le`).
     #[inline(always)]
     pub(crate) fn post(&mut self, s: &Static, out: Out) -> u64 {
+        if self.deferred {
+            if let Some(c) = self.memo_hit(out) {
+                return c;
+            }
+            self.materialize();
+            let fc = self.fc;
+            self.pre_sched(s, fc);
+        }
+        if !self.fast || self.cur_key == u64::MAX {
+            self.cur_id = 0;
+            return self.post_sched(s, out);
+        }
+        self.post_record(s, out)
+    }
+
+    /// The fetch signature of the instruction in flight.
+    #[inline(always)]
+    fn fsig(&self) -> u32 {
+        let fc = self.fc as u32;
+        if self.fc == FC_SLOW {
+            fc | (res_of(self.f_at.port) as u32) << 8 | self.f_at.wait.min(0xFFFF) << 16
+        } else {
+            fc
+        }
+    }
+
+    /// Replay the memo of the instruction in flight if it matches.
+    #[inline(always)]
+    fn memo_hit(&mut self, out: Out) -> Option<u64> {
+        let slot = ((self.cur_key >> 32) as usize) & (MEMO - 1);
+        let m = &self.memo[slot];
+        if m.key != self.cur_key
+            || m.in_id != self.cur_id
+            || m.fsig != self.fsig()
+            || m.ram != self.ram
+            || m.n_ext != self.n_ext
+            || m.ext != self.ext_sig
+            || m.out != out as u8
+        {
+            return None;
+        }
+        let cost = m.cost as u64;
+        self.le += cost;
+        self.virt_f = m.f_rel as u64;
+        self.cur_id = m.out_id;
+        for k in 0..m.n_attr as usize {
+            let (r, a) = m.attr[k];
+            self.counters[r as usize] += a as u64;
+        }
+        self.virt = true;
+        self.vslot = slot as u32;
+        Some(cost)
+    }
+
+    /// Schedule the instruction in flight (general or lockstep path) and record it in the
+    /// memo.
+    #[inline(never)]
+    fn post_record(&mut self, s: &Static, out: Out) -> u64 {
+        let in_id = self.cur_id;
+        let floor0 = self.f_slot();
+        let before = self.counters;
+        let (ram, n_ext, ext, fsig) = (self.ram, self.n_ext, self.ext_sig, self.fsig());
+        let cost = self.post_sched(s, out);
+        self.cur_id = 0;
+        if self.le - floor0 > 20 {
+            return cost;
+        }
+        let Some(snap) = self.snap() else { return cost };
+        let mut attr = [(0u8, 0u32); 4];
+        let mut n_attr = 0usize;
+        for (k, (&a, &b)) in self.counters.iter().zip(before.iter()).enumerate() {
+            if a != b {
+                if n_attr == attr.len() || a - b > u32::MAX as u64 {
+                    return cost;
+                }
+                attr[n_attr] = (k as u8, (a - b) as u32);
+                n_attr += 1;
+            }
+        }
+        let f_rel = self.le - self.f_slot();
+        let slot = ((self.cur_key >> 32) as usize) & (MEMO - 1);
+        let m = &mut self.memo[slot];
+        let out_id = if m.key == self.cur_key && m.snap == snap && m.out_id != 0 {
+            m.out_id
+        } else {
+            let id = self.next_id;
+            self.next_id += 1;
+            id
+        };
+        *m = Memo {
+            key: self.cur_key,
+            in_id: if in_id == 0 { u64::MAX } else { in_id },
+            fsig,
+            ram,
+            ext,
+            n_ext,
+            out: out as u8,
+            n_attr: n_attr as u8,
+            cost: cost as u32,
+            f_rel: f_rel as u32,
+            attr,
+            out_id,
+            snap,
+        };
+        self.cur_id = out_id;
+        cost
+    }
+
+    /// R and E (lockstep or general path) of the instruction in flight.
+    #[inline(always)]
+    fn post_sched(&mut self, s: &Static, out: Out) -> u64 {
         if self.lock {
             if let Some(cur) = self.cur_sum(s) {
                 if self.lock_fits(cur) {
@@ -1861,6 +2204,7 @@ impl Pipe {
     /// push are noted like an instruction's accesses).
     pub(crate) fn entry_begin(&mut self, ack: u64) {
         self.unlock();
+        self.cur_id = 0;
         self.floor = self.floor.max(ack.min(self.bd));
         self.ram = 0;
         self.n_ext = 0;

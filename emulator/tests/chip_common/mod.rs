@@ -82,6 +82,9 @@ impl Board for TestBoard {
         self.mem.write(a.addr, value)?;
         Ok(self.waits)
     }
+    fn wait_states(&self, _addr: u32, _kind: c40_emulator::chip::AccessKind) -> u32 {
+        self.waits as u32
+    }
     fn iiof(&self) -> u8 {
         self.pins
     }
