@@ -15,7 +15,13 @@ const R2: u8 = 2;
 const R3: u8 = 3;
 
 fn machine() -> C40<TestBoard> {
+    machine_with_waits(0)
+}
+
+/// The machine on a board whose every external access has `waits` wait states (RDY).
+fn machine_with_waits(waits: u64) -> C40<TestBoard> {
     let mut board = TestBoard::new();
+    board.waits = waits;
     board.periodic = Some((Rate::new(25_000_000, 4000, 0), 1, 1));
     let mut c = chip(board, MAIN);
     let l = MAIN + 3;
@@ -65,7 +71,11 @@ struct Outcome {
 }
 
 fn run(ff: bool, cycles: u64) -> (Outcome, f64, c40_emulator::chip::FastForwardStats) {
-    let mut c = machine();
+    run_waits(ff, cycles, 0)
+}
+
+fn run_waits(ff: bool, cycles: u64, waits: u64) -> (Outcome, f64, c40_emulator::chip::FastForwardStats) {
+    let mut c = machine_with_waits(waits);
     c.fast_forward = ff;
     let t = Instant::now();
     assert_eq!(c.run_until(cycles), Stop::Limit);
@@ -113,4 +123,16 @@ fn same_program_twice_gives_the_same_result() {
     let (c, _, _) = run(false, 3_000_001);
     let (d, _, _) = run(true, 3_000_001);
     same(&c, &d);
+}
+
+#[test]
+fn fast_forward_agrees_with_wait_states() {
+    // Every fetch and data access 1 + 2 cycles (the pipeline places the waits): 0.4
+    // emulated seconds, fast-forward on and off identical.
+    let span = 10_000_000;
+    let (on, _, st) = run_waits(true, span, 2);
+    let (off, _, _) = run_waits(false, span, 2);
+    same(&on, &off);
+    assert_eq!(on.regs[R5 as usize], 1600 - 1, "4 kHz for 0.4 s");
+    println!("with wait states: {st:?}");
 }

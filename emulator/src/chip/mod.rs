@@ -4,32 +4,54 @@
 //! [`Board`] / [`CommLink`] interfaces the outside world plugs into. Timing rules: [`rules`].
 //!
 //! # Running
-//! [`C40::run`] alternates between the devices and the CPU: it handles every event due at
-//! the current cycle, updates the interrupt requests, then runs the CPU
-//! ([`crate::cpu::Cpu::run_until`]) up to the next event — the CPU never starts an
-//! instruction at or after it, so interrupts are seen at the instruction boundary where
-//! they arrive. IDLE waits for the next event (time passes, nothing executes).
+//! [`C40::run_until`] alternates between the devices and the CPU. Time at the chip level
+//! is the CPU's next **fetch slot** (where the next step starts and where an interrupt is
+//! acknowledged, reference §6.5): the chip handles every event before it, updates the
+//! interrupt requests, then runs the CPU ([`crate::cpu::Cpu::run_until`]) until its next
+//! fetch slot is past the next event — an event at cycle t is handled before any step
+//! fetched after t. The CPU model executes an instruction at once and schedules its
+//! stages (`cpu::timing`), so the accesses of the last ≤ 3 instructions fetched before t
+//! (their R and E stages) may be timestamped up to 3 cycles after t although the event is
+//! handled after them. IDLE waits for the next event (time passes, nothing executes) and
+//! wakes in the cycle after it. `run_until(limit)` runs the steps fetched before `limit`;
+//! [`C40::cycles`] (the last E) is then a few cycles past it.
+//!
+//! Wait states are the pipeline's: the CPU asks [`System`]'s `Bus::access_timing` for
+//! every external access (port, strobe, the board's [`Board::wait_states`] combined with
+//! the memory-interface control registers' SWW/WTCNT, [`rules::strobe_waits`]) and
+//! places them in its stages. Comm-port READY stalls and DMA cycle stealing are charged
+//! after the step as a stall, which shifts the whole pipeline (`Cpu::cycles` moved from
+//! outside; rule `mem.data_wait`).
 //!
 //! # Idle fast-forward
 //! With [`C40::fast_forward`] on, the chip probes, step by step, whether the CPU is in a
 //! loop that provably changes nothing until the next event: one pass that returns to the
 //! same complete CPU state (registers, ST, PC, pending requests, no delay slots, no RPTS)
-//! having written nothing and read only internal RAM or memory the board calls plain (no
-//! peripheral register, no IACK). Such a pass repeats identically until an event, so the
-//! chip adds whole passes (cycles and instruction count) and steps the partial one: the
-//! state at the event equals the stepped state. `B $` wait loops, `while (index <= N)`
-//! polls of a global the ISR changes, are this. Off or on, results are identical.
+//! **and the same pipeline state relative to `cycles`** ([`Cpu::pipeline_key`]: the
+//! lockstep form, compared exactly) having written nothing and read only internal RAM or
+//! memory the board calls plain (no peripheral register, no IACK). Such a pass repeats
+//! identically until an event, so the chip adds the whole passes whose fetches all come
+//! before the event ([`Cpu::repeat_passes`]: the pipeline shifted, cycles, instruction
+//! count and rule counters grown) and steps the partial one: the state at the event
+//! equals the stepped state. `B $` wait loops, `while (index <= N)` polls of a global the
+//! ISR changes, are this. Off or on, results are identical (test `chip_fast_forward`).
 //!
-//! # Interrupt latency (current model)
-//! A request raised at cycle N (an event) is taken at the first instruction boundary
-//! ≥ N; the entry costs [`crate::cpu::Cpu::interrupt_cost`] (1 cycle until the pipeline
-//! model; the guide says ≥ 8), so the ISR's first instruction starts at boundary + 1.
+//! # Interrupt latency
+//! A request raised in cycle N (an IIOF pin sampled low, a timer or DMA flag set by an
+//! event at N) is acknowledged at the first fetch slot after N at which the CPU may take
+//! it (GIE = 1, no delay slots, no RPTS; reference §6.5 step 0): N + 1 in straight-line
+//! code, later when a standard transfer's refill or a slot is in the way. The ISR's
+//! first instruction is fetched 5 cycles after the acknowledge and is in E 8 cycles
+//! after it with the vector table and stack on chip (CPU rule `irq.latency`, C4x guide
+//! p.7-20 "at least 8 cycles"; wait states of the vector read and the push add). So the
+//! documented latency from the request to the ISR's first E is **9 cycles**
+//! ([`rules::IRQ_LATENCY_FROM_REQUEST`]; reference §6.6: t0 + 1 acknowledge, ≥ t0 + 9).
+//! Tests: `chip_interrupts` (level IIOF1, GIE masking, delay slots, a level still low
+//! after RETI, an edge latched while GIE = 0), `timing_pipeline` T13.
 //!
-//! # What the CPU side must change (for the timing engineer)
-//! `cpu::interrupts::iif_bit` takes bit 4n of IIF as IIOFn's enable; that bit is FUNCn
-//! (Helios c40.m, the seed's `load_iif(0xB0)` = FUNC1|TYPE1|EIIOF1): EIIOFn is bit 4n+3.
-//! The chip raises IIOF requests only when FUNCn & EIIOFn & FLAGn, so results are right
-//! today, but the CPU's own test should read bit 4n+3.
+//! The CPU reads IIOFn's enable EIIOFn at IIF bit 4n+3 (Helios c40.m, the seed's
+//! `load_iif(0xB0)` = FUNC1|TYPE1|EIIOF1); the chip raises IIOF requests only when
+//! FUNCn & EIIOFn & FLAGn.
 
 pub mod board;
 pub mod comm;

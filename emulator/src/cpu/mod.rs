@@ -769,8 +769,10 @@ impl Cpu {
         Ok(if flow == Flow::SWI { StepEvent::Swi } else { StepEvent::Executed })
     }
 
-    /// Execute and sequence one instruction for `step` (counters and PC updated).
+    /// Execute and sequence one instruction for `step` (counters and PC updated). `key`
+    /// names the instruction for the scheduler memo (`pc << 32 | word`; `u64::MAX`: none).
     #[inline(always)]
+    #[allow(clippy::too_many_arguments)]
     fn execute_counted<B: Bus, R: Recorder>(
         &mut self,
         bus: &mut B,

@@ -42,8 +42,19 @@
 //! - RPTS steady state: repetitions with the same accesses, cost and relative pipeline
 //!   state as the three before are the previous state shifted by the cost.
 //!
-//! Both give exactly the general scheduler's cycles (test `timing_diff`,
-//! `fast_paths_are_exact`).
+//! - Scheduler memo: every decode-cache slot remembers the last scheduling of its
+//!   instruction — the identity of the pipeline state it found (relative to `le`), its
+//!   access signature (fetch class, on-chip blocks, buses and wait states, transfer
+//!   outcome), its cost, rule counts and the state it left. When the same instruction
+//!   meets the same state identity with the same signature it is replayed: `le`
+//!   advances, nothing is scheduled, the state stays virtual until an instruction
+//!   misses (see [`Memo`] for why identities name states exactly). A steady loop hits
+//!   on every instruction from its third pass on.
+//! - Time moved from outside (chip stalls, fast-forward) shifts every stage time and
+//!   booking ([`Pipe::shift`]): later costs are unchanged.
+//!
+//! All give exactly the general scheduler's cycles (test `timing_diff`,
+//! `fast_paths_are_exact`; the memo's one caveat is in [`Memo`]).
 //!
 //! # Rules
 //! Every rule is a row of [`RULES`] (id, value, source, and whether the C4x guide itself
@@ -999,20 +1010,20 @@ struct Snap {
 /// own approximation for such spans (see [`Window::fit`]). Test `timing_diff` compares
 /// against the general scheduler.
 #[derive(Clone, Copy, Debug, Default)]
+#[repr(C)]
 struct Memo {
     key: u64,
     in_id: u64,
-    fsig: u32,
-    ram: u32,
+    /// [`Pipe::sig`]: fetch signature, transfer outcome, on-chip accesses.
+    sig: u64,
+    /// The external accesses (their count follows: each packs non-zero).
     ext: u64,
-    n_ext: u8,
-    out: u8,
-    n_attr: u8,
     cost: u32,
     /// `le − next F slot` after.
     f_rel: u32,
-    attr: [(u8, u32); 4],
     out_id: u64,
+    n_attr: u8,
+    attr: [(u8, u32); 4],
     snap: Snap,
 }
 
@@ -1974,15 +1985,16 @@ impl Pipe {
         self.post_record(s, out)
     }
 
-    /// The fetch signature of the instruction in flight.
+    /// The access signature of the instruction in flight with outcome `out`: fetch class
+    /// (4 bits; a slow fetch's resource and wait states above), outcome, on-chip
+    /// accesses (high half).
     #[inline(always)]
-    fn fsig(&self) -> u32 {
-        let fc = self.fc as u32;
+    fn sig(&self, out: Out) -> u64 {
+        let mut f = self.fc as u64 | (out as u64) << 4;
         if self.fc == FC_SLOW {
-            fc | (res_of(self.f_at.port) as u32) << 8 | self.f_at.wait.min(0xFFFF) << 16
-        } else {
-            fc
+            f |= (res_of(self.f_at.port) as u64) << 8 | (self.f_at.wait.min(0xFFFF) as u64) << 16;
         }
+        f | (self.ram as u64) << 32
     }
 
     /// Replay the memo of the instruction in flight if it matches.
@@ -1990,14 +2002,7 @@ impl Pipe {
     fn memo_hit(&mut self, out: Out) -> Option<u64> {
         let slot = ((self.cur_key >> 32) as usize) & (MEMO - 1);
         let m = &self.memo[slot];
-        if m.key != self.cur_key
-            || m.in_id != self.cur_id
-            || m.fsig != self.fsig()
-            || m.ram != self.ram
-            || m.n_ext != self.n_ext
-            || m.ext != self.ext_sig
-            || m.out != out as u8
-        {
+        if (m.key ^ self.cur_key) | (m.in_id ^ self.cur_id) | (m.sig ^ self.sig(out)) | (m.ext ^ self.ext_sig) != 0 {
             return None;
         }
         let cost = m.cost as u64;
@@ -2020,7 +2025,7 @@ impl Pipe {
         let in_id = self.cur_id;
         let floor0 = self.f_slot();
         let before = self.counters;
-        let (ram, n_ext, ext, fsig) = (self.ram, self.n_ext, self.ext_sig, self.fsig());
+        let (sig, ext) = (self.sig(out), self.ext_sig);
         let cost = self.post_sched(s, out);
         self.cur_id = 0;
         if self.le - floor0 > 20 {
@@ -2051,11 +2056,8 @@ impl Pipe {
         *m = Memo {
             key: self.cur_key,
             in_id: if in_id == 0 { u64::MAX } else { in_id },
-            fsig,
-            ram,
+            sig,
             ext,
-            n_ext,
-            out: out as u8,
             n_attr: n_attr as u8,
             cost: cost as u32,
             f_rel: f_rel as u32,
