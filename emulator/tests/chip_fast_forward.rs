@@ -14,10 +14,6 @@ const INDEX: u16 = 0x0100; // 0x300100 with DP = 0x30
 const R2: u8 = 2;
 const R3: u8 = 3;
 
-fn machine() -> C40<TestBoard> {
-    machine_with_waits(0)
-}
-
 /// The machine on a board whose every external access has `waits` wait states (RDY).
 fn machine_with_waits(waits: u64) -> C40<TestBoard> {
     let mut board = TestBoard::new();
