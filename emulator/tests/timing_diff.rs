@@ -285,3 +285,25 @@ fn coverage_of_the_rules() {
         assert!(total[id as usize] > 0, "{id:?} never contributed");
     }
 }
+
+/// The scheduler memo over long runs: every random program loops many times (its memo
+/// entries hit from the third pass on), with interrupts at several points; cycles,
+/// state and every rule counter equal the general scheduler's.
+#[test]
+fn memo_is_exact_over_long_runs() {
+    let run = |seed: u64, fast: bool| {
+        let (mut cpu, mut bus, _, irq_at) = machine_for(seed);
+        cpu.set_timing_fast_paths(fast);
+        let mut stops = Vec::new();
+        for k in 0..4u64 {
+            // (a program that overwrites itself may fault: both runs alike)
+            stops.push(cpu.run(&mut bus, 4000 + irq_at * k));
+            cpu.raise_interrupt(4);
+        }
+        stops.push(cpu.run(&mut bus, 3000));
+        (stops, fingerprint(&cpu))
+    };
+    for seed in 1..=150 {
+        assert_eq!(run(seed, true), run(seed, false), "seed {seed}: memo vs general");
+    }
+}

@@ -204,7 +204,8 @@ impl<B: Board> C40<B> {
             if steal == 0 {
                 break;
             }
-            self.cpu.cycles += steal;
+            let c = self.cpu.cycles + steal;
+            self.cpu.advance_to(c);
         }
         self.update_irqs();
     }
@@ -264,7 +265,7 @@ impl<B: Board> C40<B> {
             self.sync();
             if let Some(why) = self.sys.blocked.take() {
                 if why == Blocked::Limit {
-                    self.cpu.cycles = self.cpu.cycles.max(limit);
+                    self.cpu.advance_to(limit);
                     return Stop::Limit;
                 }
                 return Stop::Blocked { pc: self.cpu.pc, why };

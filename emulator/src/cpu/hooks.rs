@@ -69,7 +69,11 @@ impl Cpu {
             let pending = self.irq_pending;
             let executed = self.instructions;
             let r = self.run(bus, 1);
-            self.cycles += bus.take_stall();
+            let stall = bus.take_stall();
+            if stall != 0 {
+                // shift the pipeline now, so the chip sees the delayed fetch slot
+                self.advance_to(self.cycles + stall);
+            }
             match r {
                 StopReason::Limit => {
                     if self.instructions == executed {
