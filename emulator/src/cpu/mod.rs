@@ -785,10 +785,10 @@ impl Cpu {
     ) -> Result<Flow, Stop> {
         let fetched = !matches!(self.rpts, Rpts::Active { .. });
         let st = self.r[num::ST as usize];
-        self.pipe.pre(bus, pc, key, st, tim, fetched);
+        self.pipe.pre(bus, pc, st, tim, fetched);
         let flow = self.execute(bus, rec, pc, word, instr)?;
         self.pc = self.sequence(pc, flow);
-        let cost = self.pipe.post(tim, timing::out_of(tim.kind, flow.kind()));
+        let cost = self.pipe.post(tim, timing::out_of(tim.kind, flow.kind()), key);
         self.cycles = self.pipe.cycles();
         self.last_cost = cost;
         self.instructions += 1;
@@ -869,7 +869,7 @@ impl Cpu {
             let (word, instr, mac) = cache.entry(slot);
             let tim = cache.timing(slot);
             let st = self.r[num::ST as usize];
-            self.pipe.pre(bus, pc, (pc as u64) << 32 | word as u64, st, tim, fetched);
+            self.pipe.pre(bus, pc, st, tim, fetched);
             let r = match mac {
                 Some(m) => self.execute_mac(bus, &mut rec, pc, word, m),
                 None => self.execute(bus, &mut rec, pc, word, instr),
@@ -877,7 +877,7 @@ impl Cpu {
             match r {
                 Ok(flow) => {
                     let next = self.sequence(pc, flow);
-                    self.pipe.post(tim, timing::out_of(tim.kind, flow.kind()));
+                    self.pipe.post(tim, timing::out_of(tim.kind, flow.kind()), (pc as u64) << 32 | word as u64);
                     executed += 1;
                     if flow == Flow::SWI {
                         break StopReason::Swi { pc };

@@ -964,10 +964,8 @@ pub(crate) struct Pipe {
     vslot: u32,
     /// `le − F slot of the next instruction` of the virtual state.
     virt_f: u64,
-    /// The instruction in flight: its memo key (`pc << 32 | word`, `u64::MAX` = no memo)
-    /// and whether its scheduling (`pre_sched`) is deferred to `post`.
+    /// The instruction in flight: its memo key (`pc << 32 | word`, `u64::MAX` = no memo).
     cur_key: u64,
-    deferred: bool,
     /// Source of fresh state identities.
     next_id: u64,
 }
@@ -1114,7 +1112,6 @@ impl Default for Pipe {
             vslot: 0,
             virt_f: 0,
             cur_key: u64::MAX,
-            deferred: false,
             next_id: 1,
         };
         p.restart(0);
@@ -1737,9 +1734,8 @@ impl Pipe {
     /// In the lockstep state (see [`Pipe::lock`]) only the fetch is classified and
     /// the interlocks tested; `post` checks the rest.
     #[inline(always)]
-    pub(crate) fn pre<B: Bus>(&mut self, bus: &mut B, pc: u32, key: u64, st: u32, s: &Static, fetched: bool) {
+    pub(crate) fn pre<B: Bus>(&mut self, bus: &mut B, pc: u32, st: u32, s: &Static, fetched: bool) {
         debug_assert!(!self.rep.on || self.le == self.rep.le0, "RPTS steady state not flushed");
-        self.cur_key = key;
         let fc = if !fetched {
             FC_NONE
         } else {
@@ -1756,13 +1752,18 @@ impl Pipe {
             self.n_ext = 0;
             self.ext_sig = 0;
         }
-        if self.virt || (self.cur_id != 0 && self.fast) {
+        if self.deferred() {
             // Scheduling deferred to `post`: a memo hit needs none.
-            self.deferred = true;
             return;
         }
-        self.deferred = false;
         self.pre_sched(s, fc);
+    }
+
+    /// Is the scheduling of the instruction in flight deferred to `post` (a memo may
+    /// replay it)? Nothing between `pre` and `post` changes the answer.
+    #[inline(always)]
+    fn deferred(&self) -> bool {
+        self.virt || (self.cur_id != 0 && self.fast)
     }
 
     /// The scheduling part of [`Pipe::pre`] (the fetch already classified as `fc`).
@@ -1969,8 +1970,9 @@ impl Pipe {
     /// Schedule R and E of the instruction in flight and close it. Returns the cycles it
     /// cost (the advance of `le`).
     #[inline(always)]
-    pub(crate) fn post(&mut self, s: &Static, out: Out) -> u64 {
-        if self.deferred {
+    pub(crate) fn post(&mut self, s: &Static, out: Out, key: u64) -> u64 {
+        self.cur_key = key;
+        if self.deferred() {
             if let Some(c) = self.memo_hit(out) {
                 return c;
             }
