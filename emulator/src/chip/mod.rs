@@ -4,32 +4,54 @@
 //! [`Board`] / [`CommLink`] interfaces the outside world plugs into. Timing rules: [`rules`].
 //!
 //! # Running
-//! [`C40::run`] alternates between the devices and the CPU: it handles every event due at
-//! the current cycle, updates the interrupt requests, then runs the CPU
-//! ([`crate::cpu::Cpu::run_until`]) up to the next event — the CPU never starts an
-//! instruction at or after it, so interrupts are seen at the instruction boundary where
-//! they arrive. IDLE waits for the next event (time passes, nothing executes).
+//! [`C40::run_until`] alternates between the devices and the CPU. Time at the chip level
+//! is the CPU's next **fetch slot** (where the next step starts and where an interrupt is
+//! acknowledged, reference §6.5): the chip handles every event before it, updates the
+//! interrupt requests, then runs the CPU ([`crate::cpu::Cpu::run_until`]) until its next
+//! fetch slot is past the next event — an event at cycle t is handled before any step
+//! fetched after t. The CPU model executes an instruction at once and schedules its
+//! stages (`cpu::timing`), so the accesses of the last ≤ 3 instructions fetched before t
+//! (their R and E stages) may be timestamped up to 3 cycles after t although the event is
+//! handled after them. IDLE waits for the next event (time passes, nothing executes) and
+//! wakes in the cycle after it. `run_until(limit)` runs the steps fetched before `limit`;
+//! [`C40::cycles`] (the last E) is then a few cycles past it.
+//!
+//! Wait states are the pipeline's: the CPU asks [`System`]'s `Bus::access_timing` for
+//! every external access (port, strobe, the board's [`Board::wait_states`] combined with
+//! the memory-interface control registers' SWW/WTCNT, [`rules::strobe_waits`]) and
+//! places them in its stages. Comm-port READY stalls and DMA cycle stealing are charged
+//! after the step as a stall, which shifts the whole pipeline (`Cpu::cycles` moved from
+//! outside; rule `mem.data_wait`).
 //!
 //! # Idle fast-forward
 //! With [`C40::fast_forward`] on, the chip probes, step by step, whether the CPU is in a
 //! loop that provably changes nothing until the next event: one pass that returns to the
 //! same complete CPU state (registers, ST, PC, pending requests, no delay slots, no RPTS)
-//! having written nothing and read only internal RAM or memory the board calls plain (no
-//! peripheral register, no IACK). Such a pass repeats identically until an event, so the
-//! chip adds whole passes (cycles and instruction count) and steps the partial one: the
-//! state at the event equals the stepped state. `B $` wait loops, `while (index <= N)`
-//! polls of a global the ISR changes, are this. Off or on, results are identical.
+//! **and the same pipeline state relative to `cycles`** ([`Cpu::pipeline_key`]: the
+//! lockstep form, compared exactly) having written nothing and read only internal RAM or
+//! memory the board calls plain (no peripheral register, no IACK). Such a pass repeats
+//! identically until an event, so the chip adds the whole passes whose fetches all come
+//! before the event ([`Cpu::repeat_passes`]: the pipeline shifted, cycles, instruction
+//! count and rule counters grown) and steps the partial one: the state at the event
+//! equals the stepped state. `B $` wait loops, `while (index <= N)` polls of a global the
+//! ISR changes, are this. Off or on, results are identical (test `chip_fast_forward`).
 //!
-//! # Interrupt latency (current model)
-//! A request raised at cycle N (an event) is taken at the first instruction boundary
-//! ≥ N; the entry costs [`crate::cpu::Cpu::interrupt_cost`] (1 cycle until the pipeline
-//! model; the guide says ≥ 8), so the ISR's first instruction starts at boundary + 1.
+//! # Interrupt latency
+//! A request raised in cycle N (an IIOF pin sampled low, a timer or DMA flag set by an
+//! event at N) is acknowledged at the first fetch slot after N at which the CPU may take
+//! it (GIE = 1, no delay slots, no RPTS; reference §6.5 step 0): N + 1 in straight-line
+//! code, later when a standard transfer's refill or a slot is in the way. The ISR's
+//! first instruction is fetched 5 cycles after the acknowledge and is in E 8 cycles
+//! after it with the vector table and stack on chip (CPU rule `irq.latency`, C4x guide
+//! p.7-20 "at least 8 cycles"; wait states of the vector read and the push add). So the
+//! documented latency from the request to the ISR's first E is **9 cycles**
+//! ([`rules::IRQ_LATENCY_FROM_REQUEST`]; reference §6.6: t0 + 1 acknowledge, ≥ t0 + 9).
+//! Tests: `chip_interrupts` (level IIOF1, GIE masking, delay slots, a level still low
+//! after RETI, an edge latched while GIE = 0), `timing_pipeline` T13.
 //!
-//! # What the CPU side must change (for the timing engineer)
-//! `cpu::interrupts::iif_bit` takes bit 4n of IIF as IIOFn's enable; that bit is FUNCn
-//! (Helios c40.m, the seed's `load_iif(0xB0)` = FUNC1|TYPE1|EIIOF1): EIIOFn is bit 4n+3.
-//! The chip raises IIOF requests only when FUNCn & EIIOFn & FLAGn, so results are right
-//! today, but the CPU's own test should read bit 4n+3.
+//! The CPU reads IIOFn's enable EIIOFn at IIF bit 4n+3 (Helios c40.m, the seed's
+//! `load_iif(0xB0)` = FUNC1|TYPE1|EIIOF1); the chip raises IIOF requests only when
+//! FUNCn & EIIOFn & FLAGn.
 
 pub mod board;
 pub mod comm;
@@ -76,6 +98,8 @@ struct Snapshot {
     ivtp: u32,
     tvtp: u32,
     pending: u64,
+    /// The pipeline's state relative to `cycles` (only comparable in its lockstep form).
+    pipe: [u64; 8],
 }
 
 impl Snapshot {
@@ -83,7 +107,8 @@ impl Snapshot {
         if c.in_delay_slots() || c.in_rpts() || c.is_idle() {
             return None;
         }
-        Some(Snapshot { r: c.r, exp: c.exp, pc: c.pc, ivtp: c.ivtp, tvtp: c.tvtp, pending: c.pending_interrupts() })
+        let pipe = c.pipeline_key()?;
+        Some(Snapshot { r: c.r, exp: c.exp, pc: c.pc, ivtp: c.ivtp, tvtp: c.tvtp, pending: c.pending_interrupts(), pipe })
     }
 }
 
@@ -91,6 +116,7 @@ struct Probe {
     start: Snapshot,
     cycles: u64,
     instructions: u64,
+    rules: [u64; crate::cpu::N_RULES],
     steps: u32,
 }
 
@@ -159,16 +185,27 @@ impl<B: Board> C40<B> {
         self.sys.attach_link(n, link);
     }
 
-    /// Bring devices to the CPU's cycle and the CPU's interrupt view up to date.
+    /// The CPU's next fetch slot: where the next step starts (and an interrupt is
+    /// acknowledged).
+    fn fetch_slot(&self) -> u64 {
+        self.cpu.next_fetch_cycle()
+    }
+
+    /// Bring devices up to the CPU's next fetch slot (every event before it) and the CPU's
+    /// interrupt view up to date.
     fn sync(&mut self) {
         loop {
             self.sys.set_die(self.cpu.r[num::DIE as usize]);
-            self.sys.run_events(self.cpu.cycles);
+            let f = self.fetch_slot();
+            if f > 0 {
+                self.sys.run_events(f - 1);
+            }
             let steal = std::mem::take(&mut self.sys.steal);
             if steal == 0 {
                 break;
             }
-            self.cpu.cycles += steal;
+            let c = self.cpu.cycles + steal;
+            self.cpu.advance_to(c);
         }
         self.update_irqs();
     }
@@ -228,32 +265,35 @@ impl<B: Board> C40<B> {
             self.sync();
             if let Some(why) = self.sys.blocked.take() {
                 if why == Blocked::Limit {
-                    self.cpu.cycles = self.cpu.cycles.max(limit);
+                    self.cpu.advance_to(limit);
                     return Stop::Limit;
                 }
                 return Stop::Blocked { pc: self.cpu.pc, why };
             }
-            if self.cpu.cycles >= limit {
+            let f = self.fetch_slot();
+            if f >= limit {
                 return Stop::Limit;
             }
-            let next = self.sys.next_event_time().map_or(limit, |t| t.min(limit));
+            // An event at cycle t is handled before any step fetched after t.
+            let next = self.sys.next_event_time().map_or(limit, |t| t.saturating_add(1).min(limit));
             let mut deadline = next;
             if self.fast_forward {
-                if self.probe.is_none() && self.cpu.cycles >= self.next_probe && next - self.cpu.cycles > 64 {
+                if self.probe.is_none() && f >= self.next_probe && next - f > 64 {
                     if let Some(s) = Snapshot::of(&self.cpu) {
                         self.ff_stats.probes += 1;
                         self.probe = Some(Probe {
                             start: s,
                             cycles: self.cpu.cycles,
                             instructions: self.cpu.instructions,
+                            rules: self.cpu.rule_cycles(),
                             steps: 0,
                         });
                     }
                 }
                 deadline = if self.probe.is_some() {
-                    deadline.min(self.cpu.cycles + 1)
+                    deadline.min(f + 1)
                 } else {
-                    deadline.min(self.next_probe.max(self.cpu.cycles + 1))
+                    deadline.min(self.next_probe.max(f + 1))
                 };
                 self.sys.volatile = false;
             }
@@ -272,8 +312,9 @@ impl<B: Board> C40<B> {
                     if !self.can_wake() {
                         return Stop::Idle { pc };
                     }
-                    let next = self.sys.next_event_time().map_or(limit, |t| t.min(limit));
-                    self.cpu.cycles = self.cpu.cycles.max(next);
+                    // Woken in the cycle after the next event (its fetch boundary).
+                    let next = self.sys.next_event_time().map_or(limit, |t| t.saturating_add(1).min(limit));
+                    self.cpu.advance_to(next);
                     continue;
                 }
                 RunStop::Halt { pc } => {
@@ -292,17 +333,18 @@ impl<B: Board> C40<B> {
 
     /// One step of an active probe has run (or a slice without a probe ended).
     fn probe_step(&mut self, r: RunStop, next: u64) {
+        let f = self.fetch_slot();
         let Some(p) = self.probe.as_mut() else {
-            if self.cpu.cycles >= self.next_probe {
-                self.next_probe = self.cpu.cycles;
+            if f >= self.next_probe {
+                self.next_probe = f;
             }
             return;
         };
         let ok = matches!(r, RunStop::Deadline | RunStop::Halt { .. }) && !self.sys.volatile && self.sys.blocked.is_none();
         p.steps += 1;
-        if !ok || p.steps > PROBE_STEPS || self.cpu.cycles >= next {
+        if !ok || p.steps > PROBE_STEPS || f >= next {
             self.probe = None;
-            self.next_probe = self.cpu.cycles + PROBE_INTERVAL;
+            self.next_probe = f + PROBE_INTERVAL;
             return;
         }
         if self.cpu.pc != p.start.pc || Snapshot::of(&self.cpu).as_ref() != Some(&p.start) {
@@ -311,13 +353,16 @@ impl<B: Board> C40<B> {
         // One pass came back to the same state having changed nothing: repeat it.
         let len = self.cpu.cycles - p.cycles;
         let n = self.cpu.instructions - p.instructions;
+        let now = self.cpu.rule_cycles();
+        let rules: [u64; crate::cpu::N_RULES] = std::array::from_fn(|i| now[i] - p.rules[i]);
         self.probe = None;
         if len == 0 {
             return;
         }
-        let k = (next - self.cpu.cycles) / len;
-        self.cpu.cycles += k * len;
-        self.cpu.instructions += k * n;
+        // Stepping would run every instruction fetched before `next`; pass j (j = 1..k)
+        // fetches in [f + (j−1)·len, f + j·len).
+        let k = (next - f) / len;
+        self.cpu.repeat_passes(k, len, n, &rules);
         self.ff_stats.jumps += 1;
         self.ff_stats.cycles_skipped += k * len;
         self.next_probe = next;

@@ -10,8 +10,9 @@
 //! `ldisti`).
 
 use super::alu::{self, IRes, C, LUF, LV, N, NZVU, UF, V};
+use super::timing::Static;
 use super::{fpu, Cpu, Fault, Flow, Recorder, Stop};
-use crate::bus::Bus;
+use crate::bus::{AccessKind, Bus};
 use crate::float::{FResult, F40};
 use crate::isa::{IllegalReason, Ind, Instr, Op, PSrc, Src};
 use crate::regs::{is_ext, num, St};
@@ -51,6 +52,19 @@ impl<B: Bus, R: Recorder> Ctx<'_, B, R> {
 
     #[inline(always)]
     pub(crate) fn load(&mut self, addr: u32) -> Result<u32, Stop> {
+        self.cpu.pipe.note(self.bus, addr, AccessKind::Read);
+        match self.bus.read(addr) {
+            Ok(v) => {
+                self.rec.read(addr, v);
+                Ok(v)
+            }
+            Err(_) => Err(self.fault(Fault::Bus { pc: self.pc, addr, write: false })),
+        }
+    }
+
+    /// [`Ctx::load`] without the timing note (the caller classified the access).
+    #[inline(always)]
+    pub(crate) fn load_untimed(&mut self, addr: u32) -> Result<u32, Stop> {
         match self.bus.read(addr) {
             Ok(v) => {
                 self.rec.read(addr, v);
@@ -62,6 +76,7 @@ impl<B: Bus, R: Recorder> Ctx<'_, B, R> {
 
     #[inline(always)]
     pub(crate) fn store(&mut self, addr: u32, v: u32) -> Result<(), Stop> {
+        self.cpu.pipe.note(self.bus, addr, AccessKind::Write);
         match self.bus.write(addr, v) {
             Ok(()) => {
                 self.rec.write(addr, v);
@@ -529,6 +544,7 @@ impl<B: Bus, R: Recorder> Ctx<'_, B, R> {
             // IACK: dummy read of the operand address with the IACK pin asserted.
             IACK => {
                 if let Some(a) = self.ea(src) {
+                    self.cpu.pipe.note(self.bus, a, AccessKind::Iack);
                     if self.bus.iack(a).is_err() {
                         return Err(self.fault(Fault::Bus { pc: self.pc, addr: a, write: false }));
                     }
@@ -833,18 +849,34 @@ impl<B: Bus, R: Recorder> Ctx<'_, B, R> {
     /// kept in locals between passes (nothing else changes them during RPTS: no interrupt
     /// is taken and the instruction writes only R0–R3 and ARs). Returns the repetitions
     /// done and whether the repeat finished.
-    #[inline(always)]
-    pub(crate) fn mac_repeat_f(&mut self, m: &MacSpec, budget: u64) -> (u64, Result<bool, Stop>) {
-        match m.p {
-            0 => self.mac_repeat_f_p::<0>(m, budget),
-            1 => self.mac_repeat_f_p::<1>(m, budget),
-            2 => self.mac_repeat_f_p::<2>(m, budget),
-            _ => self.mac_repeat_f_p::<3>(m, budget),
-        }
+    ///
+    /// Each repetition is also scheduled through the pipeline (`tim`, no fetch); the loop
+    /// stops before a repetition that would start at or after `limit_t` (internal time).
+    pub(crate) fn mac_repeat_f(
+        &mut self,
+        m: &MacSpec,
+        budget: u64,
+        tim: &Static,
+        limit_t: u64,
+    ) -> (u64, Result<bool, Stop>) {
+        let r = match m.p {
+            0 => self.mac_repeat_f_p::<0>(m, budget, tim, limit_t),
+            1 => self.mac_repeat_f_p::<1>(m, budget, tim, limit_t),
+            2 => self.mac_repeat_f_p::<2>(m, budget, tim, limit_t),
+            _ => self.mac_repeat_f_p::<3>(m, budget, tim, limit_t),
+        };
+        self.cpu.pipe.rep_stop();
+        r
     }
 
     #[inline(always)]
-    fn mac_repeat_f_p<const P: u8>(&mut self, m: &MacSpec, budget: u64) -> (u64, Result<bool, Stop>) {
+    fn mac_repeat_f_p<const P: u8>(
+        &mut self,
+        m: &MacSpec,
+        budget: u64,
+        tim: &Static,
+        limit_t: u64,
+    ) -> (u64, Result<bool, Stop>) {
         let (d1, d2) = (m.d1 & 31, m.d2 & 31);
         let (r1, r2) = (m.r1 & 31, m.r2 & 31);
         // Which register operand each result lands in (d2 is written after d1).
@@ -852,15 +884,36 @@ impl<B: Bus, R: Recorder> Ctx<'_, B, R> {
         let mut st = self.st();
         let mut rc = self.cpu.r[num::RC as usize];
         let mut k = 0u64;
-        while k < budget {
+        // Timing in loop locals: `tf` with the repetitions since `k0` in the steady
+        // state; `kmax` bounds the loop by the budget and the cycle limit.
+        let mut tf = self.cpu.pipe.rep_fast();
+        let mut k0 = 0u64;
+        let mut kmax = tf.kmax(0, budget, limit_t);
+        while k < kmax {
             let (a3, a4) = self.cpu.indirect_pair(m.i3, m.i4);
-            let w3 = match self.load(a3) {
-                Ok(w) => w,
-                Err(e) => return (k, Err(e)),
+            // Timing: the two reads classified here (the steady state compares them with
+            // the previous repetition's), then loaded without the per-access notes.
+            let c3 = match tf.class(a3, 0) {
+                Some(c) => c,
+                None => self.cpu.pipe.classify_slow(&mut tf, self.bus, a3, AccessKind::Read, 0),
             };
-            let w4 = match self.load(a4) {
+            let c4 = match tf.class(a4, 1) {
+                Some(c) => c,
+                None => self.cpu.pipe.classify_slow(&mut tf, self.bus, a4, AccessKind::Read, 1),
+            };
+            let w3 = match self.load_untimed(a3) {
                 Ok(w) => w,
-                Err(e) => return (k, Err(e)),
+                Err(e) => {
+                    self.cpu.pipe.rep_fast_done(tf, k - k0);
+                    return (k, Err(e));
+                }
+            };
+            let w4 = match self.load_untimed(a4) {
+                Ok(w) => w,
+                Err(e) => {
+                    self.cpu.pipe.rep_fast_done(tf, k - k0);
+                    return (k, Err(e));
+                }
             };
             let y1 = F40 { exp: self.cpu.exp[r1 as usize], man: self.cpu.r[r1 as usize] };
             let y2 = F40 { exp: self.cpu.exp[r2 as usize], man: self.cpu.r[r2 as usize] };
@@ -871,16 +924,23 @@ impl<B: Bus, R: Recorder> Ctx<'_, B, R> {
             self.cpu.r[d2 as usize] = s.value.man;
             self.cpu.exp[d2 as usize] = s.value.exp;
             st = mac_st(st, p.flags, s.flags);
+            if !tf.steady(c3, c4) {
+                self.cpu.pipe.rep_slow(&mut tf, k - k0, tim, c3, c4);
+                k0 = k + 1;
+                kmax = tf.kmax(k + 1, budget, limit_t);
+            }
             k += 1;
             rc = rc.wrapping_sub(1);
             self.cpu.r[num::RC as usize] = rc;
             if (rc as i32) < 0 {
                 st &= !St::RM.bits();
                 self.cpu.r[num::ST as usize] = st;
+                self.cpu.pipe.rep_fast_done(tf, k - k0);
                 return (k, Ok(true));
             }
             self.cpu.r[num::ST as usize] = st;
         }
+        self.cpu.pipe.rep_fast_done(tf, k - k0);
         (k, Ok(false))
     }
 
