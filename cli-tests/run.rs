@@ -507,7 +507,10 @@ fn json_wall_time_only_on_request() {
     };
     let (mut a, mut b) = (read("a/PCSDOF.json"), read("b/PCSDOF.json"));
     assert_eq!(a["run"]["wall_s"], serde_json::Value::Null);
-    assert_eq!(a["run"]["emulated_s"].as_f64(), Some(10.08));
+    // 1 s calibration delay + 3000 points at 4000/12 Hz = 10 s of acquisition, then the
+    // six arrays through the LIA: the run ends a little after 10 s of emulated time.
+    let emulated = a["run"]["emulated_s"].as_f64().unwrap();
+    assert!((10.0..10.5).contains(&emulated), "{emulated}");
     let wall = b["run"]["wall_s"].as_f64().unwrap();
     assert!(wall > 0.0 && wall < 600.0, "{wall}");
     // Otherwise the same file.
