@@ -1,0 +1,495 @@
+//! [`Sink`], the [`Trace`] emitter interface with its zero-cost [`NoTrace`], the fan-out
+//! [`Tracer`] and its [`Filter`]s.
+//!
+//! # Design: how an emitter stays free when nobody listens
+//! Emitters (CPU, chip peripherals, board devices) are generic over `T: Trace` and emit
+//! through [`Trace::emit_with`], which takes a closure building the event:
+//!
+//! ```
+//! use c40_traces::{Trace, Event, Instr};
+//! fn retire<T: Trace>(t: &mut T, cycle: u64, pc: u32, word: u32) {
+//!     t.emit_with(|| Event::Instr(Instr { cycle, pc, word, cycles: 1, ..Default::default() }));
+//! }
+//! ```
+//!
+//! - With `T = NoTrace` (`ENABLED = false`), `emit_with` is `if false && .. {}`: the
+//!   closure, the event construction and any bookkeeping done only to fill it vanish at
+//!   compile time. The CPU's fast loop should be monomorphised with `NoTrace` when the
+//!   user asked for no trace (the `disabled` bench and `tests/zero_cost.rs` show it costs
+//!   nothing measurable).
+//! - With `T = Tracer` the cost when it has no sinks is one predictable branch on a
+//!   `bool` (`Tracer::on`), so a single monomorphisation can also be used and tracing
+//!   switched on and off at run time.
+//! - Extra work only a trace needs (e.g. collecting the registers an instruction
+//!   changed) goes under `if T::ENABLED && t.on() { .. }` ([`Trace::active`]).
+//!
+//! Sinks never return errors per event: a sink keeps its first I/O error and returns it
+//! from [`Sink::finish`] (and stops writing after it).
+
+use crate::event::{Cycle, Event, Kind, KindMask};
+use std::io;
+use std::ops::Range;
+
+/// A consumer of events.
+pub trait Sink {
+    /// Consume one event. Must not fail; I/O errors are kept for `finish`.
+    fn event(&mut self, e: &Event);
+    /// Flush and close; returns the first error seen. Called once at the end of a run
+    /// (a second call is harmless).
+    fn finish(&mut self) -> io::Result<()>;
+}
+
+impl<S: Sink + ?Sized> Sink for &mut S {
+    #[inline]
+    fn event(&mut self, e: &Event) {
+        (**self).event(e)
+    }
+    fn finish(&mut self) -> io::Result<()> {
+        (**self).finish()
+    }
+}
+
+impl<S: Sink + ?Sized> Sink for Box<S> {
+    #[inline]
+    fn event(&mut self, e: &Event) {
+        (**self).event(e)
+    }
+    fn finish(&mut self) -> io::Result<()> {
+        (**self).finish()
+    }
+}
+
+/// A sink that counts events and drops them (tests, benchmarks).
+#[derive(Clone, Debug, Default)]
+pub struct CountSink {
+    pub events: u64,
+    pub last_cycle: Cycle,
+    pub finished: bool,
+}
+
+impl Sink for CountSink {
+    #[inline]
+    fn event(&mut self, e: &Event) {
+        self.events += 1;
+        self.last_cycle = e.cycle();
+    }
+    fn finish(&mut self) -> io::Result<()> {
+        self.finished = true;
+        Ok(())
+    }
+}
+
+/// A sink that keeps every event in memory (tests only: unbounded).
+#[derive(Clone, Debug, Default)]
+pub struct VecSink(pub Vec<Event>);
+
+impl Sink for VecSink {
+    fn event(&mut self, e: &Event) {
+        self.0.push(*e);
+    }
+    fn finish(&mut self) -> io::Result<()> {
+        Ok(())
+    }
+}
+
+/// What an emitter is generic over. See the module docs.
+pub trait Trace {
+    /// False only for [`NoTrace`]: lets the compiler delete every emission site.
+    const ENABLED: bool;
+    /// Run-time switch: true when at least one sink listens.
+    fn on(&self) -> bool;
+    /// Deliver an event.
+    fn emit(&mut self, e: &Event);
+
+    /// True when events would go somewhere (compile-time false for `NoTrace`).
+    #[inline(always)]
+    fn active(&self) -> bool {
+        Self::ENABLED && self.on()
+    }
+
+    /// Build and deliver an event only if someone listens.
+    #[inline(always)]
+    fn emit_with<F: FnOnce() -> Event>(&mut self, f: F) {
+        if Self::ENABLED && self.on() {
+            let e = f();
+            self.emit(&e);
+        }
+    }
+}
+
+/// The tracer that is never on: monomorphise emitters with it for untraced runs.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct NoTrace;
+
+impl Trace for NoTrace {
+    const ENABLED: bool = false;
+    #[inline(always)]
+    fn on(&self) -> bool {
+        false
+    }
+    #[inline(always)]
+    fn emit(&mut self, _: &Event) {}
+}
+
+impl<T: Trace + ?Sized> Trace for &mut T {
+    const ENABLED: bool = T::ENABLED;
+    #[inline(always)]
+    fn on(&self) -> bool {
+        (**self).on()
+    }
+    #[inline(always)]
+    fn emit(&mut self, e: &Event) {
+        (**self).emit(e)
+    }
+}
+
+/// Which events a sink receives. All conditions must hold; the default passes everything.
+///
+/// - `kinds`: event kinds.
+/// - `cycles`: a half-open cycle window.
+/// - `addrs`: address ranges (half-open, word addresses; symbols are resolved to ranges by
+///   the caller). Applies to events that carry an address ([`Event::addrs`]: instruction
+///   PC, bus/DSPLINK address, DMA source or destination, ISR entry, RETI address); events
+///   without an address pass this condition.
+/// - `isrs`: ISR invocations by index (0 = the first interrupt taken). When set, only
+///   events inside those invocations pass (from the `IrqTaken` to its `Reti`, both
+///   included; nested interrupts count as part of the outer invocation and also get their
+///   own index). The invocation count is kept per filter from every event, filtered or not.
+#[derive(Clone, Debug)]
+pub struct Filter {
+    pub kinds: KindMask,
+    pub cycles: Option<Range<Cycle>>,
+    pub addrs: Vec<Range<u32>>,
+    pub isrs: Option<Range<u64>>,
+}
+
+impl Default for Filter {
+    fn default() -> Self {
+        Filter::all()
+    }
+}
+
+impl Filter {
+    /// Everything passes.
+    pub fn all() -> Filter {
+        Filter {
+            kinds: KindMask::ALL,
+            cycles: None,
+            addrs: Vec::new(),
+            isrs: None,
+        }
+    }
+    pub fn kinds(mut self, k: KindMask) -> Filter {
+        self.kinds = k;
+        self
+    }
+    pub fn only(self, k: &[Kind]) -> Filter {
+        self.kinds(KindMask::of(k))
+    }
+    pub fn cycles(mut self, r: Range<Cycle>) -> Filter {
+        self.cycles = Some(r);
+        self
+    }
+    pub fn addr_range(mut self, r: Range<u32>) -> Filter {
+        self.addrs.push(r);
+        self
+    }
+    pub fn addr_ranges(mut self, r: impl IntoIterator<Item = Range<u32>>) -> Filter {
+        self.addrs.extend(r);
+        self
+    }
+    /// The first `n` ISR invocations only.
+    pub fn first_isrs(mut self, n: u64) -> Filter {
+        self.isrs = Some(0..n);
+        self
+    }
+    pub fn isr_range(mut self, r: Range<u64>) -> Filter {
+        self.isrs = Some(r);
+        self
+    }
+
+    /// True if the filter passes everything (the tracer then skips it).
+    pub fn is_all(&self) -> bool {
+        self.kinds == KindMask::ALL
+            && self.cycles.is_none()
+            && self.addrs.is_empty()
+            && self.isrs.is_none()
+    }
+
+    #[inline]
+    fn static_pass(&self, e: &Event) -> bool {
+        if !self.kinds.contains(e.kind()) {
+            return false;
+        }
+        if let Some(w) = &self.cycles {
+            if !w.contains(&e.cycle()) {
+                return false;
+            }
+        }
+        if !self.addrs.is_empty() {
+            if let Some((a, b)) = e.addrs() {
+                if !self.addrs.iter().any(|r| r.contains(&a) || r.contains(&b)) {
+                    return false;
+                }
+            }
+        }
+        true
+    }
+}
+
+/// Per-filter ISR bookkeeping for the `isrs` condition.
+#[derive(Clone, Debug, Default)]
+struct IsrState {
+    /// Invocations started so far.
+    taken: u64,
+    /// Index of the outermost open invocation and the nesting depth.
+    outer: u64,
+    depth: u32,
+}
+
+struct Entry<'a> {
+    filter: Filter,
+    all: bool,
+    isr: IsrState,
+    sink: Box<dyn Sink + 'a>,
+}
+
+/// Fans events out to zero or more sinks, each behind its own filter.
+///
+/// `'a` lets a sink be borrowed (`&mut BudgetCollector`) so the caller reads it after the
+/// run; owned sinks make a `Tracer<'static>`.
+#[derive(Default)]
+pub struct Tracer<'a> {
+    entries: Vec<Entry<'a>>,
+    on: bool,
+    events: u64,
+}
+
+impl<'a> Tracer<'a> {
+    /// No sinks: `on()` is false and emission sites skip event construction.
+    pub fn new() -> Self {
+        Tracer {
+            entries: Vec::new(),
+            on: false,
+            events: 0,
+        }
+    }
+
+    /// Add a sink that receives every event.
+    pub fn add(&mut self, sink: impl Sink + 'a) -> &mut Self {
+        self.add_filtered(sink, Filter::all())
+    }
+
+    /// Add a sink behind a filter.
+    pub fn add_filtered(&mut self, sink: impl Sink + 'a, filter: Filter) -> &mut Self {
+        let all = filter.is_all();
+        self.entries.push(Entry {
+            filter,
+            all,
+            isr: IsrState::default(),
+            sink: Box::new(sink),
+        });
+        self.on = true;
+        self
+    }
+
+    /// Builder form of [`add`](Self::add).
+    pub fn with(mut self, sink: impl Sink + 'a) -> Self {
+        self.add(sink);
+        self
+    }
+
+    /// Builder form of [`add_filtered`](Self::add_filtered).
+    pub fn with_filtered(mut self, sink: impl Sink + 'a, filter: Filter) -> Self {
+        self.add_filtered(sink, filter);
+        self
+    }
+
+    pub fn sinks(&self) -> usize {
+        self.entries.len()
+    }
+
+    /// Events delivered to `emit` so far (before filtering).
+    pub fn events(&self) -> u64 {
+        self.events
+    }
+
+    /// Finish every sink (all are finished even if one fails); returns the first error.
+    pub fn finish(&mut self) -> io::Result<()> {
+        let mut first = Ok(());
+        for en in &mut self.entries {
+            let r = en.sink.finish();
+            if first.is_ok() {
+                first = r;
+            }
+        }
+        first
+    }
+}
+
+impl Trace for Tracer<'_> {
+    const ENABLED: bool = true;
+    #[inline(always)]
+    fn on(&self) -> bool {
+        self.on
+    }
+    fn emit(&mut self, e: &Event) {
+        self.events += 1;
+        for en in &mut self.entries {
+            if en.all {
+                en.sink.event(e);
+                continue;
+            }
+            let pass_isr = match &en.filter.isrs {
+                None => true,
+                Some(r) => {
+                    let st = &mut en.isr;
+                    match e {
+                        Event::IrqTaken(_) => {
+                            if st.depth == 0 {
+                                st.outer = st.taken;
+                            }
+                            st.taken += 1;
+                            st.depth += 1;
+                            r.contains(&st.outer)
+                        }
+                        Event::Reti(_) => {
+                            let inside = st.depth > 0 && r.contains(&st.outer);
+                            st.depth = st.depth.saturating_sub(1);
+                            inside
+                        }
+                        _ => st.depth > 0 && r.contains(&st.outer),
+                    }
+                }
+            };
+            if pass_isr && en.filter.static_pass(e) {
+                en.sink.event(e);
+            }
+        }
+    }
+}
+
+/// A tracer is itself a sink (trees of tracers, or a tracer inside another).
+impl Sink for Tracer<'_> {
+    fn event(&mut self, e: &Event) {
+        self.emit(e)
+    }
+    fn finish(&mut self) -> io::Result<()> {
+        Tracer::finish(self)
+    }
+}
+
+/// Keeps the first I/O error of a writer-backed sink.
+#[derive(Debug, Default)]
+pub(crate) struct Sticky(Option<io::Error>);
+
+impl Sticky {
+    #[inline]
+    pub(crate) fn ok(&self) -> bool {
+        self.0.is_none()
+    }
+    #[inline]
+    pub(crate) fn keep(&mut self, r: io::Result<()>) {
+        if let Err(e) = r {
+            if self.0.is_none() {
+                self.0 = Some(e);
+            }
+        }
+    }
+    pub(crate) fn take(&mut self) -> io::Result<()> {
+        match self.0.take() {
+            Some(e) => Err(e),
+            None => Ok(()),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::event::*;
+
+    fn instr(cycle: u64, pc: u32) -> Event {
+        Event::Instr(Instr {
+            cycle,
+            pc,
+            cycles: 1,
+            ..Default::default()
+        })
+    }
+
+    #[test]
+    fn notrace_never_builds() {
+        let mut t = NoTrace;
+        t.emit_with(|| panic!("built an event with no listener"));
+        assert!(!t.active());
+        let mut t = Tracer::new();
+        t.emit_with(|| panic!("built an event with no sink"));
+        assert_eq!(t.events(), 0);
+    }
+
+    #[test]
+    fn filters() {
+        let mut all = VecSink::default();
+        let mut cyc = VecSink::default();
+        let mut addr = VecSink::default();
+        let mut isr1 = VecSink::default();
+        let mut kinds = VecSink::default();
+        {
+            let mut t = Tracer::new()
+                .with(&mut all)
+                .with_filtered(&mut cyc, Filter::all().cycles(2..4))
+                .with_filtered(&mut addr, Filter::all().addr_range(0x100..0x110))
+                .with_filtered(&mut isr1, Filter::all().isr_range(1..2))
+                .with_filtered(&mut kinds, Filter::all().kinds(KindMask::INTERRUPTS));
+            let taken = |c| {
+                Event::IrqTaken(IrqTaken {
+                    cycle: c,
+                    vector: 4,
+                    isr_pc: 0x100,
+                    ..Default::default()
+                })
+            };
+            let reti = |c| {
+                Event::Reti(Reti {
+                    cycle: c,
+                    pc: 0x105,
+                    return_pc: 0x10,
+                })
+            };
+            let evs = [
+                instr(0, 0x10),
+                taken(1),
+                instr(2, 0x100),
+                reti(3),
+                instr(4, 0x11),
+                taken(5),
+                instr(6, 0x100),
+                Event::DmLost(DmLost { cycle: 7, k: 1 }),
+                reti(8),
+                instr(9, 0x12),
+            ];
+            for e in &evs {
+                t.emit(e);
+            }
+            t.finish().unwrap();
+        }
+        assert_eq!(all.0.len(), 10);
+        assert_eq!(
+            cyc.0.iter().map(|e| e.cycle()).collect::<Vec<_>>(),
+            vec![2, 3]
+        );
+        assert_eq!(
+            addr.0.iter().map(|e| e.cycle()).collect::<Vec<_>>(),
+            vec![1, 2, 3, 5, 6, 7, 8]
+        );
+        assert_eq!(
+            isr1.0.iter().map(|e| e.cycle()).collect::<Vec<_>>(),
+            vec![5, 6, 7, 8]
+        );
+        assert_eq!(
+            kinds.0.iter().map(|e| e.cycle()).collect::<Vec<_>>(),
+            vec![1, 3, 5, 8]
+        );
+    }
+}
