@@ -39,8 +39,8 @@
 //!   measured); its cycles also count in the outer invocation's service time and profile.
 //!
 //! # Outputs
-//! [`BudgetReport`] (serde-serializable): JSON, a text table, an SVG histogram (plotters'
-//! SVG backend: no fonts needed), chosen by file extension in [`BudgetReport::write`].
+//! [`BudgetReport`] (serde-serializable): JSON, a text table, an SVG histogram (written
+//! by hand: no plotting library, no fonts), chosen by file extension in [`BudgetReport::write`].
 //! [`BudgetReport::fail_over_budget`] is the `--fail-over-budget` verdict.
 //!
 //! [`isr_cycles_from_instructions`] counts ISR cycles again from the instruction events
@@ -1071,12 +1071,17 @@ impl BudgetReport {
         s
     }
 
-    /// An SVG histogram of service cycles, with the period drawn as a red line when it
-    /// falls in the plotted range. Drawn with plotters' SVG backend (text as SVG `<text>`,
-    /// no fonts needed).
+    /// An SVG histogram of service cycles (one `<rect>` per non-empty bin after the white
+    /// background), with the period drawn as a red line. Written by hand, text as SVG
+    /// `<text>`: no plotting library and no fonts are involved, so the bytes do not depend
+    /// on which features of a plotting crate other packages of the build enable.
     pub fn to_svg(&self) -> String {
-        use plotters::prelude::*;
-        let mut out = String::new();
+        const W: f64 = 900.0;
+        const H: f64 = 480.0;
+        const L: f64 = 72.0; // plot area left
+        const R: f64 = 888.0; // right
+        const T: f64 = 42.0; // top
+        const B: f64 = 428.0; // bottom (x axis)
         let h = &self.service_histogram;
         let xmax = h
             .bins
@@ -1085,45 +1090,80 @@ impl BudgetReport {
             .max(self.period_cycles + self.period_cycles / 20)
             .max(1);
         let xmin = h.bins.first().map_or(0, |b| b.lo.min(self.period_cycles));
+        let xmax = xmax.max(xmin + 1);
         let ymax = h.bins.iter().map(|b| b.count).max().unwrap_or(0).max(1);
-        let caption = format!(
-            "ISR service cycles ({} invocations, budget {} cycles)",
-            self.invocations, self.period_cycles
+        let ytop = ymax + ymax / 10 + 1;
+        let x = |c: u64| L + (c.saturating_sub(xmin)) as f64 / (xmax - xmin) as f64 * (R - L);
+        let y = |n: u64| B - n as f64 / ytop as f64 * (B - T);
+        let mut s = String::new();
+        let _ = writeln!(
+            s,
+            "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"{W}\" height=\"{H}\" viewBox=\"0 0 {W} {H}\" font-family=\"sans-serif\">"
         );
-        let r: Result<(), Box<dyn std::error::Error>> =
-            (|| {
-                let root = SVGBackend::with_string(&mut out, (900, 480)).into_drawing_area();
-                root.fill(&WHITE)?;
-                let mut chart = ChartBuilder::on(&root)
-                    .caption(caption, ("sans-serif", 18))
-                    .margin(12)
-                    .x_label_area_size(40)
-                    .y_label_area_size(60)
-                    .build_cartesian_2d(xmin..xmax, 0u64..ymax + ymax / 10 + 1)?;
-                chart
-                    .configure_mesh()
-                    .x_desc(format!("cycles ({})", self.clock))
-                    .y_desc("invocations")
-                    .disable_x_mesh()
-                    .draw()?;
-                chart.draw_series(h.bins.iter().filter(|b| b.count > 0).map(|b| {
-                    Rectangle::new([(b.lo, 0), (b.hi, b.count)], BLUE.mix(0.6).filled())
-                }))?;
-                chart.draw_series(std::iter::once(PathElement::new(
-                    vec![
-                        (self.period_cycles, 0),
-                        (self.period_cycles, ymax + ymax / 10 + 1),
-                    ],
-                    RED.stroke_width(2),
-                )))?;
-                root.present()?;
-                Ok(())
-            })();
-        if let Err(e) = r {
-            // Drawing into a String cannot fail for I/O reasons; keep the message visible.
-            out = format!("<svg xmlns=\"http://www.w3.org/2000/svg\"><!-- {e} --></svg>\n");
+        let _ = writeln!(
+            s,
+            "<rect x=\"0\" y=\"0\" width=\"{W}\" height=\"{H}\" fill=\"#ffffff\"/>"
+        );
+        let _ = writeln!(
+            s,
+            "<text x=\"{}\" y=\"24\" font-size=\"18\" text-anchor=\"middle\">ISR service cycles ({} invocations, budget {} cycles)</text>",
+            W / 2.0,
+            self.invocations,
+            self.period_cycles
+        );
+        for b in h.bins.iter().filter(|b| b.count > 0) {
+            let (x0, x1, y1) = (x(b.lo), x(b.hi), y(b.count));
+            let _ = writeln!(
+                s,
+                "<rect x=\"{x0:.2}\" y=\"{y1:.2}\" width=\"{:.2}\" height=\"{:.2}\" fill=\"#0000ff\" fill-opacity=\"0.6\"><title>[{}, {}) cycles: {}</title></rect>",
+                (x1 - x0).max(0.5),
+                B - y1,
+                b.lo,
+                b.hi,
+                b.count
+            );
         }
-        out
+        // axes, ticks and labels
+        let _ = writeln!(
+            s,
+            "<path d=\"M{L} {T} L{L} {B} L{R} {B}\" stroke=\"#000000\" fill=\"none\"/>"
+        );
+        for i in 0..=5u64 {
+            let c = xmin + (xmax - xmin) * i / 5;
+            let n = ytop * i / 5;
+            let _ = writeln!(
+                s,
+                "<text x=\"{:.2}\" y=\"{}\" font-size=\"12\" text-anchor=\"middle\">{c}</text>",
+                x(c),
+                B + 16.0
+            );
+            let _ = writeln!(
+                s,
+                "<text x=\"{}\" y=\"{:.2}\" font-size=\"12\" text-anchor=\"end\">{n}</text>",
+                L - 6.0,
+                y(n) + 4.0
+            );
+        }
+        let _ = writeln!(
+            s,
+            "<text x=\"{}\" y=\"{}\" font-size=\"14\" text-anchor=\"middle\">cycles ({})</text>",
+            (L + R) / 2.0,
+            H - 12.0,
+            self.clock
+        );
+        let _ = writeln!(
+            s,
+            "<text x=\"16\" y=\"{}\" font-size=\"14\" text-anchor=\"middle\" transform=\"rotate(-90 16 {})\">invocations</text>",
+            (T + B) / 2.0,
+            (T + B) / 2.0
+        );
+        let px = x(self.period_cycles);
+        let _ = writeln!(
+            s,
+            "<path d=\"M{px:.2} {T} L{px:.2} {B}\" stroke=\"#ff0000\" stroke-width=\"2\"/>"
+        );
+        let _ = writeln!(s, "</svg>");
+        s
     }
 
     /// Write the report, format by extension: `.json`, `.txt`/`.text`, `.svg`.
@@ -1146,7 +1186,7 @@ impl BudgetReport {
                 ))
             }
         };
-        std::fs::write(path, body)
+        write_atomic(path, body.as_bytes())
     }
 }
 
@@ -1371,4 +1411,21 @@ mod tests {
         assert_eq!(find(&t, 39), Some(2));
         assert_eq!(find(&t, 40), None);
     }
+}
+
+/// Write `bytes` to `path` atomically: a temporary file beside it, then a rename, so a
+/// reader never sees a half-written report.
+pub fn write_atomic(path: &Path, bytes: &[u8]) -> io::Result<()> {
+    let name = path
+        .file_name()
+        .ok_or_else(|| io::Error::new(io::ErrorKind::InvalidInput, "no file name"))?;
+    let mut tmp_name = std::ffi::OsString::from(".");
+    tmp_name.push(name);
+    tmp_name.push(format!(".tmp{}", std::process::id()));
+    let tmp = path.with_file_name(tmp_name);
+    let r = std::fs::write(&tmp, bytes).and_then(|()| std::fs::rename(&tmp, path));
+    if r.is_err() {
+        let _ = std::fs::remove_file(&tmp);
+    }
+    r
 }

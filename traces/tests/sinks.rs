@@ -372,3 +372,14 @@ fn io_errors_are_kept_for_finish() {
         assert_eq!(err.to_string(), "disk full");
     }
 }
+
+/// The snapshot tests of this workspace depend on insta's workspace root being fixed at
+/// compile time (`.cargo/config.toml`), not found by a `cargo metadata` subprocess at run
+/// time (whose failure made insta look for snapshots under `traces/traces/`).
+#[test]
+fn insta_workspace_root_is_fixed_at_compile_time() {
+    let root =
+        option_env!("INSTA_WORKSPACE_ROOT").expect("INSTA_WORKSPACE_ROOT not set at compile time");
+    let snap = std::path::Path::new(root).join("traces/tests/snapshots/sinks__text.snap");
+    assert!(snap.is_file(), "{}", snap.display());
+}

@@ -15,7 +15,7 @@ pub use vcd::VcdSink;
 use crate::tracer::Sink;
 use std::fs::File;
 use std::io;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 /// Trace file formats, chosen by file extension.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -55,8 +55,15 @@ pub fn open(path: &Path, disasm: Option<Disasm>, cycle_ns: u64) -> io::Result<Bo
             ),
         )
     })?;
-    let f = File::create(path)?;
-    Ok(match fmt {
+    let name = path
+        .file_name()
+        .ok_or_else(|| io::Error::new(io::ErrorKind::InvalidInput, "no file name"))?;
+    let mut tmp_name = std::ffi::OsString::from(".");
+    tmp_name.push(name);
+    tmp_name.push(format!(".tmp{}", std::process::id()));
+    let tmp = path.with_file_name(tmp_name);
+    let f = File::create(&tmp)?;
+    let inner: Box<dyn Sink> = match fmt {
         Format::Text => {
             let mut s = TextSink::new(f);
             if let Some(d) = disasm {
@@ -67,5 +74,50 @@ pub fn open(path: &Path, disasm: Option<Disasm>, cycle_ns: u64) -> io::Result<Bo
         Format::Jsonl => Box::new(JsonlSink::new(f)),
         Format::Vcd => Box::new(VcdSink::new(f).with_cycle_ns(cycle_ns)),
         Format::Perfetto => Box::new(PerfettoSink::new(f).with_cycle_ns(cycle_ns)),
-    })
+    };
+    Ok(Box::new(Atomic {
+        inner,
+        tmp,
+        path: path.to_path_buf(),
+        done: false,
+    }))
+}
+
+/// Streams into a temporary file beside the target and renames it into place when
+/// `finish` succeeds (a reader never sees a half-written trace; a failed or abandoned
+/// run leaves no file under the target name).
+struct Atomic {
+    inner: Box<dyn Sink>,
+    tmp: PathBuf,
+    path: PathBuf,
+    done: bool,
+}
+
+impl Sink for Atomic {
+    #[inline]
+    fn event(&mut self, e: &crate::event::Event) {
+        self.inner.event(e)
+    }
+    fn finish(&mut self) -> io::Result<()> {
+        if self.done {
+            return Ok(());
+        }
+        self.done = true;
+        let r = self
+            .inner
+            .finish()
+            .and_then(|()| std::fs::rename(&self.tmp, &self.path));
+        if r.is_err() {
+            let _ = std::fs::remove_file(&self.tmp);
+        }
+        r
+    }
+}
+
+impl Drop for Atomic {
+    fn drop(&mut self) {
+        if !self.done {
+            let _ = std::fs::remove_file(&self.tmp);
+        }
+    }
 }
