@@ -130,7 +130,9 @@ impl ExecReport {
             Stop::Idle { pc } => format!("IDLE with no interrupt able to wake it, PC 0x{pc:08x}"),
             Stop::Swi { pc } => format!("SWI at PC 0x{pc:08x}"),
             Stop::Limit => format!("stopped at the cycle limit ({} cycles)", self.cycles),
-            Stop::Blocked { pc, why } => format!("blocked on a comm port ({why:?}) at PC 0x{pc:08x}"),
+            Stop::Blocked { pc, why } => {
+                format!("blocked on a comm port ({why:?}) at PC 0x{pc:08x}")
+            }
             Stop::Fault(f) => {
                 use c40_emulator::cpu::Fault;
                 match f {
@@ -199,6 +201,16 @@ pub fn load_chip(coff: &Coff) -> Result<C40<Tim40Board>, ExecError> {
 
 /// Run an executable already parsed.
 pub fn exec_coff(coff: &Coff, opts: &ExecOptions) -> Result<ExecReport, ExecError> {
+    exec_coff_traced(coff, opts, None)
+}
+
+/// [`exec_coff`] with a trace attached to the chip for the run (left attached on the
+/// returned chip: detach it and finish its tracer).
+pub fn exec_coff_traced(
+    coff: &Coff,
+    opts: &ExecOptions,
+    trace: Option<c40_emulator::chip::ChipTrace>,
+) -> Result<ExecReport, ExecError> {
     let mut places = Vec::new();
     for d in &opts.dumps {
         let (name, addr) = symbol_address(coff, &d.symbol).ok_or_else(|| ExecError::UnknownSymbol(d.symbol.clone()))?;
@@ -206,6 +218,9 @@ pub fn exec_coff(coff: &Coff, opts: &ExecOptions) -> Result<ExecReport, ExecErro
     }
     let mut chip = load_chip(coff)?;
     chip.fast_forward = opts.fast_forward;
+    if let Some(t) = trace {
+        chip.attach_trace(t);
+    }
     let stop = chip.run_until(opts.max_cycles.unwrap_or(u64::MAX));
     let dumps = places
         .into_iter()

@@ -83,7 +83,12 @@ impl LabTarget {
 impl Target for LabTarget {
     fn reboot(&mut self) -> Result<(), TargetError> {
         let (chip, lia) = seed_chip(&self.cfg, self.bench.clone());
+        // A trace (and the ISR statistics' owner, the run) outlives the reboot.
+        let trace = self.chip.detach_trace();
         self.chip = chip;
+        if let Some(t) = trace {
+            self.chip.attach_trace(t);
+        }
         self.chip.fast_forward = self.fast_forward;
         self.lia = lia;
         self.status = DspStatus::Reset;
@@ -141,7 +146,9 @@ impl Target for LabTarget {
     }
 
     fn read_port_words(&mut self, port: u8, out: &mut [u32]) -> usize {
-        let Some(host) = self.lia.host(port as usize) else { return 0 };
+        let Some(host) = self.lia.host(port as usize) else {
+            return 0;
+        };
         let got = host.pop_n(out.len());
         out[..got.len()].copy_from_slice(&got);
         got.len()

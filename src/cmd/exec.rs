@@ -3,7 +3,7 @@
 //! dumped symbols and the cycle count; exits non-zero on a fault, a blocked comm port or
 //! the cycle limit.
 
-use c40_loader::exec::{exec, DumpSpec, ExecOptions};
+use c40_loader::exec::{exec_coff_traced, DumpSpec, ExecOptions};
 
 #[derive(clap::Args)]
 pub struct Args {
@@ -19,6 +19,9 @@ pub struct Args {
     /// Step idle loops instead of skipping them (same results, slower).
     #[arg(long)]
     pub no_fast_forward: bool,
+    /// Traces and the cycle-budget report (see `cmd::observe`).
+    #[command(flatten)]
+    pub observe: super::observe::TraceArgs,
 }
 
 pub fn run(a: Args) -> Result<(), super::Error> {
@@ -26,8 +29,15 @@ pub fn run(a: Args) -> Result<(), super::Error> {
     let dumps = a.dump.iter().map(|s| s.parse::<DumpSpec>()).collect::<Result<Vec<_>, _>>()?;
     let bytes = std::fs::read(&a.file).map_err(|e| format!("exec: {shown}: {e}"))?;
     let opts = ExecOptions { max_cycles: a.max_cycles, fast_forward: !a.no_fast_forward, dumps };
-    let r = exec(&bytes, &opts).map_err(|e| format!("exec: {shown}: {e}"))?;
+    let coff = c40_loader::coff::parse(&bytes).map_err(|e| format!("exec: {shown}: {e}"))?;
+    let (trace, observers) = super::observe::build(&a.observe, &coff, &[]).map_err(|e| format!("exec: {e}"))?;
+    let mut r = exec_coff_traced(&coff, &opts, trace).map_err(|e| format!("exec: {shown}: {e}"))?;
+    let budget = super::observe::finish(&mut r.chip, &observers, None).map_err(|e| format!("exec: {e}"))?;
     print!("{r}");
+    if r.chip.isr_vectors().next().is_some() {
+        println!("{}", super::observe::isr_line(&r.chip));
+    }
+    super::observe::verdict(budget.as_ref(), &observers, &mut std::io::stdout())?;
     if r.finished() {
         Ok(())
     } else {

@@ -9,6 +9,7 @@ pub mod float;
 pub mod lib;
 pub mod link;
 pub mod objdump;
+pub mod observe;
 pub mod run;
 
 /// The error every subcommand returns: a message for the user.

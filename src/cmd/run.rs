@@ -71,6 +71,10 @@ pub struct Args {
     /// Skip the PNG/SVG figures.
     #[arg(long)]
     pub no_plots: bool,
+    /// Traces and the cycle-budget report (`--trace`, `--trace-filter`, `--budget-report`,
+    /// `--fail-over-budget`; see `cmd::observe`).
+    #[command(flatten)]
+    pub observe: super::observe::TraceArgs,
 }
 
 struct Seed {
@@ -244,6 +248,10 @@ pub fn run(a: Args) -> Result<(), super::Error> {
     }
     let mut target = LabTarget::new(cfg, bench);
     target.set_fast_forward(!a.no_fast_forward);
+    let (trace, observers) = super::observe::build(&a.observe, &coff, &[]).map_err(|e| format!("run: {e}"))?;
+    if let Some(t) = trace {
+        target.chip_mut().attach_trace(t);
+    }
     let mut api = NetApi::with_seed_config(target);
     if let Some(s) = a.seconds {
         api.set_read_timeout_s(s);
@@ -262,6 +270,8 @@ pub fn run(a: Args) -> Result<(), super::Error> {
     // Facts of the run.
     let cycles = c40_loader::netapi::Target::now(&target);
     let report = target.report();
+    let board_counters = report.dm.map(|d| c40_traces::BoardCounters { samples: d.produced, late: d.unacknowledged, lost: d.lost });
+    let budget = super::observe::finish(target.chip_mut(), &observers, board_counters).map_err(|e| format!("run: {e}"))?;
     let dm = target.chip().board().dm();
     let mut axis = TimeAxis::for_program(program);
     if let Some(first) = dm.and_then(|d| d.first_sample_cycle()) {
@@ -270,7 +280,7 @@ pub fn run(a: Args) -> Result<(), super::Error> {
     let facts = RunFacts {
         kernel: Some(kernel_label.clone()),
         cycle_unit: Some("H1 (CLKIN/2, 40 ns)".to_string()),
-        cycles_per_isr: None,
+        cycles_per_isr: super::observe::isr_cycles(target.chip()).map(|(_, c)| c),
         lost_samples: report.dm.map(|d| d.lost),
         emulated_s: Some(cycles as f64 / H1_HZ),
         emulated_cycles: Some(cycles),
@@ -302,10 +312,11 @@ pub fn run(a: Args) -> Result<(), super::Error> {
     if let Some(d) = report.dm {
         writeln!(
             o,
-            "ISR         {} IIOF1 interrupts, {} samples read, {} lost, {} unacknowledged (cycles per ISR: not measured)",
+            "ISR         {} IIOF1 interrupts, {} samples read, {} lost, {} unacknowledged",
             d.interrupts, d.read, d.lost, d.unacknowledged
         )?;
     }
+    writeln!(o, "            {}", super::observe::isr_line(target.chip()))?;
     for w in report.warnings.entries() {
         writeln!(o, "warning     {w}")?;
     }
@@ -317,6 +328,7 @@ pub fn run(a: Args) -> Result<(), super::Error> {
         ff.cycles_skipped,
         wall.elapsed().as_secs_f64()
     )?;
+    super::observe::verdict(budget.as_ref(), &observers, &mut o).map_err(|e| format!("run: {e}"))?;
     writeln!(o, "files       {}", received.dat_files.iter().chain(written.iter()).map(|p| p.display().to_string()).collect::<Vec<_>>().join(", "))?;
     Ok(())
 }

@@ -78,4 +78,4 @@ pub mod tracer;
 pub use budget::{BoardCounters, BudgetCollector, BudgetConfig, BudgetReport, PathRule, RuleInfo};
 pub use event::*;
 pub use sinks::{JsonlSink, PerfettoSink, TextSink, VcdSink};
-pub use tracer::{CountSink, Filter, NoTrace, Sink, Trace, Tracer, VecSink};
+pub use tracer::{CountSink, Filter, NoTrace, Shared, Sink, Trace, Tracer, VecSink};

@@ -59,6 +59,33 @@ impl<S: Sink + ?Sized> Sink for Box<S> {
     }
 }
 
+/// A sink shared with its owner: the tracer feeds it, the owner reads it after the run
+/// (e.g. a `BudgetCollector` on a tracer owned by the chip).
+#[derive(Debug, Default)]
+pub struct Shared<S>(pub std::rc::Rc<std::cell::RefCell<S>>);
+
+impl<S> Shared<S> {
+    pub fn new(s: S) -> Self {
+        Shared(std::rc::Rc::new(std::cell::RefCell::new(s)))
+    }
+}
+
+impl<S> Clone for Shared<S> {
+    fn clone(&self) -> Self {
+        Shared(self.0.clone())
+    }
+}
+
+impl<S: Sink> Sink for Shared<S> {
+    #[inline]
+    fn event(&mut self, e: &Event) {
+        self.0.borrow_mut().event(e)
+    }
+    fn finish(&mut self) -> io::Result<()> {
+        self.0.borrow_mut().finish()
+    }
+}
+
 /// A sink that counts events and drops them (tests, benchmarks).
 #[derive(Clone, Debug, Default)]
 pub struct CountSink {

@@ -35,12 +35,14 @@ pub mod board;
 pub mod comm;
 pub mod dma;
 pub mod irq;
+pub mod observe;
 pub mod rules;
 pub mod sched;
 pub mod system;
 pub mod timer;
 
 pub use board::{AccessKind, Board, CommLink, ExtAccess, ExtBus, Reply};
+pub use observe::{ChipTrace, CycleStats, IsrStats};
 pub use system::{Blocked, System};
 
 use crate::cpu::hooks::RunStop;
@@ -53,14 +55,23 @@ pub enum Stop {
     /// The cycle limit was reached.
     Limit,
     /// `B $` with no interrupt able to leave it.
-    Halt { pc: u32 },
+    Halt {
+        pc: u32,
+    },
     /// IDLE with nothing able to wake it.
-    Idle { pc: u32 },
+    Idle {
+        pc: u32,
+    },
     /// SWI (emulation breakpoint) at `pc`.
-    Swi { pc: u32 },
+    Swi {
+        pc: u32,
+    },
     Fault(Fault),
     /// A CPU access to a comm-port FIFO that can never complete.
-    Blocked { pc: u32, why: Blocked },
+    Blocked {
+        pc: u32,
+        why: Blocked,
+    },
 }
 
 /// Cycles between fast-forward probes while a probe finds nothing.
@@ -111,6 +122,12 @@ pub struct C40<B: Board> {
     pub ff_stats: FastForwardStats,
     probe: Option<Probe>,
     next_probe: u64,
+    /// ISR bookkeeping (always on; see [`observe`]).
+    isr: observe::IsrWatch,
+    /// The attached trace, if any.
+    trace: Option<Box<ChipTrace>>,
+    /// Cycle the last interrupt entry began (set by the stepping loop).
+    entry_cycle: u64,
 }
 
 impl<B: Board> C40<B> {
@@ -122,6 +139,9 @@ impl<B: Board> C40<B> {
             ff_stats: FastForwardStats::default(),
             probe: None,
             next_probe: 0,
+            isr: observe::IsrWatch::default(),
+            trace: None,
+            entry_cycle: 0,
         }
     }
 
@@ -131,6 +151,7 @@ impl<B: Board> C40<B> {
         self.sys.reset_peripherals();
         self.probe = None;
         self.next_probe = 0;
+        self.isr.close_all();
     }
 
     pub fn board(&self) -> &B {
@@ -171,6 +192,9 @@ impl<B: Board> C40<B> {
             self.cpu.cycles += steal;
         }
         self.update_irqs();
+        if self.sys.pin_log_n > 0 {
+            self.flush_pins();
+        }
     }
 
     fn update_irqs(&mut self) {
@@ -193,6 +217,11 @@ impl<B: Board> C40<B> {
             let v = diff.trailing_zeros() as u8;
             if req >> v & 1 != 0 {
                 self.cpu.raise_interrupt(v);
+                let vi = v as usize & 63;
+                self.isr.raised_at[vi] = match v.checked_sub(irq::V_IIOF0) {
+                    Some(n) if n < 4 => s.pin_fell[n as usize].max(self.isr.acked_at[vi]),
+                    _ => self.cpu.cycles,
+                };
             } else {
                 self.cpu.clear_interrupt(v);
             }
@@ -238,7 +267,8 @@ impl<B: Board> C40<B> {
             }
             let next = self.sys.next_event_time().map_or(limit, |t| t.min(limit));
             let mut deadline = next;
-            if self.fast_forward {
+            let ff = self.ff_allowed();
+            if ff {
                 if self.probe.is_none() && self.cpu.cycles >= self.next_probe && next - self.cpu.cycles > 64 {
                     if let Some(s) = Snapshot::of(&self.cpu) {
                         self.ff_stats.probes += 1;
@@ -258,10 +288,22 @@ impl<B: Board> C40<B> {
                 self.sys.volatile = false;
             }
             self.sys.deadline = deadline;
-            let r = self.cpu.run_until(&mut self.sys);
+            let r = if self.trace.is_some() || self.isr.active() {
+                self.step_until()
+            } else {
+                self.entry_cycle = u64::MAX;
+                self.cpu.run_until(&mut self.sys)
+            };
             match r {
                 RunStop::Deadline => {}
-                RunStop::Interrupt(v) => self.acknowledge(v),
+                RunStop::Interrupt(v) => {
+                    self.acknowledge(v);
+                    let entry = match self.entry_cycle {
+                        u64::MAX => self.cpu.cycles.saturating_sub(self.cpu.interrupt_cost()),
+                        c => c,
+                    };
+                    self.isr_enter(v, entry);
+                }
                 RunStop::FlagWrite => {}
                 RunStop::Idle { pc } => {
                     self.probe = None;
@@ -284,7 +326,7 @@ impl<B: Board> C40<B> {
                 RunStop::Swi { pc } => return Stop::Swi { pc },
                 RunStop::Fault(f) => return Stop::Fault(f),
             }
-            if self.fast_forward {
+            if ff {
                 self.probe_step(r, next);
             }
         }
@@ -298,7 +340,8 @@ impl<B: Board> C40<B> {
             }
             return;
         };
-        let ok = matches!(r, RunStop::Deadline | RunStop::Halt { .. }) && !self.sys.volatile && self.sys.blocked.is_none();
+        let ok =
+            matches!(r, RunStop::Deadline | RunStop::Halt { .. }) && !self.sys.volatile && self.sys.blocked.is_none();
         p.steps += 1;
         if !ok || p.steps > PROBE_STEPS || self.cpu.cycles >= next {
             self.probe = None;

@@ -73,7 +73,17 @@ pub struct System<B: Board> {
     pub(crate) steal: u64,
     /// DMA accesses the board refused (the DMA went on with 0).
     pub dma_bus_errors: u64,
+    /// Cycle of each IIOFn pin's last falling edge (as sampled).
+    pub(crate) pin_fell: [u64; 4],
+    /// Log pin changes for a trace (`observe`): (cycle, IIOF0–3 | NMI << 4) after each.
+    pub(crate) log_pins: bool,
+    pub(crate) pin_log: [(u64, u8); PIN_LOG],
+    pub(crate) pin_log_n: u8,
 }
+
+/// Pin changes logged between two flushes (one CPU step or one event batch); more are
+/// dropped from the trace (the levels stay right: the next entry carries all pins).
+pub(crate) const PIN_LOG: usize = 16;
 
 fn in_ram(addr: u32) -> bool {
     addr.wrapping_sub(RAM_BASE) < RAM_WORDS as u32
@@ -121,6 +131,10 @@ impl<B: Board> System<B> {
             blocked: None,
             steal: 0,
             dma_bus_errors: 0,
+            pin_fell: [0; 4],
+            log_pins: false,
+            pin_log: [(0, 0); PIN_LOG],
+            pin_log_n: 0,
         }
     }
 
@@ -300,7 +314,25 @@ impl<B: Board> System<B> {
         let p = self.board.iiof() & 0xF;
         let nmi = self.board.nmi();
         let changed = p != self.pins || nmi != self.nmi_pin;
-        self.edges |= self.pins & !p;
+        let fell = self.pins & !p;
+        self.edges |= fell;
+        if fell != 0 {
+            for n in 0..4 {
+                if fell >> n & 1 != 0 {
+                    self.pin_fell[n] = self.now;
+                }
+            }
+        }
+        if changed && self.log_pins {
+            let i = self.pin_log_n as usize;
+            let e = (self.now, p | (nmi as u8) << 4);
+            if i < PIN_LOG {
+                self.pin_log[i] = e;
+                self.pin_log_n += 1;
+            } else {
+                self.pin_log[PIN_LOG - 1] = e;
+            }
+        }
         if self.nmi_pin && !nmi {
             self.nmi_edge = true;
         }

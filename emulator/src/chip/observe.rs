@@ -1,0 +1,390 @@
+//! Watching the chip run: ISR cycle statistics on every run, and the traced run loop that
+//! feeds a [`c40_traces::Tracer`].
+//!
+//! # ISR statistics (always on, cheap)
+//! The chip knows when the CPU takes an interrupt ([`RunStop::Interrupt`]). From then until
+//! the ISR's RETIcond(D) returns, the chip steps the CPU with [`Cpu::step`] (whose outcome
+//! names the word and the branch decision) instead of the record-free fast loop, so it sees
+//! the ISR's first instruction and its return. Outside ISRs untraced runs keep the fast
+//! path (`Cpu::run_until`) untouched: the cost is one branch per run slice.
+//!
+//! Definitions (H1 cycles, the master counter; same as the budget report's):
+//! - asserted: the cycle the request arose — for IIOFn the later of the pin's last falling
+//!   edge (sampled by the chip at the event or access that changed it) and the last
+//!   acknowledge of the vector (a level still low re-requests at once); for other sources
+//!   the instruction boundary at which the chip raised it.
+//! - latency = first ISR instruction − asserted; service = end of the returning RETI (for
+//!   RETIcondD: of its third delay slot) − first ISR instruction; response = the sum.
+//!
+//! # Traced runs
+//! With a [`ChipTrace`] attached ([`C40::attach_trace`]), every CPU step goes through the
+//! stepping loop and emits [`Instr`] (registers changed included), and the chip emits
+//! [`IrqTaken`] before the ISR's first instruction, [`Reti`] after its return and
+//! [`PinChange`] when it samples a new IIOFn/NMI level. Results are identical with and
+//! without a trace (`tests/trace_identical.rs`); fast-forward over idle loops is switched
+//! off while a trace listens unless [`ChipTrace::keep_fast_forward`] (skipped passes would
+//! be missing from an instruction trace).
+
+use super::{Board, C40};
+use crate::cpu::hooks::{Clocked, RunStop};
+use crate::cpu::StepEvent;
+use crate::regs::num;
+use c40_traces::{Event, Instr, IrqTaken, Pin, PinChange, RegWrites, Reti, StallCause, Trace, Tracer};
+
+/// Count, min, max and sum of a cycle quantity.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct CycleStats {
+    pub n: u64,
+    pub min: u64,
+    pub max: u64,
+    pub sum: u64,
+}
+
+impl CycleStats {
+    #[inline]
+    pub fn add(&mut self, v: u64) {
+        if self.n == 0 || v < self.min {
+            self.min = v;
+        }
+        self.max = self.max.max(v);
+        self.sum += v;
+        self.n += 1;
+    }
+    pub fn mean(&self) -> f64 {
+        if self.n == 0 {
+            0.0
+        } else {
+            self.sum as f64 / self.n as f64
+        }
+    }
+}
+
+/// ISR statistics of one vector.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct IsrStats {
+    /// Times the CPU took the vector.
+    pub taken: u64,
+    /// Of the invocations that returned: latency, service and response cycles.
+    pub latency: CycleStats,
+    pub service: CycleStats,
+    pub response: CycleStats,
+    /// The invocation with the largest response: (first-instruction cycle, response).
+    pub worst: (u64, u64),
+}
+
+/// Deepest ISR nesting the chip tracks (deeper entries are counted in `taken` only).
+const MAX_NEST: usize = 8;
+
+#[derive(Clone, Copy, Debug, Default)]
+struct Open {
+    vector: u8,
+    asserted: u64,
+    /// First instruction's cycle (`u64::MAX` until it ran).
+    first: u64,
+}
+
+/// A RETIcondD that returned: the ISR ends after its delay slots.
+#[derive(Clone, Copy, Debug)]
+struct PendingReti {
+    slots: u8,
+    pc: u32,
+    target: u32,
+}
+
+/// Per-chip ISR bookkeeping.
+#[derive(Clone, Debug)]
+pub(crate) struct IsrWatch {
+    pub(crate) stats: Box<[IsrStats; 64]>,
+    open: [Open; MAX_NEST],
+    pub(crate) depth: usize,
+    overflow: usize,
+    pending_reti: Option<PendingReti>,
+    /// Cycle the current request of each vector arose.
+    pub(crate) raised_at: [u64; 64],
+    /// Cycle of the last acknowledge of each vector.
+    pub(crate) acked_at: [u64; 64],
+}
+
+impl Default for IsrWatch {
+    fn default() -> Self {
+        IsrWatch {
+            stats: Box::new([IsrStats::default(); 64]),
+            open: [Open::default(); MAX_NEST],
+            depth: 0,
+            overflow: 0,
+            pending_reti: None,
+            raised_at: [0; 64],
+            acked_at: [0; 64],
+        }
+    }
+}
+
+impl IsrWatch {
+    /// True while the chip must step (an ISR is open).
+    #[inline]
+    pub(crate) fn active(&self) -> bool {
+        self.depth + self.overflow > 0
+    }
+
+    /// Forget open invocations (reset).
+    pub(crate) fn close_all(&mut self) {
+        self.depth = 0;
+        self.overflow = 0;
+        self.pending_reti = None;
+    }
+
+    fn enter(&mut self, vector: u8, asserted: u64) {
+        self.stats[vector as usize & 63].taken += 1;
+        if self.depth < MAX_NEST {
+            self.open[self.depth] = Open { vector, asserted, first: u64::MAX };
+            self.depth += 1;
+        } else {
+            self.overflow += 1;
+        }
+    }
+
+    /// The innermost ISR returned at `end`.
+    fn close(&mut self, end: u64) {
+        if self.overflow > 0 {
+            self.overflow -= 1;
+            return;
+        }
+        if self.depth == 0 {
+            return;
+        }
+        self.depth -= 1;
+        let o = self.open[self.depth];
+        if o.first == u64::MAX {
+            return;
+        }
+        let s = &mut self.stats[o.vector as usize & 63];
+        let lat = o.first.saturating_sub(o.asserted);
+        let svc = end.saturating_sub(o.first);
+        s.latency.add(lat);
+        s.service.add(svc);
+        s.response.add(lat + svc);
+        if lat + svc > s.worst.1 {
+            s.worst = (o.first, lat + svc);
+        }
+    }
+}
+
+/// What a traced run feeds: the tracer (owned sinks; share a `BudgetCollector` through
+/// [`c40_traces::Shared`] to read it afterwards).
+pub struct ChipTrace {
+    pub tracer: Tracer<'static>,
+    /// Keep idle fast-forward on (for sinks that do not need every main-loop instruction,
+    /// such as the budget report alone).
+    pub keep_fast_forward: bool,
+    /// Pin levels last reported (bits 0–3 IIOF0–3, bit 4 NMI); `None` before the first.
+    pins: Option<u8>,
+}
+
+impl ChipTrace {
+    pub fn new(tracer: Tracer<'static>) -> Self {
+        ChipTrace { tracer, keep_fast_forward: false, pins: None }
+    }
+}
+
+/// RETIcond (non-delayed) and RETIcondD word patterns (C4x guide, RETIcond/RETIcondD
+/// encodings: 0111 1000 00D0 cond 0…0).
+const RETI_MASK: u32 = 0xFFE0_FFFF;
+const RETI: u32 = 0x7800_0000;
+const RETID: u32 = 0x7820_0000;
+
+impl<B: Board> C40<B> {
+    /// Attach a trace: every following run steps the CPU and emits events to it.
+    pub fn attach_trace(&mut self, t: ChipTrace) {
+        let mut t = t;
+        self.sys.log_pins = true;
+        self.sys.pin_log_n = 0;
+        t.pins = Some(self.sys.pins | (self.sys.nmi_pin as u8) << 4);
+        self.trace = Some(Box::new(t));
+    }
+
+    /// Detach the trace (finish its sinks with `tracer.finish()`).
+    pub fn detach_trace(&mut self) -> Option<ChipTrace> {
+        self.sys.log_pins = false;
+        self.trace.take().map(|b| *b)
+    }
+
+    pub fn trace_mut(&mut self) -> Option<&mut ChipTrace> {
+        self.trace.as_deref_mut()
+    }
+
+    /// ISR statistics of `vector` since the chip was made (or [`C40::reset_isr_stats`]).
+    pub fn isr_stats(&self, vector: u8) -> &IsrStats {
+        &self.isr.stats[vector as usize & 63]
+    }
+
+    /// Vectors with at least one interrupt taken.
+    pub fn isr_vectors(&self) -> impl Iterator<Item = u8> + '_ {
+        (0..64u8).filter(|&v| self.isr.stats[v as usize].taken > 0)
+    }
+
+    pub fn reset_isr_stats(&mut self) {
+        *self.isr.stats = [IsrStats::default(); 64];
+    }
+
+    /// True while an ISR is open (entered, not yet returned).
+    pub fn in_isr(&self) -> bool {
+        self.isr.active()
+    }
+
+    /// Fast-forward allowed now (not while a full trace listens).
+    pub(crate) fn ff_allowed(&self) -> bool {
+        self.fast_forward && self.trace.as_ref().is_none_or(|t| t.keep_fast_forward)
+    }
+
+    /// The CPU took vector `v` (its entry has run; the next step is the ISR's first
+    /// instruction). `entry_cycle` = the cycle the entry began.
+    pub(crate) fn isr_enter(&mut self, v: u8, entry_cycle: u64) {
+        let vi = v as usize & 63;
+        let asserted = self.isr.raised_at[vi].min(entry_cycle);
+        self.isr.acked_at[vi] = entry_cycle;
+        self.isr.enter(v, asserted);
+        if let Some(t) = self.trace.as_deref_mut() {
+            let sp = self.cpu.r[num::SP as usize];
+            let return_pc = self.sys.peek(sp).unwrap_or(0);
+            t.tracer.emit(&Event::IrqTaken(IrqTaken {
+                cycle: entry_cycle,
+                vector: v,
+                asserted,
+                return_pc,
+                isr_pc: self.cpu.pc,
+            }));
+        }
+    }
+
+    /// Report pin changes the system logged (traced runs only).
+    pub(crate) fn flush_pins(&mut self) {
+        flush_pins(self.trace.as_deref_mut(), &mut self.sys);
+    }
+
+    /// The stepping run loop: same contract as [`crate::cpu::Cpu::run_until`] (see
+    /// `cpu::hooks`), one [`crate::cpu::Cpu::step`] at a time, emitting to the trace if
+    /// one is attached and closing ISRs at their RETI. Returns as soon as no ISR is open
+    /// and no trace listens (the caller goes back to the fast path).
+    pub(crate) fn step_until(&mut self) -> RunStop {
+        let mut trace = self.trace.take();
+        let r = self.step_loop(trace.as_deref_mut());
+        self.trace = trace;
+        r
+    }
+
+    fn step_loop(&mut self, mut trace: Option<&mut ChipTrace>) -> RunStop {
+        loop {
+            if trace.is_none() && !self.isr.active() {
+                return RunStop::Deadline;
+            }
+            if self.cpu.cycles >= self.sys.deadline() {
+                return RunStop::Deadline;
+            }
+            let c0 = self.cpu.cycles;
+            self.sys.set_cycle(c0);
+            let iif = self.cpu.r[num::IIF as usize];
+            let die = self.cpu.r[num::DIE as usize];
+            let iie = self.cpu.r[num::IIE as usize];
+            let before = trace.as_ref().map(|_| (self.cpu.r, self.cpu.exp));
+            let out = self.cpu.step(&mut self.sys);
+            let stall = self.sys.take_stall();
+            self.cpu.cycles += stall;
+            match out.event {
+                StepEvent::Executed => {}
+                StepEvent::Interrupt { vector } => {
+                    self.entry_cycle = c0;
+                    return RunStop::Interrupt(vector);
+                }
+                StepEvent::Idle => return RunStop::Idle { pc: self.cpu.pc },
+                StepEvent::Swi => return RunStop::Swi { pc: out.pc },
+                StepEvent::Fault(f) => return RunStop::Fault(f),
+            }
+            let end = self.cpu.cycles;
+            if self.isr.depth > 0 {
+                let top = &mut self.isr.open[self.isr.depth - 1];
+                if top.first == u64::MAX {
+                    top.first = c0;
+                }
+            }
+            if let Some(t) = trace.as_deref_mut() {
+                let mut regs = RegWrites::EMPTY;
+                if let Some((r, e)) = before {
+                    for i in 0..32 {
+                        if r[i] != self.cpu.r[i] || e[i] != self.cpu.exp[i] {
+                            let v = if i < 8 || i >= 0x1C {
+                                ((self.cpu.exp[i] as u8 as u64) << 32) | self.cpu.r[i] as u64
+                            } else {
+                                self.cpu.r[i] as u64
+                            };
+                            regs.push(i as u8, v);
+                        }
+                    }
+                }
+                let cycles = (end - c0).min(u32::MAX as u64) as u32;
+                t.tracer.emit(&Event::Instr(Instr {
+                    cycle: c0,
+                    pc: out.pc,
+                    word: out.word,
+                    cycles,
+                    stall: stall.min(u32::MAX as u64) as u32,
+                    cause: if stall > 0 { StallCause::WaitState } else { StallCause::None },
+                    rule: 0,
+                    regs,
+                }));
+            }
+            // The ISR's return.
+            if let Some(p) = self.isr.pending_reti.as_mut() {
+                p.slots -= 1;
+                if p.slots == 0 {
+                    let p = self.isr.pending_reti.take().unwrap();
+                    self.isr_return(trace.as_deref_mut(), end, p.pc, p.target);
+                }
+            } else if self.isr.active() {
+                if let Some(b) = out.branch.filter(|b| b.taken) {
+                    match out.word & RETI_MASK {
+                        RETI => self.isr_return(trace.as_deref_mut(), end, out.pc, b.target),
+                        RETID => self.isr.pending_reti = Some(PendingReti { slots: 3, pc: out.pc, target: b.target }),
+                        _ => {}
+                    }
+                }
+            }
+            if self.sys.pin_log_n > 0 {
+                flush_pins(trace.as_deref_mut(), &mut self.sys);
+            }
+            if self.cpu.r[num::IIF as usize] != iif
+                || self.cpu.r[num::DIE as usize] != die
+                || self.cpu.r[num::IIE as usize] != iie
+            {
+                return RunStop::FlagWrite;
+            }
+            if let Some(b) = out.branch {
+                if b.taken && !b.delayed && b.target == out.pc && self.cpu.acceptable_interrupt().is_none() {
+                    return RunStop::Halt { pc: out.pc };
+                }
+            }
+        }
+    }
+
+    fn isr_return(&mut self, trace: Option<&mut ChipTrace>, end: u64, pc: u32, target: u32) {
+        self.isr.close(end);
+        if let Some(t) = trace {
+            t.tracer.emit(&Event::Reti(Reti { cycle: end, pc, return_pc: target }));
+        }
+    }
+}
+
+fn flush_pins<B: Board>(t: Option<&mut ChipTrace>, sys: &mut super::System<B>) {
+    let n = std::mem::take(&mut sys.pin_log_n) as usize;
+    let Some(t) = t else { return };
+    let mut prev = t.pins.unwrap_or(sys.pins | (sys.nmi_pin as u8) << 4);
+    for &(cycle, now) in &sys.pin_log[..n] {
+        let changed = prev ^ now;
+        for (b, pin) in Pin::ALL.iter().enumerate() {
+            if changed >> b & 1 != 0 {
+                t.tracer.emit(&Event::Pin(PinChange { cycle, pin: *pin, high: now >> b & 1 != 0 }));
+            }
+        }
+        prev = now;
+    }
+    t.pins = Some(prev);
+}

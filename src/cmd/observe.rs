@@ -1,0 +1,319 @@
+//! Traces, cycle-budget reports and the cycles-per-ISR line, shared by `run` and `exec`.
+//!
+//! - `--trace FILE` (repeatable): `.txt` (cycle, PC, word, disassembly, registers changed),
+//!   `.jsonl`, `.vcd` (IIOF pins, ISR active), `.json` (Chrome/Perfetto). A full trace
+//!   steps every instruction (idle fast-forward is off while it listens).
+//! - `--trace-filter SPEC`: comma-separated conditions, all must hold:
+//!   `cycles=A..B` (H1 cycles, half-open), `addr=LO..HI` (hex or decimal word addresses),
+//!   `sym=NAME` (the function's address range from the COFF symbols; repeatable),
+//!   `isrs=N` (the first N ISR invocations) or `isrs=A..B` (invocations A..B, 0-based).
+//! - `--budget-report FILE` (repeatable): `.json`, `.txt` or `.svg` (see `c40_traces::budget`).
+//! - `--fail-over-budget`: exit non-zero when any invocation overruns the sample period
+//!   (or a sample is late or lost).
+
+use std::ops::Range;
+use std::path::PathBuf;
+
+use c40_emulator::chip::{Board, ChipTrace, C40};
+use c40_loader::coff::Coff;
+use c40_loader::host::output::IsrCycles;
+use c40_traces::{sinks, BoardCounters, BudgetCollector, BudgetConfig, BudgetReport, Filter, PathRule, Shared, Tracer};
+
+#[derive(clap::Args, Clone, Debug, Default)]
+pub struct TraceArgs {
+    /// Write an event trace; format by extension: .txt, .jsonl, .vcd, .json (Perfetto).
+    #[arg(long = "trace", value_name = "FILE")]
+    pub trace: Vec<PathBuf>,
+    /// Which events the traces get: cycles=A..B, addr=LO..HI, sym=NAME, isrs=N or isrs=A..B
+    /// (comma-separated, all must hold).
+    #[arg(long = "trace-filter", value_name = "SPEC")]
+    pub trace_filter: Option<String>,
+    /// Write the cycle-budget report (.json, .txt or .svg).
+    #[arg(long = "budget-report", value_name = "FILE")]
+    pub budget_report: Vec<PathBuf>,
+    /// Exit non-zero when an ISR invocation overruns the sample period (or a sample is
+    /// late or lost).
+    #[arg(long)]
+    pub fail_over_budget: bool,
+}
+
+/// Functions of a COFF executable: `(name, start, end)`, end exclusive, sorted. A function
+/// is a global or static label in a code section; it ends at the next label of its section
+/// (or the section's end). Section and file symbols, and labels starting with `.` or `$`,
+/// are not functions.
+pub fn coff_functions(coff: &Coff) -> Vec<(String, u32, u32)> {
+    use c40_loader::coff::symbol::StorageClass;
+    let mut v: Vec<(String, u32, usize)> = Vec::new();
+    for s in &coff.symbols {
+        if s.section <= 0 || !(s.class == StorageClass::C_EXT || s.class == StorageClass::C_STAT) {
+            continue;
+        }
+        let Some(sec) = coff.sections.get(s.section as usize - 1) else {
+            continue;
+        };
+        if s.name.starts_with('.') || s.name.starts_with('$') || s.name == sec.name || !sec.name.starts_with(".text") {
+            continue;
+        }
+        if !(sec.vaddr..sec.vaddr.wrapping_add(sec.size)).contains(&s.value) {
+            continue;
+        }
+        v.push((s.name.clone(), s.value, s.section as usize - 1));
+    }
+    v.sort_by(|a, b| (a.1, &a.0).cmp(&(b.1, &b.0)));
+    v.dedup_by(|b, a| a.1 == b.1);
+    let mut out = Vec::with_capacity(v.len());
+    for (i, (name, start, sec)) in v.iter().enumerate() {
+        let s = &coff.sections[*sec];
+        let mut end = s.vaddr.wrapping_add(s.size);
+        if let Some(n) = v.get(i + 1) {
+            if n.2 == *sec {
+                end = end.min(n.1);
+            }
+        }
+        if end > *start {
+            out.push((name.clone(), *start, end));
+        }
+    }
+    out
+}
+
+/// Line table of a COFF executable (`(addr, file, line)`), from the sections' line-number
+/// entries (empty when the executable has none, as the embedded compiler's output).
+pub fn coff_lines(coff: &Coff) -> Vec<(u32, String, u32)> {
+    let mut out = Vec::new();
+    for sec in &coff.sections {
+        let mut func: Option<(String, u32)> = None;
+        for l in &sec.lines {
+            if l.line == 0 {
+                func = coff.symbols.get(l.addr as usize).map(|s| (s.name.clone(), s.value));
+                continue;
+            }
+            let Some((name, _)) = &func else { continue };
+            out.push((l.addr, name.clone(), l.line as u32));
+        }
+    }
+    out.sort();
+    out
+}
+
+fn parse_num(s: &str) -> Result<u64, String> {
+    let s = s.trim();
+    let r = if let Some(h) = s.strip_prefix("0x").or_else(|| s.strip_prefix("0X")) {
+        u64::from_str_radix(h, 16)
+    } else {
+        s.parse()
+    };
+    r.map_err(|_| format!("`{s}` is not a number"))
+}
+
+fn parse_range(s: &str) -> Result<Range<u64>, String> {
+    let (a, b) = s.split_once("..").ok_or_else(|| format!("`{s}`: expected A..B"))?;
+    let (a, b) = (parse_num(a)?, parse_num(b)?);
+    if b <= a {
+        return Err(format!("`{s}`: empty range"));
+    }
+    Ok(a..b)
+}
+
+/// Parse `--trace-filter`.
+pub fn parse_filter(spec: &str, funcs: &[(String, u32, u32)]) -> Result<Filter, String> {
+    let mut f = Filter::all();
+    let mut addrs: Vec<Range<u32>> = Vec::new();
+    for part in spec.split(',').map(str::trim).filter(|p| !p.is_empty()) {
+        let (k, v) = part.split_once('=').ok_or_else(|| format!("--trace-filter: `{part}`: expected KEY=VALUE"))?;
+        let e = |m: String| format!("--trace-filter {part}: {m}");
+        match k.trim() {
+            "cycles" => f = f.cycles(parse_range(v).map_err(e)?),
+            "addr" => {
+                let r = parse_range(v).map_err(e)?;
+                if r.end > 1 << 32 {
+                    return Err(format!("--trace-filter {part}: beyond the 32-bit address space"));
+                }
+                addrs.push(r.start as u32..r.end as u32);
+            }
+            "sym" => {
+                let n = v.trim();
+                let hit = funcs
+                    .iter()
+                    .find(|(name, ..)| name == n || name.strip_prefix('_') == Some(n))
+                    .ok_or_else(|| format!("--trace-filter {part}: no function `{n}` in the executable's symbols"))?;
+                addrs.push(hit.1..hit.2);
+            }
+            "isrs" => {
+                if v.contains("..") {
+                    f = f.isr_range(parse_range(v).map_err(e)?);
+                } else {
+                    f = f.first_isrs(parse_num(v).map_err(e)?);
+                }
+            }
+            _ => return Err(format!("--trace-filter: unknown key `{k}` (cycles, addr, sym, isrs)")),
+        }
+    }
+    if !addrs.is_empty() {
+        f = f.addr_ranges(addrs);
+    }
+    Ok(f)
+}
+
+/// The observers of one run.
+pub struct Observers {
+    pub budget: Option<Shared<BudgetCollector>>,
+    pub budget_files: Vec<PathBuf>,
+    pub fail_over_budget: bool,
+    pub traced: bool,
+}
+
+/// The budget configuration for a kernel: 4 kHz on a 50 MHz C40 (6250 H1 cycles), the
+/// COFF functions and lines, the division and square-root routines named, and the
+/// identification path = invocations that call `_sqrt` (the modal-parameter step every
+/// seed kernel runs only on decimated samples).
+pub fn budget_config(funcs: &[(String, u32, u32)], lines: Vec<(u32, String, u32)>) -> (BudgetConfig, PathRule) {
+    let mut named: Vec<String> = ["DIV_F40", "_sqrt"].iter().map(|s| s.to_string()).collect();
+    if let Some((n, ..)) = funcs.iter().find(|(n, ..)| n == "NEWTON" || n == "_newton") {
+        named.push(n.clone());
+    }
+    let cfg = BudgetConfig {
+        period_cycles: BudgetConfig::period_for(25_000_000, 4000),
+        functions: funcs.to_vec(),
+        lines,
+        named,
+        path_names: ["identification (calls _sqrt)".into(), "filter only".into()],
+        ..BudgetConfig::default()
+    };
+    let rule = match funcs.iter().find(|(n, ..)| n == "_sqrt") {
+        Some((_, a, b)) => PathRule::executed_in(*a..*b),
+        None => PathRule::None,
+    };
+    (cfg, rule)
+}
+
+/// Build the chip trace for `a` (None when nothing was asked for).
+pub fn build(
+    a: &TraceArgs,
+    coff: &Coff,
+    extra_named: &[(String, Range<u32>)],
+) -> Result<(Option<ChipTrace>, Observers), super::Error> {
+    let funcs = coff_functions(coff);
+    let mut obs = Observers {
+        budget: None,
+        budget_files: a.budget_report.clone(),
+        fail_over_budget: a.fail_over_budget,
+        traced: false,
+    };
+    if a.trace.is_empty() && a.budget_report.is_empty() && !a.fail_over_budget {
+        if a.trace_filter.is_some() {
+            return Err("--trace-filter needs --trace FILE".into());
+        }
+        return Ok((None, obs));
+    }
+    for p in &a.budget_report {
+        let ext = p.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase);
+        if !matches!(ext.as_deref(), Some("json" | "txt" | "text" | "svg")) {
+            return Err(format!("--budget-report {}: unknown format (use .json, .txt or .svg)", p.display()).into());
+        }
+    }
+    let filter = match &a.trace_filter {
+        Some(s) => parse_filter(s, &funcs)?,
+        None => Filter::all(),
+    };
+    let mut tracer = Tracer::new();
+    for p in &a.trace {
+        let d: sinks::Disasm = Box::new(|word, pc, out: &mut String| {
+            out.push_str(&c40_emulator::disasm::disasm_word(word, pc));
+        });
+        let s = sinks::open(p, Some(d), 40).map_err(|e| format!("--trace {}: {e}", p.display()))?;
+        tracer.add_filtered(s, filter.clone());
+        obs.traced = true;
+    }
+    let (mut cfg, rule) = budget_config(&funcs, coff_lines(coff));
+    for (n, r) in extra_named {
+        cfg.functions.push((n.clone(), r.start, r.end));
+        cfg.named.push(n.clone());
+    }
+    let b = Shared::new(BudgetCollector::new(cfg, rule));
+    tracer.add(b.clone());
+    obs.budget = Some(b);
+    let mut t = ChipTrace::new(tracer);
+    t.keep_fast_forward = a.trace.is_empty();
+    Ok((Some(t), obs))
+}
+
+/// The cycles-per-ISR numbers of the run's busiest vector.
+pub fn isr_cycles<B: Board>(chip: &C40<B>) -> Option<(u8, IsrCycles)> {
+    let v = chip.isr_vectors().max_by_key(|&v| (chip.isr_stats(v).taken, std::cmp::Reverse(v)))?;
+    let s = chip.isr_stats(v);
+    if s.service.n == 0 {
+        return None;
+    }
+    Some((
+        v,
+        IsrCycles {
+            min: s.service.min,
+            mean: s.service.mean(),
+            max: s.service.max,
+            calls: s.service.n,
+            period: Some(6250),
+        },
+    ))
+}
+
+/// The console line: `cycles per ISR (vector 0x04, 2400 calls): min … mean … max …, latency …`.
+pub fn isr_line<B: Board>(chip: &C40<B>) -> String {
+    match isr_cycles(chip) {
+        None => "cycles per ISR: no ISR returned".to_string(),
+        Some((v, c)) => {
+            let s = chip.isr_stats(v);
+            format!(
+                "cycles per ISR (vector 0x{v:02X}, {} calls, H1): service min {} mean {:.1} max {}; latency min {} max {}; worst response {} of a {}-cycle period",
+                c.calls,
+                c.min,
+                c.mean,
+                c.max,
+                s.latency.min,
+                s.latency.max,
+                s.response.max,
+                c.period.unwrap_or(0)
+            )
+        }
+    }
+}
+
+/// Finish the trace on `chip` and write the reports. Returns the budget report (if any)
+/// and whether the run is over budget (an error when `--fail-over-budget` was given is the
+/// caller's: see [`verdict`]).
+pub fn finish<B: Board>(
+    chip: &mut C40<B>,
+    obs: &Observers,
+    board: Option<BoardCounters>,
+) -> Result<Option<BudgetReport>, super::Error> {
+    if let Some(mut t) = chip.detach_trace() {
+        t.tracer.finish().map_err(|e| format!("trace: {e}"))?;
+    }
+    let Some(b) = &obs.budget else {
+        return Ok(None);
+    };
+    let r = b.0.borrow().report(board);
+    for p in &obs.budget_files {
+        r.write(p).map_err(|e| format!("--budget-report {}: {e}", p.display()))?;
+    }
+    Ok(Some(r))
+}
+
+/// Print the budget verdict; the `--fail-over-budget` error if asked for and over.
+pub fn verdict(r: Option<&BudgetReport>, obs: &Observers, o: &mut dyn std::io::Write) -> Result<(), super::Error> {
+    let Some(r) = r else { return Ok(()) };
+    let reasons = r.over_budget_reasons();
+    if reasons.is_empty() {
+        writeln!(
+            o,
+            "budget      within budget: worst response {} cycles, headroom {} cycles",
+            r.response.max, r.headroom_cycles
+        )?;
+    } else {
+        writeln!(o, "budget      OVER BUDGET: {}", reasons.join("; "))?;
+        if obs.fail_over_budget {
+            return Err(format!("over budget (--fail-over-budget): {}", reasons.join("; ")).into());
+        }
+    }
+    Ok(())
+}
