@@ -30,7 +30,7 @@ pub fn run(a: Args) -> Result<(), super::Error> {
     let bytes = std::fs::read(&a.file).map_err(|e| format!("exec: {shown}: {e}"))?;
     let opts = ExecOptions { max_cycles: a.max_cycles, fast_forward: !a.no_fast_forward, dumps };
     let coff = c40_loader::coff::parse(&bytes).map_err(|e| format!("exec: {shown}: {e}"))?;
-    let (trace, observers) = super::observe::build(&a.observe, &coff, &[]).map_err(|e| format!("exec: {e}"))?;
+    let (trace, observers) = super::observe::build(&a.observe, &coff, None).map_err(|e| format!("exec: {e}"))?;
     let mut r = exec_coff_traced(&coff, &opts, trace).map_err(|e| format!("exec: {shown}: {e}"))?;
     let budget = super::observe::finish(&mut r.chip, &observers, None).map_err(|e| format!("exec: {e}"))?;
     print!("{r}");

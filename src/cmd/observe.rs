@@ -187,11 +187,12 @@ pub fn budget_config(funcs: &[(String, u32, u32)], lines: Vec<(u32, String, u32)
     (cfg, rule)
 }
 
-/// Build the chip trace for `a` (None when nothing was asked for).
+/// Build the chip trace for `a` (None when nothing was asked for). `source`: the C source
+/// and its file name, for a kernel the embedded compiler built (line table, Newton loop).
 pub fn build(
     a: &TraceArgs,
     coff: &Coff,
-    extra_named: &[(String, Range<u32>)],
+    source: Option<(&str, &str)>,
 ) -> Result<(Option<ChipTrace>, Observers), super::Error> {
     let funcs = coff_functions(coff);
     let mut obs = Observers {
@@ -225,10 +226,18 @@ pub fn build(
         tracer.add_filtered(s, filter.clone());
         obs.traced = true;
     }
-    let (mut cfg, rule) = budget_config(&funcs, coff_lines(coff));
-    for (n, r) in extra_named {
-        cfg.functions.push((n.clone(), r.start, r.end));
-        cfg.named.push(n.clone());
+    let mut lines = coff_lines(coff);
+    let mut named = Vec::new();
+    if let Some((src, file)) = source {
+        if lines.is_empty() {
+            lines = kernel_lines(src, file, coff);
+        }
+        named.extend(newton_loop(src, file, &lines));
+    }
+    let (mut cfg, rule) = budget_config(&funcs, lines);
+    for (n, r) in named {
+        carve(&mut cfg.functions, &n, r);
+        cfg.named.push(n);
     }
     let b = Shared::new(BudgetCollector::new(cfg, rule));
     tracer.add(b.clone());
@@ -316,4 +325,160 @@ pub fn verdict(r: Option<&BudgetReport>, obs: &Observers, o: &mut dyn std::io::W
         }
     }
     Ok(())
+}
+
+/// A line table for a kernel built by the embedded compiler (whose COFF has no line
+/// numbers): compile `src` again with `-s` (source lines as `;  N|` comments, the code is
+/// the same), walk the assembly and give each instruction of `.text` the address its
+/// function label has in `coff` plus its index (every C4x instruction is one word; a
+/// `||` line is the second half of the word before). Each function's entries are checked
+/// against the linked words (the mnemonic the disassembler reads at the address must be
+/// the assembly line's); a function that does not check out is left out.
+pub fn kernel_lines(src: &str, file: &str, coff: &Coff) -> Vec<(u32, String, u32)> {
+    let opts = c40_isr_kernel::cc::CcOptions { listing: true, ..Default::default() };
+    let Ok(asm) = c40_isr_kernel::cc::compile(src, file, &opts) else { return Vec::new() };
+    let funcs = coff_functions(coff);
+    let word_at = |a: u32| -> Option<u32> {
+        coff.sections
+            .iter()
+            .find(|s| s.vaddr <= a && a < s.vaddr.wrapping_add(s.size) && !s.data.is_empty())
+            .and_then(|s| s.data.get((a - s.vaddr) as usize).copied())
+    };
+    let mut out = Vec::new();
+    let mut cur: Vec<(u32, String, u32)> = Vec::new();
+    let mut ok = true;
+    let mut addr: Option<u32> = None;
+    let mut line = 0u32;
+    let mut in_text = true;
+    // A function's entries count only if its instructions fill it exactly.
+    let mut end: Option<u32> = None;
+    let flush = |cur: &mut Vec<(u32, String, u32)>, ok: bool, at: Option<u32>, end: Option<u32>, out: &mut Vec<(u32, String, u32)>| {
+        if ok && at.is_some() && at == end {
+            out.append(cur);
+        }
+        cur.clear();
+    };
+    for raw in asm.lines() {
+        if let Some(rest) = raw.strip_prefix(';') {
+            if let Some((n, _)) = rest.split_once('|') {
+                if let Ok(n) = n.trim().parse::<u32>() {
+                    line = n;
+                }
+            }
+            continue;
+        }
+        let t = raw.split(';').next().unwrap_or("").trim_end();
+        if t.is_empty() {
+            continue;
+        }
+        if !t.starts_with([' ', '\t']) {
+            // a label
+            let name = t.trim_end_matches(':').split_whitespace().next().unwrap_or("");
+            if let Some((_, start, e)) = funcs.iter().find(|(n, ..)| n == name) {
+                flush(&mut cur, ok, addr, end, &mut out);
+                ok = in_text;
+                addr = Some(*start);
+                end = Some(*e);
+            }
+            continue;
+        }
+        let t = t.trim();
+        let first = t.split_whitespace().next().unwrap_or("").to_ascii_uppercase();
+        if first.starts_with('.') {
+            match first.as_str() {
+                ".TEXT" => in_text = true,
+                ".DATA" | ".BSS" | ".SECT" | ".USECT" => in_text = false,
+                ".GLOBAL" | ".GLOBL" | ".DEF" | ".REF" => {}
+                _ if in_text => ok = false, // data in code: indices would drift
+                _ => {}
+            }
+            continue;
+        }
+        if first.starts_with("||") || !in_text {
+            continue;
+        }
+        let Some(a) = addr else { continue };
+        if ok {
+            let dis = word_at(a).map(|w| c40_emulator::disasm::disasm_word(w, a)).unwrap_or_default();
+            let dm = dis.split_whitespace().next().unwrap_or("").to_ascii_uppercase();
+            // The disassembler's canonical names: B → BU, LDP → LDIU, …
+            let same = dm == first || dm.starts_with(&first) || (first == "LDP" && dm.starts_with("LDI"));
+            if !same {
+                ok = false;
+            }
+        }
+        if line > 0 {
+            cur.push((a, file.to_string(), line));
+        }
+        addr = Some(a + 1);
+    }
+    flush(&mut cur, ok, addr, end, &mut out);
+    out.sort();
+    out.dedup_by(|b, a| a.0 == b.0);
+    // An entry covers its address up to the next one: keep only where the line changes.
+    let mut last: Option<(u32, u32)> = None;
+    out.retain(|e| {
+        let keep = last.is_none_or(|(a, l)| l != e.2 || a + 1 != e.0);
+        last = Some((e.0, e.2));
+        keep
+    });
+    out
+}
+
+/// The address range of the loop after the comment naming Newton's method in `src` (the
+/// seed's DDOF kernels), from the line table: `("Newton loop (FILE:A-B)", range)`. None
+/// when there is no such loop or its code is not one contiguous range.
+pub fn newton_loop(src: &str, file: &str, lines: &[(u32, String, u32)]) -> Option<(String, Range<u32>)> {
+    let text: Vec<&str> = src.lines().collect();
+    let f = (0..text.len()).find(|&i| {
+        text[i].trim_start().starts_with("for")
+            && (i.saturating_sub(3)..i).any(|j| text[j].to_ascii_lowercase().contains("newton"))
+    })?;
+    let mut depth = 0i32;
+    let mut end = None;
+    'scan: for (i, l) in text.iter().enumerate().skip(f) {
+        for ch in l.chars() {
+            match ch {
+                '{' => depth += 1,
+                '}' => {
+                    depth -= 1;
+                    if depth == 0 {
+                        end = Some(i);
+                        break 'scan;
+                    }
+                }
+                _ => {}
+            }
+        }
+    }
+    let (a, b) = (f as u32 + 1, end? as u32 + 1);
+    // Code of the loop: the table's entries from its first line up to the next line after it.
+    let inside = |l: u32| (a..=b).contains(&l);
+    let addrs: Vec<u32> = lines.iter().filter(|e| inside(e.2)).map(|e| e.0).collect();
+    let (lo, hi) = (*addrs.iter().min()?, *addrs.iter().max()? + 1);
+    if lines.iter().any(|e| (lo..hi).contains(&e.0) && !inside(e.2)) {
+        return None;
+    }
+    Some((format!("Newton loop ({file}:{a}-{b})"), lo..hi))
+}
+
+/// Cut `r` out of the function containing it (so the profile's ranges do not overlap).
+fn carve(funcs: &mut Vec<(String, u32, u32)>, name: &str, r: Range<u32>) {
+    if let Some(i) = funcs.iter().position(|f| f.1 <= r.start && r.end <= f.2) {
+        let (fname, s, e) = funcs.remove(i);
+        let mut parts = Vec::new();
+        if s < r.start {
+            parts.push((fname.clone(), s, r.start));
+        }
+        parts.push((name.to_string(), r.start, r.end));
+        if r.end < e {
+            parts.push((format!("{fname} (after {name})"), r.end, e));
+        }
+        for (k, p) in parts.into_iter().enumerate() {
+            funcs.insert(i + k, p);
+        }
+    } else {
+        funcs.push((name.to_string(), r.start, r.end));
+        funcs.sort_by_key(|f| f.1);
+    }
 }

@@ -248,7 +248,12 @@ pub fn run(a: Args) -> Result<(), super::Error> {
     }
     let mut target = LabTarget::new(cfg, bench);
     target.set_fast_forward(!a.no_fast_forward);
-    let (trace, observers) = super::observe::build(&a.observe, &coff, &[]).map_err(|e| format!("run: {e}"))?;
+    let source = match &a.file {
+        None => seed_kernel(a.kernel.as_deref().unwrap_or("sdof")).ok().map(|s| (s.src, format!("{}.C", s.file))),
+        Some(_) => None,
+    };
+    let source = source.as_ref().map(|(s, f)| (*s, f.as_str()));
+    let (trace, observers) = super::observe::build(&a.observe, &coff, source).map_err(|e| format!("run: {e}"))?;
     if let Some(t) = trace {
         target.chip_mut().attach_trace(t);
     }

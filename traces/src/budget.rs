@@ -729,21 +729,27 @@ impl BudgetCollector {
                 }
             })
             .collect();
-        let lines = (0..self.lines.len())
-            .filter(|&k| self.lprof[k].n > 0)
-            .map(|k| {
-                let (addr, file, line) = &cfg.lines[self.line_order[k]];
-                let p = self.lprof[k];
-                LineProfile {
-                    file: file.clone(),
-                    line: *line,
-                    addr: *addr,
-                    cycles: p.cycles,
-                    isr_cycles: p.isr,
-                    instructions: p.n,
-                }
-            })
-            .collect();
+        // One row per source line: a line's code may be in several pieces (a loop's test
+        // after its body); `addr` is its lowest address.
+        let mut by_line: BTreeMap<(&str, u32), LineProfile> = BTreeMap::new();
+        for k in (0..self.lines.len()).filter(|&k| self.lprof[k].n > 0) {
+            let (addr, file, line) = &cfg.lines[self.line_order[k]];
+            let p = self.lprof[k];
+            let e = by_line.entry((file.as_str(), *line)).or_insert_with(|| LineProfile {
+                file: file.clone(),
+                line: *line,
+                addr: *addr,
+                cycles: 0,
+                isr_cycles: 0,
+                instructions: 0,
+            });
+            e.addr = e.addr.min(*addr);
+            e.cycles += p.cycles;
+            e.isr_cycles += p.isr;
+            e.instructions += p.n;
+        }
+        let mut lines: Vec<LineProfile> = by_line.into_values().collect();
+        lines.sort_by_key(|l| l.addr);
         let rules = self
             .rules
             .iter()
