@@ -218,9 +218,20 @@ pub fn build(
         None => Filter::all(),
     };
     let mut tracer = Tracer::new();
+    let names: std::collections::BTreeMap<u32, String> = funcs.iter().map(|(n, s, _)| (*s, n.clone())).collect();
+    let names = std::rc::Rc::new(names);
     for p in &a.trace {
-        let d: sinks::Disasm = Box::new(|word, pc, out: &mut String| {
-            out.push_str(&c40_emulator::disasm::disasm_word(word, pc));
+        let names = names.clone();
+        // The disassembly, with `<name>` after a branch or call to a function's start.
+        let d: sinks::Disasm = Box::new(move |word, pc, out: &mut String| {
+            let text = c40_emulator::disasm::disasm_word(word, pc);
+            out.push_str(&text);
+            let target = text.rsplit([' ', ',']).next().and_then(|t| t.strip_suffix('H'));
+            if let Some(n) = target.and_then(|t| u32::from_str_radix(t, 16).ok()).and_then(|a| names.get(&a)) {
+                out.push_str(" <");
+                out.push_str(n);
+                out.push('>');
+            }
         });
         let s = sinks::open(p, Some(d), 40).map_err(|e| format!("--trace {}: {e}", p.display()))?;
         tracer.add_filtered(s, filter.clone());
@@ -243,7 +254,8 @@ pub fn build(
     tracer.add(b.clone());
     obs.budget = Some(b);
     let mut t = ChipTrace::new(tracer);
-    t.keep_fast_forward = a.trace.is_empty();
+    // Fast-forward skips only main-loop passes: keep it when no trace would show them.
+    t.keep_fast_forward = a.trace.is_empty() || filter.isrs.is_some();
     Ok((Some(t), obs))
 }
 

@@ -1,0 +1,291 @@
+//! `c40emu run --trace … --budget-report …` and `objdump` on the three seed kernels:
+//! reviewed insta snapshots (the text trace of the first decimated ISR invocation, the
+//! budget report of a run, each kernel's objdump and its ISR's disassembly) and checks
+//! whose expected values come from elsewhere than the code under test (the kernels'
+//! C source, the linked file, the trace's own cycle stamps).
+//!
+//! Cycle numbers in the snapshots come from the emulator (1 cycle per instruction until
+//! the pipeline model lands; then re-review the snapshots: `cargo insta review`).
+
+use std::path::PathBuf;
+use std::process::{Command, Output};
+
+/// (`--kernel` name, file stem, decimation factor).
+const KERNELS: [(&str, &str, u64); 3] = [("sdof", "C40SDOF", 12), ("ddof", "C40DDOF", 20), ("ddoff", "C40DDOFF", 16)];
+
+fn root() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+}
+
+fn c40emu(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_c40emu")).args(args).output().unwrap()
+}
+
+fn dir(name: &str) -> PathBuf {
+    let d = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join(format!("trace-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+fn ok(o: &Output) -> String {
+    assert!(o.status.success(), "{}\n{}", String::from_utf8_lossy(&o.stdout), String::from_utf8_lossy(&o.stderr));
+    String::from_utf8(o.stdout.clone()).unwrap()
+}
+
+/// One line of the text trace.
+#[derive(Debug)]
+enum Line {
+    Instr { cycle: u64, pc: u32, word: u32, text: String },
+    Event { cycle: u64, text: String },
+}
+
+fn parse(trace: &str) -> Vec<Line> {
+    trace
+        .lines()
+        .filter(|l| !l.starts_with('#'))
+        .map(|l| {
+            let mut it = l.split_whitespace();
+            let cycle: u64 = it.next().unwrap().parse().unwrap();
+            let second = it.next().unwrap();
+            if second == ";" {
+                Line::Event { cycle, text: it.collect::<Vec<_>>().join(" ") }
+            } else {
+                let pc = u32::from_str_radix(second, 16).unwrap();
+                let word = u32::from_str_radix(it.next().unwrap(), 16).unwrap();
+                Line::Instr { cycle, pc, word, text: it.collect::<Vec<_>>().join(" ") }
+            }
+        })
+        .collect()
+}
+
+/// Invocations of a trace: the lines from each `irq taken` to its `reti`, both included.
+fn invocations(lines: &[Line]) -> Vec<&[Line]> {
+    let mut out = Vec::new();
+    let mut start = None;
+    for (i, l) in lines.iter().enumerate() {
+        if let Line::Event { text, .. } = l {
+            if text.starts_with("irq taken") {
+                start = Some(i);
+            } else if text.starts_with("reti") {
+                out.push(&lines[start.take().unwrap()..=i]);
+            }
+        }
+    }
+    out
+}
+
+/// Service cycles of an invocation from the trace alone: the `reti` stamp minus the first
+/// instruction's, and the same from the stamps of consecutive instructions (each runs
+/// until the next starts) — the two must agree.
+fn service(inv: &[Line]) -> u64 {
+    let stamps: Vec<u64> = inv
+        .iter()
+        .filter_map(|l| match l {
+            Line::Instr { cycle, .. } => Some(*cycle),
+            _ => None,
+        })
+        .collect();
+    let Line::Event { cycle: end, .. } = inv.last().unwrap() else { panic!() };
+    let sum: u64 = stamps.windows(2).map(|w| w[1] - w[0]).sum::<u64>() + (end - stamps.last().unwrap());
+    assert_eq!(sum, end - stamps[0]);
+    end - stamps[0]
+}
+
+fn calls(inv: &[Line], name: &str) -> usize {
+    inv.iter().filter(|l| matches!(l, Line::Instr { text, .. } if text.starts_with("CALL") && text.contains(&format!("<{name}>")))).count()
+}
+
+fn kernel_trace_and_budget(kernel: &str, stem: &str, dec: u64) {
+    // The decimation factor is the C source's.
+    let src = std::fs::read_to_string(root().join(format!("isr-kernel/kernels/{stem}.C"))).unwrap();
+    assert!(src.contains(&format!("if(counter == {dec})")), "{stem}: decimation");
+
+    let d = dir(kernel);
+    let p = |n: &str| d.join(n).display().to_string();
+    // Invocations dec-2 (filter only) and dec-1 (the first decimated one), 0-based.
+    let filter = format!("isrs={}..{}", dec - 2, dec);
+    let out = ok(&c40emu(&[
+        "run", "--kernel", kernel, "--out", &p("out"), "--no-plots", "--trace", &p("isr.txt"), "--trace-filter",
+        &filter, "--budget-report", &p("b.txt"), "--budget-report", &p("b.json"), "--budget-report", &p("b.svg"),
+    ]));
+    let trace = std::fs::read_to_string(d.join("isr.txt")).unwrap();
+    let lines = parse(&trace);
+    let inv = invocations(&lines);
+    assert_eq!(inv.len(), 2, "{kernel}: two invocations traced");
+    let (plain, decimated) = (inv[0], inv[1]);
+    // The ISR starts at the vector's target and both return where they were taken.
+    for i in &inv {
+        let Line::Event { text, .. } = &i[0] else { panic!() };
+        assert!(text.starts_with("irq taken vector 04 isr "), "{text}");
+        let isr = u32::from_str_radix(text.split_whitespace().nth(5).unwrap(), 16).unwrap();
+        assert!(matches!(i[1], Line::Instr { pc, .. } if pc == isr));
+        let ret = text.split_whitespace().nth(7).unwrap();
+        let Line::Event { text: reti, .. } = i.last().unwrap() else { panic!() };
+        assert!(reti.ends_with(&format!("return {ret}")), "{reti} vs {text}");
+        assert!(matches!(&i[i.len() - 2], Line::Instr { word, .. } if word & 0xFFE0_FFFF == 0x7800_0000), "last is RETI");
+    }
+    // Only the decimated one runs the identification code (the modal parameters' sqrt:
+    // SDOF and DDOF at every decimated sample; DDOFF at every second one).
+    assert_eq!(calls(plain, "_sqrt"), 0);
+    if kernel != "ddoff" {
+        assert!(calls(decimated, "_sqrt") > 0, "{kernel}");
+    }
+    let (s_plain, s_dec) = (service(plain), service(decimated));
+    assert!(s_dec > s_plain, "{kernel}: decimated {s_dec} vs {s_plain}");
+
+    // The report agrees with the trace: each invocation's service is within its path's range.
+    let j: serde_json::Value = serde_json::from_slice(&std::fs::read(d.join("b.json")).unwrap()).unwrap();
+    assert_eq!(j["period_cycles"], 6250, "4 kHz at 25 MHz H1");
+    let svc = &j["service"];
+    assert!(svc["min"].as_u64().unwrap() <= s_plain && s_dec <= svc["max"].as_u64().unwrap());
+    // The console's cycles-per-ISR line carries the same extremes.
+    let line = out.lines().find(|l| l.contains("cycles per ISR")).unwrap();
+    assert!(line.contains(&format!("service min {} ", svc["min"])) && line.contains(&format!(" max {};", svc["max"])), "{line}");
+    let summary: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(d.join(format!("out/PC{}.json", &stem[3..]))).unwrap()).unwrap();
+    let cpi = &summary["run"]["cycles_per_isr"];
+    assert_eq!(cpi["min"], svc["min"]);
+    assert_eq!(cpi["max"], svc["max"]);
+    assert_eq!(cpi["calls"], svc["count"]);
+    let svg = std::fs::read_to_string(d.join("b.svg")).unwrap();
+    assert!(svg.starts_with("<svg") && svg.contains("budget 6250 cycles"));
+
+    let text: String = trace.lines().take(1).chain(trace.lines().skip_while(|l| !l.contains("irq taken")).skip(1).skip_while(|l| !l.contains("irq taken"))).collect::<Vec<_>>().join("\n");
+    insta::assert_snapshot!(format!("first_decimated_isr_{kernel}"), text);
+    insta::assert_snapshot!(format!("budget_{kernel}"), std::fs::read_to_string(d.join("b.txt")).unwrap());
+    let _ = std::fs::remove_dir_all(&d);
+}
+
+#[test]
+fn sdof_first_decimated_isr_and_budget() {
+    let (k, s, d) = KERNELS[0];
+    kernel_trace_and_budget(k, s, d);
+}
+
+#[test]
+fn ddof_first_decimated_isr_and_budget() {
+    let (k, s, d) = KERNELS[1];
+    kernel_trace_and_budget(k, s, d);
+}
+
+#[test]
+fn ddoff_first_decimated_isr_and_budget() {
+    let (k, s, d) = KERNELS[2];
+    kernel_trace_and_budget(k, s, d);
+}
+
+/// The DDOF report names its worst invocation, its cycles and the shares of the division
+/// and square-root routines and of the Newton loop (C40DDOF.C's `for(i=0; i<=10; i++)`
+/// after the comment naming Newton, lines 258–270).
+#[test]
+fn ddof_budget_names_worst_invocation_and_shares() {
+    let d = dir("ddof-worst");
+    let p = |n: &str| d.join(n).display().to_string();
+    ok(&c40emu(&["run", "--kernel", "ddof", "--out", &p("out"), "--no-plots", "--budget-report", &p("b.json")]));
+    let j: serde_json::Value = serde_json::from_slice(&std::fs::read(d.join("b.json")).unwrap()).unwrap();
+    let w = &j["worst"];
+    assert_eq!(w["service"], j["service"]["max"]);
+    let named: Vec<(String, u64)> = w["named"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|n| (n["name"].as_str().unwrap().to_string(), n["cycles"].as_u64().unwrap()))
+        .collect();
+    let names: Vec<&str> = named.iter().map(|n| n.0.as_str()).collect();
+    assert_eq!(names, ["DIV_F40", "_sqrt", "Newton loop (C40DDOF.C:258-270)"]);
+    // Self cycles: the three are disjoint parts of the worst invocation.
+    let total: u64 = named.iter().map(|n| n.1).sum();
+    assert!(named.iter().all(|n| n.1 > 0) && total < w["service"].as_u64().unwrap());
+    let _ = std::fs::remove_dir_all(&d);
+}
+
+#[test]
+fn fail_over_budget_sets_the_exit_code() {
+    let d = dir("fob");
+    let p = |n: &str| d.join(n).display().to_string();
+    let o = c40emu(&["run", "--out", &p("out"), "--no-plots", "--fail-over-budget"]);
+    let out = String::from_utf8_lossy(&o.stdout).to_string();
+    // The board's counters (independent of the ISR measurement) decide here: samples lost.
+    let lost: u64 = out
+        .lines()
+        .find(|l| l.starts_with("ISR "))
+        .and_then(|l| l.split(", ").find(|p| p.ends_with(" lost")))
+        .and_then(|p| p.trim_end_matches(" lost").trim().parse().ok())
+        .unwrap();
+    assert!(lost > 0);
+    assert!(!o.status.success());
+    assert!(String::from_utf8_lossy(&o.stderr).contains("over budget"), "{}", String::from_utf8_lossy(&o.stderr));
+    let _ = std::fs::remove_dir_all(&d);
+}
+
+#[test]
+fn bad_trace_options_are_errors() {
+    let d = dir("bad");
+    let p = |n: &str| d.join(n).display().to_string();
+    for (args, msg) in [
+        (vec!["--trace", "t.xyz"], "unknown trace format"),
+        (vec!["--budget-report", "b.csv"], "unknown format"),
+        (vec!["--trace-filter", "isrs=1"], "--trace-filter needs --trace"),
+        (vec!["--trace", "t.txt", "--trace-filter", "sym=nosuch"], "no function `nosuch`"),
+        (vec!["--trace", "t.txt", "--trace-filter", "cycles=5..2"], "empty range"),
+        (vec!["--trace", "t.txt", "--trace-filter", "when=3"], "unknown key"),
+    ] {
+        let o_dir = p("out");
+        let mut a = vec!["run", "--out", &o_dir, "--no-plots"];
+        a.extend(args.iter().copied());
+        let o = c40emu(&a);
+        assert!(!o.status.success());
+        let e = String::from_utf8_lossy(&o.stderr);
+        assert!(e.contains(msg), "{args:?}: {e}");
+        assert!(!e.contains("panicked"));
+    }
+    let _ = std::fs::remove_dir_all(&d);
+}
+
+/// Each kernel's objdump (headers, symbols, disassembly), and its ISR's disassembly: the
+/// block from `<_c_int04>` to the next function, which starts at the symbol table's
+/// `_c_int04` and ends with RETIU.
+#[test]
+fn objdump_and_isr_disassembly_of_each_kernel() {
+    let d = dir("objdump");
+    for (kernel, stem, _) in KERNELS {
+        let out = d.join(format!("{stem}.OUT"));
+        let src = root().join(format!("isr-kernel/kernels/{stem}.C"));
+        let cmd = root().join(format!("isr-kernel/cmd/{stem}.CMD"));
+        ok(&c40emu(&["build", &src.display().to_string(), "--cmd", &cmd.display().to_string(), "-o", &out.display().to_string()]));
+        let dump = ok(&c40emu(&["objdump", "-h", "-t", "-d", &out.display().to_string()]));
+        let dump = dump.replace(&out.display().to_string(), &format!("{stem}.OUT"));
+        let syms = ok(&c40emu(&["objdump", "-t", &out.display().to_string()]));
+        let isr_addr = syms
+            .lines()
+            .find(|l| l.split_whitespace().last() == Some("_c_int04"))
+            .and_then(|l| l.split_whitespace().rev().nth(1))
+            .map(|a| u32::from_str_radix(a.trim_start_matches("0x"), 16).unwrap())
+            .expect("_c_int04 in the symbol table");
+        let dis = ok(&c40emu(&["objdump", "-d", &out.display().to_string()]));
+        // Blocks start at `ADDR <NAME>:`; the ISR is its block and the local labels' (`Ln`) after it.
+        let mut isr = String::new();
+        let mut inside = false;
+        for l in dis.lines() {
+            if let Some(name) = l.strip_suffix(">:").and_then(|h| h.split_once(" <")).map(|(_, n)| n) {
+                let local = name.len() > 1 && name.starts_with('L') && name[1..].chars().all(|c| c.is_ascii_digit());
+                if name == "_c_int04" {
+                    assert!(l.starts_with(&format!("{isr_addr:08x} ")), "{l}");
+                    inside = true;
+                } else if !local {
+                    inside = false;
+                }
+            }
+            if inside {
+                isr.push_str(l);
+                isr.push('\n');
+            }
+        }
+        let last = isr.lines().rev().find(|l| !l.is_empty() && !l.ends_with(">:")).unwrap();
+        assert!(last.contains("78000000") && last.contains("RETI"), "{kernel}: ISR ends with {last}");
+        insta::assert_snapshot!(format!("objdump_{kernel}"), dump);
+        insta::assert_snapshot!(format!("isr_disassembly_{kernel}"), isr.trim_end());
+    }
+    let _ = std::fs::remove_dir_all(&d);
+}
