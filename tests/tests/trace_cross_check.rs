@@ -1,0 +1,121 @@
+//! The ISR measurements checked against each other on the seed kernels running on the lab
+//! board (0.1 s emulated, ADC delay 2 ms: > 300 samples, ≥ 18 decimated ones):
+//!
+//! 1. the budget report's invocations (from `IrqTaken`/`Reti` events) against ISR cycles
+//!    counted from the instruction events alone (`IsrCounter`: entry PC, RETI words);
+//! 2. the chip's own per-vector statistics (no trace: the ISR-entry/RETI observer every
+//!    run has) against the report;
+//! 3. a traced run against an untraced one: same cycles, same memory, same statistics
+//!    (tracing observes, it does not change the run).
+
+use c40_emulator::chip::{ChipTrace, IsrStats};
+use c40_isr_kernel::cc::{self, BuildOptions};
+use c40_loader::coff::Coff;
+use c40_loader::lab_target::LabTarget;
+use c40_loader::netapi::NetApi;
+use c40_peripherals::bench::BenchConfig;
+use c40_peripherals::lab_board::LabConfig;
+use c40_traces::budget::{cross_check, IsrCounter};
+use c40_traces::{BudgetCollector, BudgetConfig, PathRule, Shared, Tracer};
+
+const KERNELS: [(&str, &str, &str); 3] = [
+    ("C40SDOF", include_str!("../../isr-kernel/kernels/C40SDOF.C"), include_str!("../../isr-kernel/cmd/C40SDOF.CMD")),
+    ("C40DDOF", include_str!("../../isr-kernel/kernels/C40DDOF.C"), include_str!("../../isr-kernel/cmd/C40DDOF.CMD")),
+    ("C40DDOFF", include_str!("../../isr-kernel/kernels/C40DDOFF.C"), include_str!("../../isr-kernel/cmd/C40DDOFF.CMD")),
+];
+
+/// 0.1 s of H1 cycles after the load.
+const RUN: u64 = 2_500_000;
+
+fn build(stem: &str, src: &str, cmd: &str) -> Coff {
+    cc::build(src, &format!("{stem}.C"), cmd, &format!("{stem}.CMD"), &BuildOptions::default()).unwrap().coff
+}
+
+fn isr_address(coff: &Coff) -> u32 {
+    coff.symbols.iter().find(|s| s.name == "_c_int04").unwrap().value
+}
+
+struct Run {
+    cycles: u64,
+    stats: IsrStats,
+    /// FNV-1a of ERAM0 as linked (the kernels' globals and arrays).
+    memory: u64,
+}
+
+fn run(coff: &Coff, trace: Option<ChipTrace>, fast_forward: bool) -> (Run, LabTarget) {
+    let mut cfg = LabConfig::default();
+    cfg.dm = cfg.dm.with_lag_seconds(0.002).unwrap();
+    let mut target = LabTarget::new(cfg, BenchConfig::default());
+    target.set_fast_forward(fast_forward);
+    if let Some(t) = trace {
+        target.chip_mut().attach_trace(t);
+    }
+    let mut api = NetApi::with_seed_config(target);
+    api.global_network_reboot().unwrap();
+    let h = api.open_processor_id("CPU_A", None).unwrap();
+    api.load_and_run_coff_lia(&h, coff).unwrap();
+    let mut target = api.into_target();
+    let chip = target.chip_mut();
+    let end = chip.cycles() + RUN;
+    assert_eq!(chip.run_until(end), c40_emulator::chip::Stop::Limit);
+    let mut h = 0xcbf2_9ce4_8422_2325u64;
+    for a in 0x0030_0000..0x0031_0000u32 {
+        h = (h ^ chip.peek(a).unwrap_or(0) as u64).wrapping_mul(0x100_0000_01b3);
+    }
+    let r = Run { cycles: chip.cycles(), stats: *chip.isr_stats(4), memory: h };
+    (r, target)
+}
+
+#[test]
+fn report_instruction_count_and_chip_statistics_agree() {
+    for (stem, src, cmd) in KERNELS {
+        let coff = build(stem, src, cmd);
+        let entry = isr_address(&coff);
+        let cfg = BudgetConfig { keep_invocations: true, ..BudgetConfig::default() };
+        let budget = Shared::new(BudgetCollector::new(cfg, PathRule::None));
+        let counter = Shared::new(IsrCounter::new(&[entry]));
+        let tracer = Tracer::new().with(budget.clone()).with(counter.clone());
+        let mut t = ChipTrace::new(tracer);
+        t.keep_fast_forward = true;
+        let (traced, mut target) = run(&coff, Some(t), true);
+        let mut t = target.chip_mut().detach_trace().unwrap();
+        t.tracer.finish().unwrap();
+        drop(t);
+
+        let budget = std::rc::Rc::try_unwrap(budget.0).ok().unwrap().into_inner();
+        let counts = std::rc::Rc::try_unwrap(counter.0).ok().unwrap().into_inner().finish_counts();
+        let inv = budget.invocations();
+        // One invocation per sample the CPU read (the DM's own counter); the last one may
+        // still be running at the end.
+        let read = target.report().dm.unwrap().read;
+        assert!(read > 300, "{stem}: {read} samples");
+        assert!(inv.len() as u64 == read || inv.len() as u64 + 1 == read, "{stem}: {} invocations, {read} read", inv.len());
+        if let Err(e) = cross_check(inv, &counts) {
+            panic!("{stem}: {}", e.join("\n"));
+        }
+        // Every invocation starts at c_int04 and the counter saw the same service cycles.
+        for (i, c) in inv.iter().zip(&counts) {
+            assert_eq!(i.service(), c.span(), "{stem}");
+        }
+
+        // The chip's statistics (the cheap observer) against the report.
+        let r = budget.report(None);
+        let s = traced.stats;
+        assert_eq!(s.service.n, r.service.count, "{stem}");
+        assert_eq!((s.service.min, s.service.max), (r.service.min, r.service.max), "{stem}");
+        assert_eq!((s.latency.min, s.latency.max), (r.latency.min, r.latency.max), "{stem}");
+        assert!((s.service.mean() - r.service.mean).abs() < 1e-9, "{stem}");
+        let sum: u64 = inv.iter().map(|i| i.service()).sum();
+        assert_eq!(s.service.sum, sum, "{stem}");
+
+        // The same run without a trace: nothing changes. (Not compared with fast-forward
+        // off: in this one-slice run the untraced chip then never accepts the first IIOF1
+        // although `acceptable_interrupt()` says vector 4 at the end — a CPU/chip issue
+        // that predates the traces, reported in STATUS.md.)
+        let (plain, _) = run(&coff, None, true);
+        assert_eq!(plain.cycles, traced.cycles, "{stem}");
+        assert_eq!(plain.memory, traced.memory, "{stem}");
+        assert_eq!(plain.stats, traced.stats, "{stem}");
+    }
+}
+
