@@ -122,7 +122,10 @@ pub struct C40<B: Board> {
     pub ff_stats: FastForwardStats,
     probe: Option<Probe>,
     next_probe: u64,
-    /// ISR bookkeeping (always on; see [`observe`]).
+    /// Measure ISR cycles on untraced runs (see [`observe`]). On by default; off gives
+    /// the bare fast path (the `trace_cost` benchmark's baseline).
+    pub observe_isrs: bool,
+    /// ISR bookkeeping (see [`observe`]).
     isr: observe::IsrWatch,
     /// The attached trace, if any.
     trace: Option<Box<ChipTrace>>,
@@ -139,6 +142,7 @@ impl<B: Board> C40<B> {
             ff_stats: FastForwardStats::default(),
             probe: None,
             next_probe: 0,
+            observe_isrs: true,
             isr: observe::IsrWatch::default(),
             trace: None,
             entry_cycle: 0,
@@ -288,7 +292,7 @@ impl<B: Board> C40<B> {
                 self.sys.volatile = false;
             }
             self.sys.deadline = deadline;
-            let r = if self.trace.is_some() || self.isr.active() {
+            let r = if self.trace.is_some() || (self.observe_isrs && self.isr.active()) {
                 self.step_until()
             } else {
                 self.entry_cycle = u64::MAX;
@@ -302,7 +306,9 @@ impl<B: Board> C40<B> {
                         u64::MAX => self.cpu.cycles.saturating_sub(self.cpu.interrupt_cost()),
                         c => c,
                     };
-                    self.isr_enter(v, entry);
+                    if self.observe_isrs || self.trace.is_some() {
+                        self.isr_enter(v, entry);
+                    }
                 }
                 RunStop::FlagWrite => {}
                 RunStop::Idle { pc } => {

@@ -285,7 +285,9 @@ impl<B: Board> C40<B> {
             let iif = self.cpu.r[num::IIF as usize];
             let die = self.cpu.r[num::DIE as usize];
             let iie = self.cpu.r[num::IIE as usize];
-            let before = trace.as_ref().map(|_| (self.cpu.r, self.cpu.exp));
+            // Build events only when a sink listens (a sinkless tracer costs the stepping).
+            let on = trace.as_ref().is_some_and(|t| t.tracer.on());
+            let before = on.then_some((self.cpu.r, self.cpu.exp));
             let out = self.cpu.step(&mut self.sys);
             let stall = self.sys.take_stall();
             self.cpu.cycles += stall;
@@ -306,7 +308,7 @@ impl<B: Board> C40<B> {
                     top.first = c0;
                 }
             }
-            if let Some(t) = trace.as_deref_mut() {
+            if let Some(t) = trace.as_deref_mut().filter(|_| on) {
                 let mut regs = RegWrites::EMPTY;
                 if let Some((r, e)) = before {
                     for i in 0..32 {
