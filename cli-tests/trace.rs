@@ -289,3 +289,84 @@ fn objdump_and_isr_disassembly_of_each_kernel() {
     }
     let _ = std::fs::remove_dir_all(&d);
 }
+
+/// Peak resident memory of `c40emu run` with a full instruction trace of the whole
+/// default run (10.08 s emulated, every instruction, fast-forward off) written to disk as
+/// text: must stay under 100 MB (the sinks stream; nothing grows with the run). Slow and
+/// writes ~17 GB: `cargo test --release --test cli_trace -- --ignored --nocapture`.
+#[test]
+#[ignore]
+fn full_trace_of_a_ten_second_run_stays_under_100_mb() {
+    let d = dir("full");
+    let trace = d.join("full.txt");
+    let mut child = Command::new(env!("CARGO_BIN_EXE_c40emu"))
+        .args(["run", "--no-plots", "--out"])
+        .arg(d.join("out"))
+        .arg("--trace")
+        .arg(&trace)
+        .stdout(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    let status = format!("/proc/{}/status", child.id());
+    let mut peak_kb = 0u64;
+    let t0 = std::time::Instant::now();
+    let code = loop {
+        if let Ok(s) = std::fs::read_to_string(&status) {
+            if let Some(kb) = s.lines().find(|l| l.starts_with("VmHWM:")).and_then(|l| l.split_whitespace().nth(1)).and_then(|v| v.parse().ok()) {
+                peak_kb = peak_kb.max(kb);
+            }
+        }
+        if let Some(c) = child.try_wait().unwrap() {
+            break c;
+        }
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    };
+    let out = child.wait_with_output().unwrap();
+    assert!(code.success(), "{}", String::from_utf8_lossy(&out.stdout));
+    let bytes = std::fs::metadata(&trace).unwrap().len();
+    let lines = {
+        use std::io::BufRead;
+        std::io::BufReader::new(std::fs::File::open(&trace).unwrap()).lines().count() as u64
+    };
+    println!(
+        "full trace: {lines} lines, {:.2} GB, peak RSS {:.1} MB, {:.1} s wall",
+        bytes as f64 / 1e9,
+        peak_kb as f64 / 1024.0,
+        t0.elapsed().as_secs_f64()
+    );
+    // One line per instruction at least: 252 M cycles at one cycle per instruction, minus
+    // the DSPLINK wait states.
+    assert!(lines > 200_000_000, "{lines}");
+    assert!(peak_kb < 100 * 1024, "peak RSS {peak_kb} kB");
+    let _ = std::fs::remove_dir_all(&d);
+}
+
+/// `exec --trace`: a JSON Lines trace of the first 20 000 cycles of the SDOF kernel on the
+/// TIM-40 memory: one `instr` event per instruction the run reports, each starting where
+/// the previous one ended.
+#[test]
+fn exec_trace_jsonl_has_every_instruction() {
+    let d = dir("exec");
+    let out = d.join("S.OUT");
+    let src = root().join("isr-kernel/kernels/C40SDOF.C");
+    let cmd = root().join("isr-kernel/cmd/C40SDOF.CMD");
+    ok(&c40emu(&["build", &src.display().to_string(), "--cmd", &cmd.display().to_string(), "-o", &out.display().to_string()]));
+    let t = d.join("t.jsonl");
+    let o = c40emu(&["exec", &out.display().to_string(), "--max-cycles", "20000", "--trace", &t.display().to_string()]);
+    let stdout = String::from_utf8_lossy(&o.stdout).to_string();
+    // "cycles: 20000 (N instructions; …"
+    let n: u64 = stdout.split('(').nth(1).and_then(|s| s.split_whitespace().next()).and_then(|s| s.parse().ok()).unwrap();
+    let text = std::fs::read_to_string(&t).unwrap();
+    let evs: Vec<serde_json::Value> = text.lines().map(|l| serde_json::from_str(l).unwrap()).collect();
+    let instrs: Vec<&serde_json::Value> = evs.iter().filter(|e| e["type"] == "instr").collect();
+    assert_eq!(instrs.len() as u64, n);
+    for w in instrs.windows(2) {
+        assert_eq!(w[1]["cycle"].as_u64().unwrap(), w[0]["cycle"].as_u64().unwrap() + w[0]["cycles"].as_u64().unwrap());
+    }
+    // The entry point is the COFF's (objdump's "entry").
+    let dump = ok(&c40emu(&["objdump", "-h", &out.display().to_string()]));
+    let entry = dump.lines().find_map(|l| l.trim().strip_prefix("entry")).map(|v| u64::from_str_radix(v.trim().trim_start_matches("0x"), 16).unwrap()).unwrap();
+    assert_eq!(instrs[0]["pc"].as_u64().unwrap(), entry);
+    assert!(!stdout.contains("budget"), "no budget line without --budget-report");
+    let _ = std::fs::remove_dir_all(&d);
+}

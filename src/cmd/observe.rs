@@ -323,6 +323,9 @@ pub fn finish<B: Board>(
 /// Print the budget verdict; the `--fail-over-budget` error if asked for and over.
 pub fn verdict(r: Option<&BudgetReport>, obs: &Observers, o: &mut dyn std::io::Write) -> Result<(), super::Error> {
     let Some(r) = r else { return Ok(()) };
+    if obs.budget_files.is_empty() && !obs.fail_over_budget {
+        return Ok(());
+    }
     let reasons = r.over_budget_reasons();
     if reasons.is_empty() {
         writeln!(
@@ -422,7 +425,7 @@ pub fn kernel_lines(src: &str, file: &str, coff: &Coff) -> Vec<(u32, String, u32
         if line > 0 {
             cur.push((a, file.to_string(), line));
         }
-        addr = Some(a + 1);
+        addr = Some(a.wrapping_add(1));
     }
     flush(&mut cur, ok, addr, end, &mut out);
     out.sort();
@@ -430,7 +433,7 @@ pub fn kernel_lines(src: &str, file: &str, coff: &Coff) -> Vec<(u32, String, u32
     // An entry covers its address up to the next one: keep only where the line changes.
     let mut last: Option<(u32, u32)> = None;
     out.retain(|e| {
-        let keep = last.is_none_or(|(a, l)| l != e.2 || a + 1 != e.0);
+        let keep = last.is_none_or(|(a, l)| l != e.2 || a.wrapping_add(1) != e.0);
         last = Some((e.0, e.2));
         keep
     });
@@ -467,7 +470,7 @@ pub fn newton_loop(src: &str, file: &str, lines: &[(u32, String, u32)]) -> Optio
     // Code of the loop: the table's entries from its first line up to the next line after it.
     let inside = |l: u32| (a..=b).contains(&l);
     let addrs: Vec<u32> = lines.iter().filter(|e| inside(e.2)).map(|e| e.0).collect();
-    let (lo, hi) = (*addrs.iter().min()?, *addrs.iter().max()? + 1);
+    let (lo, hi) = (*addrs.iter().min()?, addrs.iter().max()?.checked_add(1)?);
     if lines.iter().any(|e| (lo..hi).contains(&e.0) && !inside(e.2)) {
         return None;
     }

@@ -12,6 +12,15 @@
 //! This crate depends on nothing in the workspace: addresses and words are `u32`, cycles
 //! `u64` (H1 cycles, 40 ns at the seed's 50 MHz CLKIN).
 //!
+//! # Wired today
+//! The chip (`c40_emulator::chip::observe`) owns an optional `ChipTrace` (a
+//! `Tracer<'static>`; share a [`BudgetCollector`] with [`Shared`]). With one attached it
+//! steps the CPU and emits [`Instr`] (registers changed; `stall` = bus wait states, cause
+//! `WaitState`), [`IrqTaken`], [`Reti`] and [`PinChange`]; without one it keeps its fast path
+//! and measures ISR cycles itself. `c40emu run/exec --trace/--trace-filter/--budget-report`
+//! build it. Not emitted yet: [`BusAccess`], [`DmaWord`]/[`DmaState`], [`CommWord`],
+//! [`Dsplink`], [`DmSample`]/[`DmLost`], [`LiaWord`], [`IrqLatched`], pipeline rule ids.
+//!
 //! # Wiring plan (for the CPU, chip and board)
 //! One [`Tracer`] per run, owned by the top-level run loop (the CLI builds it from
 //! `--trace FILE...` with [`sinks::open`] and a borrowed [`BudgetCollector`] for
