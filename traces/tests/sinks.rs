@@ -378,8 +378,7 @@ fn io_errors_are_kept_for_finish() {
 /// time (whose failure made insta look for snapshots under `traces/traces/`).
 #[test]
 fn insta_workspace_root_is_fixed_at_compile_time() {
-    let root =
-        option_env!("INSTA_WORKSPACE_ROOT").expect("INSTA_WORKSPACE_ROOT not set at compile time");
+    let root = env!("INSTA_WORKSPACE_ROOT");
     let snap = std::path::Path::new(root).join("traces/tests/snapshots/sinks__text.snap");
     assert!(snap.is_file(), "{}", snap.display());
 }

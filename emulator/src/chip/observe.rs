@@ -313,7 +313,7 @@ impl<B: Board> C40<B> {
                 if let Some((r, e)) = before {
                     for i in 0..32 {
                         if r[i] != self.cpu.r[i] || e[i] != self.cpu.exp[i] {
-                            let v = if i < 8 || i >= 0x1C {
+                            let v = if !(8..0x1C).contains(&i) {
                                 ((self.cpu.exp[i] as u8 as u64) << 32) | self.cpu.r[i] as u64
                             } else {
                                 self.cpu.r[i] as u64
