@@ -131,6 +131,27 @@ fn kernel_trace_and_budget(kernel: &str, stem: &str, dec: u64) {
     if kernel != "ddoff" {
         assert!(calls(decimated, "_sqrt") > 0, "{kernel}");
     }
+    // Each invocation reads, in the C source's order, INT_STATUS, CH0 and CH1 of the PC/DMCB
+    // (carrier.h's addresses), and nothing else on the DSPLINK.
+    let carrier = std::fs::read_to_string(root().join("isr-kernel/include/carrier.h")).unwrap();
+    let addr_of = |name: &str| -> u32 {
+        let l = carrier.lines().find(|l| l.contains(&format!("define {name} "))).unwrap();
+        u32::from_str_radix(l.rsplit("0x").next().unwrap().trim_end_matches(')').trim(), 16).unwrap()
+    };
+    let expect: Vec<String> = ["DM1_INT_STATUS", "DM1_CH0_IN_DATA", "DM1_CH1_IN_DATA"]
+        .iter()
+        .map(|n| format!("dsplink r {:08x}", addr_of(n)))
+        .collect();
+    for i in &inv {
+        let got: Vec<String> = i
+            .iter()
+            .filter_map(|l| match l {
+                Line::Event { text, .. } if text.starts_with("dsplink") => Some(text[..18].to_string()),
+                _ => None,
+            })
+            .collect();
+        assert_eq!(got, expect, "{kernel}");
+    }
     let (s_plain, s_dec) = (service(plain), service(decimated));
     assert!(s_dec > s_plain, "{kernel}: decimated {s_dec} vs {s_plain}");
 

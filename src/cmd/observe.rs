@@ -254,6 +254,8 @@ pub fn build(
     tracer.add(b.clone());
     obs.budget = Some(b);
     let mut t = ChipTrace::new(tracer);
+    use c40_peripherals::dsplink::{DSPLINK_BASE, DSPLINK_WORDS};
+    t.dsplink = Some(DSPLINK_BASE..DSPLINK_BASE + DSPLINK_WORDS);
     // Fast-forward skips only main-loop passes: keep it when no trace would show them.
     t.keep_fast_forward = a.trace.is_empty() || filter.isrs.is_some();
     Ok((Some(t), obs))

@@ -16,10 +16,11 @@
 //! The chip (`c40_emulator::chip::observe`) owns an optional `ChipTrace` (a
 //! `Tracer<'static>`; share a [`BudgetCollector`] with [`Shared`]). With one attached it
 //! steps the CPU and emits [`Instr`] (registers changed; `stall` = bus wait states, cause
-//! `WaitState`), [`IrqTaken`], [`Reti`] and [`PinChange`]; without one it keeps its fast path
+//! `WaitState`), [`IrqTaken`], [`Reti`], [`PinChange`] and (CPU data accesses in the range the
+//! caller names) [`Dsplink`]; without one it keeps its fast path
 //! and measures ISR cycles itself. `c40emu run/exec --trace/--trace-filter/--budget-report`
 //! build it. Not emitted yet: [`BusAccess`], [`DmaWord`]/[`DmaState`], [`CommWord`],
-//! [`Dsplink`], [`DmSample`]/[`DmLost`], [`LiaWord`], [`IrqLatched`], pipeline rule ids.
+//! [`DmSample`]/[`DmLost`], [`LiaWord`], [`IrqLatched`], pipeline rule ids.
 //!
 //! # Wiring plan (for the CPU, chip and board)
 //! One [`Tracer`] per run, owned by the top-level run loop (the CLI builds it from

@@ -20,7 +20,8 @@
 //! With a [`ChipTrace`] attached ([`C40::attach_trace`]), every CPU step goes through the
 //! stepping loop and emits [`Instr`] (registers changed included), and the chip emits
 //! [`IrqTaken`] before the ISR's first instruction, [`Reti`] after its return and
-//! [`PinChange`] when it samples a new IIOFn/NMI level. Results are identical with and
+//! [`PinChange`] when it samples a new IIOFn/NMI level, and [`Dsplink`] for CPU data
+//! accesses in [`ChipTrace::dsplink`]. Results are identical with and
 //! without a trace (`tests/trace_identical.rs`); fast-forward over idle loops is switched
 //! off while a trace listens unless [`ChipTrace::keep_fast_forward`] (skipped passes would
 //! be missing from an instruction trace).
@@ -29,7 +30,7 @@ use super::{Board, C40};
 use crate::cpu::hooks::{Clocked, RunStop};
 use crate::cpu::StepEvent;
 use crate::regs::num;
-use c40_traces::{Event, Instr, IrqTaken, Pin, PinChange, RegWrites, Reti, StallCause, Trace, Tracer};
+use c40_traces::{Dir, Dsplink, Event, Instr, IrqTaken, Pin, PinChange, RegWrites, Reti, StallCause, Trace, Tracer};
 
 /// Count, min, max and sum of a cycle quantity.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -176,13 +177,16 @@ pub struct ChipTrace {
     /// Keep idle fast-forward on (for sinks that do not need every main-loop instruction,
     /// such as the budget report alone).
     pub keep_fast_forward: bool,
+    /// Addresses of the board's DSPLINK (the caller knows the board): CPU data accesses
+    /// there are reported as [`Dsplink`] events (`wait` = the instruction's bus stall).
+    pub dsplink: Option<std::ops::Range<u32>>,
     /// Pin levels last reported (bits 0–3 IIOF0–3, bit 4 NMI); `None` before the first.
     pins: Option<u8>,
 }
 
 impl ChipTrace {
     pub fn new(tracer: Tracer<'static>) -> Self {
-        ChipTrace { tracer, keep_fast_forward: false, pins: None }
+        ChipTrace { tracer, keep_fast_forward: false, dsplink: None, pins: None }
     }
 }
 
@@ -323,6 +327,14 @@ impl<B: Board> C40<B> {
                     }
                 }
                 let cycles = (end - c0).min(u32::MAX as u64) as u32;
+                if let Some(r) = &t.dsplink {
+                    let wait = stall.min(u16::MAX as u64) as u16;
+                    let rd = out.reads[..out.n_reads as usize].iter().map(|a| (a, Dir::Read));
+                    let wr = out.writes[..out.n_writes as usize].iter().map(|a| (a, Dir::Write));
+                    for (a, dir) in rd.chain(wr).filter(|(a, _)| r.contains(&a.addr)) {
+                        t.tracer.emit(&Event::Dsplink(Dsplink { cycle: c0, addr: a.addr, dir, value: a.value, wait }));
+                    }
+                }
                 t.tracer.emit(&Event::Instr(Instr {
                     cycle: c0,
                     pc: out.pc,
