@@ -57,12 +57,14 @@ pub mod board;
 pub mod comm;
 pub mod dma;
 pub mod irq;
+pub mod observe;
 pub mod rules;
 pub mod sched;
 pub mod system;
 pub mod timer;
 
 pub use board::{AccessKind, Board, CommLink, ExtAccess, ExtBus, Reply};
+pub use observe::{ChipTrace, CycleStats, IsrStats};
 pub use system::{Blocked, System};
 
 use crate::cpu::hooks::RunStop;
@@ -75,14 +77,23 @@ pub enum Stop {
     /// The cycle limit was reached.
     Limit,
     /// `B $` with no interrupt able to leave it.
-    Halt { pc: u32 },
+    Halt {
+        pc: u32,
+    },
     /// IDLE with nothing able to wake it.
-    Idle { pc: u32 },
+    Idle {
+        pc: u32,
+    },
     /// SWI (emulation breakpoint) at `pc`.
-    Swi { pc: u32 },
+    Swi {
+        pc: u32,
+    },
     Fault(Fault),
     /// A CPU access to a comm-port FIFO that can never complete.
-    Blocked { pc: u32, why: Blocked },
+    Blocked {
+        pc: u32,
+        why: Blocked,
+    },
 }
 
 /// Cycles between fast-forward probes while a probe finds nothing.
@@ -137,6 +148,15 @@ pub struct C40<B: Board> {
     pub ff_stats: FastForwardStats,
     probe: Option<Probe>,
     next_probe: u64,
+    /// Measure ISR cycles on untraced runs (see [`observe`]). On by default; off gives
+    /// the bare fast path (the `trace_cost` benchmark's baseline).
+    pub observe_isrs: bool,
+    /// ISR bookkeeping (see [`observe`]).
+    isr: observe::IsrWatch,
+    /// The attached trace, if any.
+    trace: Option<Box<ChipTrace>>,
+    /// Cycle the last interrupt entry began (set by the stepping loop).
+    entry_cycle: u64,
 }
 
 impl<B: Board> C40<B> {
@@ -148,6 +168,10 @@ impl<B: Board> C40<B> {
             ff_stats: FastForwardStats::default(),
             probe: None,
             next_probe: 0,
+            observe_isrs: true,
+            isr: observe::IsrWatch::default(),
+            trace: None,
+            entry_cycle: 0,
         }
     }
 
@@ -157,6 +181,7 @@ impl<B: Board> C40<B> {
         self.sys.reset_peripherals();
         self.probe = None;
         self.next_probe = 0;
+        self.isr.close_all();
     }
 
     pub fn board(&self) -> &B {
@@ -208,6 +233,9 @@ impl<B: Board> C40<B> {
             self.cpu.advance_to(c);
         }
         self.update_irqs();
+        if self.sys.pin_log_n > 0 {
+            self.flush_pins();
+        }
     }
 
     fn update_irqs(&mut self) {
@@ -230,6 +258,11 @@ impl<B: Board> C40<B> {
             let v = diff.trailing_zeros() as u8;
             if req >> v & 1 != 0 {
                 self.cpu.raise_interrupt(v);
+                let vi = v as usize & 63;
+                self.isr.raised_at[vi] = match v.checked_sub(irq::V_IIOF0) {
+                    Some(n) if n < 4 => s.pin_fell[n as usize].max(self.isr.acked_at[vi]),
+                    _ => self.cpu.cycles,
+                };
             } else {
                 self.cpu.clear_interrupt(v);
             }
@@ -277,7 +310,8 @@ impl<B: Board> C40<B> {
             // An event at cycle t is handled before any step fetched after t.
             let next = self.sys.next_event_time().map_or(limit, |t| t.saturating_add(1).min(limit));
             let mut deadline = next;
-            if self.fast_forward {
+            let ff = self.ff_allowed();
+            if ff {
                 if self.probe.is_none() && f >= self.next_probe && next - f > 64 {
                     if let Some(s) = Snapshot::of(&self.cpu) {
                         self.ff_stats.probes += 1;
@@ -298,10 +332,24 @@ impl<B: Board> C40<B> {
                 self.sys.volatile = false;
             }
             self.sys.deadline = deadline;
-            let r = self.cpu.run_until(&mut self.sys);
+            let r = if self.trace.is_some() || (self.observe_isrs && self.isr.active()) {
+                self.step_until()
+            } else {
+                self.entry_cycle = u64::MAX;
+                self.cpu.run_until(&mut self.sys)
+            };
             match r {
                 RunStop::Deadline => {}
-                RunStop::Interrupt(v) => self.acknowledge(v),
+                RunStop::Interrupt(v) => {
+                    self.acknowledge(v);
+                    let entry = match self.entry_cycle {
+                        u64::MAX => self.cpu.entry_start,
+                        c => c,
+                    };
+                    if self.observe_isrs || self.trace.is_some() {
+                        self.isr_enter(v, entry);
+                    }
+                }
                 RunStop::FlagWrite => {}
                 RunStop::Idle { pc } => {
                     self.probe = None;
@@ -325,7 +373,7 @@ impl<B: Board> C40<B> {
                 RunStop::Swi { pc } => return Stop::Swi { pc },
                 RunStop::Fault(f) => return Stop::Fault(f),
             }
-            if self.fast_forward {
+            if ff {
                 self.probe_step(r, next);
             }
         }
@@ -340,7 +388,8 @@ impl<B: Board> C40<B> {
             }
             return;
         };
-        let ok = matches!(r, RunStop::Deadline | RunStop::Halt { .. }) && !self.sys.volatile && self.sys.blocked.is_none();
+        let ok =
+            matches!(r, RunStop::Deadline | RunStop::Halt { .. }) && !self.sys.volatile && self.sys.blocked.is_none();
         p.steps += 1;
         if !ok || p.steps > PROBE_STEPS || f >= next {
             self.probe = None;

@@ -68,6 +68,7 @@ impl Cpu {
             let iie = self.r[num::IIE as usize];
             let pending = self.irq_pending;
             let executed = self.instructions;
+            let c0 = self.cycles;
             let r = self.run(bus, 1);
             let stall = bus.take_stall();
             if stall != 0 {
@@ -79,6 +80,7 @@ impl Cpu {
                     if self.instructions == executed {
                         // no instruction ran: an interrupt entry (its request is gone)
                         let v = (pending & !self.irq_pending).trailing_zeros() as u8;
+                        self.entry_start = c0;
                         return RunStop::Interrupt(v);
                     }
                     if self.r[num::IIF as usize] != iif

@@ -395,6 +395,9 @@ pub struct Cpu {
     irq_pending: u64,
     /// Cost of the last executed instruction (for the step outcome).
     last_cost: u64,
+    /// `cycles` when the last interrupt entry taken by [`Cpu::run_until`] began (the chip's
+    /// ISR observer measures latency from it).
+    pub(crate) entry_start: u64,
     /// The fault of the last failed instruction (valid right after a `Stop`).
     fault: Fault,
     cache: cache::DecodeCache,
@@ -449,6 +452,7 @@ impl Cpu {
             idle: false,
             irq_pending: 0,
             last_cost: 0,
+            entry_start: 0,
             fault: Fault::Bus { pc: 0, addr: 0, write: false },
             cache: cache::DecodeCache::default(),
             pipe: timing::Pipe::default(),
