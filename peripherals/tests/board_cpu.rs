@@ -353,13 +353,10 @@ fn cpu_writer_on_comm_port_1_slow_lia_complete_in_order() {
     assert!(c.cpu.reg(R3) > 0, "the writer finished within the run");
 }
 
-/// Same writer, run in 10 000-cycle slices with the host reading between them: the
-/// chip drops the word of a CPU FIFO write whose READY wait crosses the slice limit
-/// (`System::write` → `wait_until` fails with `Blocked::Limit` → `Ok(())` without the
-/// word, and the STI completes). A chip issue, not the LIA's (it never refuses silently:
-/// `words_to_host` counts what the port sent). Un-ignore when the chip keeps the word.
+/// Same writer, run in 10 000-cycle slices with the host reading between them: a CPU FIFO
+/// write whose READY wait crosses the slice limit stays held (the STI's bus cycle goes on
+/// in the next slice), so every word arrives, in order.
 #[test]
-#[ignore = "chip: CPU write to a full comm-port FIFO is dropped when its wait crosses the run limit"]
 fn cpu_writer_across_run_slices_loses_nothing() {
     let n = 200u32;
     let (mut c, host) = writer(n);

@@ -303,6 +303,22 @@ impl<B: Board> C40<B> {
                 }
                 return Stop::Blocked { pc: self.cpu.pc, why };
             }
+            // A FIFO write still waiting for room (its wait reached a run's end): time
+            // passes event by event, the CPU stays held until the word is taken.
+            if !self.sys.retry_held_write() {
+                match self.sys.next_event_time() {
+                    Some(t) if t < limit => self.cpu.advance_to(t.max(self.cpu.cycles + 1)),
+                    Some(_) => {
+                        self.cpu.advance_to(limit);
+                        return Stop::Limit;
+                    }
+                    None => {
+                        let n = fifo_port(self.sys.held_write);
+                        return Stop::Blocked { pc: self.cpu.pc, why: Blocked::OutputFull(n) };
+                    }
+                }
+                continue;
+            }
             let f = self.fetch_slot();
             if f >= limit {
                 return Stop::Limit;
@@ -422,4 +438,9 @@ impl<B: Board> C40<B> {
         let l = self.cpu.cycles.saturating_add(n);
         self.run_until(l)
     }
+}
+
+/// The comm port of a held FIFO write (output FIFO n at 0x100042 + 16·n).
+fn fifo_port(held: Option<(u32, u32)>) -> u8 {
+    held.map_or(0, |(a, _)| (a.wrapping_sub(0x0010_0042) / 16) as u8)
 }

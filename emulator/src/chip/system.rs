@@ -74,6 +74,10 @@ pub struct System<B: Board> {
     /// Fast-forward probe: set by any access a skipped loop must not make.
     pub(crate) volatile: bool,
     pub(crate) blocked: Option<Blocked>,
+    /// A CPU write to a full output FIFO (address, word) whose READY wait reached the end
+    /// of the run: the bus cycle is still in progress (the CPU is held, the word is not
+    /// lost); the chip completes it before the CPU runs again.
+    pub(crate) held_write: Option<(u32, u32)>,
     /// CPU cycles lost to DMA accesses (DMA PRI 11, external), for the chip to charge.
     pub(crate) steal: u64,
     /// DMA accesses the board refused (the DMA went on with 0).
@@ -134,6 +138,7 @@ impl<B: Board> System<B> {
             nmi_edge: false,
             volatile: false,
             blocked: None,
+            held_write: None,
             steal: 0,
             dma_bus_errors: 0,
             pin_fell: [0; 4],
@@ -157,6 +162,7 @@ impl<B: Board> System<B> {
         self.sched = Scheduler::new();
         self.die = 0;
         self.iif_set = 0;
+        self.held_write = None;
         self.edges = 0;
         self.nmi_edge = false;
         self.blocked = None;
@@ -426,6 +432,21 @@ impl<B: Board> System<B> {
     }
 
     /// A write (the caller made sure an output FIFO has room).
+    /// Finish a held FIFO write if its port has room now (true if none is left held).
+    pub(crate) fn retry_held_write(&mut self) -> bool {
+        let Some((addr, v)) = self.held_write else { return true };
+        match fifo_reg(addr) {
+            Some((n, true)) if self.ports[n as usize].out_full() => false,
+            _ => {
+                self.held_write = None;
+                self.periph_write(addr, v);
+                self.volatile = true;
+                self.touch();
+                true
+            }
+        }
+    }
+
     fn periph_write(&mut self, addr: u32, v: u32) {
         let off = addr - PERIPH_BASE;
         let now = self.now;
@@ -795,6 +816,7 @@ impl<B: Board> Bus for System<B> {
             if let Some((n, true)) = fifo_reg(addr) {
                 let n = n as usize;
                 if !self.wait_until(|s| !s.ports[n].out_full(), Blocked::OutputFull(n as u8)) {
+                    self.held_write = Some((addr, value));
                     return Ok(());
                 }
             }
