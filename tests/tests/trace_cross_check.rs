@@ -108,14 +108,27 @@ fn report_instruction_count_and_chip_statistics_agree() {
         let sum: u64 = inv.iter().map(|i| i.service()).sum();
         assert_eq!(s.service.sum, sum, "{stem}");
 
-        // The same run without a trace: nothing changes. (Not compared with fast-forward
-        // off: in this one-slice run the untraced chip then never accepts the first IIOF1
-        // although `acceptable_interrupt()` says vector 4 at the end — a CPU/chip issue
-        // that predates the traces, reported in STATUS.md.)
+        // The same run without a trace: nothing changes (fast-forward off: see
+        // `fast_forward_off_gives_the_same_run`).
         let (plain, _) = run(&coff, None, true);
         assert_eq!(plain.cycles, traced.cycles, "{stem}");
         assert_eq!(plain.memory, traced.memory, "{stem}");
         assert_eq!(plain.stats, traced.stats, "{stem}");
+    }
+}
+
+/// Fast-forward off and on: the same cycles, memory and ISR statistics for a whole
+/// one-slice run of each kernel (the chip's idle skipping is exact).
+#[test]
+fn fast_forward_off_gives_the_same_run() {
+    for (stem, src, cmd) in KERNELS {
+        let coff = build(stem, src, cmd);
+        let (on, _) = run(&coff, None, true);
+        let (off, _) = run(&coff, None, false);
+        assert!(on.stats.service.n > 300, "{stem}: {} ISRs", on.stats.service.n);
+        assert_eq!(off.memory, on.memory, "{stem} memory");
+        assert_eq!(off.stats, on.stats, "{stem}");
+        assert_eq!(off.cycles, on.cycles, "{stem}");
     }
 }
 

@@ -759,13 +759,16 @@ impl<B: Board> System<B> {
     // ------------------------------------------------------------------ the CPU's view
 
     fn board_read(&mut self, addr: u32, kind: AccessKind) -> Result<u32, BusError> {
-        if !self.board.is_plain(addr) {
+        let device = !self.board.is_plain(addr);
+        if device {
             self.volatile = true;
         }
         let a = ExtAccess { cycle: self.now, addr, kind, bus: ExtBus::of(addr) };
         // Wait states were reported by `access_timing` (the pipeline places them).
         let r = self.board.read(&a)?;
-        if self.sample_pins() {
+        // A device access may have (re)scheduled the board's own events (a read that
+        // resets a module, a start-conversion): the slice's deadline is stale.
+        if self.sample_pins() || device {
             self.touch();
         }
         Ok(r.value)
@@ -829,7 +832,8 @@ impl<B: Board> Bus for System<B> {
         }
         let a = ExtAccess { cycle: self.now, addr, kind: AccessKind::Write, bus: ExtBus::of(addr) };
         self.board.write(&a, value)?;
-        if self.sample_pins() {
+        // As in `board_read`: a device write may schedule board events (AMELIA start).
+        if self.sample_pins() || !self.board.is_plain(addr) {
             self.touch();
         }
         Ok(())
@@ -842,9 +846,9 @@ impl<B: Board> Bus for System<B> {
         }
         let a = ExtAccess { cycle: self.now, addr, kind: AccessKind::Iack, bus: ExtBus::of(addr) };
         self.board.iack(&a)?;
-        if self.sample_pins() {
-            self.touch();
-        }
+        // IACK is a device cycle (it may acknowledge a board interrupt): end the slice.
+        self.sample_pins();
+        self.touch();
         Ok(())
     }
 
