@@ -173,3 +173,47 @@ fn same_with_fast_reader_and_without_fast_forward() {
         assert_eq!(w[1].0 - w[0].0, COMM_WORD_CYCLES, "link rate");
     }
 }
+
+/// The same transfer traced: the trace's comm-port words on port 1 are exactly the words
+/// the reader received (count word by the CPU, then the 3000 the DMA moved), each sent
+/// over the link no later than the reader took it, and its DMA words are channel 1's 3000 memory → port-1 FIFO moves in order.
+#[test]
+fn traced_send_msg_shows_every_comm_and_dma_word() {
+    use c40_traces::{Dir, Event, Shared, Tracer, VecSink};
+    let k = 40;
+    let (log, t_plain, _, _, _) = run(k, true);
+    let coff = build();
+    let buf = c40_loader::exec::symbol_address(&coff, "buf").unwrap().1;
+    let mut chip = c40_loader::exec::load_chip(&coff).unwrap();
+    for i in 0..3000 {
+        chip.poke(buf + i, 0x5000_0000 + i);
+    }
+    let traced_log = Rc::new(RefCell::new(Log::default()));
+    chip.attach_link(1, Box::new(SlowReader { k, fifo: VecDeque::new(), next: None, log: traced_log.clone() }));
+    let sink = Shared::new(VecSink::default());
+    chip.attach_trace(c40_emulator::chip::observe::ChipTrace::new(Tracer::new().with(sink.clone())));
+    assert!(matches!(chip.run_until(100_000_000), Stop::Halt { .. }));
+    assert_eq!(chip.cycles(), t_plain, "tracing changes no cycle");
+    // the FIFOs drain after the halt (as in `run`); a zero-length run emits what they moved
+    chip.sys.run_events(t_plain + 20 * k + 100);
+    chip.run_until(chip.cycles());
+    drop(chip.detach_trace());
+    let events = std::mem::take(&mut sink.0.borrow_mut().0);
+    let comm: Vec<(u64, u32)> = events
+        .iter()
+        .filter_map(|e| match e {
+            Event::Comm(c) if c.port == 1 && c.dir == Dir::Write => Some((c.cycle, c.value)),
+            _ => None,
+        })
+        .collect();
+    let got = &log.borrow().got;
+    assert_eq!(comm.len(), got.len());
+    for (i, (c, g)) in comm.iter().zip(got).enumerate() {
+        assert!(c.1 == g.1 && c.0 <= g.0, "word {i}: sent {c:?}, read {g:?}");
+    }
+    let dma: Vec<_> = events.iter().filter_map(|e| if let Event::DmaWord(d) = e { Some(*d) } else { None }).collect();
+    assert_eq!(dma.len(), 3000);
+    for (i, d) in dma.iter().enumerate() {
+        assert_eq!((d.channel, d.src, d.dst, d.value), (1, buf + i as u32, 0x0010_0052, 0x5000_0000 + i as u32), "word {i}");
+    }
+}

@@ -138,8 +138,9 @@ impl CommPort {
         }
     }
 
-    /// The scheduled activity completes at `now`.
-    pub fn complete(&mut self, link: Option<&mut (dyn CommLink + 'static)>, now: u64) {
+    /// The scheduled activity completes at `now`; returns the word it moved, if any
+    /// (`true` = sent out over the link).
+    pub fn complete(&mut self, link: Option<&mut (dyn CommLink + 'static)>, now: u64) -> Option<(bool, u32)> {
         let a = std::mem::replace(&mut self.activity, Activity::Idle);
         match a {
             Activity::Sending(w) => {
@@ -147,16 +148,24 @@ impl CommPort {
                 if let Some(l) = link {
                     l.deliver(now, w);
                 }
+                Some((true, w))
             }
             Activity::Receiving(w) => {
                 if let Some(l) = link {
                     l.sent(now);
                 }
                 self.inp.push_back(w);
+                Some((false, w))
             }
-            Activity::TokenOut => self.holds_token = false,
-            Activity::TokenIn => self.holds_token = true,
-            Activity::Idle => {}
+            Activity::TokenOut => {
+                self.holds_token = false;
+                None
+            }
+            Activity::TokenIn => {
+                self.holds_token = true;
+                None
+            }
+            Activity::Idle => None,
         }
     }
 }

@@ -32,7 +32,8 @@ use crate::bus::{AccessKind, Bus};
 use crate::cpu::timing::{RuleId, N_RULES};
 use crate::cpu::StepEvent;
 use crate::regs::num;
-use c40_traces::{Dir, Dsplink, Event, Instr, IrqTaken, Pin, PinChange, RegWrites, Reti, StallCause, Trace, Tracer};
+use super::system::Logged;
+use c40_traces::{CommWord, Dir, DmaWord, Dsplink, Event, Instr, IrqTaken, Pin, PinChange, RegWrites, Reti, StallCause, Trace, Tracer};
 
 /// Count, min, max and sum of a cycle quantity.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -211,6 +212,7 @@ impl<B: Board> C40<B> {
     /// Detach the trace (finish its sinks with `tracer.finish()`).
     pub fn detach_trace(&mut self) -> Option<ChipTrace> {
         self.sys.log_pins = false;
+        self.sys.word_log = Vec::new();
         self.trace.take().map(|b| *b)
     }
 
@@ -378,7 +380,7 @@ impl<B: Board> C40<B> {
                     }
                 }
             }
-            if self.sys.pin_log_n > 0 {
+            if self.sys.pin_log_n > 0 || !self.sys.word_log.is_empty() {
                 flush_pins(trace.as_deref_mut(), &mut self.sys);
             }
             if self.cpu.r[num::IIF as usize] != iif
@@ -405,7 +407,22 @@ impl<B: Board> C40<B> {
 
 fn flush_pins<B: Board>(t: Option<&mut ChipTrace>, sys: &mut super::System<B>) {
     let n = std::mem::take(&mut sys.pin_log_n) as usize;
-    let Some(t) = t else { return };
+    let Some(t) = t else {
+        sys.word_log.clear();
+        return;
+    };
+    for &(cycle, w) in &sys.word_log {
+        match w {
+            Logged::Comm { port, out, value } => {
+                let dir = if out { Dir::Write } else { Dir::Read };
+                t.tracer.emit(&Event::Comm(CommWord { cycle, port, dir, value }));
+            }
+            Logged::Dma { channel, src, dst, value } => {
+                t.tracer.emit(&Event::DmaWord(DmaWord { cycle, channel, src, dst, value }));
+            }
+        }
+    }
+    sys.word_log.clear();
     let mut prev = t.pins.unwrap_or(sys.pins | (sys.nmi_pin as u8) << 4);
     for &(cycle, now) in &sys.pin_log[..n] {
         let changed = prev ^ now;

@@ -27,6 +27,15 @@ use super::timer::Timer;
 use crate::bus::{AccessTiming, Bus, BusError, Port};
 use crate::cpu::hooks::Clocked;
 
+/// A word the trace should see (see `System::word_log`).
+#[derive(Clone, Copy, Debug)]
+pub(crate) enum Logged {
+    /// Comm port `port` sent (`out`) or received a word over its link.
+    Comm { port: u8, out: bool, value: u32 },
+    /// DMA channel `channel` moved `value` from `src` to `dst`.
+    Dma { channel: u8, src: u32, dst: u32, value: u32 },
+}
+
 /// On-chip RAM: block 0 at 0x2FF800, block 1 at 0x2FFC00, 1K words each.
 pub const RAM_BASE: u32 = 0x002F_F800;
 pub const RAM_WORDS: usize = 2048;
@@ -88,6 +97,9 @@ pub struct System<B: Board> {
     pub(crate) log_pins: bool,
     pub(crate) pin_log: [(u64, u8); PIN_LOG],
     pub(crate) pin_log_n: u8,
+    /// Comm-port and DMA words moved while a trace listens (`log_pins`), in order, for the
+    /// chip to emit; empty (never allocated) otherwise.
+    pub(crate) word_log: Vec<(u64, Logged)>,
 }
 
 /// Pin changes logged between two flushes (one CPU step or one event batch); more are
@@ -145,6 +157,7 @@ impl<B: Board> System<B> {
             log_pins: false,
             pin_log: [(0, 0); PIN_LOG],
             pin_log_n: 0,
+            word_log: Vec::new(),
         }
     }
 
@@ -290,7 +303,10 @@ impl<B: Board> System<B> {
             Source::Port(n) => {
                 let n = n as usize;
                 let link = self.links[n].as_deref_mut();
-                self.ports[n].complete(link, now);
+                let moved = self.ports[n].complete(link, now);
+                if let (true, Some((out, value))) = (self.log_pins, moved) {
+                    self.word_log.push((now, Logged::Comm { port: n as u8, out, value }));
+                }
                 self.kick_port(n);
                 self.dma_kick_all();
             }
@@ -707,6 +723,11 @@ impl<B: Board> System<B> {
                         return;
                     }
                     self.engine(c, aux).busy = true;
+                    if self.log_pins {
+                        let r = &self.dma[c].regs;
+                        let src = if split && aux { 0x0010_0041 + 16 * port } else { r[dma::SRC].wrapping_sub(r[dma::SRC_IDX]) };
+                        self.word_log.push((self.now, Logged::Dma { channel: c as u8, src, dst: addr, value: v }));
+                    }
                     let d = self.dma_write(c, addr, v);
                     let ch = &mut self.dma[c];
                     if !split || aux {
