@@ -194,6 +194,8 @@ pub struct Dmcb {
     warnings: Warnings,
     dac: Vec<DacSample>,
     fault: Option<BoardFault>,
+    /// Conversions and lost samples for a listening trace (`None`: not tracing).
+    trace: Option<Vec<c40_traces::Event>>,
 }
 
 impl std::fmt::Debug for Dmcb {
@@ -233,6 +235,7 @@ impl Dmcb {
             last_interrupt: None,
             irq_log: None,
             counters: DmCounters::default(),
+            trace: None,
             warnings: Warnings::new(),
             dac: Vec::new(),
             fault: None,
@@ -354,6 +357,20 @@ impl Dmcb {
         s.first + (num / u128::from(MCLK1_HZ)) as u64
     }
 
+    /// Keep conversions and lost samples for a trace (on) or stop (off).
+    pub fn set_trace(&mut self, on: bool) {
+        self.trace = on.then(Vec::new);
+    }
+
+    /// Hand the kept trace events to `emit`, oldest first.
+    pub fn drain_trace(&mut self, emit: &mut dyn FnMut(&c40_traces::Event)) {
+        if let Some(t) = &mut self.trace {
+            for e in t.drain(..) {
+                emit(&e);
+            }
+        }
+    }
+
     /// Takes every sample due at or before `now`.
     pub fn advance(&mut self, now: u64) -> Result<(), BoardFault> {
         if let Some(f) = &self.fault {
@@ -389,6 +406,12 @@ impl Dmcb {
         };
         if self.unread {
             self.counters.lost += 1;
+            if let Some(t) = &mut self.trace {
+                t.push(c40_traces::Event::DmLost(c40_traces::DmLost { cycle, k: k.saturating_sub(1) }));
+            }
+        }
+        if let Some(t) = &mut self.trace {
+            t.push(c40_traces::Event::DmSample(c40_traces::DmSample { cycle, k, codes }));
         }
         self.latched = codes;
         self.unread = true;

@@ -301,6 +301,18 @@ impl<M: Board> Board for LabBoard<M> {
         !DspLink::contains(addr) && self.memory.is_plain(addr)
     }
 
+    fn set_trace(&mut self, on: bool) {
+        if let Some(d) = self.dsplink.dmcb_mut() {
+            d.set_trace(on);
+        }
+    }
+
+    fn drain_trace(&mut self, emit: &mut dyn FnMut(&c40_traces::Event)) {
+        if let Some(d) = self.dsplink.dmcb_mut() {
+            d.drain_trace(emit);
+        }
+    }
+
     fn peek(&self, addr: u32) -> Option<u32> {
         if DspLink::contains(addr) {
             return self.dsplink.maps(addr).then(|| self.dsplink.peek(addr));

@@ -132,3 +132,49 @@ fn fast_forward_off_gives_the_same_run() {
     }
 }
 
+
+/// The board's own events in a trace: one `DmSample` per conversion the Crystal DM made
+/// (consecutive sample numbers, the counter the board keeps), a `DmLost` per overwritten
+/// sample, and each traced sample's codes are what the ISR read at 0xB0000300/0xB0000304
+/// (the DSPLINK events of the same trace, codes in the upper half word).
+#[test]
+fn dm_samples_in_the_trace_match_the_board_and_the_isr_reads() {
+    use c40_traces::{Dir, Event, VecSink};
+    let (stem, src, cmd) = KERNELS[0];
+    let coff = build(stem, src, cmd);
+    let sink = Shared::new(VecSink::default());
+    let mut t = ChipTrace::new(Tracer::new().with(sink.clone()));
+    t.keep_fast_forward = true;
+    t.dsplink = Some(0xB000_0000..0xB000_0400);
+    let (_, mut target) = run(&coff, Some(t), true);
+    drop(target.chip_mut().detach_trace());
+    let dm = target.report().dm.unwrap();
+    let events = std::mem::take(&mut sink.0.borrow_mut().0);
+    let samples: Vec<_> = events.iter().filter_map(|e| if let Event::DmSample(s) = e { Some(*s) } else { None }).collect();
+    let lost = events.iter().filter(|e| matches!(e, Event::DmLost(_))).count() as u64;
+    assert!(samples.len() > 300);
+    assert_eq!(samples.len() as u64, dm.produced, "one event per conversion");
+    assert_eq!(lost, dm.lost);
+    for w in samples.windows(2) {
+        assert_eq!(w[1].k, w[0].k + 1);
+        assert!(w[1].cycle > w[0].cycle);
+    }
+    // The ISR's channel reads (ch0 at +0x300, ch1 at +0x304) return the latest sample.
+    let mut latest = None;
+    let mut checked = 0;
+    let mut ordered: Vec<&Event> = events.iter().collect();
+    ordered.sort_by_key(|e| e.cycle());
+    for e in ordered {
+        match e {
+            Event::DmSample(s) => latest = Some(s.codes),
+            Event::Dsplink(d) if d.dir == Dir::Read && (d.addr == 0xB000_0300 || d.addr == 0xB000_0304) => {
+                let codes = latest.expect("a channel read before any conversion");
+                let ch = if d.addr == 0xB000_0300 { 0 } else { 1 };
+                assert_eq!((d.value >> 16) as u16 as i16, codes[ch], "read at cycle {}", d.cycle);
+                checked += 1;
+            }
+            _ => {}
+        }
+    }
+    assert!(checked as u64 >= 2 * dm.read - 2, "{checked} reads checked, {} samples read", dm.read);
+}

@@ -109,6 +109,11 @@ pub trait Board {
     fn is_plain(&self, _addr: u32) -> bool {
         false
     }
+    /// A trace attached (`true`) or detached: the board may keep its own events (ADC
+    /// conversions, lost samples) for [`Board::drain_trace`]. Default: none.
+    fn set_trace(&mut self, _on: bool) {}
+    /// Hand the events kept since the last call to `emit`, oldest first.
+    fn drain_trace(&mut self, _emit: &mut dyn FnMut(&c40_traces::Event)) {}
     /// Read without side effects (debuggers, `--dump`); `None` if nothing is there.
     fn peek(&self, addr: u32) -> Option<u32>;
     /// Store without side effects (program loading); false if nothing is there.

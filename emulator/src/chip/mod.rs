@@ -233,7 +233,7 @@ impl<B: Board> C40<B> {
             self.cpu.advance_to(c);
         }
         self.update_irqs();
-        if self.sys.pin_log_n > 0 || !self.sys.word_log.is_empty() {
+        if self.trace.is_some() {
             self.flush_pins();
         }
     }

@@ -181,7 +181,7 @@ pub struct ChipTrace {
     /// such as the budget report alone).
     pub keep_fast_forward: bool,
     /// Addresses of the board's DSPLINK (the caller knows the board): CPU data accesses
-    /// there are reported as [`Dsplink`] events (`wait` = the instruction's bus stall).
+    /// there are reported as [`Dsplink`] events (`wait` = the access's wait states).
     pub dsplink: Option<std::ops::Range<u32>>,
     /// Pin levels last reported (bits 0–3 IIOF0–3, bit 4 NMI); `None` before the first.
     pins: Option<u8>,
@@ -204,6 +204,7 @@ impl<B: Board> C40<B> {
     pub fn attach_trace(&mut self, t: ChipTrace) {
         let mut t = t;
         self.sys.log_pins = true;
+        self.sys.board.set_trace(true);
         self.sys.pin_log_n = 0;
         t.pins = Some(self.sys.pins | (self.sys.nmi_pin as u8) << 4);
         self.trace = Some(Box::new(t));
@@ -213,6 +214,7 @@ impl<B: Board> C40<B> {
     pub fn detach_trace(&mut self) -> Option<ChipTrace> {
         self.sys.log_pins = false;
         self.sys.word_log = Vec::new();
+        self.sys.board.set_trace(false);
         self.trace.take().map(|b| *b)
     }
 
@@ -380,7 +382,7 @@ impl<B: Board> C40<B> {
                     }
                 }
             }
-            if self.sys.pin_log_n > 0 || !self.sys.word_log.is_empty() {
+            if trace.is_some() {
                 flush_pins(trace.as_deref_mut(), &mut self.sys);
             }
             if self.cpu.r[num::IIF as usize] != iif
@@ -411,6 +413,7 @@ fn flush_pins<B: Board>(t: Option<&mut ChipTrace>, sys: &mut super::System<B>) {
         sys.word_log.clear();
         return;
     };
+    sys.board.drain_trace(&mut |e| t.tracer.emit(e));
     for &(cycle, w) in &sys.word_log {
         match w {
             Logged::Comm { port, out, value } => {
