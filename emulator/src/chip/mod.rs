@@ -313,7 +313,7 @@ impl<B: Board> C40<B> {
                         return Stop::Limit;
                     }
                     None => {
-                        let n = fifo_port(self.sys.held_write);
+                        let n = self.sys.held_write.and_then(|(a, _)| system::fifo_reg(a)).map_or(0, |(n, _)| n);
                         return Stop::Blocked { pc: self.cpu.pc, why: Blocked::OutputFull(n) };
                     }
                 }
@@ -440,7 +440,3 @@ impl<B: Board> C40<B> {
     }
 }
 
-/// The comm port of a held FIFO write (output FIFO n at 0x100042 + 16·n).
-fn fifo_port(held: Option<(u32, u32)>) -> u8 {
-    held.map_or(0, |(a, _)| (a.wrapping_sub(0x0010_0042) / 16) as u8)
-}

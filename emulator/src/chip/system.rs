@@ -111,7 +111,7 @@ fn in_ram(addr: u32) -> bool {
 }
 
 /// Port n's input (`Some((n, false))`) or output (`Some((n, true))`) FIFO register.
-fn fifo_reg(addr: u32) -> Option<(u8, bool)> {
+pub(crate) fn fifo_reg(addr: u32) -> Option<(u8, bool)> {
     let off = addr.wrapping_sub(PERIPH_BASE);
     if (0x40..0xA0).contains(&off) {
         match off & 0xF {
