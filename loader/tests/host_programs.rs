@@ -288,6 +288,7 @@ fn csv_and_json() {
         emulated_cycles: Some(237_500_000),
         wall_s: Some(1.25),
         unmapped: None,
+        bench: None,
     };
     let files = host::write_outputs(
         &dir,

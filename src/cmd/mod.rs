@@ -11,6 +11,7 @@ pub mod link;
 pub mod objdump;
 pub mod observe;
 pub mod run;
+pub mod run_opts;
 
 /// The error every subcommand returns: a message for the user.
 pub type Error = Box<dyn std::error::Error>;

@@ -82,6 +82,21 @@ pub struct Args {
     /// Seed of the bench's random streams.
     #[arg(long)]
     pub seed: Option<u64>,
+    /// A JSON object merged over the `--bench` preset: any field of the bench (structure and
+    /// its modes, excitation and response points, `excitation.force_rms_n`, `.cutoff_hz`,
+    /// `.filter_order`, `sensors.accel_v_per_ms2`, `.force_v_per_n`, `.noise_rms_v`,
+    /// `.offset_v`, `.hum`, `oversample`, `start`). Unknown keys are errors.
+    #[arg(long, value_name = "FILE.json", conflicts_with = "input")]
+    pub bench_config: Option<PathBuf>,
+    /// Set one bench field after `--bench-config`, e.g. `sensors.force_v_per_n=0.1`,
+    /// `excitation.cutoff_hz=20`, `structure.modes.0.zeta=0.02` (repeatable).
+    #[arg(long, value_name = "KEY=VALUE", conflicts_with = "input")]
+    pub bench_set: Vec<String>,
+    /// The seed kernel's decimation counter (its `counter == 12` / `== 20` / `== 16`), with
+    /// its `fs` set to 4000/N to match: the effective sampling rate of §5.4's Table 5.1
+    /// (100, 200, 400 Hz: N = 40, 20, 10). Only for the embedded kernels.
+    #[arg(long, value_name = "N", conflicts_with = "file")]
+    pub decimate: Option<u32>,
     /// The system configuration file NetAPI reads (default: the seed's, App. B). The host
     /// programs open its processor CPU_A. `--board` is the same switch (the name).
     #[arg(long, visible_alias = "board", value_name = "FILE")]
@@ -175,6 +190,24 @@ fn seed_kernel(name: &str) -> Result<&'static Seed, super::Error> {
     SEEDS.iter().find(|s| s.name == n).ok_or_else(|| {
         format!("run: unknown kernel `{name}` (sdof, ddof, ddof-printed, ddoff)").into()
     })
+}
+
+/// The seed kernel's C text, with `--decimate` applied.
+fn kernel_source(s: &Seed, decimate: Option<u32>) -> Result<String, super::Error> {
+    match decimate {
+        None => Ok(s.src.to_string()),
+        Some(n) => Ok(super::run_opts::decimate(s.src, &format!("{}.C", s.file), n, s.program.spec().adc_rate_hz)
+            .map_err(|e| format!("run: {e}"))?),
+    }
+}
+
+/// The host's time axis: the program's, with `--decimate`'s counter.
+fn time_axis(program: Program, decimate: Option<u32>) -> TimeAxis {
+    let mut axis = TimeAxis::for_program(program);
+    if let Some(n) = decimate {
+        axis.samples_per_point = n * program.spec().keep_every;
+    }
+    axis
 }
 
 fn bench_of(name: &str) -> Result<BenchConfig, super::Error> {
@@ -278,7 +311,8 @@ pub fn run(a: Args) -> Result<(), super::Error> {
         }
         None => {
             let s = seed_kernel(a.kernel.as_deref().unwrap_or("sdof"))?;
-            let out = cc::build(s.src, &format!("{}.C", s.file), s.cmd, &format!("{}.CMD", s.file), &BuildOptions::default())
+            let src = kernel_source(s, a.decimate)?;
+            let out = cc::build(&src, &format!("{}.C", s.file), s.cmd, &format!("{}.CMD", s.file), &BuildOptions::default())
                 .map_err(|e| format!("run: building the embedded {} kernel: {e}", s.file))?;
             (out.coff, format!("{}.OUT", s.file), s.program, format!("embedded {}.C", s.file))
         }
@@ -293,6 +327,13 @@ pub fn run(a: Args) -> Result<(), super::Error> {
     if let Some(s) = a.seed {
         bench.seed = s;
     }
+    let mut bench = super::run_opts::configure_bench(bench, a.bench_config.as_deref(), &a.bench_set)
+        .map_err(|e| format!("run: {e}"))?;
+    let mut axis = time_axis(program, a.decimate);
+    let bench_facts = match &a.input {
+        Some(_) => None,
+        None => Some(super::run_opts::bench_facts(&bench, &a.bench, axis.point_rate_hz()).map_err(|e| format!("run: {e}"))?),
+    };
     let mut input_frames = None;
     if let Some(f) = &a.input {
         let mut rec = InputRecording::new(f);
@@ -315,7 +356,7 @@ pub fn run(a: Args) -> Result<(), super::Error> {
     }
     let mut target = LabTarget::new(cfg, bench);
     target.set_fast_forward(!a.no_fast_forward);
-    let bar = progress_bar(&a, program, a.adc_lag.unwrap_or(1.0));
+    let bar = progress_bar(&a, &axis, program, a.adc_lag.unwrap_or(1.0));
     if let Some(b) = &bar {
         let b = b.clone();
         target.set_progress(move |cycles| {
@@ -327,10 +368,13 @@ pub fn run(a: Args) -> Result<(), super::Error> {
         });
     }
     let source = match &a.file {
-        None => seed_kernel(a.kernel.as_deref().unwrap_or("sdof")).ok().map(|s| (s.src, format!("{}.C", s.file))),
+        None => match seed_kernel(a.kernel.as_deref().unwrap_or("sdof")) {
+            Ok(s) => Some((kernel_source(s, a.decimate)?, format!("{}.C", s.file))),
+            Err(_) => None,
+        },
         Some(_) => None,
     };
-    let source = source.as_ref().map(|(s, f)| (*s, f.as_str()));
+    let source = source.as_ref().map(|(s, f)| (s.as_str(), f.as_str()));
     let (trace, observers) = super::observe::build(&a.observe, &coff, source).map_err(|e| format!("run: {e}"))?;
     if let Some(t) = trace {
         target.chip_mut().attach_trace(t);
@@ -367,7 +411,6 @@ pub fn run(a: Args) -> Result<(), super::Error> {
     let board_counters = report.dm.map(|d| c40_traces::BoardCounters { samples: d.produced, late: d.unacknowledged, lost: d.lost });
     let budget = super::observe::finish(target.chip_mut(), &observers, board_counters).map_err(|e| format!("run: {e}"))?;
     let dm = target.chip().board().dm();
-    let mut axis = TimeAxis::for_program(program);
     if let Some(first) = dm.and_then(|d| d.first_sample_cycle()) {
         axis.first_sample_s = first as f64 / H1_HZ - 1.0 / axis.adc_rate_hz;
     }
@@ -390,6 +433,7 @@ pub fn run(a: Args) -> Result<(), super::Error> {
             reads: report.unmapped.reads,
             writes: report.unmapped.writes,
         }),
+        bench: bench_facts.clone(),
     };
     let spec = program.spec();
     let average_from = spec.buf_size - spec.buf_size / 10;
@@ -417,6 +461,24 @@ pub fn run(a: Args) -> Result<(), super::Error> {
         };
         writeln!(o, "mode {}      final: {}", m.mode, f(&m.last))?;
         writeln!(o, "            mean of last 10 % (points {}..{}): {}", sum.average_window.from_index, sum.average_window.to_index, f(&m.average))?;
+        let a_last = m.last.modal_constant.map_or("-".into(), |v| format!("{v:.4}"));
+        let a_avg = m.average.modal_constant.map_or("-".into(), |v| format!("{v:.4}"));
+        writeln!(o, "            modal constant: final {a_last}, mean of last 10 % {a_avg} (V/V)")?;
+    }
+    if let Some(b) = &bench_facts {
+        for (i, m) in b.modes.iter().enumerate() {
+            writeln!(
+                o,
+                "bench {}     f = {:.4} Hz (bilinear at {:.2} Hz: {}), ζ = {:.5}, modal constant {:.4} 1/kg = {:.4} V/V",
+                i + 1,
+                m.f_hz,
+                axis.point_rate_hz(),
+                m.f_warped_hz.map_or("above Nyquist, aliased".to_string(), |w| format!("{w:.4} Hz")),
+                m.zeta,
+                m.modal_constant_per_kg,
+                m.modal_constant_v_per_v
+            )?;
+        }
     }
     if let Some(d) = report.dm {
         writeln!(
@@ -453,12 +515,11 @@ pub fn run(a: Args) -> Result<(), super::Error> {
 /// `--no-progress` is not given. Its length is the emulated time a seed kernel needs:
 /// the calibration delay plus BUF_SIZE stored points (a FILE kernel may take longer; the bar
 /// then stays full).
-fn progress_bar(a: &Args, program: Program, lag_s: f64) -> Option<indicatif::ProgressBar> {
+fn progress_bar(a: &Args, axis: &TimeAxis, program: Program, lag_s: f64) -> Option<indicatif::ProgressBar> {
     use std::io::IsTerminal;
     if a.no_progress || !std::io::stderr().is_terminal() {
         return None;
     }
-    let axis = TimeAxis::for_program(program);
     let points = program.spec().buf_size as f64;
     let expect_s = lag_s + points * axis.samples_per_point as f64 / axis.adc_rate_hz;
     let bar = indicatif::ProgressBar::with_draw_target(

@@ -126,6 +126,42 @@ pub struct RunFacts {
     /// caller does not say).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub unmapped: Option<UnmappedAccesses>,
+    /// What the simulated bench says the kernel should find (omitted for recorded input,
+    /// whose truth is unknown).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub bench: Option<BenchFacts>,
+}
+
+/// The simulated bench's own modal parameters, to compare the identified ones with.
+#[derive(Debug, Clone, Default, PartialEq, Serialize)]
+pub struct BenchFacts {
+    /// The `--bench` preset.
+    pub bench: String,
+    pub excitation_point: u8,
+    pub response_point: u8,
+    pub seed: u64,
+    /// Channel 0 (response) sensitivity, V per m/s².
+    pub accel_v_per_ms2: f64,
+    /// Channel 1 (excitation) sensitivity, V per N.
+    pub force_v_per_n: f64,
+    pub modes: Vec<ExpectedMode>,
+}
+
+/// One mode of the bench between its excitation and response point.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize)]
+pub struct ExpectedMode {
+    /// Natural frequency of the structure (Hz).
+    pub f_hz: f64,
+    pub zeta: f64,
+    /// ᵢA_pq = ᵢφ_p ᵢφ_q (1/kg), eq. 2.2.
+    pub modal_constant_per_kg: f64,
+    /// The same in the kernel's units (response volts per excitation volt): what its
+    /// modal-constant array should approach.
+    pub modal_constant_v_per_v: f64,
+    /// Where the kernel's bilinear model puts the frequency at its point rate:
+    /// 2·fs·tan(π f/fs)/(2π) (§5.4's warping); `None` at or above the point rate's Nyquist
+    /// frequency, which the model cannot represent (the mode aliases).
+    pub f_warped_hz: Option<f64>,
 }
 
 /// Accesses to addresses where nothing is mapped, under `c40emu run --unmapped`.

@@ -1,0 +1,201 @@
+//! `c40emu run`'s bench and kernel options: `--bench-config FILE.json`, `--bench-set
+//! KEY=VALUE`, `--decimate N`, and the bench's own modal parameters for the summary.
+//!
+//! The bench is plain serde data ([`BenchConfig`]); the options edit its JSON form, so every
+//! field the library has is reachable without a switch per field, and a misspelt key is an
+//! error that names it rather than a silently ignored setting.
+
+use std::path::Path;
+
+use c40_loader::host::output::{BenchFacts, ExpectedMode};
+use c40_peripherals::bench::BenchConfig;
+use serde_json::Value;
+
+/// Applies `--bench-config FILE` (a partial JSON object merged over the `--bench` preset),
+/// then each `--bench-set KEY=VALUE` in order.
+pub fn configure_bench(mut bench: BenchConfig, file: Option<&Path>, sets: &[String]) -> Result<BenchConfig, String> {
+    if file.is_none() && sets.is_empty() {
+        return Ok(bench);
+    }
+    let mut v = serde_json::to_value(&bench).map_err(|e| format!("bench: {e}"))?;
+    if let Some(p) = file {
+        let text = std::fs::read_to_string(p).map_err(|e| format!("--bench-config {}: {e}", p.display()))?;
+        let patch: Value = serde_json::from_str(&text)
+            .map_err(|e| format!("--bench-config {}:{}:{}: {e}", p.display(), e.line(), e.column()))?;
+        merge(&mut v, &patch, "").map_err(|e| format!("--bench-config {}: {e}", p.display()))?;
+    }
+    for s in sets {
+        set_path(&mut v, s).map_err(|e| format!("--bench-set {s}: {e}"))?;
+    }
+    bench = serde_json::from_value(v).map_err(|e| format!("bench options: {e}"))?;
+    if bench.input.is_some() || bench.record_csv.is_some() || bench.record_wav.is_some() {
+        // Those have their own switches (--input, --record-adc), which check the files.
+        return Err("bench options: use --input / --record-adc for recordings, not the bench config".into());
+    }
+    Ok(bench)
+}
+
+/// Deep merge of `patch` into `base`; every key of `patch` must exist in `base` (the
+/// serialized config has every field), except inside a list (replaced whole) or where
+/// `base` is null (an unset option).
+fn merge(base: &mut Value, patch: &Value, at: &str) -> Result<(), String> {
+    match (base, patch) {
+        (Value::Object(b), Value::Object(p)) => {
+            // A different structure kind brings its own fields: replace, don't merge.
+            if p.get("kind").is_some_and(|k| Some(k) != b.get("kind")) {
+                *b = p.clone();
+                return Ok(());
+            }
+            for (k, pv) in p {
+                let key = if at.is_empty() { k.clone() } else { format!("{at}.{k}") };
+                match b.get_mut(k) {
+                    Some(bv) => merge(bv, pv, &key)?,
+                    None => return Err(format!("unknown key `{key}` (known here: {})", keys(b))),
+                }
+            }
+            Ok(())
+        }
+        (b, p) => {
+            *b = p.clone();
+            Ok(())
+        }
+    }
+}
+
+fn keys(m: &serde_json::Map<String, Value>) -> String {
+    m.keys().map(String::as_str).collect::<Vec<_>>().join(", ")
+}
+
+/// `a.b.0.c=VALUE`: VALUE is read as JSON (number, true/false, null, a quoted string, a
+/// list or an object), else taken as a plain string (`structure.kind=sdof`).
+fn set_path(v: &mut Value, spec: &str) -> Result<(), String> {
+    let (path, raw) = spec.split_once('=').ok_or("expected KEY=VALUE, e.g. sensors.force_v_per_n=0.1")?;
+    let path = path.trim();
+    if path.is_empty() {
+        return Err("empty key".into());
+    }
+    let raw = raw.trim();
+    let value = serde_json::from_str::<Value>(raw).unwrap_or_else(|_| Value::String(raw.to_string()));
+    let mut cur = v;
+    let parts: Vec<&str> = path.split('.').collect();
+    for (i, part) in parts.iter().enumerate() {
+        let here = parts[..=i].join(".");
+        cur = match cur {
+            Value::Object(m) => {
+                if !m.contains_key(*part) {
+                    return Err(format!("unknown key `{here}` (known here: {})", keys(m)));
+                }
+                m.get_mut(*part).ok_or("unreachable")?
+            }
+            Value::Array(a) => {
+                let k: usize = part.parse().map_err(|_| format!("`{here}`: a list needs an index"))?;
+                let n = a.len();
+                a.get_mut(k).ok_or_else(|| format!("`{here}`: index {k} out of range (the list has {n})"))?
+            }
+            _ => return Err(format!("`{}` is not an object or a list", parts[..i].join("."))),
+        };
+    }
+    *cur = value;
+    Ok(())
+}
+
+/// `--decimate N` on a seed kernel's C text: its one decimation test `counter == D` becomes
+/// `counter == N`, and its `fs=` initializer (the effective rate the modal formulas use)
+/// becomes `4000/N`, as §5.4 describes ("selecting a desired counter value"; Table 5.1 ran
+/// 100, 200 and 400 Hz: N = 40, 20, 10). Line numbers are unchanged, so traces still point
+/// at the printed lines.
+pub fn decimate(src: &str, file: &str, n: u32, adc_rate_hz: f64) -> Result<String, String> {
+    if !(1..=4000).contains(&n) {
+        return Err(format!("--decimate {n}: must be 1..=4000"));
+    }
+    let one = |pat: &str| -> Result<usize, String> {
+        let hits: Vec<usize> = src.match_indices(pat).map(|(i, _)| i).collect();
+        match hits.as_slice() {
+            [i] => Ok(*i),
+            [] => Err(format!("--decimate: {file} has no `{pat}`")),
+            _ => Err(format!("--decimate: {file} has {} `{pat}`; which one is the decimation is unclear", hits.len())),
+        }
+    };
+    let c = one("if(counter == ")? + "if(counter == ".len();
+    let c_end = c + src[c..].find(')').ok_or_else(|| format!("--decimate: {file}: unclosed `if(counter ==`"))?;
+    let f = one(", fs=")? + ", fs=".len();
+    let f_end = f + src[f..].find(';').ok_or_else(|| format!("--decimate: {file}: `fs=` without `;`"))?;
+    let fs = adc_rate_hz / f64::from(n);
+    let (first, second) = if c < f { ((c, c_end, n.to_string()), (f, f_end, fmt_fs(fs))) } else { ((f, f_end, fmt_fs(fs)), (c, c_end, n.to_string())) };
+    let mut out = String::with_capacity(src.len() + 16);
+    out.push_str(&src[..first.0]);
+    out.push_str(&first.2);
+    out.push_str(&src[first.1..second.0]);
+    out.push_str(&second.2);
+    out.push_str(&src[second.1..]);
+    Ok(out)
+}
+
+/// The printed kernels write fs with two decimals (333.33) or none (200).
+fn fmt_fs(fs: f64) -> String {
+    if fs.fract() == 0.0 {
+        format!("{fs:.0}")
+    } else {
+        format!("{fs:.2}")
+    }
+}
+
+/// What the bench itself says the kernel should find: every mode between the excitation and
+/// the response point, with the modal constant also in the kernel's units (volts of the
+/// response channel per volt of the excitation channel: `TY`, `TU` of App. B) and the
+/// frequency the bilinear model reports at the kernel's point rate, 2·fs·tan(π f/fs)/(2π)
+/// (§5.4's warping).
+pub fn bench_facts(bench: &BenchConfig, name: &str, point_rate_hz: f64) -> Result<BenchFacts, String> {
+    let modes = bench.modal_parameters().map_err(|e| format!("bench: {e}"))?;
+    let (q, p) = bench.points();
+    let volts_per_volt = bench.sensors.accel_v_per_ms2 / bench.sensors.force_v_per_n;
+    Ok(BenchFacts {
+        bench: name.to_string(),
+        excitation_point: q,
+        response_point: p,
+        seed: bench.seed,
+        accel_v_per_ms2: bench.sensors.accel_v_per_ms2,
+        force_v_per_n: bench.sensors.force_v_per_n,
+        modes: modes
+            .iter()
+            .map(|m| ExpectedMode {
+                f_hz: m.freq_hz,
+                zeta: m.zeta,
+                modal_constant_per_kg: m.modal_constant,
+                modal_constant_v_per_v: m.modal_constant * volts_per_volt,
+                f_warped_hz: (m.freq_hz < point_rate_hz / 2.0).then(|| {
+                    (point_rate_hz / std::f64::consts::PI) * (std::f64::consts::PI * m.freq_hz / point_rate_hz).tan()
+                }),
+            })
+            .collect(),
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn bench_set_reaches_nested_fields_and_rejects_typos() {
+        let b = configure_bench(BenchConfig::default(), None, &["sensors.force_v_per_n=0.1".into(), "excitation.cutoff_hz=20".into()]).unwrap();
+        assert_eq!(b.sensors.force_v_per_n, 0.1);
+        assert_eq!(b.excitation.cutoff_hz, Some(20.0));
+        let e = configure_bench(BenchConfig::default(), None, &["sensors.forc_v_per_n=0.1".into()]).unwrap_err();
+        assert!(e.contains("unknown key `sensors.forc_v_per_n`") && e.contains("force_v_per_n"), "{e}");
+        let e = configure_bench(BenchConfig::default(), None, &["sensors.force_v_per_n=abc".into()]).unwrap_err();
+        assert!(e.contains("bench options"), "{e}");
+        let b = configure_bench(BenchConfig::default(), None, &["structure.modes.0.zeta=0.02".into()]).unwrap();
+        assert!(b.modal_parameters().unwrap()[0].zeta == 0.02);
+    }
+
+    #[test]
+    fn decimate_patches_counter_and_fs_once() {
+        let src = "float alpha=0.01, fs=333.33;\nif(counter == 12){ x; }\n";
+        let out = decimate(src, "K.C", 40, 4000.0).unwrap();
+        assert_eq!(out, "float alpha=0.01, fs=100;\nif(counter == 40){ x; }\n");
+        let out = decimate(src, "K.C", 12, 4000.0).unwrap();
+        assert_eq!(out, src);
+        assert!(decimate("if(counter == 1){} if(counter == 2){} , fs=1;", "K.C", 3, 4000.0).unwrap_err().contains("2 `if(counter == `"));
+        assert!(decimate(src, "K.C", 0, 4000.0).is_err());
+    }
+}
