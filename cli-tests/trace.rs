@@ -221,13 +221,20 @@ fn ddof_budget_names_worst_invocation_and_shares() {
     let _ = std::fs::remove_dir_all(&d);
 }
 
+/// The seed run loses ≈ 326 samples, all while main sends its arrays under INT_DISABLE: no
+/// ISR runs then, so `--fail-over-budget` reports them and still exits 0. An ISR that
+/// spins 2000 loop iterations (≈ 27000 cycles) in each decimated invocation overruns the
+/// period: samples are lost while it runs, and the flag fails the run. (Spinning in every
+/// invocation starves main, which then never sees `index == BUF_SIZE`; the ISR writes past
+/// its arrays until the emulator faults on an unmapped address, as the real board would
+/// have crashed.)
 #[test]
 fn fail_over_budget_sets_the_exit_code() {
     let d = dir("fob");
     let p = |n: &str| d.join(n).display().to_string();
-    let o = c40emu(&["run", "--out", &p("out"), "--no-plots", "--fail-over-budget"]);
-    let out = String::from_utf8_lossy(&o.stdout).to_string();
-    // The board's counters (independent of the ISR measurement) decide here: samples lost.
+    let o = c40emu(&["run", "--out", &p("out"), "--no-plots", "--fail-over-budget", "--budget-report", &p("b.json")]);
+    let out = ok(&o);
+    // The board's counters (independent of the ISR measurement): samples were lost.
     let lost: u64 = out
         .lines()
         .find(|l| l.starts_with("ISR "))
@@ -235,8 +242,26 @@ fn fail_over_budget_sets_the_exit_code() {
         .and_then(|p| p.trim_end_matches(" lost").trim().parse().ok())
         .unwrap();
     assert!(lost > 0);
+    assert!(out.contains("budget      within budget") && out.contains(&format!("{lost} samples lost and")), "{out}");
+    let b: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(d.join("b.json")).unwrap()).unwrap();
+    assert_eq!(b["samples"]["lost"], lost);
+    assert_eq!(b["samples"]["lost_isr_idle"], lost);
+
+    // The slow ISR.
+    let src = std::fs::read_to_string(root().join("isr-kernel/kernels/C40SDOF.C")).unwrap();
+    let anchor = "index += 1;";
+    assert_eq!(src.matches(anchor).count(), 1);
+    let slow = src.replacen(anchor, &format!("{anchor} {{ volatile long i; for(i=0;i<2000;i++); }}"), 1);
+    std::fs::write(d.join("SLOW.C"), slow).unwrap();
+    let cmd = root().join("isr-kernel/cmd/C40SDOF.CMD");
+    ok(&c40emu(&["build", &p("SLOW.C"), "--cmd", &cmd.display().to_string(), "-o", &p("SLOW.OUT")]));
+    let o = c40emu(&["run", &p("SLOW.OUT"), "--kernel", "sdof", "--out", &p("slow"), "--no-plots", "--fail-over-budget", "--budget-report", &p("s.json")]);
     assert!(!o.status.success());
-    assert!(String::from_utf8_lossy(&o.stderr).contains("over budget"), "{}", String::from_utf8_lossy(&o.stderr));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("over budget") && err.contains("overran") && err.contains("samples lost while an ISR ran"), "{err}");
+    let b: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(d.join("s.json")).unwrap()).unwrap();
+    let (lost, idle) = (b["samples"]["lost"].as_u64().unwrap(), b["samples"]["lost_isr_idle"].as_u64().unwrap());
+    assert!(lost > 5_000 && idle < lost / 10, "lost {lost}, of which with no ISR running {idle}");
     let _ = std::fs::remove_dir_all(&d);
 }
 

@@ -411,7 +411,8 @@ impl Dmcb {
             }
         }
         if let Some(t) = &mut self.trace {
-            t.push(c40_traces::Event::DmSample(c40_traces::DmSample { cycle, k, codes }));
+            let late = self.int_status & INT_INPUT_FULL != 0;
+            t.push(c40_traces::Event::DmSample(c40_traces::DmSample { cycle, k, codes, late }));
         }
         self.latched = codes;
         self.unread = true;

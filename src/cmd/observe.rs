@@ -9,7 +9,8 @@
 //!   `isrs=N` (the first N ISR invocations) or `isrs=A..B` (invocations A..B, 0-based).
 //! - `--budget-report FILE` (repeatable): `.json`, `.txt` or `.svg` (see `c40_traces::budget`).
 //! - `--fail-over-budget`: exit non-zero when any invocation overruns the sample period
-//!   (or a sample is late or lost).
+//!   (or a sample is late or lost while an ISR ran). Samples lost while no ISR ran
+//!   (interrupts disabled by the program) are reported, not failed.
 
 use std::ops::Range;
 use std::path::PathBuf;
@@ -32,7 +33,7 @@ pub struct TraceArgs {
     #[arg(long = "budget-report", value_name = "FILE")]
     pub budget_report: Vec<PathBuf>,
     /// Exit non-zero when an ISR invocation overruns the sample period (or a sample is
-    /// late or lost).
+    /// late or lost while an ISR ran; those lost with interrupts disabled are only reported).
     #[arg(long)]
     pub fail_over_budget: bool,
 }
@@ -352,9 +353,12 @@ pub fn verdict(r: Option<&BudgetReport>, obs: &Observers, o: &mut dyn std::io::W
         )?;
     } else {
         writeln!(o, "budget      OVER BUDGET: {}", reasons.join("; "))?;
-        if obs.fail_over_budget {
-            return Err(format!("over budget (--fail-over-budget): {}", reasons.join("; ")).into());
-        }
+    }
+    if let Some(n) = r.idle_loss_note() {
+        writeln!(o, "            {n}")?;
+    }
+    if !reasons.is_empty() && obs.fail_over_budget {
+        return Err(format!("over budget (--fail-over-budget): {}", reasons.join("; ")).into());
     }
     Ok(())
 }

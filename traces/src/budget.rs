@@ -355,8 +355,25 @@ pub struct Samples {
     pub converted: u64,
     pub late: u64,
     pub lost: u64,
+    /// Of `late` and `lost`: those that happened while no ISR invocation was open (counted
+    /// from the DmSample/DmLost events). Not overruns: the program had interrupts disabled
+    /// or IIOF masked (the seed kernels' main loop sends its arrays under INT_DISABLE), or
+    /// its ISR returned without reading the sample.
+    pub late_isr_idle: u64,
+    pub lost_isr_idle: u64,
     /// "board" (counters passed in) or "events" (counted from DmSample/DmLost).
     pub source: &'static str,
+}
+
+impl Samples {
+    /// Late samples whose interrupt came while an ISR was still running.
+    pub fn late_in_isr(&self) -> u64 {
+        self.late.saturating_sub(self.late_isr_idle)
+    }
+    /// Lost samples overwritten while an ISR was still running.
+    pub fn lost_in_isr(&self) -> u64 {
+        self.lost.saturating_sub(self.lost_isr_idle)
+    }
 }
 
 /// The report. Every number is in the cycles named by `clock`.
@@ -445,6 +462,11 @@ pub struct BudgetCollector {
     overruns: [u64; 2],
     samples: u64,
     lost: u64,
+    late: u64,
+    lost_idle: u64,
+    late_idle: u64,
+    /// (taken, RETI) of the last outermost invocation that ended.
+    last_closed: Option<(u64, u64)>,
     instructions: u64,
     icycles: u64,
     isr_icycles: u64,
@@ -497,6 +519,10 @@ impl BudgetCollector {
             overruns: [0; 2],
             samples: 0,
             lost: 0,
+            late: 0,
+            lost_idle: 0,
+            late_idle: 0,
+            last_closed: None,
             instructions: 0,
             icycles: 0,
             isr_icycles: 0,
@@ -588,6 +614,9 @@ impl BudgetCollector {
 
     fn reti(&mut self, r: &Reti) {
         let Some(o) = self.stack.pop() else { return };
+        if self.stack.is_empty() {
+            self.last_closed = Some((o.taken, r.cycle));
+        }
         let first = o.first.unwrap_or(r.cycle);
         let inv = Invocation {
             n: o.n,
@@ -646,12 +675,16 @@ impl BudgetCollector {
                 converted: b.samples,
                 late: b.late,
                 lost: b.lost,
+                late_isr_idle: self.late_idle.min(b.late),
+                lost_isr_idle: self.lost_idle.min(b.lost),
                 source: "board",
             },
             None => Samples {
                 converted: self.samples,
-                late: 0,
+                late: self.late,
                 lost: self.lost,
+                late_isr_idle: self.late_idle,
+                lost_isr_idle: self.lost_idle,
                 source: "events",
             },
         };
@@ -803,6 +836,17 @@ impl BudgetCollector {
     }
 }
 
+impl BudgetCollector {
+    /// Was an ISR invocation running in cycle `c`? Board events can reach the collector
+    /// after the CPU events of the same slice, so the last closed invocation counts too.
+    fn isr_running_at(&self, c: u64) -> bool {
+        if self.stack.first().is_some_and(|o| o.taken <= c) {
+            return true;
+        }
+        self.last_closed.is_some_and(|(a, b)| a <= c && c < b)
+    }
+}
+
 /// Index of the range in `t` (sorted by start, half-open) containing `a`: the last range
 /// starting at or before `a`, if it extends past `a`.
 fn find(t: &[(u32, u32)], a: u32) -> Option<usize> {
@@ -837,8 +881,17 @@ impl Sink for BudgetCollector {
                 self.taken += 1;
             }
             Event::Reti(r) => self.reti(r),
-            Event::DmSample(_) => self.samples += 1,
-            Event::DmLost(_) => self.lost += 1,
+            Event::DmSample(d) => {
+                self.samples += 1;
+                if d.late {
+                    self.late += 1;
+                    self.late_idle += u64::from(!self.isr_running_at(d.cycle));
+                }
+            }
+            Event::DmLost(l) => {
+                self.lost += 1;
+                self.lost_idle += u64::from(!self.isr_running_at(l.cycle));
+            }
             _ => {}
         }
     }
@@ -865,13 +918,25 @@ impl BudgetReport {
                 self.response.max, self.period_cycles, -self.headroom_cycles
             ));
         }
-        if self.samples.late > 0 {
-            r.push(format!("{} late samples", self.samples.late));
+        if self.samples.late_in_isr() > 0 {
+            r.push(format!("{} samples late while an ISR ran", self.samples.late_in_isr()));
         }
-        if self.samples.lost > 0 {
-            r.push(format!("{} lost samples", self.samples.lost));
+        if self.samples.lost_in_isr() > 0 {
+            r.push(format!("{} samples lost while an ISR ran", self.samples.lost_in_isr()));
         }
         r
+    }
+
+    /// Samples late or lost while no ISR ran: not a budget overrun, but data the program
+    /// did not take (its interrupts were disabled or masked). `None` when there were none.
+    pub fn idle_loss_note(&self) -> Option<String> {
+        let (late, lost) = (self.samples.late_isr_idle, self.samples.lost_isr_idle);
+        (late > 0 || lost > 0).then(|| {
+            format!(
+                "{lost} samples lost and {late} late while no ISR was running (interrupts disabled \
+                 or masked by the program; not an overrun)"
+            )
+        })
     }
 
     /// The `--fail-over-budget` verdict: true when the run is over budget.
@@ -944,8 +1009,13 @@ impl BudgetReport {
         );
         let _ = writeln!(
             s,
-            "samples: converted {}, late {}, lost {} (from {})",
-            self.samples.converted, self.samples.late, self.samples.lost, self.samples.source
+            "samples: converted {}, late {}, lost {} (from {}); while no ISR ran: late {}, lost {}",
+            self.samples.converted,
+            self.samples.late,
+            self.samples.lost,
+            self.samples.source,
+            self.samples.late_isr_idle,
+            self.samples.lost_isr_idle
         );
         let h = &self.service_histogram;
         if !h.bins.is_empty() {
@@ -1073,6 +1143,9 @@ impl BudgetReport {
             let _ = writeln!(s, "verdict: within budget");
         } else {
             let _ = writeln!(s, "verdict: OVER BUDGET: {}", reasons.join("; "));
+        }
+        if let Some(n) = self.idle_loss_note() {
+            let _ = writeln!(s, "note: {n}");
         }
         s
     }

@@ -409,6 +409,10 @@ pub struct DmSample {
     pub k: u64,
     /// The two 16-bit ADC codes (two's complement, as the converter outputs them).
     pub codes: [i16; 2],
+    /// The previous sample's input-full status was still unacknowledged (its interrupt not
+    /// yet serviced) when this one completed.
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub late: bool,
 }
 
 /// Sample `k` was overwritten before the DSP read it (the input-full condition was still

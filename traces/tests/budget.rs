@@ -53,6 +53,7 @@ impl Gen {
             cycle: asserted,
             k: 0,
             codes: [0, 0],
+            late: false,
         }));
         self.v.push(Event::Pin(PinChange {
             cycle: asserted,
@@ -111,9 +112,13 @@ fn stream() -> Vec<Event> {
         g.seg(0x140, 0x40, 500, 2, 0, NO_RULE); // more c_int04: 1000
     });
     assert_eq!(g.c, 19764 + 6300);
+    // Sample 4 is overwritten at 26000 while that invocation still runs (a board event
+    // reaches the trace after the CPU events of its slice).
+    g.v.push(Event::DmLost(DmLost { cycle: 26000, k: 4 }));
     g.isr(26000, 70, filter);
     g.main_loop(28070, 10);
-    g.v.push(Event::DmLost(DmLost { cycle: 26000, k: 4 }));
+    // One lost while no ISR runs (main had interrupts disabled): not an overrun.
+    g.v.push(Event::DmLost(DmLost { cycle: 28075, k: 5 }));
     g.v
 }
 
@@ -241,8 +246,9 @@ fn numbers_by_hand() {
             r.samples.lost,
             r.samples.source
         ),
-        (5, 0, 1, "events")
+        (5, 0, 2, "events")
     );
+    assert_eq!((r.samples.lost_in_isr(), r.samples.lost_isr_idle), (1, 1));
 
     // the worst invocation and its function shares
     let w = r.worst.as_ref().unwrap();
@@ -327,6 +333,8 @@ fn numbers_by_hand() {
     assert!(r.fail_over_budget());
     let reasons = r.over_budget_reasons();
     assert_eq!(reasons.len(), 3, "{reasons:?}"); // overrun, negative headroom, lost sample
+    assert_eq!(reasons[2], "1 samples lost while an ISR ran");
+    assert!(r.idle_loss_note().unwrap().starts_with("1 samples lost and 0 late while no ISR was running"));
 }
 
 #[test]
@@ -353,7 +361,8 @@ fn board_counters_and_a_passing_budget() {
         late: 2,
         lost: 0,
     }));
-    assert_eq!(r.over_budget_reasons(), vec!["2 late samples".to_string()]);
+    // The board's late samples with no events saying when: counted as during an ISR.
+    assert_eq!(r.over_budget_reasons(), vec!["2 samples late while an ISR ran".to_string()]);
 }
 
 #[test]

@@ -169,6 +169,9 @@ impl<W: Write> TextSink<W> {
             }
             Event::DmSample(s) => {
                 let _ = write!(l, "; dm sample {} codes {} {}", s.k, s.codes[0], s.codes[1]);
+                if s.late {
+                    let _ = write!(l, " late");
+                }
             }
             Event::DmLost(s) => {
                 let _ = write!(l, "; dm lost sample {}", s.k);

@@ -37,6 +37,7 @@ pub fn stream() -> Vec<Event> {
         cycle: 104,
         k: 0,
         codes: [-1234, 567],
+        late: false,
     }));
     v.push(Event::Pin(PinChange {
         cycle: 104,
