@@ -523,3 +523,25 @@ fn json_wall_time_only_on_request() {
     b["run"]["wall_s"] = serde_json::Value::Null;
     assert_eq!(a, b);
 }
+
+/// A recording shorter than the run: by default the run stops naming the sample it ran
+/// out at; `--input-end zero` plays 0 V from there and says how many samples were zero.
+#[test]
+fn short_recording_stops_or_plays_zero() {
+    let d = temp_dir("short");
+    let (code, so, se) = run_in(&d, "a", &["--record-adc", "rec.csv"]);
+    assert_eq!(code, Some(0), "{so}\n{se}");
+    let rec = std::fs::read_to_string(d.join("rec.csv")).unwrap();
+    let short: String = rec.lines().take(30_001).map(|l| format!("{l}\n")).collect();
+    std::fs::write(d.join("short.csv"), short).unwrap();
+    let (code, _, se) = run_in(&d, "b", &["--input", "short.csv"]);
+    assert_ne!(code, Some(0));
+    assert!(se.contains("short.csv: the recording ends after 30000 samples, but the run asked for sample 30000"), "{se}");
+    let (code, so, se) = run_in(&d, "c", &["--input", "short.csv", "--input-end", "zero"]);
+    assert_eq!(code, Some(0), "{so}\n{se}");
+    let produced = rec.lines().count() as u64 - 1;
+    assert!(so.contains(&format!("--input ended after 30000 frames: the last {} samples were 0 V", produced - 30_000)), "{so}");
+    let (code, _, se) = run_in(&d, "e", &["--input-end", "zero"]);
+    assert_ne!(code, Some(0));
+    assert!(se.contains("--input"), "{se}");
+}

@@ -79,6 +79,11 @@ pub struct Args {
     /// from the DM rate anyway, one frame per DM sample (time-scaled).
     #[arg(long, requires = "input")]
     pub input_any_rate: bool,
+    /// With --input: what the DM reads once the recording is used up: `error` (stop the run,
+    /// naming the sample) or `zero` (0 V on both inputs; the run goes on and says how many
+    /// samples were zero).
+    #[arg(long, value_enum, default_value_t = InputEnd::Error, requires = "input")]
+    pub input_end: InputEnd,
     /// Seed of the bench's random streams.
     #[arg(long)]
     pub seed: Option<u64>,
@@ -137,6 +142,13 @@ pub struct Args {
     /// `--fail-over-budget`; see `cmd::observe`).
     #[command(flatten)]
     pub observe: super::observe::TraceArgs,
+}
+
+/// `--input-end`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum InputEnd {
+    Error,
+    Zero,
 }
 
 /// `--unmapped`.
@@ -338,6 +350,10 @@ pub fn run(a: Args) -> Result<(), super::Error> {
     if let Some(f) = &a.input {
         let mut rec = InputRecording::new(f);
         rec.allow_rate_mismatch = a.input_any_rate;
+        rec.on_end = match a.input_end {
+            InputEnd::Error => c40_peripherals::bench::EndOfRecording::Error,
+            InputEnd::Zero => c40_peripherals::bench::EndOfRecording::HoldZero,
+        };
         input_frames = Some(RecordingSource::check(&rec).map_err(|e| format!("run: --input {e}"))?);
         bench.input = Some(rec);
     }
@@ -494,6 +510,11 @@ pub fn run(a: Args) -> Result<(), super::Error> {
             "unmapped    {} reads (returned 0), {} writes (dropped)",
             report.unmapped.reads, report.unmapped.writes
         )?;
+    }
+    if let (Some(n), Some(d)) = (input_frames, report.dm) {
+        if d.produced > n as u64 {
+            writeln!(o, "warning     --input ended after {n} frames: the last {} samples were 0 V", d.produced - n as u64)?;
+        }
     }
     for w in report.warnings.entries() {
         writeln!(o, "warning     {w}")?;
