@@ -216,4 +216,8 @@ fn traced_send_msg_shows_every_comm_and_dma_word() {
     for (i, d) in dma.iter().enumerate() {
         assert_eq!((d.channel, d.src, d.dst, d.value), (1, buf + i as u32, 0x0010_0052, 0x5000_0000 + i as u32), "word {i}");
     }
+    // One transfer: channel 1 starts before its first word and stops at its last.
+    let st: Vec<_> = events.iter().filter_map(|e| if let Event::DmaState(d) = e { Some(*d) } else { None }).collect();
+    assert_eq!(st.iter().map(|d| (d.channel, d.active)).collect::<Vec<_>>(), [(1, true), (1, false)], "{st:?}");
+    assert!(st[0].cycle <= dma[0].cycle && st[1].cycle >= dma[2999].cycle, "{st:?}");
 }

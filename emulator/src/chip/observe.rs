@@ -33,7 +33,7 @@ use crate::cpu::timing::{RuleId, N_RULES};
 use crate::cpu::StepEvent;
 use crate::regs::num;
 use super::system::Logged;
-use c40_traces::{CommWord, Dir, DmaWord, Dsplink, Event, Instr, IrqTaken, Pin, PinChange, RegWrites, Reti, StallCause, Trace, Tracer};
+use c40_traces::{CommWord, Dir, DmaState, DmaWord, Dsplink, Event, Instr, IrqTaken, Pin, PinChange, RegWrites, Reti, StallCause, Trace, Tracer};
 
 /// Count, min, max and sum of a cycle quantity.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -205,6 +205,9 @@ impl<B: Board> C40<B> {
         let mut t = t;
         self.sys.log_pins = true;
         self.sys.board.set_trace(true);
+        // The trace starts from the channels' present state (a stop it never saw start
+        // would read as a lone edge).
+        self.sys.dma_active = (0..6).filter(|&c| self.sys.dma_is_active(c)).fold(0, |m, c| m | 1 << c);
         self.sys.pin_log_n = 0;
         t.pins = Some(self.sys.pins | (self.sys.nmi_pin as u8) << 4);
         self.trace = Some(Box::new(t));
@@ -422,6 +425,9 @@ fn flush_pins<B: Board>(t: Option<&mut ChipTrace>, sys: &mut super::System<B>) {
             }
             Logged::Dma { channel, src, dst, value } => {
                 t.tracer.emit(&Event::DmaWord(DmaWord { cycle, channel, src, dst, value }));
+            }
+            Logged::DmaState { channel, active } => {
+                t.tracer.emit(&Event::DmaState(DmaState { cycle, channel, active }));
             }
         }
     }

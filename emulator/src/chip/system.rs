@@ -34,6 +34,8 @@ pub(crate) enum Logged {
     Comm { port: u8, out: bool, value: u32 },
     /// DMA channel `channel` moved `value` from `src` to `dst`.
     Dma { channel: u8, src: u32, dst: u32, value: u32 },
+    /// DMA channel `channel` started (`active`) or finished/stopped a transfer.
+    DmaState { channel: u8, active: bool },
 }
 
 /// On-chip RAM: block 0 at 0x2FF800, block 1 at 0x2FFC00, 1K words each.
@@ -100,6 +102,8 @@ pub struct System<B: Board> {
     /// Comm-port and DMA words moved while a trace listens (`log_pins`), in order, for the
     /// chip to emit; empty (never allocated) otherwise.
     pub(crate) word_log: Vec<(u64, Logged)>,
+    /// Bit c: DMA channel c was active at the last look (kept while a trace listens).
+    pub(crate) dma_active: u8,
 }
 
 /// Pin changes logged between two flushes (one CPU step or one event batch); more are
@@ -158,6 +162,7 @@ impl<B: Board> System<B> {
             pin_log: [(0, 0); PIN_LOG],
             pin_log_n: 0,
             word_log: Vec::new(),
+            dma_active: 0,
         }
     }
 
@@ -511,7 +516,35 @@ impl<B: Board> System<B> {
         }
     }
 
+    /// Is channel `c` in a transfer: an engine (the primary, or in split mode the
+    /// auxiliary) started (START 11) and not idle (C4UG p.315's STATUS 11 "running", or
+    /// held inside or between words).
+    pub(crate) fn dma_is_active(&self, c: usize) -> bool {
+        let ch = &self.dma[c];
+        let ctl = ch.regs[dma::CTL];
+        let on = |e: &dma::Engine, aux: bool| dma::start(ctl, aux) == 3 && e.phase != Phase::Idle;
+        on(&ch.prim, false) || (ctl & dma::SPLIT != 0 && on(&ch.aux, true))
+    }
+
+    /// Logs a start or stop of channel `c` for a listening trace.
+    fn dma_note(&mut self, c: usize) {
+        if !self.log_pins {
+            return;
+        }
+        let active = self.dma_is_active(c);
+        let bit = 1u8 << c;
+        if active != (self.dma_active & bit != 0) {
+            self.dma_active ^= bit;
+            self.word_log.push((self.now, Logged::DmaState { channel: c as u8, active }));
+        }
+    }
+
     fn dma_control_write(&mut self, c: usize, v: u32) {
+        self.dma_control_write_regs(c, v);
+        self.dma_note(c);
+    }
+
+    fn dma_control_write_regs(&mut self, c: usize, v: u32) {
         let old = self.dma[c].regs[dma::CTL];
         let v = v & !dma::STATUS_BITS;
         self.dma[c].regs[dma::CTL] = v;
@@ -631,6 +664,11 @@ impl<B: Board> System<B> {
     /// Advance engine `aux` of channel `c` as far as it can go now: start the next access
     /// (scheduling its end) or stop to wait for a sync event / FIFO state.
     fn dma_step(&mut self, c: usize, aux: bool) {
+        self.dma_step_engine(c, aux);
+        self.dma_note(c);
+    }
+
+    fn dma_step_engine(&mut self, c: usize, aux: bool) {
         for _ in 0..16 {
             let ch = &self.dma[c];
             let e = if aux { ch.aux } else { ch.prim };
