@@ -162,12 +162,21 @@ fn replay_from_own_recording_gives_identical_kernel_output() {
     // Same lag: the replay's own recording is the original, cycle column included.
     assert!(same_file(&d.join("rec.csv"), &d.join("again.csv")));
 
-    // WAV, replayed 0.25 s earlier (--adc-lag 0.75 instead of the default 1 s).
+    // WAV, same lag.
     ok(run_in(&d, "c", &[&opts[..], &["--record-adc", "rec.wav"]].concat()));
-    ok(run_in(&d, "w", &["--set", "alpha=0.1", "--input", "rec.wav", "--adc-lag", "0.75"]));
+    ok(run_in(&d, "w", &["--set", "alpha=0.1", "--input", "rec.wav"]));
     for f in ["SDModPar.dat", "SDWeight.dat"] {
         assert!(same_file(&d.join("a").join(f), &d.join("c").join(f)), "{f}: recording to WAV changed the run");
         assert!(same_file(&d.join("c").join(f), &d.join("w").join(f)), "{f} differs after the WAV replay");
+    }
+    // Without calibration frames the ISR sees nothing before sample 0, so a replay with
+    // another lag (0.75 s instead of 1 s) gives the same kernel output. (With them, a
+    // shorter lag means fewer flat points: the output differs, by design.)
+    let silent = ["--adc-lag-frames", "none"];
+    ok(run_in(&d, "q", &[&opts[..], &silent[..], &["--record-adc", "quiet.wav"]].concat()));
+    ok(run_in(&d, "r", &[&["--set", "alpha=0.1", "--input", "quiet.wav", "--adc-lag", "0.75"][..], &silent[..]].concat()));
+    for f in ["SDModPar.dat", "SDWeight.dat"] {
+        assert!(same_file(&d.join("q").join(f), &d.join("r").join(f)), "{f} differs after the WAV replay with another lag");
     }
 
     // The `t,ch0_volts,ch1_volts` flavour: code c stands for −c/16384 V (exact in decimal
@@ -346,23 +355,32 @@ fn offline_modal_constant(rec: &Path) -> f64 {
     4.0 * bb / (1.0 - a1 + a2)
 }
 
-/// `--kernel sdof --bench sdof --set alpha=0.1`: §3.1's system (11 Hz, ζ 0.01, A = 1/kg).
-/// The kernel's modal constant is `TY/TU` in volts per volt; the bench's sensors are
-/// 0.03 V/(m/s²) and 0.03 V/N, so its true value in the kernel's units is A = 1.
-/// The mean of the last 10 % of the stored frequencies is within 5 % of 11 Hz (the
-/// bilinear warp at fs = 333.33 Hz moves 11 Hz to 11.04 Hz only). The data the kernel saw hold
-/// the modal constant: the report's off-line least squares on the recording gives it within
-/// 15 %. The on-line NLMS value does not get there in 3000 points (see the ignored test below).
+/// Issue #7's frequency point as written: `c40emu run --kernel sdof --set alpha=0.1` on the
+/// default bench (the beam; its first mode at 11 Hz, ₁A₂₁ = 1.018 1/kg = 1.018 V/V with the
+/// default sensors). The mean of the last 10 % of the stored frequencies is within 5 % of
+/// 11 Hz (the bilinear warp at fs = 333.33 Hz moves 11 Hz to 11.04 Hz only): 10.82 Hz.
+/// At α = 0.1 and 333 Hz this depends on the first NLMS update (see the ignored test): over
+/// seeds 1998, 1…5, five of six land within 5 % on the beam and on the §3.1 SDOF bench,
+/// with or without the calibration frames. The data the kernel saw hold the modal constant:
+/// the report's off-line least squares on the recording gives it within 15 %, on the beam
+/// and on the §3.1 system (A = 1); the on-line NLMS value does not get there in 3000 points.
 #[test]
-fn sdof_kernel_identifies_the_sdof_bench() {
+fn sdof_kernel_identifies_the_beam_mode_and_the_data_hold_the_modal_constant() {
     let d = temp_dir("sdof-id");
-    let (code, so, se) = run_in(&d, "o", &["--bench", "sdof", "--set", "alpha=0.1", "--record-adc", "rec.csv"]);
+    let (code, so, se) = run_in(&d, "o", &["--set", "alpha=0.1", "--record-adc", "rec.csv"]);
     assert_eq!(code, Some(0), "{so}\n{se}");
     let w = dat_column(&d.join("o/SDModPar.dat"), 0);
     let hz = mean(last_tenth(&w)) / std::f64::consts::TAU;
     assert!((hz - 11.0).abs() < 0.05 * 11.0, "mean of the last 10 %: {hz} Hz\n{so}");
+    let json: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(d.join("o/PCSDOF.json")).unwrap()).unwrap();
+    let want = json["run"]["bench"]["modes"][0]["modal_constant_v_per_v"].as_f64().unwrap();
+    assert!((want - 1.0184).abs() < 1e-3, "{want}");
     let a = offline_modal_constant(&d.join("rec.csv"));
-    assert!((a - 1.0).abs() < 0.15, "off-line modal constant {a}");
+    assert!((a - want).abs() < 0.15 * want, "off-line modal constant {a} (beam: {want})");
+    let (code, so, se) = run_in(&d, "s", &["--bench", "sdof", "--set", "alpha=0.1", "--record-adc", "sdof.csv"]);
+    assert_eq!(code, Some(0), "{so}\n{se}");
+    let a = offline_modal_constant(&d.join("sdof.csv"));
+    assert!((a - 1.0).abs() < 0.15, "off-line modal constant {a} (§3.1: 1)");
 }
 
 /// Issue #7's acceptance as written: the on-line modal constant (mean of the last 10 % of
@@ -512,10 +530,10 @@ fn json_wall_time_only_on_request() {
     };
     let (mut a, mut b) = (read("a/PCSDOF.json"), read("b/PCSDOF.json"));
     assert_eq!(a["run"]["wall_s"], serde_json::Value::Null);
-    // 1 s calibration delay + 3000 points at 4000/12 Hz = 10 s of acquisition, then the
-    // six arrays through the LIA: the run ends a little after 10 s of emulated time.
+    // 3000 points at 4000/12 Hz = 9 s of ISR calls (the first 1 s on the DM's calibration
+    // frames), then the six arrays through the LIA: the run ends a little after 9 s.
     let emulated = a["run"]["emulated_s"].as_f64().unwrap();
-    assert!((10.0..10.5).contains(&emulated), "{emulated}");
+    assert!((9.0..9.5).contains(&emulated), "{emulated}");
     let wall = b["run"]["wall_s"].as_f64().unwrap();
     assert!(wall > 0.0 && wall < 600.0, "{wall}");
     // Otherwise the same file.

@@ -97,9 +97,9 @@ fn decimate_sets_the_kernel_rate_and_the_time_axis() {
     let j = json(&d.join("o/PCSDOF.json"));
     assert_eq!(j["time_axis"]["samples_per_point"], 40);
     assert_eq!(j["time_axis"]["point_rate_hz"], 100.0);
-    // 1 s calibration + 3000 points at 100 Hz.
+    // 3000 points at 100 Hz, from the DM's first (calibration) frame.
     let t_last = j["time_axis"]["t_last_s"].as_f64().unwrap();
-    assert!((30.9..31.1).contains(&t_last), "{t_last}");
+    assert!((29.9..30.1).contains(&t_last), "{t_last}");
     let warped = j["run"]["bench"]["modes"][0]["f_warped_hz"].as_f64().unwrap();
     assert!((warped - 11.4599).abs() < 1e-3, "{warped}");
     let hz = mean_last_tenth(&dat_column(&d.join("o/SDModPar.dat"), 0)) / std::f64::consts::TAU;

@@ -103,8 +103,11 @@ fn kernel_trace_and_budget(kernel: &str, stem: &str, dec: u64) {
 
     let d = dir(kernel);
     let p = |n: &str| d.join(n).display().to_string();
-    // Invocations dec-2 (filter only) and dec-1 (the first decimated one), 0-based.
-    let filter = format!("isrs={}..{}", dec - 2, dec);
+    // The DM's 3999 calibration frames (1 s at 4 kHz, zero data) come first: invocations
+    // 0..3999. Of those on real data, the first decimated one (counter == dec) is n with
+    // (n+1) a multiple of dec, n ≥ 3999; traced with the invocation before it, 0-based.
+    let n = 4000u64.div_ceil(dec) * dec - 1;
+    let filter = format!("isrs={}..{}", n - 1, n + 1);
     let out = ok(&c40emu(&[
         "run", "--kernel", kernel, "--out", &p("out"), "--no-plots", "--trace", &p("isr.txt"), "--trace-filter",
         &filter, "--budget-report", &p("b.txt"), "--budget-report", &p("b.json"), "--budget-report", &p("b.svg"),

@@ -90,6 +90,14 @@ pub struct DmConfig {
     pub f_h1_hz: u64,
     /// Calibration delay from the start to sample 0, in H1 cycles (the CLI's `--adc-lag`).
     pub lag_cycles: u64,
+    /// During the calibration delay the frame clock already runs: the DM delivers frames
+    /// (status, IIOF1) at the sample rate with 0 codes, so the ISR runs on flat data —
+    /// §5.4.1: "a lag of almost one second between the moment the C40 executes the code and
+    /// starts the training process and the actual arrival of the first samples of data ...
+    /// appears mostly as a flat region at the beginning of the time history. When the
+    /// sampling rate is high, the problem becomes more apparent." `false`: silence until
+    /// sample 0 (the CLI's `--adc-lag-frames none`).
+    pub calibration_frames: bool,
 }
 
 impl Default for DmConfig {
@@ -98,6 +106,7 @@ impl Default for DmConfig {
         DmConfig {
             f_h1_hz: F_H1_HZ,
             lag_cycles: F_H1_HZ,
+            calibration_frames: true,
         }
     }
 }
@@ -135,6 +144,9 @@ pub struct DmCounters {
     pub dac_writes: u64,
     /// Starts of the DM (0 → running transitions).
     pub starts: u64,
+    /// Zero frames delivered during calibration delays ([`DmConfig::calibration_frames`]);
+    /// not samples: not in `produced`, `lost`, `unacknowledged` or a recording.
+    pub calibration_frames: u64,
 }
 
 /// One DAC conversion: the output registers as the DM took them at sample `k`.
@@ -155,8 +167,9 @@ struct Schedule {
     /// Cycle of sample j = 0 (start + lag).
     first: u64,
     rate: SampleRate,
-    /// Next sample of this start.
-    j: u64,
+    /// Next frame of this start: j < 0 are calibration frames, one sample period apart
+    /// back from sample 0, all after the start.
+    j: i64,
     /// Input sample index of j = 0.
     k0: u64,
 }
@@ -183,6 +196,8 @@ pub struct Dmcb {
     cm6_started: bool,
     latched: [i16; 2],
     unread: bool,
+    /// The latched frame is a sample (not a calibration frame).
+    latched_sample: bool,
     out: [i16; 2],
     out_written: bool,
     run: Option<Schedule>,
@@ -228,6 +243,7 @@ impl Dmcb {
             cm6_started: false,
             latched: [0; 2],
             unread: false,
+            latched_sample: false,
             out: [0; 2],
             out_written: false,
             run: None,
@@ -286,12 +302,33 @@ impl Dmcb {
 
     /// Cycle of sample `j` of the current start (`None` if the DM is not running).
     pub fn sample_cycle(&self, j: u64) -> Option<u64> {
-        self.run.map(|s| self.sample_cycle_of(&s, j))
+        self.run.map(|s| self.sample_cycle_of(&s, j as i64))
     }
 
     /// The start cycle + calibration delay (cycle of sample 0) of the current run.
     pub fn first_sample_cycle(&self) -> Option<u64> {
         self.run.map(|s| s.first)
+    }
+
+    /// The cycle of the current run's first frame: its first calibration frame, or sample 0
+    /// when there are none.
+    pub fn first_frame_cycle(&self) -> Option<u64> {
+        self.run.map(|s| self.sample_cycle_of(&s, -self.calibration_frame_count(&s)))
+    }
+
+    /// Calibration frames of a start: those one, two, … periods before sample 0 that
+    /// still fall after the start (none when `calibration_frames` is off).
+    fn calibration_frame_count(&self, s: &Schedule) -> i64 {
+        if !self.cfg.calibration_frames {
+            return 0;
+        }
+        // offset(n) < lag  ⇔  n·f_H1·P < lag·MCLK1 (exact integers).
+        let per = u128::from(self.cfg.f_h1_hz) * u128::from(s.rate.mclk_per_sample());
+        let lim = u128::from(self.cfg.lag_cycles) * u128::from(MCLK1_HZ);
+        if per == 0 || lim == 0 {
+            return 0;
+        }
+        (((lim - 1) / per) as i64).min(i64::MAX / 2)
     }
 
     /// Cycle at which IIOF1 last went low.
@@ -351,10 +388,16 @@ impl Dmcb {
 
     // ----- time -----
 
-    fn sample_cycle_of(&self, s: &Schedule, j: u64) -> u64 {
-        let num =
-            u128::from(j) * u128::from(self.cfg.f_h1_hz) * u128::from(s.rate.mclk_per_sample());
-        s.first + (num / u128::from(MCLK1_HZ)) as u64
+    fn sample_cycle_of(&self, s: &Schedule, j: i64) -> u64 {
+        let num = u128::from(j.unsigned_abs())
+            * u128::from(self.cfg.f_h1_hz)
+            * u128::from(s.rate.mclk_per_sample());
+        let off = (num / u128::from(MCLK1_HZ)) as u64;
+        if j >= 0 {
+            s.first + off
+        } else {
+            s.first - off
+        }
     }
 
     /// Keep conversions and lost samples for a trace (on) or stop (off).
@@ -387,7 +430,10 @@ impl Dmcb {
 
     fn produce(&mut self, cycle: u64) -> Result<(), BoardFault> {
         let Some(mut s) = self.run else { return Ok(()) };
-        let k = s.k0 + s.j;
+        if s.j < 0 {
+            return self.calibration_frame(cycle, s);
+        }
+        let k = s.k0 + s.j as u64;
         let codes = match self.inputs.as_mut() {
             Some((_, inp)) => inp.convert(k, cycle),
             None => Err(BenchError::Config("DM running without an input".into())),
@@ -404,7 +450,7 @@ impl Dmcb {
                 return Err(f);
             }
         };
-        if self.unread {
+        if self.unread && self.latched_sample {
             self.counters.lost += 1;
             if let Some(t) = &mut self.trace {
                 t.push(c40_traces::Event::DmLost(c40_traces::DmLost { cycle, k: k.saturating_sub(1) }));
@@ -416,6 +462,7 @@ impl Dmcb {
         }
         self.latched = codes;
         self.unread = true;
+        self.latched_sample = true;
         self.counters.produced += 1;
         if self.out_written {
             self.dac.push(DacSample {
@@ -430,6 +477,20 @@ impl Dmcb {
         self.int_status |= INT_INPUT_FULL | INT_OUTPUT_EMPTY;
         s.j += 1;
         self.k_next = k + 1;
+        self.run = Some(s);
+        self.update_line(cycle);
+        Ok(())
+    }
+
+    /// A frame of the calibration delay: 0 codes, status and IIOF1 as for a sample; no
+    /// input is read, nothing recorded, no sample counted.
+    fn calibration_frame(&mut self, cycle: u64, mut s: Schedule) -> Result<(), BoardFault> {
+        self.latched = [0; 2];
+        self.unread = true;
+        self.latched_sample = false;
+        self.counters.calibration_frames += 1;
+        self.int_status |= INT_INPUT_FULL | INT_OUTPUT_EMPTY;
+        s.j += 1;
         self.run = Some(s);
         self.update_line(cycle);
         Ok(())
@@ -483,6 +544,7 @@ impl Dmcb {
         self.offset7_writes = 0;
         self.latched = [0; 2];
         self.unread = false;
+        self.latched_sample = false;
         self.out = [0; 2];
         self.out_written = false;
     }
@@ -521,12 +583,14 @@ impl Dmcb {
             }
             self.k_next = 0;
         }
-        self.run = Some(Schedule {
+        let mut sched = Schedule {
             first: now + self.cfg.lag_cycles,
             rate: d.rate,
             j: 0,
             k0: self.k_next,
-        });
+        };
+        sched.j = -self.calibration_frame_count(&sched);
+        self.run = Some(sched);
         self.counters.starts += 1;
         Ok(())
     }
@@ -562,7 +626,7 @@ impl Dmcb {
                 let ch = (offset / 4) as usize;
                 if self.unread {
                     self.unread = false;
-                    self.counters.read += 1;
+                    self.counters.read += u64::from(self.latched_sample);
                 }
                 return Ok(bus_word(self.latched[ch]));
             }

@@ -164,7 +164,8 @@ fn quiet_bench() -> BenchConfig {
 #[test]
 fn cpu_isr_counts_exactly_fs_times_ten_on_exact_cycles() {
     for (fs, ctrl, uc) in SEED_SETS {
-        let cfg = LabConfig::default(); // 1.0 s calibration delay
+        let mut cfg = LabConfig::default(); // 1.0 s calibration delay
+        cfg.dm.calibration_frames = false; // samples only (the frames: the next test)
         let mut c = chip(&cfg, quiet_bench(), &seed_main(ctrl, uc), &isr(0));
         c.board_mut().dm_mut().unwrap().enable_interrupt_log();
         assert_eq!(c.run_until(2_000), Stop::Limit);
@@ -202,6 +203,42 @@ fn cpu_isr_counts_exactly_fs_times_ten_on_exact_cycles() {
         // The ISR's last read: Ch0's code in D31-D16.
         assert_eq!(c.cpu.reg(R6) & 0xFFFF, 0);
         assert!(c.board().fault().is_none());
+    }
+}
+
+/// The default DM delivers zero frames during its 1.0 s calibration delay (§5.4.1's flat
+/// region): at each rate, lag·fs − 1 frames one period apart before sample 0, each taken
+/// by the ISR, reading 0 codes; none counts as a sample, none is lost.
+#[test]
+fn cpu_isr_runs_on_zero_frames_during_calibration() {
+    for (fs, ctrl, uc) in SEED_SETS {
+        let cfg = LabConfig::default();
+        let mut c = chip(&cfg, quiet_bench(), &seed_main(ctrl, uc), &isr(0));
+        c.board_mut().dm_mut().unwrap().enable_interrupt_log();
+        assert_eq!(c.run_until(300), Stop::Limit);
+        let dm = c.board().dm().unwrap();
+        let first = dm.first_sample_cycle().unwrap();
+        let period = F_H1_HZ / u64::from(fs);
+        let frames = u64::from(fs) - 1;
+        assert_eq!(dm.first_frame_cycle(), Some(first - frames * F_H1_HZ / u64::from(fs)), "{fs} Hz");
+        // Up to just before sample 0: every frame taken, all zero.
+        assert_eq!(c.run_until(first - 1), Stop::Limit);
+        assert_eq!(c.cpu.reg(R5) as u64, frames, "{fs} Hz: ISR entries during calibration");
+        assert_eq!(c.cpu.reg(R6) & 0xFFFF_0000, 0);
+        assert_eq!(c.cpu.reg(R7) & 0xFFFF_0000, 0);
+        let dm = c.board().dm().unwrap();
+        let k = dm.counters();
+        assert_eq!((k.calibration_frames, k.produced, k.read, k.lost, k.unacknowledged), (frames, 0, 0, 0, 0), "{fs} Hz");
+        let log = dm.interrupt_log();
+        assert_eq!(log.len() as u64, frames);
+        for (i, &(asserted, _)) in log.iter().enumerate() {
+            assert_eq!(asserted, first - (frames - i as u64) * F_H1_HZ / u64::from(fs), "{fs} Hz: frame {i}");
+        }
+        // Then the samples, as without frames.
+        assert_eq!(c.run_until(first + 10 * period + period / 2), Stop::Limit);
+        let k = c.board().dm().unwrap().counters();
+        assert_eq!((k.produced, k.read, k.lost), (11, 11, 0), "{fs} Hz");
+        assert_eq!(c.cpu.reg(R5) as u64, frames + 11);
     }
 }
 

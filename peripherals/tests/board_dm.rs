@@ -76,7 +76,10 @@ fn isr_view_sign_scale_clipping_upper_half() {
 #[test]
 fn eight_register_sets_give_their_rates_exactly() {
     for (fs, ctrl, uc) in SEED_SETS {
-        let mut l = link(DmConfig::default(), constant([0.1, -0.2]));
+        // Samples only (the zero frames of the calibration delay: board_cpu's
+        // `cpu_isr_runs_on_zero_frames_during_calibration`).
+        let silent = DmConfig { calibration_frames: false, ..DmConfig::default() };
+        let mut l = link(silent, constant([0.1, -0.2]));
         let mut cpu = Cpu { now: 0, gap: 3 };
         let start = seed_setup(&mut cpu, &mut l, ctrl, uc);
         let d = l.dmcb().unwrap();
@@ -88,7 +91,7 @@ fn eight_register_sets_give_their_rates_exactly() {
         assert_eq!(d.sample_rate().unwrap().hz(), f64::from(fs));
         let first = start + F_H1_HZ; // default lag 1.0 s
         assert_eq!(d.first_sample_cycle(), Some(first));
-        // No interrupt during the calibration delay.
+        // No interrupt during the (silent) calibration delay.
         l.advance(first - 1).unwrap();
         assert!(!l.iiof1_asserted());
         assert_eq!(l.dmcb().unwrap().counters().produced, 0);

@@ -21,8 +21,10 @@ fn tmpdir(name: &str) -> PathBuf {
 /// Runs `n` sample periods at 8 kHz with an ISR that reads every sample except those
 /// where `skip(j)`; returns the codes read (None where skipped) and the DM's counters.
 fn run(bench: BenchConfig, n: u64, skip: fn(u64) -> bool) -> (Vec<Option<[i16; 2]>>, u64) {
+    // Samples only: recordings hold samples, not the calibration delay's zero frames.
     let cfg = DmConfig {
         lag_cycles: 12_345,
+        calibration_frames: false,
         ..DmConfig::default()
     };
     let mut l = DspLink::new(DsplinkTiming::default(), UnmappedPolicy::Fault)

@@ -118,6 +118,11 @@ pub struct Args {
     /// ADC calibration delay before the first sample, seconds (default 1).
     #[arg(long, value_name = "S")]
     pub adc_lag: Option<f64>,
+    /// What the DM delivers during the calibration delay: zero (frames and IIOF1 at the
+    /// sample rate with 0 codes, so the ISR runs on flat data: §5.4.1's "flat region at
+    /// the beginning of the time history") or none (nothing until the first sample).
+    #[arg(long, value_enum, default_value_t = LagFrames::Zero)]
+    pub adc_lag_frames: LagFrames,
     /// Record every DM conversion to FILE (.csv or .wav).
     #[arg(long, value_name = "FILE")]
     pub record_adc: Option<PathBuf>,
@@ -142,6 +147,13 @@ pub struct Args {
     /// `--fail-over-budget`; see `cmd::observe`).
     #[command(flatten)]
     pub observe: super::observe::TraceArgs,
+}
+
+/// `--adc-lag-frames`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum LagFrames {
+    Zero,
+    None,
 }
 
 /// `--input-end`.
@@ -367,12 +379,15 @@ pub fn run(a: Args) -> Result<(), super::Error> {
         },
         ..LabConfig::default()
     };
+    cfg.dm.calibration_frames = a.adc_lag_frames == LagFrames::Zero;
+    let silent_lag = if cfg.dm.calibration_frames { 0.0 } else { a.adc_lag.unwrap_or(1.0) };
     if let Some(l) = a.adc_lag {
         cfg.dm = cfg.dm.with_lag_seconds(l).map_err(|e| format!("run: --adc-lag: {e}"))?;
     }
     let mut target = LabTarget::new(cfg, bench);
     target.set_fast_forward(!a.no_fast_forward);
-    let bar = progress_bar(&a, &axis, program, a.adc_lag.unwrap_or(1.0));
+    // With zero frames the kernel stores points from the start: no silent lag to wait for.
+    let bar = progress_bar(&a, &axis, program, silent_lag);
     if let Some(b) = &bar {
         let b = b.clone();
         target.set_progress(move |cycles| {
@@ -427,7 +442,8 @@ pub fn run(a: Args) -> Result<(), super::Error> {
     let board_counters = report.dm.map(|d| c40_traces::BoardCounters { samples: d.produced, late: d.unacknowledged, lost: d.lost });
     let budget = super::observe::finish(target.chip_mut(), &observers, board_counters).map_err(|e| format!("run: {e}"))?;
     let dm = target.chip().board().dm();
-    if let Some(first) = dm.and_then(|d| d.first_sample_cycle()) {
+    // The kernel's first ISR call is the DM's first frame (a calibration frame, or sample 0).
+    if let Some(first) = dm.and_then(|d| d.first_frame_cycle()) {
         axis.first_sample_s = first as f64 / H1_HZ - 1.0 / axis.adc_rate_hz;
     }
     let facts = RunFacts {
@@ -499,8 +515,8 @@ pub fn run(a: Args) -> Result<(), super::Error> {
     if let Some(d) = report.dm {
         writeln!(
             o,
-            "ISR         {} IIOF1 interrupts, {} samples read, {} lost, {} unacknowledged",
-            d.interrupts, d.read, d.lost, d.unacknowledged
+            "ISR         {} IIOF1 interrupts ({} on the DM's zero calibration frames), {} samples read, {} lost, {} unacknowledged",
+            d.interrupts, d.calibration_frames, d.read, d.lost, d.unacknowledged
         )?;
     }
     writeln!(o, "            {}", super::observe::isr_line(target.chip()))?;

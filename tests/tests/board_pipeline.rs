@@ -169,6 +169,10 @@ fn dm_to_isr_to_dma_to_lia_to_host() {
     set_record_adc(&mut bench, &csv).unwrap();
     let mut cfg = LabConfig::default();
     cfg.dm = cfg.dm.with_lag_seconds(0.01).unwrap();
+    // Samples only: the ISR's first N reads are the recording's first N conversions (the
+    // zero frames of the calibration delay are `chip`-level behaviour, tested in
+    // peripherals' board_cpu).
+    cfg.dm.calibration_frames = false;
 
     let coff = build();
     let (mut chip, lia) = seed_chip(&cfg, bench);

@@ -85,10 +85,11 @@ fn report_instruction_count_and_chip_statistics_agree() {
         let budget = std::rc::Rc::try_unwrap(budget.0).ok().unwrap().into_inner();
         let counts = std::rc::Rc::try_unwrap(counter.0).ok().unwrap().into_inner().finish_counts();
         let inv = budget.invocations();
-        // One invocation per sample the CPU read (the DM's own counter); the last one may
-        // still be running at the end.
-        let read = target.report().dm.unwrap().read;
-        assert!(read > 300, "{stem}: {read} samples");
+        // One invocation per frame the CPU read: the calibration delay's zero frames, then
+        // the samples (the DM's own counters); the last one may still be running at the end.
+        let dm = target.report().dm.unwrap();
+        let read = dm.calibration_frames + dm.read;
+        assert!(dm.read > 300 && dm.calibration_frames == 7, "{stem}: {dm:?}");
         assert!(inv.len() as u64 == read || inv.len() as u64 + 1 == read, "{stem}: {} invocations, {read} read", inv.len());
         if let Err(e) = cross_check(inv, &counts) {
             panic!("{stem}: {}", e.join("\n"));
@@ -162,13 +163,18 @@ fn dm_samples_in_the_trace_match_the_board_and_the_isr_reads() {
     // The ISR's channel reads (ch0 at +0x300, ch1 at +0x304) return the latest sample.
     let mut latest = None;
     let mut checked = 0;
+    let mut calibration_reads = 0u64;
     let mut ordered: Vec<&Event> = events.iter().collect();
     ordered.sort_by_key(|e| e.cycle());
     for e in ordered {
         match e {
             Event::DmSample(s) => latest = Some(s.codes),
             Event::Dsplink(d) if d.dir == Dir::Read && (d.addr == 0xB000_0300 || d.addr == 0xB000_0304) => {
-                let codes = latest.expect("a channel read before any conversion");
+                // Before the first conversion: a calibration frame (0 codes, no event).
+                let codes = latest.unwrap_or([0, 0]);
+                if latest.is_none() {
+                    calibration_reads += 1;
+                }
                 let ch = if d.addr == 0xB000_0300 { 0 } else { 1 };
                 assert_eq!((d.value >> 16) as u16 as i16, codes[ch], "read at cycle {}", d.cycle);
                 checked += 1;
@@ -177,4 +183,5 @@ fn dm_samples_in_the_trace_match_the_board_and_the_isr_reads() {
         }
     }
     assert!(checked as u64 >= 2 * dm.read - 2, "{checked} reads checked, {} samples read", dm.read);
+    assert_eq!(calibration_reads, 2 * dm.calibration_frames, "both channels of every zero frame");
 }
