@@ -138,7 +138,12 @@ pub const fn port_of(addr: u32) -> Port {
 ///   its 1024-word page until the repeat ends (the memory-interface configuration
 ///   cannot change in between); peripheral-bus accesses are always asked. So the answer
 ///   for external memory should depend on the address range and the configuration, not
-///   on the individual word.
+///   on the individual word. Second exception, the loop replay of the timing model:
+///   within one call of `Cpu::run` / `run_cycles`, once a loop pass repeats, its program
+///   fetches reuse the answers the pass got, until the next peripheral-bus access or the
+///   end of the call. So a fetch answer may change only between calls or through a
+///   peripheral-bus access (the chip runs one instruction per call, so it is always
+///   asked).
 /// - [`Bus::set_now`] is called right before each `access_timing` with the model's
 ///   estimate of the cycle in which the access happens, counted like `Cpu::cycles`:
 ///   fetches their F slot; data reads the cycle the previous instruction's E ended (the

@@ -66,6 +66,7 @@ pub mod addressing;
 mod alu;
 mod cache;
 mod exec;
+mod trace;
 mod flow;
 mod fpu;
 pub mod interrupts;
@@ -601,6 +602,18 @@ impl Cpu {
         self.pipe.fast = on;
     }
 
+    /// Allow or forbid the timing model's loop replay (on by default; exact: tests
+    /// compare the two), and count the replays started.
+    #[doc(hidden)]
+    pub fn set_loop_replay(&mut self, on: bool) {
+        self.pipe.replay = on;
+    }
+
+    #[doc(hidden)]
+    pub fn loop_replays(&self) -> u64 {
+        self.pipe.replays
+    }
+
     /// Zero the rule counters.
     pub fn clear_rule_counters(&mut self) {
         self.pipe.counters = [0; N_RULES];
@@ -733,6 +746,7 @@ impl Cpu {
         given: Option<(u32, Instr)>,
     ) -> Result<StepEvent, Fault> {
         self.sync_time();
+        self.pipe.trace_reset();
         if self.irq_pending != 0 || self.idle {
             if let Some(v) = self.acceptable_interrupt() {
                 let c0 = self.cycles;
@@ -789,10 +803,10 @@ impl Cpu {
     ) -> Result<Flow, Stop> {
         let fetched = !matches!(self.rpts, Rpts::Active { .. });
         let st = self.r[num::ST as usize];
-        self.pipe.pre(bus, pc, st, tim, fetched);
+        self.pipe.pre(bus, pc, st, tim, fetched, key);
         let flow = self.execute(bus, rec, pc, word, instr)?;
         self.pc = self.sequence(pc, flow);
-        let cost = self.pipe.post(tim, timing::out_of(tim.kind, flow.kind()), key);
+        let cost = self.pipe.post(tim, flow.kind(), key);
         self.cycles = self.pipe.cycles();
         self.last_cost = cost;
         self.instructions += 1;
@@ -839,6 +853,7 @@ impl Cpu {
     ) -> StopReason {
         let mut rec = NoRecord;
         self.sync_time();
+        self.pipe.trace_reset();
         let mut pc = self.pc;
         // Stop before a step that would start at or after the limit (internal time).
         let limit_t = cycle_limit.saturating_add(timing::T0);
@@ -855,6 +870,7 @@ impl Cpu {
             if self.irq_pending != 0 || self.idle {
                 if let Some(v) = self.acceptable_interrupt() {
                     self.pc = pc;
+                    self.pipe.trace_reset();
                     if self.take_interrupt(bus, &mut rec, v).is_err() {
                         break StopReason::Fault(self.fault);
                     }
@@ -873,7 +889,8 @@ impl Cpu {
             let (word, instr, mac) = cache.entry(slot);
             let tim = cache.timing(slot);
             let st = self.r[num::ST as usize];
-            self.pipe.pre(bus, pc, st, tim, fetched);
+            let key = (pc as u64) << 32 | word as u64;
+            self.pipe.pre(bus, pc, st, tim, fetched, key);
             let r = match mac {
                 Some(m) => self.execute_mac(bus, &mut rec, pc, word, m),
                 None => self.execute(bus, &mut rec, pc, word, instr),
@@ -881,13 +898,14 @@ impl Cpu {
             match r {
                 Ok(flow) => {
                     let next = self.sequence(pc, flow);
-                    self.pipe.post(tim, timing::out_of(tim.kind, flow.kind()), (pc as u64) << 32 | word as u64);
+                    self.pipe.post(tim, flow.kind(), key);
                     executed += 1;
                     if flow == Flow::SWI {
                         break StopReason::Swi { pc };
                     }
                     if next == pc {
                         if let Rpts::Active { .. } = self.rpts {
+                            self.pipe.trace_reset();
                             // RPTS fast path: the held instruction repeats with nothing
                             // fetched and no interrupt acceptance (reference timing §6.5),
                             // so only execution, its pipeline timing and the RC count
@@ -944,6 +962,7 @@ impl Cpu {
                 Err(Stop) => break StopReason::Fault(self.fault),
             }
         };
+        self.pipe.trace_reset();
         self.pc = pc;
         self.cycles = self.pipe.cycles();
         self.instructions += executed;

@@ -65,6 +65,7 @@
 use crate::bus::{AccessKind, AccessTiming, Bus, Port};
 use crate::isa::{Ind, Instr, Op, PSrc, Src};
 use crate::regs::St;
+use super::trace::{self, Step, Trace};
 
 /// How far a rule is confirmed by the sources.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -968,6 +969,17 @@ pub(crate) struct Pipe {
     cur_key: u64,
     /// Source of fresh state identities.
     next_id: u64,
+    /// The loop pass collected from memo hits / being replayed (see [`Trace`]).
+    tr: Trace,
+    /// The fetch of the instruction in flight was classified without the instruction
+    /// cache and is not a slow one (a trace may record it), and ST.CE if its address is
+    /// cacheable.
+    f_pure: bool,
+    f_ce_mask: u32,
+    /// Loop replay allowed (tests compare against the memo alone), and how many
+    /// replays started.
+    pub replay: bool,
+    pub replays: u64,
 }
 
 /// Entries of the scheduler memo (the decode cache's size: slot = pc & (MEMO − 1)).
@@ -1113,6 +1125,11 @@ impl Default for Pipe {
             virt_f: 0,
             cur_key: u64::MAX,
             next_id: 1,
+            tr: Trace::default(),
+            f_pure: false,
+            f_ce_mask: 0,
+            replay: true,
+            replays: 0,
         };
         p.restart(0);
         p
@@ -1547,6 +1564,9 @@ impl Pipe {
         let write = kind == AccessKind::Write;
         bus.set_now(self.le - T0 + write as u64 + nth as u64);
         let at: AccessTiming = bus.access_timing(addr, kind);
+        if at.port == Port::Peripheral {
+            self.trace_reset(); // as in `note`
+        }
         let c = match at.port {
             Port::Ram0 | Port::Ram1 if at.wait == 0 => 1 + res_of(at.port) as u32,
             p => 0x8000_0000 | Ext { res: res_of(p) as u8, write, dur: 1 + at.wait }.pack() as u32,
@@ -1733,14 +1753,33 @@ impl Pipe {
     ///
     /// In the lockstep state (see [`Pipe::lock`]) only the fetch is classified and
     /// the interlocks tested; `post` checks the rest.
+    ///
+    /// `key` names the instruction as for [`Pipe::post`]. While a loop pass is replayed
+    /// (see [`Trace`]) the instruction that matches the next entry takes its fetch class
+    /// from there; any other ends the replay first.
     #[inline(always)]
-    pub(crate) fn pre<B: Bus>(&mut self, bus: &mut B, pc: u32, st: u32, s: &Static, fetched: bool) {
+    pub(crate) fn pre<B: Bus>(&mut self, bus: &mut B, pc: u32, st: u32, s: &Static, fetched: bool, key: u64) {
         debug_assert!(!self.rep.on || self.le == self.rep.le0, "RPTS steady state not flushed");
+        if self.tr.on {
+            let e = &self.tr.steps[self.tr.i as usize & (trace::MAX - 1)];
+            if e.key == key && fetched && st & e.ce_mask == 0 {
+                if s.mem {
+                    self.ram = 0;
+                    self.n_ext = 0;
+                    self.ext_sig = 0;
+                }
+                return;
+            }
+            self.replay_exit();
+        }
         let fc = if !fetched {
+            self.f_pure = false;
             FC_NONE
         } else {
             let off = pc.wrapping_sub(0x002F_F800);
             if off < 0x800 {
+                self.f_pure = true;
+                self.f_ce_mask = 0;
                 FC_RAM0 + (off >> 10) as u8
             } else {
                 self.fetch_class(bus, pc, st)
@@ -1834,14 +1873,19 @@ impl Pipe {
     #[inline(always)]
     fn fetch_class<B: Bus>(&mut self, bus: &mut B, pc: u32, st: u32) -> u8 {
         let cacheable = pc.wrapping_sub(0x0010_0000) >= 0x0020_0000;
-        if cacheable && st & St::CE.bits() != 0 && self.icache.fetch(pc, st & St::CF.bits() != 0) {
+        let ce = st & St::CE.bits();
+        // Not replayable when the cache's state (changed by every fetch) decides.
+        self.f_pure = !(cacheable && ce != 0);
+        if !self.f_pure && self.icache.fetch(pc, st & St::CF.bits() != 0) {
             return FC_NONE;
         }
         bus.set_now(self.f_slot() - T0);
         let at = bus.access_timing(pc, AccessKind::Fetch);
         if at.wait == 0 && at.port.is_external() {
+            self.f_ce_mask = if cacheable { St::CE.bits() } else { 0 };
             return FC_BUS + res_of(at.port) as u8;
         }
+        self.f_pure = false; // the answer (strobe, wait states) is not in the class
         self.f_at = at;
         FC_SLOW
     }
@@ -1928,9 +1972,17 @@ impl Pipe {
             let at: AccessTiming = bus.access_timing(addr, kind);
             match at.port {
                 Port::Ram0 | Port::Ram1 => self.note_ram_port(at, write),
+                Port::Peripheral => self.note_periph(at, write),
                 p => self.push_ext(res_of(p), write, 1 + at.wait),
             }
         }
+    }
+
+    /// A peripheral-bus access: fetch answers may change (see [`Pipe::trace_reset`]).
+    #[cold]
+    fn note_periph(&mut self, at: AccessTiming, write: bool) {
+        self.trace_reset();
+        self.push_ext(Res::Periph, write, 1 + at.wait);
     }
 
     /// The bus says on-chip RAM for an address outside the RAM blocks (a board remap).
@@ -1970,21 +2022,125 @@ impl Pipe {
     /// Schedule R and E of the instruction in flight and close it. Returns the cycles it
     /// cost (the advance of `le`).
     #[inline(always)]
-    pub(crate) fn post(&mut self, s: &Static, out: Out, key: u64) -> u64 {
-        self.cur_key = key;
-        if self.deferred() {
-            if let Some(c) = self.memo_hit(out) {
+    pub(crate) fn post(&mut self, s: &Static, flow: u64, key: u64) -> u64 {
+        if self.tr.on {
+            if let Some(c) = self.replay_post(s, flow) {
                 return c;
             }
+        }
+        let out = out_of(s.kind, flow);
+        self.cur_key = key;
+        if self.deferred() {
+            let in_id = self.cur_id;
+            if let Some(c) = self.memo_hit(out) {
+                if s.kind != Kind::Rpts && self.f_pure {
+                    let h = trace::hit(self.vslot, self.fc, flow, self.f_ce_mask != 0);
+                    if self.tr.add(key, in_id, h, flow) {
+                        self.trace_start();
+                    }
+                } else {
+                    self.tr.n = 0;
+                }
+                return c;
+            }
+            self.tr.n = 0; // the chain of hits is broken
             self.materialize();
             let fc = self.fc;
             self.pre_sched(s, fc);
         }
+        self.tr.n = 0;
         if !self.fast || self.cur_key == u64::MAX {
             self.cur_id = 0;
             return self.post_sched(s, out);
         }
         self.post_record(s, out)
+    }
+
+    /// The replayed instruction in flight against its entry: if it met the recorded
+    /// flow and data accesses (an instruction without data accesses keeps the record of
+    /// the last one that had some, which the replay saw matched), apply the entry; else
+    /// end the replay (the instruction then meets its memo entry as usual).
+    #[inline(always)]
+    fn replay_post(&mut self, s: &Static, flow: u64) -> Option<u64> {
+        let e = &self.tr.steps[self.tr.i as usize & (trace::MAX - 1)];
+        if e.flow as u64 == flow && (!s.mem || ((e.ram ^ self.ram) as u64 | (e.ext ^ self.ext_sig)) == 0) {
+            let cost = e.cost as u64;
+            self.le += cost;
+            for k in 0..e.n_attr as usize {
+                let (r, a) = e.attr[k];
+                self.counters[r as usize] += a as u64;
+            }
+            self.tr.i = e.next as u32;
+            return Some(cost);
+        }
+        self.replay_exit();
+        None
+    }
+
+    /// End the replay: the virtual state the last replayed entry's memo hit would have
+    /// left (memo entries do not change while a trace replays: nothing records), and the
+    /// fetch class of the instruction in flight if it is the next entry's.
+    #[cold]
+    #[inline(never)]
+    fn replay_exit(&mut self) {
+        let e = *self.tr.last();
+        self.fc = self.tr.steps[self.tr.i as usize & (trace::MAX - 1)].fc;
+        self.tr.on = false;
+        self.tr.n = 0;
+        self.virt = true;
+        self.vslot = ((e.key >> 32) as usize & (MEMO - 1)) as u32;
+        let m = &self.memo[self.vslot as usize];
+        self.virt_f = m.f_rel as u64;
+        self.cur_id = m.out_id;
+    }
+
+    /// Forget the collected pass and end any replay: at the start and end of every
+    /// execute-loop call (fetch answers are kept only within one), before an interrupt
+    /// entry and an RPTS run (they move the pipeline outside `pre`/`post`), and after a
+    /// peripheral-bus access (memory-interface configuration lives there).
+    #[inline(always)]
+    pub(crate) fn trace_reset(&mut self) {
+        if self.tr.on {
+            self.replay_exit();
+        }
+        self.tr.n = 0;
+    }
+
+    /// The collected hits closed a cycle: build its entries from the memo (unchanged
+    /// since the hits: only a miss records) and replay it, unless the hits do not chain
+    /// (each one's output identity the next one's input; always so between two resets).
+    #[cold]
+    #[inline(never)]
+    fn trace_start(&mut self) {
+        let n = self.tr.n as usize;
+        if !self.replay {
+            self.tr.n = 0;
+            return;
+        }
+        for k in 0..n {
+            let h = self.tr.hits[k];
+            let m = &self.memo[(h & 0xFFF) as usize];
+            let nxt = &self.memo[(self.tr.hits[(k + 1) % n] & 0xFFF) as usize];
+            let next_in = if k + 1 == n { self.tr.head_in } else { nxt.in_id };
+            if m.out_id != next_in {
+                self.tr.n = 0;
+                return;
+            }
+            self.tr.steps[k] = Step {
+                key: m.key,
+                ext: m.ext,
+                ram: (m.sig >> 32) as u32,
+                cost: m.cost,
+                ce_mask: if h >> 31 != 0 { St::CE.bits() } else { 0 },
+                flow: ((h >> 24) & 0xF) as u8,
+                fc: ((h >> 16) & 0xF) as u8,
+                next: 0,
+                n_attr: m.n_attr,
+                attr: m.attr,
+            };
+        }
+        self.tr.start();
+        self.replays += 1;
     }
 
     /// The access signature of the instruction in flight with outcome `out`: fetch class

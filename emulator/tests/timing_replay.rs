@@ -1,0 +1,316 @@
+//! The timing model's loop replay is exact: random loops (DB, DBD with slots, Bcond,
+//! RPTB; bodies with interlocks, on-chip / external operands whose wait states change
+//! from page to page, stores, parallel multiply-adds, the stack, an occasional
+//! peripheral read, the instruction cache on or off), run with the replay, with the
+//! scheduler memo alone and with every fast path off, in one call, in several calls
+//! around an interrupt, and in random cycle slices, must give the same cycles, rule
+//! counters, registers and memory.
+mod common;
+use c40_emulator::bus::{port_of, AccessKind, AccessTiming, Bus, BusError, FlatBus, Port};
+use c40_emulator::cpu::{Cpu, StopReason};
+use c40_emulator::encode::encode;
+use c40_emulator::isa::{Cond, Ind, Instr, Op, PSrc, Src};
+use common::*;
+
+struct Rng(u64);
+impl Rng {
+    fn next(&mut self) -> u64 {
+        self.0 ^= self.0 << 13;
+        self.0 ^= self.0 >> 7;
+        self.0 ^= self.0 << 17;
+        self.0
+    }
+    fn below(&mut self, n: u64) -> u64 {
+        self.next() % n
+    }
+}
+
+/// Local bus: 0 or 1 wait state by 1024-word page; global bus 2 (3 for reads in odd
+/// pages); peripherals 1. Answers depend on the range only (the bus protocol).
+struct Board(FlatBus);
+impl Bus for Board {
+    fn read(&mut self, addr: u32) -> Result<u32, BusError> {
+        self.0.read(addr)
+    }
+    fn write(&mut self, addr: u32, value: u32) -> Result<(), BusError> {
+        self.0.write(addr, value)
+    }
+    fn access_timing(&mut self, addr: u32, kind: AccessKind) -> AccessTiming {
+        let port = port_of(addr);
+        let odd = (addr >> 10) & 1;
+        let wait = match port {
+            Port::Local(_) => odd,
+            Port::Global(_) => 2 + (odd & (kind == AccessKind::Read) as u32),
+            Port::Peripheral => 1,
+            _ => 0,
+        };
+        AccessTiming { port, wait }
+    }
+}
+
+const BASES: [u32; 4] = [0x2FFF80, 0x0030_0000, 0x8000_0000, 0x0000_0100];
+const ISR: u32 = 0x0040_0100;
+const IVTP: u32 = 0x0040_0000;
+/// AR6 points here (peripheral bus), AR7 counts DB loops; bodies touch neither.
+const PERIPH: u32 = 0x0010_0040;
+
+fn ind(mode: u8, ar: u8) -> Ind {
+    Ind { mode, ar, disp: if mode == 4 || mode == 5 || mode == 0 { 1 } else { 0 } }
+}
+
+/// Post-increment or post-decrement (the pointers are reloaded on every outer pass, so
+/// they stay within a few hundred words of their start, away from the code).
+fn step_mode(r: &mut Rng) -> u8 {
+    [4, 5][r.below(2) as usize]
+}
+
+/// A random loop-body instruction (no flow control).
+fn body_instr(r: &mut Rng) -> Instr {
+    let ar = r.below(4) as u8; // AR0–AR3: data pointers
+    let mode = [0x18u8, 4, 5, 0][r.below(4) as usize];
+    let d = r.below(6) as u8; // R0–R5
+    match r.below(14) {
+        0 => gen(Op::ADDI, imm(r.below(100) as u32), d),
+        1 => gen(Op::LDI, imm(r.below(50) as u32), 12 + r.below(2) as u8), // AR4/AR5: interlocks
+        2 => gen(Op::LDI, Src::Ind(ind(mode, ar)), d),
+        3 => Instr::Store { op: Op::STI, src: d, dst: Src::Ind(ind(mode, ar)) },
+        4 => Instr::ParLoad { op: Op::LDF, src_a: ind(0x18, ar), dst_a: 0, src_b: ind(step_mode(r), r.below(4) as u8), dst_b: 1 },
+        5 | 6 => Instr::ParMpy {
+            op: Op::MPYF3,
+            add_op: Op::ADDF3,
+            ma: PSrc::Ind(ind(step_mode(r), ar)),
+            mb: PSrc::Ind(ind(step_mode(r), r.below(4) as u8)),
+            aa: PSrc::Reg(0),
+            ab: PSrc::Reg(2),
+            d1: 0,
+            d2: 2,
+        },
+        7 => tri(Op::ADDI3, Src::Ind(ind(0x18, ar)), Src::Ind(ind(step_mode(r), r.below(4) as u8)), d),
+        8 => gen(Op::LDA, imm(r.below(50) as u32), 12 + r.below(2) as u8),
+        9 => gen(Op::CMPI, imm(r.below(3) as u32), d),
+        10 | 11 => gen(Op::PUSH, reg(d), d), // followed by a POP (see `program`)
+        12 if r.below(6) == 0 => gen(Op::LDI, Src::Ind(ind(0x18, 6)), d), // *AR6: peripheral
+        _ => gen(Op::LDI, Src::Direct(r.below(0x100) as u16), d),
+    }
+}
+
+fn enc(words: &mut Vec<u32>, i: &Instr, pc: u32) {
+    words.push(encode(i, pc).unwrap_or_else(|e| panic!("encode {i:?}: {e}")));
+}
+
+/// `pointers ; loop set-up ; head: body ; loop close ; BR base` at `base`.
+fn program(r: &mut Rng, base: u32) -> Vec<u32> {
+    let mut w = Vec::new();
+    let n = 1 + r.below(8) as u32;
+    let passes = 2 + r.below(19) as u32;
+    let mut body = Vec::new();
+    while body.len() < n as usize {
+        let i = body_instr(r);
+        body.push(i);
+        if matches!(i, Instr::Gen { op: Op::PUSH, .. }) {
+            body.push(gen(Op::POP, reg(4), 4)); // the stack stays put
+        }
+    }
+    let n = body.len() as u32;
+    let kind = r.below(4);
+    let mut pc = base;
+    // The data pointers from the table at DP:0xFFF0.
+    for k in 0..4 {
+        enc(&mut w, &gen(Op::LDI, Src::Direct(0xFFF0 + k as u16), AR0 + k), pc);
+        pc += 1;
+    }
+    let put = |w: &mut Vec<u32>, i: Instr, pc: &mut u32| {
+        enc(w, &i, *pc);
+        *pc += 1;
+    };
+    match kind {
+        0 | 1 => put(&mut w, gen(Op::LDI, imm(passes), 15), &mut pc), // AR7
+        2 => put(&mut w, gen(Op::LDI, imm(passes), 7), &mut pc),      // R7
+        _ => {
+            put(&mut w, gen(Op::LDI, imm(passes), RC), &mut pc);
+            put(&mut w, br(Op::RPTB, 0, pc + n), &mut pc);
+        }
+    }
+    let head = pc;
+    match kind {
+        0 => {
+            for i in &body {
+                put(&mut w, *i, &mut pc);
+            }
+            put(&mut w, Instr::DecBranch { op: Op::DBcond, cond: Cond::U, ar: 7, target: c40_emulator::isa::Target::Abs(head) }, &mut pc);
+        }
+        1 => {
+            // DBD with the last three body instructions (or NOPs) in its slots.
+            let k = body.len().saturating_sub(3);
+            for i in &body[..k] {
+                put(&mut w, *i, &mut pc);
+            }
+            put(&mut w, Instr::DecBranch { op: Op::DBcondD, cond: Cond::U, ar: 7, target: c40_emulator::isa::Target::Abs(head) }, &mut pc);
+            for s in 0..3 {
+                put(&mut w, body.get(k + s).copied().unwrap_or(NOP), &mut pc);
+            }
+        }
+        2 => {
+            for i in &body {
+                put(&mut w, *i, &mut pc);
+            }
+            put(&mut w, gen(Op::SUBI, imm(1), 7), &mut pc);
+            put(&mut w, br(Op::Bcond, 0x06, head), &mut pc); // BNE
+        }
+        _ => {
+            for i in &body {
+                put(&mut w, *i, &mut pc);
+            }
+        }
+    }
+    put(&mut w, NOP, &mut pc);
+    put(&mut w, br(Op::BR, 0, base), &mut pc);
+    w
+}
+
+struct Case {
+    cpu: Cpu,
+    bus: Board,
+    steps: u64,
+    irq_at: u64,
+}
+
+fn case(seed: u64) -> Case {
+    let mut r = Rng(seed.wrapping_mul(0x9E37_79B9_7F4A_7C15) | 1);
+    let base = BASES[r.below(4) as usize];
+    let words = program(&mut r, base);
+    let (mut cpu, mut mem) = machine();
+    mem.load(base, &words);
+    let isr = [gen(Op::ADDI, imm(1), 6), Instr::Return { op: Op::RETIcond, cond: Cond::U }];
+    load_words(&mut mem, ISR, &isr);
+    cpu.ivtp = IVTP;
+    mem.load(IVTP + 4, &[ISR]);
+    cpu.pc = base;
+    // RAM0; RAM1 (well below the code at its top); local and global, near a page
+    // boundary (other wait states on the far side).
+    let dp = [0x2F, 0x30, 0x30][r.below(3) as usize];
+    mem.load(dp << 16 | 0xFFF0, &[0x2FFA00, 0x2FFC80, 0x0030_83F0, 0x8000_87F8]);
+    cpu.r[14] = PERIPH; // AR6
+    cpu.r[SP as usize] = [0x2FFA00, 0x0031_0000][r.below(2) as usize];
+    cpu.r[DP as usize] = dp;
+    cpu.r[IIF as usize] = 1 << 7; // EIIOF1
+    cpu.r[ST as usize] = GIE | if r.below(3) == 0 { 0x800 } else { 0 };
+    let steps = 2000 + r.below(6000);
+    let irq_at = if r.below(2) == 0 { r.below(steps) } else { steps };
+    Case { cpu, bus: Board(mem), steps, irq_at }
+}
+
+type Print = (u64, u64, u32, [u32; 32], Vec<u64>, u32, Vec<u32>);
+
+fn print(c: &Case) -> Print {
+    let cpu = &c.cpu;
+    let mut mem = Vec::new();
+    for (a, n) in [(0x2FF800u32, 0x800u32), (0x0030_7000, 0x3000), (0x8000_7000, 0x3000), (0x0031_0000 - 0x100, 0x200)] {
+        mem.extend((a..a + n).map(|x| c.bus.0.peek(x)));
+    }
+    (cpu.cycles, cpu.instructions, cpu.pc, cpu.r, cpu.rule_cycles().to_vec(), cpu.icache_words(), mem)
+}
+
+/// Run the case in two `run` calls around the interrupt request.
+fn by_run(mut c: Case, seed: u64) -> (Print, u64) {
+    assert_eq!(c.cpu.run(&mut c.bus, c.irq_at), StopReason::Limit, "seed {seed}");
+    c.cpu.raise_interrupt(4);
+    assert_eq!(c.cpu.run(&mut c.bus, c.steps - c.irq_at), StopReason::Limit, "seed {seed}");
+    (print(&c), c.cpu.loop_replays())
+}
+
+/// `run_cycles` in random slices (the interrupt after `irq_at` steps as in `by_run`).
+fn by_slices(mut c: Case, seed: u64) -> Print {
+    let mut r = Rng(seed ^ 0x5555);
+    let mut done = 0u64;
+    let mut raised = false;
+    while done < c.steps {
+        if done == c.irq_at && !raised {
+            c.cpu.raise_interrupt(4);
+            raised = true;
+        }
+        let goal = if raised { c.steps } else { c.irq_at };
+        let limit = c.cpu.cycles + 1 + r.below(300);
+        let i0 = c.cpu.instructions;
+        let p0 = c.cpu.pending_interrupts();
+        let stop = c.cpu.run_cycles(&mut c.bus, limit, goal - done);
+        let entries = u64::from(p0 != 0 && c.cpu.pending_interrupts() == 0);
+        done += c.cpu.instructions - i0 + entries;
+        assert!(matches!(stop, StopReason::CycleLimit | StopReason::Limit), "seed {seed}: {stop:?}");
+    }
+    print(&c)
+}
+
+#[test]
+fn loop_replay_is_exact() {
+    let mut replayed = 0;
+    let mut memo_departs = 0;
+    for seed in 1..=400 {
+        let (with, n) = by_run(case(seed), seed);
+        replayed += (n > 0) as u32;
+        let mut memo_only = case(seed);
+        memo_only.cpu.set_loop_replay(false);
+        let (memo, n0) = by_run(memo_only, seed);
+        assert_eq!(n0, 0);
+        assert_eq!(with, memo, "seed {seed}: replay vs memo alone");
+        // The general scheduler: the same state; the same cycles except where the memo
+        // itself departs from it (its documented caveat on access spans beyond its
+        // windows, `timing::Memo`; `with == memo` above shows the replay adds nothing).
+        let mut general = case(seed);
+        general.cpu.set_timing_fast_paths(false);
+        let (gen_p, _) = by_run(general, seed);
+        assert_eq!((with.2, with.3, &with.6), (gen_p.2, gen_p.3, &gen_p.6), "seed {seed}: replay vs general scheduler");
+        memo_departs += (with.0 != gen_p.0) as u32;
+        assert_eq!(with, by_slices(case(seed), seed), "seed {seed}: replay in cycle slices");
+        assert_eq!(with.4.iter().sum::<u64>(), with.0, "seed {seed}: rule sum");
+    }
+    // Many cases reach a replayed steady loop (not those with the instruction cache on,
+    // nor those reading the peripheral bus every pass).
+    eprintln!("{replayed} of 400 replayed, memo departs in {memo_departs}");
+    assert!(replayed > 120, "only {replayed} of 400 cases replayed");
+    assert!(memo_departs < 8, "{memo_departs} cases where the memo departs from the general scheduler");
+}
+
+/// The benchmark kernel shape: one instruction and DB, external operands; the replay
+/// takes nearly every pass, and a page boundary with other wait states in the middle
+/// of the vectors ends it and it restarts.
+#[test]
+fn dot_product_loop_replays() {
+    let (mut cpu, mut mem) = machine();
+    let mac = Instr::ParMpy {
+        op: Op::MPYF3,
+        add_op: Op::ADDF3,
+        ma: PSrc::Ind(ind(4, 0)),
+        mb: PSrc::Ind(ind(4, 1)),
+        aa: PSrc::Reg(0),
+        ab: PSrc::Reg(2),
+        d1: 0,
+        d2: 2,
+    };
+    // The pointers run on over the passes: through pages of 0 and 1 wait states.
+    let prog = [
+        gen(Op::LDI, imm(999), 10),
+        mac,
+        Instr::DecBranch { op: Op::DBcond, cond: Cond::U, ar: 2, target: c40_emulator::isa::Target::Abs(0x101) },
+        br(Op::BR, 0, 0x100),
+    ];
+    load_words(&mut mem, 0x100, &prog);
+    cpu.pc = 0x100;
+    cpu.r[AR0 as usize] = 0x0030_0200;
+    cpu.r[AR1 as usize] = 0x8000_0300;
+    let mut b = cpu.clone();
+    let mut c = cpu.clone();
+    let (mut bus, mut bus_b, mut bus_c) = (Board(mem), Board(FlatBus::new()), Board(FlatBus::new()));
+    load_words(&mut bus_b.0, 0x100, &prog);
+    load_words(&mut bus_c.0, 0x100, &prog);
+    cpu.run(&mut bus, 10_000);
+    b.set_loop_replay(false);
+    b.run(&mut bus_b, 10_000);
+    c.set_timing_fast_paths(false);
+    c.run(&mut bus_c, 10_000);
+    assert!(cpu.loop_replays() >= 4, "{} replays", cpu.loop_replays());
+    for o in [&b, &c] {
+        assert_eq!((cpu.cycles, cpu.r, cpu.rule_cycles()), (o.cycles, o.r, o.rule_cycles()));
+    }
+}
+
