@@ -50,11 +50,18 @@
 //!   advances, nothing is scheduled, the state stays virtual until an instruction
 //!   misses (see [`Memo`] for why identities name states exactly). A steady loop hits
 //!   on every instruction from its third pass on.
+//! - Loop replay (`cpu/trace.rs`): once the memo hits of a loop pass close a cycle
+//!   (the first instruction met again in the same state), each instruction is checked
+//!   only against its entry in the cycle (instruction, flow, data accesses); the fetch
+//!   classes are the recorded ones (the bus's answers hold within one execute-loop call,
+//!   the timing protocol on `Bus`). It leaves exactly the virtual state the memo hits
+//!   would have left.
 //! - Time moved from outside (chip stalls, fast-forward) shifts every stage time and
 //!   booking ([`Pipe::shift`]): later costs are unchanged.
 //!
-//! All give exactly the general scheduler's cycles (test `timing_diff`,
-//! `fast_paths_are_exact`; the memo's one caveat is in [`Memo`]).
+//! All give exactly the general scheduler's cycles (tests `timing_diff`,
+//! `fast_paths_are_exact`, `timing_replay`; the memo's one caveat is in [`Memo`]; the
+//! replay gives exactly the memo's).
 //!
 //! # Rules
 //! Every rule is a row of [`RULES`] (id, value, source, and whether the C4x guide itself
