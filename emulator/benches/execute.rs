@@ -7,7 +7,9 @@
 //!    - `dot_db`: a loop closed by `DB AR2` (fetch + decode-cache hit each time);
 //! 2. integer loop `ADDI 3,R0 / SUBI 1,R1 / CMPI 0,R1 / BNE loop`.
 //!
-//! Throughput is reported in elements = emulated instructions.
+//! Throughput is reported in elements = emulated instructions. `dot_db` and `int_loop`
+//! measure the timing model's loop replay (their passes repeat from the third on, see
+//! `cpu/trace.rs`); `dot_rpts` its RPTS steady state.
 //! `cargo bench -p c40-emulator --bench execute -- --quick`
 //!
 //! Criterion measures wall-clock time, which on a shared machine includes the time other
