@@ -13,7 +13,10 @@ use crate::isa::{Instr, Op};
 const ENTRIES: usize = 4096;
 const MASK: u32 = ENTRIES as u32 - 1;
 
+/// Aligned to a power of two so a slot's address is a shift, not a multiply (68 bytes
+/// unpadded).
 #[derive(Clone, Copy)]
+#[repr(align(128))]
 struct Entry {
     addr: u32,
     word: u32,
