@@ -131,7 +131,8 @@ fn run(k: u64, ff: bool) -> (Rc<RefCell<Log>>, u64, u64, u64, u32) {
     // Cycles the CPU was held by the chip (DMA cycle stealing, READY stalls) are charged
     // to rule mem.data_wait; this board has no wait states, so nothing else is.
     let steal = chip.cpu.rule_cycles()[c40_emulator::cpu::RuleId::DataWait as usize];
-    chip.sys.run_events(t + 20 * k + 100);
+    // The halt waited for the FIFOs to drain: nothing is left to move.
+    assert_eq!(chip.sys.next_transfer_time(), None);
     (log, t, steal, chip.cpu.instructions, chip.peek(polls).unwrap())
 }
 
@@ -151,10 +152,13 @@ fn send_msg_with_a_slow_reader_loses_nothing() {
     }
     // the DMA stalled (the reader's FIFO and the port's filled) and resumed each time
     assert!(log.refused > 0);
-    // chk_dma kept saying busy until the counter reached 0: ≈ 3000 − 16 words of reader time
+    // The program reaches `B $` when chk_dma says done (≈ 3000 − 16 words of reader time);
+    // the run stops there only once the FIFOs have drained to the reader: right after the
+    // last word.
     let first = log.got[0].0;
     assert!(first < 200, "first word leaves early: {first}");
-    assert!(t_halt > first + (3001 - 20) * k && t_halt < first + 3001 * k, "halt at {t_halt}");
+    let last = log.got[3000].0;
+    assert!(t_halt >= last && t_halt < last + 2 * k, "halt at {t_halt}, last word at {last}");
     assert!(polls > 1000, "main polled chk_dma {polls} times");
     // DMA PRI 00 (send_msg's 0x00C00084): the CPU lost no cycles to the DMA (rules table)
     assert_eq!(steal, 0);
@@ -194,9 +198,6 @@ fn traced_send_msg_shows_every_comm_and_dma_word() {
     chip.attach_trace(c40_emulator::chip::observe::ChipTrace::new(Tracer::new().with(sink.clone())));
     assert!(matches!(chip.run_until(100_000_000), Stop::Halt { .. }));
     assert_eq!(chip.cycles(), t_plain, "tracing changes no cycle");
-    // the FIFOs drain after the halt (as in `run`); a zero-length run emits what they moved
-    chip.sys.run_events(t_plain + 20 * k + 100);
-    chip.run_until(chip.cycles());
     drop(chip.detach_trace());
     let events = std::mem::take(&mut sink.0.borrow_mut().0);
     let comm: Vec<(u64, u32)> = events
@@ -220,4 +221,31 @@ fn traced_send_msg_shows_every_comm_and_dma_word() {
     let st: Vec<_> = events.iter().filter_map(|e| if let Event::DmaState(d) = e { Some(*d) } else { None }).collect();
     assert_eq!(st.iter().map(|d| (d.channel, d.active)).collect::<Vec<_>>(), [(1, true), (1, false)], "{st:?}");
     assert!(st[0].cycle <= dma[0].cycle && st[1].cycle >= dma[2999].cycle, "{st:?}");
+}
+
+/// A program that starts the DMA and then sleeps in IDLE with nothing to wake it: the run
+/// stops with `Stop::Idle`, but only after the DMA and the port have moved every word
+/// (they run without the CPU).
+#[test]
+fn idle_after_send_msg_still_delivers_every_word() {
+    let src = MAIN.replace("        SUBI    4,SP\nwait:", "        SUBI    4,SP\n        IDLE\nwait:");
+    assert_ne!(src, MAIN);
+    let obj = asm::assemble(&src, "main.asm", &AsmOptions::default()).unwrap_or_else(|d| panic!("{d:?}"));
+    let cf = cmdfile::parse(CMD, "TEST.CMD").unwrap();
+    let mut inputs = vec![Input::object("main.obj".to_string(), obj.coff)];
+    inputs.extend(runtime::link_inputs().unwrap());
+    let coff = link::link(&inputs, &cf.summary().options).unwrap_or_else(|d| panic!("{d:?}")).coff;
+    let buf = c40_loader::exec::symbol_address(&coff, "buf").unwrap().1;
+    let mut chip = c40_loader::exec::load_chip(&coff).unwrap();
+    for i in 0..3000 {
+        chip.poke(buf + i, 0x5000_0000 + i);
+    }
+    let log = Rc::new(RefCell::new(Log::default()));
+    chip.attach_link(1, Box::new(SlowReader { k: 40, fifo: VecDeque::new(), next: None, log: log.clone() }));
+    let stop = chip.run_until(100_000_000);
+    assert!(matches!(stop, Stop::Idle { .. }), "{stop:?}");
+    let got = &log.borrow().got;
+    assert_eq!(got.len(), 3001, "count word + 3000 words");
+    assert!(chip.cycles() >= got[3000].0);
+    assert_eq!(chip.sys.next_transfer_time(), None);
 }

@@ -374,7 +374,18 @@ impl<B: Board> C40<B> {
                         continue;
                     }
                     if !self.can_wake() {
-                        return Stop::Idle { pc };
+                        // As for `B $` below: transfers in flight still finish.
+                        match self.sys.next_transfer_time() {
+                            Some(t) if t < limit => {
+                                self.cpu.advance_to(t.max(self.cpu.cycles + 1));
+                                continue;
+                            }
+                            Some(_) => {
+                                self.cpu.advance_to(limit);
+                                return Stop::Limit;
+                            }
+                            None => return Stop::Idle { pc },
+                        }
                     }
                     // Woken in the cycle after the next event (its fetch boundary).
                     let next = self.sys.next_event_time().map_or(limit, |t| t.saturating_add(1).min(limit));
@@ -382,7 +393,12 @@ impl<B: Board> C40<B> {
                     continue;
                 }
                 RunStop::Halt { pc } => {
-                    if !self.can_wake() {
+                    // `B $` that nothing can interrupt stops the run — but only once the DMA
+                    // and the comm ports, which run on their own (C4UG ch. 12: DMA is
+                    // concurrent with the CPU), have no word left in flight. Until then the
+                    // loop keeps spinning as on the chip (fast-forwarded like any idle loop),
+                    // so every word still reaches the far end.
+                    if !self.can_wake() && self.sys.next_transfer_time().is_none() {
                         return Stop::Halt { pc };
                     }
                 }

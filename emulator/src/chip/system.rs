@@ -251,6 +251,20 @@ impl<B: Board> System<B> {
 
     /// Handle every event at or before `until`, each at its own cycle; `now` ends at
     /// `until` (or at the last event's cycle, if later).
+    /// The next event of a word transfer: a DMA engine's access, a comm port's word on its
+    /// link, or a link's own (the far end frees room). Timers and the board are left out:
+    /// they tick for ever, while transfers end.
+    pub fn next_transfer_time(&self) -> Option<u64> {
+        let first = Source::Dma(0).index();
+        let mut t = (first..Source::COUNT).map(|i| self.sched.at_index(i)).min().unwrap_or(u64::MAX);
+        for l in self.links.iter().flatten() {
+            if let Some(x) = l.next_event() {
+                t = t.min(x);
+            }
+        }
+        (t != u64::MAX).then_some(t)
+    }
+
     pub fn run_events(&mut self, until: u64) {
         let mut last = u64::MAX;
         let mut same = 0u32;
