@@ -244,7 +244,6 @@ fn by_slices(mut c: Case, seed: u64) -> Print {
 #[test]
 fn loop_replay_is_exact() {
     let mut replayed = 0;
-    let mut memo_departs = 0;
     for seed in 1..=400 {
         let (with, n) = by_run(case(seed), seed);
         replayed += (n > 0) as u32;
@@ -253,22 +252,20 @@ fn loop_replay_is_exact() {
         let (memo, n0) = by_run(memo_only, seed);
         assert_eq!(n0, 0);
         assert_eq!(with, memo, "seed {seed}: replay vs memo alone");
-        // The general scheduler: the same state; the same cycles except where the memo
-        // itself departs from it (its documented caveat on access spans beyond its
-        // windows, `timing::Memo`; `with == memo` above shows the replay adds nothing).
+        // The general scheduler (every fast path off): the same cycles, rule counters,
+        // registers and memory (seeds 19 and 215 once departed by one `mem.bus_serial`
+        // cycle: see `interrupt_fetch_meets_a_held_write`).
         let mut general = case(seed);
         general.cpu.set_timing_fast_paths(false);
         let (gen_p, _) = by_run(general, seed);
-        assert_eq!((with.2, with.3, &with.6), (gen_p.2, gen_p.3, &gen_p.6), "seed {seed}: replay vs general scheduler");
-        memo_departs += (with.0 != gen_p.0) as u32;
+        assert_eq!(with, gen_p, "seed {seed}: replay vs general scheduler");
         assert_eq!(with, by_slices(case(seed), seed), "seed {seed}: replay in cycle slices");
         assert_eq!(with.4.iter().sum::<u64>(), with.0, "seed {seed}: rule sum");
     }
     // Many cases reach a replayed steady loop (not those with the instruction cache on,
     // nor those reading the peripheral bus every pass).
-    eprintln!("{replayed} of 400 replayed, memo departs in {memo_departs}");
+    eprintln!("{replayed} of 400 replayed");
     assert!(replayed > 120, "only {replayed} of 400 cases replayed");
-    assert!(memo_departs < 8, "{memo_departs} cases where the memo departs from the general scheduler");
 }
 
 /// The benchmark kernel shape: one instruction and DB, external operands; the replay
@@ -314,3 +311,46 @@ fn dot_product_loop_replays() {
     }
 }
 
+/// The reduced case of seeds 19 and 215 (once 1-cycle departures of the fast paths):
+/// `LDI *AR3,R0` reads the global bus with 3 wait states, so the R of `STI R1,*AR2`
+/// waits for its E and the store writes the local bus at its own E, 5 cycles after the
+/// fetch slot of the instruction behind it. An interrupt acknowledged in that slot fetches the ISR's first
+/// instruction (local bus) in the very cycle of that write: the bus serialises them
+/// (`mem.bus_serial`). The lockstep re-entered after the entry must not hide the write.
+#[test]
+fn interrupt_fetch_meets_a_held_write() {
+    let prog = [
+        gen(Op::LDI, Src::Ind(ind(0x18, 3)), 0),
+        Instr::Store { op: Op::STI, src: 1, dst: Src::Ind(ind(0x18, 2)) },
+        NOP,
+        NOP,
+        br(Op::BR, 0, 0x2F_FF80),
+    ];
+    let run = |fast: bool, irq_after: u64| {
+        let (mut cpu, mut mem) = machine();
+        load_words(&mut mem, 0x2F_FF80, &prog);
+        load_words(&mut mem, ISR, &[gen(Op::ADDI, imm(1), 6), Instr::Return { op: Op::RETIcond, cond: Cond::U }]);
+        mem.load(IVTP + 4, &[ISR]);
+        let mut bus = Board(mem);
+        cpu.set_timing_fast_paths(fast);
+        cpu.ivtp = IVTP;
+        cpu.pc = 0x2F_FF80;
+        cpu.r[AR2 as usize] = 0x0030_0000; // local bus, 0 wait states
+        cpu.r[AR3 as usize] = 0x8000_0400; // global bus, 3 wait states for reads
+        cpu.r[SP as usize] = 0x0031_0000;
+        cpu.r[IIF as usize] = 1 << 7;
+        cpu.r[ST as usize] = GIE;
+        assert_eq!(cpu.run(&mut bus, irq_after), StopReason::Limit);
+        cpu.raise_interrupt(4);
+        assert_eq!(cpu.run(&mut bus, 8), StopReason::Limit);
+        (cpu.cycles, cpu.r, cpu.rule_cycles())
+    };
+    let serial = c40_emulator::cpu::RuleId::BusSerial as usize;
+    let mut met = 0;
+    for irq_after in 0..6 {
+        let (fast, general) = (run(true, irq_after), run(false, irq_after));
+        assert_eq!(fast, general, "interrupt after {irq_after} instructions");
+        met += (general.2[serial] != 0) as u32;
+    }
+    assert!(met > 0, "no case where the ISR fetch meets the write");
+}

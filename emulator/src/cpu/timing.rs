@@ -699,6 +699,14 @@ impl Window {
         (t - nb) as u32
     }
 
+    /// Is anything booked in cycle t or later?
+    fn busy_from(&self, t: u64) -> bool {
+        match t.checked_sub(self.base) {
+            None => self.m1 != 0,
+            Some(k) => k < 64 && self.m1 >> k != 0,
+        }
+    }
+
     /// First cycle ≥ t with room for `n` (1 or 2) more RAM accesses; books them.
     #[inline(always)]
     fn take_ram(&mut self, t: u64, n: u32, floor: u64) -> u64 {
@@ -2427,6 +2435,13 @@ impl Pipe {
         self.flush_after(l);
         self.defs = 0;
         self.relock();
+        if self.lock && self.win.iter().any(|w| w.busy_from(self.bd)) {
+            // An instruction in flight at the acknowledge whose R/E an older one's wait
+            // states held (its E after `ack + 2`) still books a resource from the ISR's
+            // fetch slot on: the lockstep would not see it (`relock`'s premise fails),
+            // the general path does (test `interrupt_fetch_meets_a_held_write`).
+            self.lock = false;
+        }
         let cost = self.le - le_prev;
         let w = waits.min(late);
         self.count(RuleId::DataWait, w);
