@@ -311,23 +311,37 @@ fn dot_product_loop_replays() {
     }
 }
 
-/// The reduced case of seeds 19 and 215 (once 1-cycle departures of the fast paths):
-/// `LDI *AR3,R0` reads the global bus with 3 wait states, so the R of `STI R1,*AR2`
-/// waits for its E and the store writes the local bus at its own E, 5 cycles after the
-/// fetch slot of the instruction behind it. An interrupt acknowledged in that slot fetches the ISR's first
-/// instruction (local bus) in the very cycle of that write: the bus serialises them
-/// (`mem.bus_serial`). The lockstep re-entered after the entry must not hide the write.
+/// The reduced cases of seeds 19 and 215 (and of 2622, 6678, 7042, 7743, 13727, 18449,
+/// 19350 beyond the 400 seeds), once 1- or 2-cycle departures of the fast paths from the
+/// general scheduler. An interrupt is acknowledged in the fetch slot behind an
+/// instruction whose R waited for older external accesses with wait states, so the held
+/// instruction still uses the local bus after the ISR's fetch slot: (a) `STI R1,*AR2`
+/// writes it at its E in the very cycle of the ISR's first fetch; (b) `POP R4` reads the
+/// stack as late as the ISR's `RETI` pops it (the entry even ends before the interrupted
+/// instruction does); (c) the same behind two global-bus stores. The bus serialises them
+/// (`mem.bus_serial`); the lockstep, re-entered after the entry, must not hide them.
 #[test]
 fn interrupt_fetch_meets_a_held_write() {
-    let prog = [
-        gen(Op::LDI, Src::Ind(ind(0x18, 3)), 0),
-        Instr::Store { op: Op::STI, src: 1, dst: Src::Ind(ind(0x18, 2)) },
-        NOP,
-        NOP,
-        br(Op::BR, 0, 0x2F_FF80),
+    let mac = Instr::ParMpy {
+        op: Op::MPYF3,
+        add_op: Op::ADDF3,
+        ma: PSrc::Ind(ind(4, 3)),
+        mb: PSrc::Ind(ind(4, 3)),
+        aa: PSrc::Reg(0),
+        ab: PSrc::Reg(2),
+        d1: 0,
+        d2: 2,
+    };
+    let sti = |r: u8, ar: u8| Instr::Store { op: Op::STI, src: r, dst: Src::Ind(ind(0x18, ar)) };
+    let progs: [&[Instr]; 3] = [
+        &[gen(Op::LDI, Src::Ind(ind(0x18, 3)), 0), sti(1, 2), NOP, NOP],
+        &[mac, gen(Op::POP, reg(4), 4), NOP],
+        &[sti(1, 3), sti(1, 3), gen(Op::PUSH, reg(5), 5), gen(Op::POP, reg(4), 4), NOP],
     ];
-    let run = |fast: bool, irq_after: u64| {
+    let run = |prog: &[Instr], fast: bool, irq_after: u64| {
         let (mut cpu, mut mem) = machine();
+        let mut prog = prog.to_vec();
+        prog.push(br(Op::BR, 0, 0x2F_FF80));
         load_words(&mut mem, 0x2F_FF80, &prog);
         load_words(&mut mem, ISR, &[gen(Op::ADDI, imm(1), 6), Instr::Return { op: Op::RETIcond, cond: Cond::U }]);
         mem.load(IVTP + 4, &[ISR]);
@@ -336,8 +350,8 @@ fn interrupt_fetch_meets_a_held_write() {
         cpu.ivtp = IVTP;
         cpu.pc = 0x2F_FF80;
         cpu.r[AR2 as usize] = 0x0030_0000; // local bus, 0 wait states
-        cpu.r[AR3 as usize] = 0x8000_0400; // global bus, 3 wait states for reads
-        cpu.r[SP as usize] = 0x0031_0000;
+        cpu.r[AR3 as usize] = 0x8000_0400; // global bus, 3 wait states for reads, 2 for writes
+        cpu.r[SP as usize] = 0x0031_0000; // local bus
         cpu.r[IIF as usize] = 1 << 7;
         cpu.r[ST as usize] = GIE;
         assert_eq!(cpu.run(&mut bus, irq_after), StopReason::Limit);
@@ -345,12 +359,11 @@ fn interrupt_fetch_meets_a_held_write() {
         assert_eq!(cpu.run(&mut bus, 8), StopReason::Limit);
         (cpu.cycles, cpu.r, cpu.rule_cycles())
     };
-    let serial = c40_emulator::cpu::RuleId::BusSerial as usize;
-    let mut met = 0;
-    for irq_after in 0..6 {
-        let (fast, general) = (run(true, irq_after), run(false, irq_after));
-        assert_eq!(fast, general, "interrupt after {irq_after} instructions");
-        met += (general.2[serial] != 0) as u32;
+    for (k, prog) in progs.iter().enumerate() {
+        for irq_after in 0..8 {
+            let general = run(prog, false, irq_after);
+            assert_eq!(run(prog, true, irq_after), general, "program {k}, interrupt after {irq_after} instructions");
+        }
     }
-    assert!(met > 0, "no case where the ISR fetch meets the write");
 }
+

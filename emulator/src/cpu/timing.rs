@@ -699,12 +699,9 @@ impl Window {
         (t - nb) as u32
     }
 
-    /// Is anything booked in cycle t or later?
-    fn busy_from(&self, t: u64) -> bool {
-        match t.checked_sub(self.base) {
-            None => self.m1 != 0,
-            Some(k) => k < 64 && self.m1 >> k != 0,
-        }
+    /// The last cycle with a booking, if any.
+    fn last_booked(&self) -> Option<u64> {
+        (self.m1 != 0).then(|| self.base + 63 - self.m1.leading_zeros() as u64)
     }
 
     /// First cycle ≥ t with room for `n` (1 or 2) more RAM accesses; books them.
@@ -966,6 +963,10 @@ pub(crate) struct Pipe {
     /// `le` when the lockstep began: until 3 lockstep instructions have run, the
     /// windows still hold bookings that `sums` also describes.
     lock_le: u64,
+    /// No lockstep while the next fetch slot is at or before this cycle: the last cycle
+    /// an instruction interrupted by an entry still books beyond the ISR's fetch slot
+    /// (see [`Pipe::entry_end`]; the lockstep cannot see such bookings). 0 = none.
+    hold: u64,
     /// The fetch class of the instruction in flight, and a slow fetch's bus answer.
     fc: u8,
     f_at: AccessTiming,
@@ -1130,6 +1131,7 @@ impl Default for Pipe {
             sums: 0,
             streak: 0,
             lock_le: 0,
+            hold: 0,
             fc: 0,
             f_at: AccessTiming::zero_wait(Port::Rom),
             fast: true,
@@ -1264,6 +1266,7 @@ impl Pipe {
         self.le2 = 0;
         self.win = [Window { base: l, m1: 0, m2: 0 }; 5];
         self.floor = l;
+        self.hold = 0;
         self.relock();
     }
 
@@ -1283,6 +1286,7 @@ impl Pipe {
         self.be2 += d;
         self.le2 += d;
         self.lock_le += d;
+        self.hold += d;
         self.cur_bd += d;
         self.cur_br += d;
         self.rep.le0 += d;
@@ -1310,7 +1314,7 @@ impl Pipe {
         self.defs = 0;
         self.sums = 0;
         self.streak = 3;
-        self.lock = self.fast;
+        self.lock = self.fast && self.le - 2 > self.hold;
         // Every booking so far is before the next fetch slot: the windows need no
         // clearing when the lockstep ends.
         self.lock_le = self.le.saturating_sub(3);
@@ -2336,7 +2340,7 @@ impl Pipe {
                     Some(sum) => {
                         self.sums = ((self.sums << 16) | sum) & 0xFFFF_FFFF_FFFF;
                         self.streak += 1;
-                        if self.streak >= 3 && self.fast {
+                        if self.streak >= 3 && self.fast && self.le - 2 > self.hold {
                             self.lock = true;
                             self.lock_le = self.le;
                         }
@@ -2434,14 +2438,17 @@ impl Pipe {
         late += l - (ack + 4);
         self.flush_after(l);
         self.defs = 0;
-        self.relock();
-        if self.lock && self.win.iter().any(|w| w.busy_from(self.bd)) {
-            // An instruction in flight at the acknowledge whose R/E an older one's wait
-            // states held (its E after `ack + 2`) still books a resource from the ISR's
-            // fetch slot on: the lockstep would not see it (`relock`'s premise fails),
-            // the general path does (test `interrupt_fetch_meets_a_held_write`).
-            self.lock = false;
+        // An instruction in flight at the acknowledge whose R/E an older one's wait
+        // states held (its E after `ack + 2`) may still book a resource from the ISR's
+        // fetch slot on: the lockstep would not see it (`relock`'s premise), so it waits
+        // until the next fetch slot is past the last such booking (the general path sees
+        // it in the windows; tests `interrupt_fetch_meets_a_held_write`, `timing_replay`).
+        if let Some(t) = self.win.iter().filter_map(|w| w.last_booked()).max() {
+            if t >= self.bd {
+                self.hold = self.hold.max(t);
+            }
         }
+        self.relock();
         let cost = self.le - le_prev;
         let w = waits.min(late);
         self.count(RuleId::DataWait, w);
