@@ -1314,10 +1314,18 @@ impl Pipe {
         self.defs = 0;
         self.sums = 0;
         self.streak = 3;
-        self.lock = self.fast && self.le - 2 > self.hold;
+        self.lock = self.fast;
         // Every booking so far is before the next fetch slot: the windows need no
         // clearing when the lockstep ends.
         self.lock_le = self.le.saturating_sub(3);
+    }
+
+    /// [`Pipe::relock`] where an interrupt entry's [`Pipe::hold`] may still bar the
+    /// lockstep (not needed from the lockstep itself: it is never on while barred).
+    #[inline(always)]
+    fn relock_held(&mut self) {
+        self.relock();
+        self.lock &= self.le - 2 > self.hold;
     }
 
     /// Leave the lockstep state: materialise the stage times and rebuild the windows
@@ -2359,7 +2367,7 @@ impl Pipe {
                 self.flush_after(le + extra);
                 self.count(rule, 3 + extra);
                 le = self.le;
-                self.relock();
+                self.relock_held();
             }
             Out::Annulled => {
                 let shaped = self.bd + 2 == self.le && self.br + 1 == self.le && self.be == self.le;
@@ -2370,7 +2378,7 @@ impl Pipe {
                 self.count(RuleId::Annulled, 3);
                 le = self.le;
                 if shaped {
-                    self.relock();
+                    self.relock_held();
                 } else {
                     self.streak = 0;
                 }
@@ -2448,7 +2456,7 @@ impl Pipe {
                 self.hold = self.hold.max(t);
             }
         }
-        self.relock();
+        self.relock_held();
         let cost = self.le - le_prev;
         let w = waits.min(late);
         self.count(RuleId::DataWait, w);
