@@ -38,7 +38,9 @@
 //! - Lockstep: while the last three instructions ran undelayed, their stage times follow
 //!   from `cycles` and their resource use fits in 16 bits each; an instruction that
 //!   keeps the lockstep is checked against those and costs one cycle, without the
-//!   windows (rebuilt when the lockstep ends).
+//!   windows (rebuilt when the lockstep ends). Not re-entered after an interrupt entry
+//!   while an interrupted instruction still books a resource at or after the next fetch
+//!   slot ([`Pipe::hold`]).
 //! - RPTS steady state: repetitions with the same accesses, cost and relative pipeline
 //!   state as the three before are the previous state shifted by the cost.
 //!
