@@ -244,7 +244,6 @@ fn by_slices(mut c: Case, seed: u64) -> Print {
 #[test]
 fn loop_replay_is_exact() {
     let mut replayed = 0;
-    let mut memo_departs = 0;
     for seed in 1..=400 {
         let (with, n) = by_run(case(seed), seed);
         replayed += (n > 0) as u32;
@@ -253,22 +252,20 @@ fn loop_replay_is_exact() {
         let (memo, n0) = by_run(memo_only, seed);
         assert_eq!(n0, 0);
         assert_eq!(with, memo, "seed {seed}: replay vs memo alone");
-        // The general scheduler: the same state; the same cycles except where the memo
-        // itself departs from it (its documented caveat on access spans beyond its
-        // windows, `timing::Memo`; `with == memo` above shows the replay adds nothing).
+        // The general scheduler (every fast path off): the same cycles, rule counters,
+        // registers and memory (seeds 19 and 215 once departed by one `mem.bus_serial`
+        // cycle: see `interrupt_fetch_meets_a_held_write`).
         let mut general = case(seed);
         general.cpu.set_timing_fast_paths(false);
         let (gen_p, _) = by_run(general, seed);
-        assert_eq!((with.2, with.3, &with.6), (gen_p.2, gen_p.3, &gen_p.6), "seed {seed}: replay vs general scheduler");
-        memo_departs += (with.0 != gen_p.0) as u32;
+        assert_eq!(with, gen_p, "seed {seed}: replay vs general scheduler");
         assert_eq!(with, by_slices(case(seed), seed), "seed {seed}: replay in cycle slices");
         assert_eq!(with.4.iter().sum::<u64>(), with.0, "seed {seed}: rule sum");
     }
     // Many cases reach a replayed steady loop (not those with the instruction cache on,
     // nor those reading the peripheral bus every pass).
-    eprintln!("{replayed} of 400 replayed, memo departs in {memo_departs}");
+    eprintln!("{replayed} of 400 replayed");
     assert!(replayed > 120, "only {replayed} of 400 cases replayed");
-    assert!(memo_departs < 8, "{memo_departs} cases where the memo departs from the general scheduler");
 }
 
 /// The benchmark kernel shape: one instruction and DB, external operands; the replay
@@ -311,6 +308,62 @@ fn dot_product_loop_replays() {
     assert!(cpu.loop_replays() >= 4, "{} replays", cpu.loop_replays());
     for o in [&b, &c] {
         assert_eq!((cpu.cycles, cpu.r, cpu.rule_cycles()), (o.cycles, o.r, o.rule_cycles()));
+    }
+}
+
+/// The reduced cases of seeds 19 and 215 (and of 2622, 6678, 7042, 7743, 13727, 18449,
+/// 19350 beyond the 400 seeds), once 1- or 2-cycle departures of the fast paths from the
+/// general scheduler. An interrupt is acknowledged in the fetch slot behind an
+/// instruction whose R waited for older external accesses with wait states, so the held
+/// instruction still uses the local bus after the ISR's fetch slot: (a) `STI R1,*AR2`
+/// writes it at its E in the very cycle of the ISR's first fetch; (b) `POP R4` reads the
+/// stack as late as the ISR's `RETI` pops it (the entry even ends before the interrupted
+/// instruction does); (c) the same behind two global-bus stores. The bus serialises them
+/// (`mem.bus_serial`); the lockstep, re-entered after the entry, must not hide them.
+#[test]
+fn interrupt_fetch_meets_a_held_write() {
+    let mac = Instr::ParMpy {
+        op: Op::MPYF3,
+        add_op: Op::ADDF3,
+        ma: PSrc::Ind(ind(4, 3)),
+        mb: PSrc::Ind(ind(4, 3)),
+        aa: PSrc::Reg(0),
+        ab: PSrc::Reg(2),
+        d1: 0,
+        d2: 2,
+    };
+    let sti = |r: u8, ar: u8| Instr::Store { op: Op::STI, src: r, dst: Src::Ind(ind(0x18, ar)) };
+    let progs: [&[Instr]; 3] = [
+        &[gen(Op::LDI, Src::Ind(ind(0x18, 3)), 0), sti(1, 2), NOP, NOP],
+        &[mac, gen(Op::POP, reg(4), 4), NOP],
+        &[sti(1, 3), sti(1, 3), gen(Op::PUSH, reg(5), 5), gen(Op::POP, reg(4), 4), NOP],
+    ];
+    let run = |prog: &[Instr], fast: bool, irq_after: u64| {
+        let (mut cpu, mut mem) = machine();
+        let mut prog = prog.to_vec();
+        prog.push(br(Op::BR, 0, 0x2F_FF80));
+        load_words(&mut mem, 0x2F_FF80, &prog);
+        load_words(&mut mem, ISR, &[gen(Op::ADDI, imm(1), 6), Instr::Return { op: Op::RETIcond, cond: Cond::U }]);
+        mem.load(IVTP + 4, &[ISR]);
+        let mut bus = Board(mem);
+        cpu.set_timing_fast_paths(fast);
+        cpu.ivtp = IVTP;
+        cpu.pc = 0x2F_FF80;
+        cpu.r[AR2 as usize] = 0x0030_0000; // local bus, 0 wait states
+        cpu.r[AR3 as usize] = 0x8000_0400; // global bus, 3 wait states for reads, 2 for writes
+        cpu.r[SP as usize] = 0x0031_0000; // local bus
+        cpu.r[IIF as usize] = 1 << 7;
+        cpu.r[ST as usize] = GIE;
+        assert_eq!(cpu.run(&mut bus, irq_after), StopReason::Limit);
+        cpu.raise_interrupt(4);
+        assert_eq!(cpu.run(&mut bus, 8), StopReason::Limit);
+        (cpu.cycles, cpu.r, cpu.rule_cycles())
+    };
+    for (k, prog) in progs.iter().enumerate() {
+        for irq_after in 0..8 {
+            let general = run(prog, false, irq_after);
+            assert_eq!(run(prog, true, irq_after), general, "program {k}, interrupt after {irq_after} instructions");
+        }
     }
 }
 

@@ -38,7 +38,9 @@
 //! - Lockstep: while the last three instructions ran undelayed, their stage times follow
 //!   from `cycles` and their resource use fits in 16 bits each; an instruction that
 //!   keeps the lockstep is checked against those and costs one cycle, without the
-//!   windows (rebuilt when the lockstep ends).
+//!   windows (rebuilt when the lockstep ends). Not re-entered after an interrupt entry
+//!   while an interrupted instruction still books a resource at or after the next fetch
+//!   slot ([`Pipe::hold`]).
 //! - RPTS steady state: repetitions with the same accesses, cost and relative pipeline
 //!   state as the three before are the previous state shifted by the cost.
 //!
@@ -699,6 +701,11 @@ impl Window {
         (t - nb) as u32
     }
 
+    /// The last cycle with a booking, if any.
+    fn last_booked(&self) -> Option<u64> {
+        (self.m1 != 0).then(|| self.base + 63 - self.m1.leading_zeros() as u64)
+    }
+
     /// First cycle ≥ t with room for `n` (1 or 2) more RAM accesses; books them.
     #[inline(always)]
     fn take_ram(&mut self, t: u64, n: u32, floor: u64) -> u64 {
@@ -958,6 +965,10 @@ pub(crate) struct Pipe {
     /// `le` when the lockstep began: until 3 lockstep instructions have run, the
     /// windows still hold bookings that `sums` also describes.
     lock_le: u64,
+    /// No lockstep while the next fetch slot is at or before this cycle: the last cycle
+    /// an instruction interrupted by an entry still books beyond the ISR's fetch slot
+    /// (see [`Pipe::entry_end`]; the lockstep cannot see such bookings). 0 = none.
+    hold: u64,
     /// The fetch class of the instruction in flight, and a slow fetch's bus answer.
     fc: u8,
     f_at: AccessTiming,
@@ -1122,6 +1133,7 @@ impl Default for Pipe {
             sums: 0,
             streak: 0,
             lock_le: 0,
+            hold: 0,
             fc: 0,
             f_at: AccessTiming::zero_wait(Port::Rom),
             fast: true,
@@ -1256,6 +1268,7 @@ impl Pipe {
         self.le2 = 0;
         self.win = [Window { base: l, m1: 0, m2: 0 }; 5];
         self.floor = l;
+        self.hold = 0;
         self.relock();
     }
 
@@ -1275,6 +1288,7 @@ impl Pipe {
         self.be2 += d;
         self.le2 += d;
         self.lock_le += d;
+        self.hold += d;
         self.cur_bd += d;
         self.cur_br += d;
         self.rep.le0 += d;
@@ -1306,6 +1320,14 @@ impl Pipe {
         // Every booking so far is before the next fetch slot: the windows need no
         // clearing when the lockstep ends.
         self.lock_le = self.le.saturating_sub(3);
+    }
+
+    /// [`Pipe::relock`] where an interrupt entry's [`Pipe::hold`] may still bar the
+    /// lockstep (not needed from the lockstep itself: it is never on while barred).
+    #[inline(always)]
+    fn relock_held(&mut self) {
+        self.relock();
+        self.lock &= self.le - 2 > self.hold;
     }
 
     /// Leave the lockstep state: materialise the stage times and rebuild the windows
@@ -2328,7 +2350,7 @@ impl Pipe {
                     Some(sum) => {
                         self.sums = ((self.sums << 16) | sum) & 0xFFFF_FFFF_FFFF;
                         self.streak += 1;
-                        if self.streak >= 3 && self.fast {
+                        if self.streak >= 3 && self.fast && self.le - 2 > self.hold {
                             self.lock = true;
                             self.lock_le = self.le;
                         }
@@ -2347,7 +2369,7 @@ impl Pipe {
                 self.flush_after(le + extra);
                 self.count(rule, 3 + extra);
                 le = self.le;
-                self.relock();
+                self.relock_held();
             }
             Out::Annulled => {
                 let shaped = self.bd + 2 == self.le && self.br + 1 == self.le && self.be == self.le;
@@ -2358,7 +2380,7 @@ impl Pipe {
                 self.count(RuleId::Annulled, 3);
                 le = self.le;
                 if shaped {
-                    self.relock();
+                    self.relock_held();
                 } else {
                     self.streak = 0;
                 }
@@ -2426,7 +2448,17 @@ impl Pipe {
         late += l - (ack + 4);
         self.flush_after(l);
         self.defs = 0;
-        self.relock();
+        // An instruction in flight at the acknowledge whose R/E an older one's wait
+        // states held (its E after `ack + 2`) may still book a resource from the ISR's
+        // fetch slot on: the lockstep would not see it (`relock`'s premise), so it waits
+        // until the next fetch slot is past the last such booking (the general path sees
+        // it in the windows; tests `interrupt_fetch_meets_a_held_write`, `timing_replay`).
+        if let Some(t) = self.win.iter().filter_map(|w| w.last_booked()).max() {
+            if t >= self.bd {
+                self.hold = self.hold.max(t);
+            }
+        }
+        self.relock_held();
         let cost = self.le - le_prev;
         let w = waits.min(late);
         self.count(RuleId::DataWait, w);
