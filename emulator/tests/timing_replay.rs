@@ -322,38 +322,9 @@ fn dot_product_loop_replays() {
 /// (`mem.bus_serial`); the lockstep, re-entered after the entry, must not hide them.
 #[test]
 fn interrupt_fetch_meets_a_held_write() {
-    let mac = Instr::ParMpy {
-        op: Op::MPYF3,
-        add_op: Op::ADDF3,
-        ma: PSrc::Ind(ind(4, 3)),
-        mb: PSrc::Ind(ind(4, 3)),
-        aa: PSrc::Reg(0),
-        ab: PSrc::Reg(2),
-        d1: 0,
-        d2: 2,
-    };
-    let sti = |r: u8, ar: u8| Instr::Store { op: Op::STI, src: r, dst: Src::Ind(ind(0x18, ar)) };
-    let progs: [&[Instr]; 3] = [
-        &[gen(Op::LDI, Src::Ind(ind(0x18, 3)), 0), sti(1, 2), NOP, NOP],
-        &[mac, gen(Op::POP, reg(4), 4), NOP],
-        &[sti(1, 3), sti(1, 3), gen(Op::PUSH, reg(5), 5), gen(Op::POP, reg(4), 4), NOP],
-    ];
+    let progs = held_programs();
     let run = |prog: &[Instr], fast: bool, irq_after: u64| {
-        let (mut cpu, mut mem) = machine();
-        let mut prog = prog.to_vec();
-        prog.push(br(Op::BR, 0, 0x2F_FF80));
-        load_words(&mut mem, 0x2F_FF80, &prog);
-        load_words(&mut mem, ISR, &[gen(Op::ADDI, imm(1), 6), Instr::Return { op: Op::RETIcond, cond: Cond::U }]);
-        mem.load(IVTP + 4, &[ISR]);
-        let mut bus = Board(mem);
-        cpu.set_timing_fast_paths(fast);
-        cpu.ivtp = IVTP;
-        cpu.pc = 0x2F_FF80;
-        cpu.r[AR2 as usize] = 0x0030_0000; // local bus, 0 wait states
-        cpu.r[AR3 as usize] = 0x8000_0400; // global bus, 3 wait states for reads, 2 for writes
-        cpu.r[SP as usize] = 0x0031_0000; // local bus
-        cpu.r[IIF as usize] = 1 << 7;
-        cpu.r[ST as usize] = GIE;
+        let (mut cpu, mut bus) = held_machine(prog, fast);
         assert_eq!(cpu.run(&mut bus, irq_after), StopReason::Limit);
         cpu.raise_interrupt(4);
         assert_eq!(cpu.run(&mut bus, 8), StopReason::Limit);
@@ -367,3 +338,89 @@ fn interrupt_fetch_meets_a_held_write() {
     }
 }
 
+/// The programs of `interrupt_fetch_meets_a_held_write`.
+fn held_programs() -> [Vec<Instr>; 3] {
+    let mac = Instr::ParMpy {
+        op: Op::MPYF3,
+        add_op: Op::ADDF3,
+        ma: PSrc::Ind(ind(4, 3)),
+        mb: PSrc::Ind(ind(4, 3)),
+        aa: PSrc::Reg(0),
+        ab: PSrc::Reg(2),
+        d1: 0,
+        d2: 2,
+    };
+    let sti = |r: u8, ar: u8| Instr::Store { op: Op::STI, src: r, dst: Src::Ind(ind(0x18, ar)) };
+    [
+        vec![gen(Op::LDI, Src::Ind(ind(0x18, 3)), 0), sti(1, 2), NOP, NOP],
+        vec![mac, gen(Op::POP, reg(4), 4), NOP],
+        vec![sti(1, 3), sti(1, 3), gen(Op::PUSH, reg(5), 5), gen(Op::POP, reg(4), 4), NOP],
+    ]
+}
+
+/// A held program looping at 0x2FFF80 (`BR` back), AR3 on the global bus (3 wait
+/// states for reads, 2 for writes), AR2 and SP on the zero-wait local bus.
+fn held_machine(prog: &[Instr], fast: bool) -> (Cpu, Board) {
+    let (mut cpu, mut mem) = machine();
+    let mut prog = prog.to_vec();
+    prog.push(br(Op::BR, 0, 0x2F_FF80));
+    load_words(&mut mem, 0x2F_FF80, &prog);
+    load_words(&mut mem, ISR, &[gen(Op::ADDI, imm(1), 6), Instr::Return { op: Op::RETIcond, cond: Cond::U }]);
+    mem.load(IVTP + 4, &[ISR]);
+    cpu.set_timing_fast_paths(fast);
+    cpu.ivtp = IVTP;
+    cpu.pc = 0x2F_FF80;
+    cpu.r[AR2 as usize] = 0x0030_0000;
+    cpu.r[AR3 as usize] = 0x8000_0400;
+    cpu.r[SP as usize] = 0x0031_0000;
+    cpu.r[IIF as usize] = 1 << 7;
+    cpu.r[ST as usize] = GIE;
+    (cpu, Board(mem))
+}
+
+/// Step `n` times, checking after each step that `cycles` did not go back, that an
+/// interrupt entry (a step that executed no instruction) cost at least its nominal 5
+/// cycles (rule irq.latency: the vector read, the push and the ISR's fetch all follow
+/// the interrupted instruction's E), and that no rule counter wrapped below 0 (an entry
+/// that ended before the interrupted instruction once had a cost of 1 or less, even
+/// negative).
+fn step_checked(cpu: &mut Cpu, bus: &mut Board, n: u64, what: &str) {
+    for k in 0..n {
+        let (c0, i0) = (cpu.cycles, cpu.instructions);
+        assert_eq!(cpu.run(bus, 1), StopReason::Limit, "{what}, step {k}");
+        assert!(cpu.cycles >= c0, "{what}, step {k}: cycles {c0} -> {}", cpu.cycles);
+        if cpu.instructions == i0 {
+            assert!(cpu.cycles >= c0 + 5, "{what}, step {k}: entry cycles {c0} -> {}", cpu.cycles);
+        }
+        let big = cpu.rule_cycles().iter().position(|&n| n > 1 << 40);
+        assert_eq!(big, None, "{what}, step {k}: rule counter wrapped: {:?}", cpu.rule_cycles());
+    }
+}
+
+/// Across an interrupt entry `cycles` never decreases and no rule counter wraps: the
+/// entry waits for the instructions already in the pipeline, even when an older
+/// external read's wait states hold the interrupted instruction's R/E (program (b) of
+/// `interrupt_fetch_meets_a_held_write` at every interrupt point; random loops of
+/// seeds beyond the 400 of `loop_replay_is_exact` where the entry once went back).
+#[test]
+fn interrupt_entry_never_goes_back() {
+    for fast in [false, true] {
+        for (k, prog) in held_programs().iter().enumerate() {
+            for irq_after in 0..8 {
+                let what = format!("program {k}, interrupt after {irq_after}, fast {fast}");
+                let (mut cpu, mut bus) = held_machine(prog, fast);
+                step_checked(&mut cpu, &mut bus, irq_after, &what);
+                cpu.raise_interrupt(4);
+                step_checked(&mut cpu, &mut bus, 8, &what);
+            }
+        }
+        for seed in [2622, 6678, 7042, 13727, 18449] {
+            let mut c = case(seed);
+            c.cpu.set_timing_fast_paths(fast);
+            let what = format!("seed {seed}, fast {fast}");
+            step_checked(&mut c.cpu, &mut c.bus, c.irq_at, &what);
+            c.cpu.raise_interrupt(4);
+            step_checked(&mut c.cpu, &mut c.bus, c.steps - c.irq_at, &what);
+        }
+    }
+}

@@ -2401,7 +2401,8 @@ impl Pipe {
     }
 
     /// Close the interrupt entry. The instructions already in D, R and E at the
-    /// acknowledge complete by `ack + 2`; the entry then reads the vector (`ack + 3`),
+    /// acknowledge complete by `ack + 2` (later if an older access's wait states held
+    /// them: the entry waits for them); the entry then reads the vector (`ack + 3`),
     /// pushes the return address (`ack + 4`) and fetches the ISR's first instruction
     /// (`ack + 5`), whose E is at `ack + 8` (rule irq.latency); the accesses' wait states
     /// and conflicts add. Returns the entry's cost.
@@ -2413,7 +2414,11 @@ impl Pipe {
         let mut late = 0u64;
         let mut waits = 0u64;
         let mut conf = 0u64;
-        let t = ack + 3;
+        // The vector read follows the E of every instruction already in the pipeline
+        // (the interrupted one's E is at `ack + 2` unless held): the entry cannot end
+        // before them, nor its cost be negative (`le` going back, irq.entry wrapping).
+        let t0 = (ack + 3).max(le_prev + 1);
+        let t = t0;
         let mut cur = if r0 + r1 != 0 { self.ram_cycle(t, r0, r1, floor) } else { t };
         conf += cur - t;
         let mut end = cur;
@@ -2443,9 +2448,9 @@ impl Pipe {
             cur = l + 1;
             end = end.max(l);
         }
-        // ISR fetch at max(ack + 5, after the push).
-        let l = (ack + 4).max(end);
-        late += l - (ack + 4);
+        // ISR fetch at max(vector read + 2, after the push).
+        let l = (t0 + 1).max(end);
+        late += l - (t0 + 1);
         self.flush_after(l);
         self.defs = 0;
         // An instruction in flight at the acknowledge whose R/E an older one's wait
