@@ -317,8 +317,9 @@ fn dot_product_loop_replays() {
 /// instruction whose R waited for older external accesses with wait states, so the held
 /// instruction still uses the local bus after the ISR's fetch slot: (a) `STI R1,*AR2`
 /// writes it at its E in the very cycle of the ISR's first fetch; (b) `POP R4` reads the
-/// stack as late as the ISR's `RETI` pops it (the entry even ends before the interrupted
-/// instruction does); (c) the same behind two global-bus stores. The bus serialises them
+/// stack as late as the ISR's `RETI` pops it (the entry once even ended before the
+/// interrupted instruction did: see `interrupt_entry_never_goes_back`; the entry now waits
+/// for its E); (c) the same behind two global-bus stores. The bus serialises them
 /// (`mem.bus_serial`); the lockstep, re-entered after the entry, must not hide them.
 #[test]
 fn interrupt_fetch_meets_a_held_write() {

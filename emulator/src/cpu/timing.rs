@@ -2454,8 +2454,9 @@ impl Pipe {
         self.flush_after(l);
         self.defs = 0;
         // An instruction in flight at the acknowledge whose R/E an older one's wait
-        // states held (its E after `ack + 2`) may still book a resource from the ISR's
-        // fetch slot on: the lockstep would not see it (`relock`'s premise), so it waits
+        // states held (its E after `ack + 2`) could book a resource from the ISR's
+        // fetch slot on (before the entry waited for its E, `t0`; kept as a guard): the
+        // lockstep would not see it (`relock`'s premise), so it waits
         // until the next fetch slot is past the last such booking (the general path sees
         // it in the windows; tests `interrupt_fetch_meets_a_held_write`, `timing_replay`).
         if let Some(t) = self.win.iter().filter_map(|w| w.last_booked()).max() {
