@@ -10,19 +10,6 @@ use c40_emulator::encode::encode;
 use c40_emulator::isa::{Cond, Ind, Instr, Op, PSrc, Src, Target};
 use common::*;
 
-struct Rng(u64);
-impl Rng {
-    fn next(&mut self) -> u64 {
-        self.0 ^= self.0 << 13;
-        self.0 ^= self.0 >> 7;
-        self.0 ^= self.0 << 17;
-        self.0
-    }
-    fn below(&mut self, n: u64) -> u64 {
-        self.next() % n
-    }
-}
-
 /// Local bus 1 wait state, global bus 2, peripherals 1.
 struct Board(FlatBus);
 impl Bus for Board {

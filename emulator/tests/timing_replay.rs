@@ -12,19 +12,6 @@ use c40_emulator::encode::encode;
 use c40_emulator::isa::{Cond, Ind, Instr, Op, PSrc, Src};
 use common::*;
 
-struct Rng(u64);
-impl Rng {
-    fn next(&mut self) -> u64 {
-        self.0 ^= self.0 << 13;
-        self.0 ^= self.0 >> 7;
-        self.0 ^= self.0 << 17;
-        self.0
-    }
-    fn below(&mut self, n: u64) -> u64 {
-        self.next() % n
-    }
-}
-
 /// Local bus: 0 or 1 wait state by 1024-word page; global bus 2 (3 for reads in odd
 /// pages); peripherals 1. Answers depend on the range only (the bus protocol).
 struct Board(FlatBus);

@@ -147,3 +147,17 @@ pub fn load_words(bus: &mut FlatBus, base: u32, instrs: &[Instr]) {
 pub fn flags(cpu: &Cpu) -> u32 {
     cpu.reg(ST) & 0x7F
 }
+
+/// xorshift64: the random-program tests' deterministic stream (seed = the state).
+pub struct Rng(pub u64);
+impl Rng {
+    pub fn next(&mut self) -> u64 {
+        self.0 ^= self.0 << 13;
+        self.0 ^= self.0 >> 7;
+        self.0 ^= self.0 << 17;
+        self.0
+    }
+    pub fn below(&mut self, n: u64) -> u64 {
+        self.next() % n
+    }
+}
