@@ -134,9 +134,11 @@ pub enum Unmapped {
     Warn,
 }
 
-/// Observers: `--trace`, `--trace-filter`, `--budget-report`, `--fail-over-budget`, and
+/// Observers: `--trace`, `--trace-filter`, `--budget-report`, `--fail-over-budget`,
 /// `budget` (measure the ISR budget — p99, overruns, samples lost while an ISR ran — into
-/// the outcome without writing a report; a sweep turns it on).
+/// the outcome without writing a report; a sweep turns it on) and `budget_paths` (the full
+/// budget report into the outcome without writing it: per path — identification, filter
+/// only — and the profile; what `c40emu reproduce isr-budget` reads).
 #[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct ObserveSpec {
@@ -145,12 +147,13 @@ pub struct ObserveSpec {
     pub budget_report: Vec<PathBuf>,
     pub fail_over_budget: bool,
     pub budget: bool,
+    pub budget_paths: bool,
 }
 
 impl ObserveSpec {
     /// Whether a budget collector listens (a report, the verdict, or `budget`).
     pub fn wants_budget(&self) -> bool {
-        self.budget || self.fail_over_budget || !self.budget_report.is_empty()
+        self.budget || self.budget_paths || self.fail_over_budget || !self.budget_report.is_empty()
     }
 }
 

@@ -252,7 +252,7 @@ pub fn build(
         tracer.add_filtered(s, filter.clone());
         obs.traced = true;
     }
-    let full = a.fail_over_budget || !a.budget_report.is_empty();
+    let full = a.fail_over_budget || a.budget_paths || !a.budget_report.is_empty();
     let (cfg, rule) = if full {
         let mut lines = coff_lines(coff);
         let mut named = Vec::new();

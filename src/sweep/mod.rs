@@ -40,15 +40,24 @@ pub struct Row {
     pub figures: Option<Figures>,
 }
 
+/// Runs one description (silently) into its outcome; a panic in the emulator is an error
+/// naming it, never an aborted sweep.
+pub fn run_outcome(d: &RunDescription, cache: &KernelCache) -> Result<lab::Outcome, String> {
+    let r = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| lab::prepare_with(d, cache)?.run(Hooks::default())));
+    r.unwrap_or_else(|p| {
+        let why = p.downcast_ref::<String>().cloned().or_else(|| p.downcast_ref::<&str>().map(|s| s.to_string()));
+        Err(format!("the emulator panicked: {}", why.unwrap_or_default()))
+    })
+}
+
 /// Runs one description (silently) into a row. With `observe.budget` in the description the
 /// row has the ISR service p99, the overrun count and the samples lost while an ISR ran
 /// (that steps every instruction: about twice the run time).
 pub fn run_point(index: usize, values: Vec<Value>, d: &RunDescription, cache: &KernelCache) -> Row {
-    let r = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| lab::prepare_with(d, cache)?.run(Hooks::default())));
-    let r = r.unwrap_or_else(|p| {
-        let why = p.downcast_ref::<String>().cloned().or_else(|| p.downcast_ref::<&str>().map(|s| s.to_string()));
-        Err(format!("the emulator panicked: {}", why.unwrap_or_default()))
-    });
+    row_of(index, values, run_outcome(d, cache))
+}
+
+fn row_of(index: usize, values: Vec<Value>, r: Result<lab::Outcome, String>) -> Row {
     match r {
         Ok(o) => Row { index, values, status: o.figures.status, message: o.figures.message.clone(), figures: Some(o.figures) },
         Err(e) => Row { index, values, status: Status::Fault, message: Some(e), figures: None },
@@ -65,15 +74,30 @@ pub struct Job {
 /// Runs `jobs_list` on `threads` threads (0: one per core); calls `done` with each row as
 /// it finishes (from the worker threads, in any order); returns the rows in list order.
 pub fn run_all(list: &[Job], threads: usize, cache: &KernelCache, done: &(dyn Fn(&Row) + Sync)) -> Result<Vec<Row>, String> {
+    run_all_with(list, threads, cache, &|j, r| row_of(j.index, j.values.clone(), r), done)
+}
+
+/// [`run_all`] for callers that want more of each run than its [`Row`] (the arrays, the
+/// budget report): `map` turns each job's outcome (or error) into a `T` on the worker
+/// thread, so outcomes are not kept; `done` sees each `T` as it finishes. The results come
+/// back in list order, and — each depending only on its description — are the same for any
+/// `threads`.
+pub fn run_all_with<T: Send>(
+    list: &[Job],
+    threads: usize,
+    cache: &KernelCache,
+    map: &(dyn Fn(&Job, Result<lab::Outcome, String>) -> T + Sync),
+    done: &(dyn Fn(&T) + Sync),
+) -> Result<Vec<T>, String> {
     use rayon::prelude::*;
     let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().map_err(|e| format!("thread pool: {e}"))?;
     Ok(pool.install(|| {
         list.par_iter()
             .with_max_len(1)
             .map(|j| {
-                let row = run_point(j.index, j.values.clone(), &j.desc, cache);
-                done(&row);
-                row
+                let t = map(j, run_outcome(&j.desc, cache));
+                done(&t);
+                t
             })
             .collect()
     }))

@@ -27,7 +27,7 @@ const SIZE: (u32, u32) = (1000, 1000);
 
 static FONT: Once = Once::new();
 
-fn register_font() {
+pub(crate) fn register_font() {
     FONT.call_once(|| {
         // DejaVu Sans parses; a failure would only lose the text, not the figure.
         let _ = plotters::style::register_font("sans-serif", FontStyle::Normal, dejavu::sans::regular());
@@ -256,7 +256,13 @@ where
 }
 
 fn png<F: Fn(DrawingArea<BitMapBackend, Shift>) -> Result<(), Err>>(draw: F) -> Result<Vec<u8>, Err> {
-    let (w, h) = SIZE;
+    png_sized(SIZE, draw)
+}
+
+/// A figure drawn by `draw` on a `size` bitmap, as PNG bytes (best compression: the same
+/// bytes every time).
+pub(crate) fn png_sized<F: Fn(DrawingArea<BitMapBackend, Shift>) -> Result<(), Err>>(size: (u32, u32), draw: F) -> Result<Vec<u8>, Err> {
+    let (w, h) = size;
     let mut buf = vec![0u8; (w * h * 3) as usize];
     draw(BitMapBackend::with_buffer(&mut buf, (w, h)).into_drawing_area())?;
     let mut out = Vec::new();
@@ -271,8 +277,13 @@ fn png<F: Fn(DrawingArea<BitMapBackend, Shift>) -> Result<(), Err>>(draw: F) -> 
 }
 
 fn svg<F: Fn(DrawingArea<SVGBackend, Shift>) -> Result<(), Err>>(draw: F) -> Result<String, Err> {
+    svg_sized(SIZE, draw)
+}
+
+/// The same figure as SVG text.
+pub(crate) fn svg_sized<F: Fn(DrawingArea<SVGBackend, Shift>) -> Result<(), Err>>(size: (u32, u32), draw: F) -> Result<String, Err> {
     let mut s = String::new();
-    draw(SVGBackend::with_string(&mut s, SIZE).into_drawing_area())?;
+    draw(SVGBackend::with_string(&mut s, size).into_drawing_area())?;
     Ok(s)
 }
 

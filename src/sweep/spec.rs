@@ -137,7 +137,7 @@ pub fn parse_axis_flag(s: &str) -> Result<Axis, String> {
 }
 
 /// A TOML error on one line: `file:line:col: message`.
-fn toml_error(text: &str, name: &str, e: &toml::de::Error) -> String {
+pub(crate) fn toml_error(text: &str, name: &str, e: &toml::de::Error) -> String {
     let msg = e.message().trim().replace('\n', " ");
     match e.span() {
         Some(sp) => {
