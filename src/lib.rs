@@ -5,6 +5,10 @@
 //!   printing and no output files inside.
 //! - [`sweep`]: grids of run descriptions (axes over any field), run in parallel, in grid
 //!   order, shardable; the engine behind `c40emu sweep`.
+//! - [`reproduce`]: the report's tables, figures and numbers as data (`reproduce/cases.toml`),
+//!   rerun on the sweep engine and judged against the report; the engine behind
+//!   `c40emu reproduce`.
 
 pub mod lab;
+pub mod reproduce;
 pub mod sweep;
