@@ -40,6 +40,9 @@ enum Cmd {
     /// parallel, resumable and shardable (Slurm job arrays, Kubernetes Indexed Jobs); `merge`
     /// joins shards.
     Sweep(cmd::sweep::Args),
+    /// The report's tables, figures and numbers rerun on the emulated lab, side by side with
+    /// the report's values (REPRODUCTION.md, CSV, JSON, plots); shardable, `merge` joins shards.
+    Reproduce(cmd::reproduce::Args),
 }
 
 fn main() -> ExitCode {
@@ -56,6 +59,7 @@ fn main() -> ExitCode {
         Cmd::Exec(a) => cmd::exec::run(a),
         Cmd::Run(a) => cmd::run::run(a),
         Cmd::Sweep(a) => cmd::sweep::run(a),
+        Cmd::Reproduce(a) => cmd::reproduce::run(a),
     };
     match r {
         Ok(()) => ExitCode::SUCCESS,

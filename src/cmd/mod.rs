@@ -9,6 +9,7 @@ pub mod float;
 pub mod lib;
 pub mod link;
 pub mod objdump;
+pub mod reproduce;
 pub mod run;
 pub mod sweep;
 pub mod trace_args;
