@@ -144,7 +144,7 @@ fn report(file: &cases::CaseFile, h: &Header, plan: &Plan, records: &[rp::metric
     if let Some(p) = readme {
         let text = std::fs::read_to_string(p).map_err(|x| format!("--readme {}: {x}", p.display()))?;
         let from = p.parent().filter(|d| !d.as_os_str().is_empty()).unwrap_or(std::path::Path::new("."));
-        let section = output::summary(h, &ev, &output::relative_dir(from, out));
+        let section = output::summary(file, h, &ev, &output::relative_dir(from, out));
         let new = output::splice_readme(&text, &section, &p.display().to_string()).map_err(|x| format!("--readme {x}"))?;
         c40_loader::coff::write_file_atomic(p, new.as_bytes()).map_err(|x| format!("--readme {}: {x}", p.display()))?;
         println!("readme      {} (its reproduce:summary section)", p.display());

@@ -32,6 +32,7 @@
 //! | `foundb{k}` | 1 when some kernel mode's `f{m}_med_hz` is within 5 % of bench mode k's warped frequency, else 0 |
 //! | `modes_found` | how many of the bench's first modes (as many as the kernel identifies) are found so |
 //! | `flo_med_hz`, `fhi_med_hz`, `zetalo_med`, `zetahi_med`, `settle_flo_s`, `settle_fhi_s`, `reach_flo_s` | the lower and the higher of the two kernel modes |
+//! | `flo_err` | \|`flo_med_hz` − bench mode 1's warped frequency\| over the latter: how far the lower mode still is from the first mode at the end |
 //! | `f1_corr_med_hz`, `zeta1_corr_med` | §5.5 (eq. 5.6–5.8) on PCSDOF's stored weights, median over the last 10 % |
 //! | `flat_points`, `flat_s` | the first stored points (from index 1) whose ω equals the first one: the flat region of §5.4.1 |
 //! | `fs_hz`, `point_rate_hz` | the kernel's identification rate and the stored-point rate |
@@ -129,12 +130,13 @@ const MODE_METRICS: [&str; 24] = [
 
 const BENCH_METRICS: [&str; 6] = ["fb{}_med_hz", "zetab{}_med", "ab{}_med", "settleb{}_s", "roughb{}", "foundb{}"];
 
-const SCALARS: [&str; 39] = [
+const SCALARS: [&str; 40] = [
     "settle_w3_s",
     "zetalo_med",
     "zetahi_med",
     "reach_flo_s",
     "flo_toward",
+    "flo_err",
     "modes_found",
     "flo_med_hz",
     "fhi_med_hz",
@@ -183,9 +185,10 @@ pub fn known(name: &str) -> bool {
     per_mode || per_bench
 }
 
-/// Metrics whose absence means "never" (∞) in a comparison.
+/// Metrics whose absence means "never" (∞) in a comparison: the times (`conv_…`,
+/// `settle…`, `reach_…`), which the convergence plots draw.
 pub fn absent_is_infinite(name: &str) -> bool {
-    name.starts_with("conv_") || name.starts_with("settle")
+    name.starts_with("conv_") || name.starts_with("settle") || name.starts_with("reach_")
 }
 
 fn median(mut v: Vec<f64>) -> Option<f64> {
@@ -449,6 +452,7 @@ pub fn measure(run: usize, seed: u64, outcome: &Outcome, series: bool) -> RunRec
             put("reach_flo_s".into(), lo.reach_f);
             if let Some(&(w1, _)) = bench.first() {
                 put("flo_toward".into(), toward(&lo.freq, from, w1));
+                put("flo_err".into(), lo.f_med.map(|f| (f - w1).abs() / w1));
             }
         }
     }

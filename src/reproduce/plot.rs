@@ -5,9 +5,10 @@
 //!   every `tan_law` row — the median over the seeds with a bar from the smallest to the
 //!   largest —, the tan law 2·fs·tan(π·f/fs)/(2π) of each continuous frequency f as a curve
 //!   (f itself dashed), and the report's own (fs, f) statements (`report_points`) in red;
-//! - `convergence-SECTION`: per case of the section, the convergence times of its `conv_…`
-//!   rows (median and spread; "never" drawn at the top, hollow), with the report's bounds
-//!   (`op` rows on a `conv_…` metric) as red ticks;
+//! - `convergence-SECTION`: per case of the section, the times of its rows on a time metric
+//!   (`conv_…`, `settle…`, `reach_…`: median and spread; "never" drawn at the top, hollow),
+//!   with each row's bound (the report's value, or the other case's median × factor) as a
+//!   red tick;
 //! - `fig-CASE`: the counterpart of the report figure a case names (`figure`): the identified
 //!   frequency, damping and modal constant of every mode against time, one line per seed;
 //!   values outside the 1–99 % quantiles of a panel (the 3.4e38 overflows) are clipped and
@@ -61,7 +62,8 @@ pub fn write(dir: &Path, file: &CaseFile, plan: &Plan, records: &[RunRecord], ev
         }
     }
     for sec in &ev.sections {
-        let rows: Vec<&RowResult> = sec.rows.iter().filter(|r| r.metric.starts_with("conv_") && r.verdict != super::verdict::Verdict::NotRunnable).collect();
+        let rows: Vec<&RowResult> =
+            sec.rows.iter().filter(|r| super::metrics::absent_is_infinite(&r.metric) && r.verdict != super::verdict::Verdict::NotRunnable).collect();
         if rows.is_empty() {
             continue;
         }
@@ -238,7 +240,7 @@ where
                 String::new()
             }
         })
-        .y_desc("seconds (from the first stored point; \"never\" at the top)")
+        .y_desc("seconds (\"never\" at the top; red: the row's bound)")
         .label_style(("sans-serif", 13))
         .axis_desc_style(("sans-serif", 15))
         .draw()
@@ -255,7 +257,8 @@ where
             chart.draw_series(std::iter::once(PathElement::new(vec![(x, lo), (x, hi)], color.stroke_width(2)))).map_err(err)?;
             let style = if r.never { color.stroke_width(2) } else { color.filled() };
             chart.draw_series(std::iter::once(Circle::new((x, y), 6, style))).map_err(err)?;
-            if let (Some(t), Some(Criterion::Compare { .. })) = (r.target, file.case(&r.case).and_then(|c| c.rows.iter().find(|d| d.metric == r.metric && d.item == r.item)).and_then(|d| d.criterion().ok())) {
+            let crit = file.case(&r.case).and_then(|c| c.rows.iter().find(|d| d.metric == r.metric && d.item == r.item)).and_then(|d| d.criterion().ok());
+            if let (Some(t), Some(Criterion::Compare { .. } | Criterion::Than { .. })) = (r.target, crit) {
                 let red = RGBColor(200, 30, 30);
                 chart.draw_series(std::iter::once(PathElement::new(vec![(x - width / 2.0, t), (x + width / 2.0, t)], red.stroke_width(3)))).map_err(err)?;
             }
