@@ -179,6 +179,24 @@ pub trait Bus {
     fn set_now(&mut self, cycle: u64) {
         let _ = cycle;
     }
+    /// Cycle-bounded runs ([`crate::cpu::Cpu::run_until`], `cpu::hooks`): the cycle at
+    /// which the next step starts. Default: ignored.
+    #[inline(always)]
+    fn set_cycle(&mut self, cycle: u64) {
+        let _ = cycle;
+    }
+    /// Cycle-bounded runs: no step may start at or after this cycle (re-read before every
+    /// step). Default: never.
+    #[inline(always)]
+    fn deadline(&self) -> u64 {
+        u64::MAX
+    }
+    /// Cycle-bounded runs: extra cycles the last step spent waiting on the bus (READY),
+    /// reset by reading. Default: none.
+    #[inline(always)]
+    fn take_stall(&mut self) -> u64 {
+        0
+    }
 }
 
 const PAGE_BITS: u32 = 12;

@@ -301,6 +301,11 @@ impl<M: Board> Board for LabBoard<M> {
         !DspLink::contains(addr) && self.memory.is_plain(addr)
     }
 
+    fn take_plain_banks(&mut self) -> Vec<c40_emulator::chip::PlainBank> {
+        // the module's memory (DSPLINK's spaces are devices, never plain)
+        self.memory.take_plain_banks()
+    }
+
     fn set_trace(&mut self, on: bool) {
         if let Some(d) = self.dsplink.dmcb_mut() {
             d.set_trace(on);

@@ -4,7 +4,7 @@
 //! devices and no host: the IIOF pins stay high. Anything else is a bus error.
 
 use c40_emulator::bus::BusError;
-use c40_emulator::chip::{Board, ExtAccess, Reply};
+use c40_emulator::chip::{Board, ExtAccess, PlainBank, Reply};
 
 /// One memory region of the module.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -41,7 +41,8 @@ impl Tim40Board {
     fn locate(&self, addr: u32) -> Option<(usize, usize)> {
         REGIONS.iter().enumerate().find_map(|(i, r)| {
             let off = addr.wrapping_sub(r.base);
-            (off < r.words).then_some((i, off as usize))
+            // a bank handed to the chip is empty here
+            (off < r.words && (off as usize) < self.mem[i].len()).then_some((i, off as usize))
         })
     }
 }
@@ -68,6 +69,15 @@ impl Board for Tim40Board {
 
     fn is_plain(&self, _addr: u32) -> bool {
         true
+    }
+
+    /// All of the module's memory is plain: the chip takes it (this board then holds none).
+    fn take_plain_banks(&mut self) -> Vec<PlainBank> {
+        REGIONS
+            .iter()
+            .zip(self.mem.iter_mut())
+            .map(|(r, m)| PlainBank { base: r.base, words: std::mem::take(m) })
+            .collect()
     }
 
     fn peek(&self, addr: u32) -> Option<u32> {

@@ -56,6 +56,14 @@ pub struct ExtAccess {
     pub bus: ExtBus,
 }
 
+/// External plain RAM handed from the board to the chip ([`Board::take_plain_banks`]):
+/// `words.len()` words from `base`.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct PlainBank {
+    pub base: u32,
+    pub words: Vec<u32>,
+}
+
 /// A read's answer: the word and the wait states it cost (0 = a one-cycle access).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct Reply {
@@ -114,6 +122,19 @@ pub trait Board {
     fn set_trace(&mut self, _on: bool) {}
     /// Hand the events kept since the last call to `emit`, oldest first.
     fn drain_trace(&mut self, _emit: &mut dyn FnMut(&c40_traces::Event)) {}
+    /// Hand the chip the board's plain RAM banks, contents included: from then on the
+    /// chip reads, writes, peeks and pokes them itself (CPU and DMA), and the board is
+    /// never asked about their addresses again except for [`Board::wait_states`], which
+    /// must then be the same throughout each 1K-word page of a bank (an IACK of a bank
+    /// address is the chip's dummy read alone: boards that decode IACK keep such
+    /// addresses). Plain RAM has no
+    /// behaviour of its own, so owning it where the CPU looks it up first saves every
+    /// access a trip through the board's address decoding (MAME's address spaces keep
+    /// RAM apart from device handlers the same way). Called once, by [`super::C40::new`].
+    /// Default: none (the board serves all its addresses).
+    fn take_plain_banks(&mut self) -> Vec<PlainBank> {
+        Vec::new()
+    }
     /// Read without side effects (debuggers, `--dump`); `None` if nothing is there.
     fn peek(&self, addr: u32) -> Option<u32>;
     /// Store without side effects (program loading); false if nothing is there.

@@ -58,12 +58,13 @@ pub mod comm;
 pub mod dma;
 pub mod irq;
 pub mod observe;
+mod plain;
 pub mod rules;
 pub mod sched;
 pub mod system;
 pub mod timer;
 
-pub use board::{AccessKind, Board, CommLink, ExtAccess, ExtBus, Reply};
+pub use board::{AccessKind, Board, CommLink, ExtAccess, ExtBus, PlainBank, Reply};
 pub use observe::{ChipTrace, CycleStats, IsrStats};
 pub use system::{Blocked, System};
 
@@ -96,10 +97,14 @@ pub enum Stop {
     },
 }
 
-/// Cycles between fast-forward probes while a probe finds nothing.
+/// Cycles before the first retry of a failed fast-forward probe (doubling up to
+/// [`PROBE_MAX_INTERVAL`] while probes keep failing).
 const PROBE_INTERVAL: u64 = 32;
-/// Steps one probe follows looking for a repeating pass.
-const PROBE_STEPS: u32 = 48;
+const PROBE_MAX_INTERVAL: u64 = 1 << 16;
+/// Longest loop pass a probe looks for (cycles).
+const PASS_CYCLES: u64 = 512;
+/// A probe starts only with more than this many cycles before the next event.
+const PROBE_ROOM: u64 = 64;
 
 #[derive(Clone, PartialEq)]
 struct Snapshot {
@@ -128,7 +133,6 @@ struct Probe {
     cycles: u64,
     instructions: u64,
     rules: [u64; crate::cpu::N_RULES],
-    steps: u32,
 }
 
 /// Fast-forward statistics.
@@ -148,6 +152,9 @@ pub struct C40<B: Board> {
     pub ff_stats: FastForwardStats,
     probe: Option<Probe>,
     next_probe: u64,
+    probe_interval: u64,
+    /// Tests: the longest slice (see [`C40::set_slice_cap`]).
+    slice_cap: Option<u64>,
     /// Measure ISR cycles on untraced runs (see [`observe`]). On by default; off gives
     /// the bare fast path (the `trace_cost` benchmark's baseline).
     pub observe_isrs: bool,
@@ -168,6 +175,8 @@ impl<B: Board> C40<B> {
             ff_stats: FastForwardStats::default(),
             probe: None,
             next_probe: 0,
+            probe_interval: PROBE_INTERVAL,
+            slice_cap: None,
             observe_isrs: true,
             isr: observe::IsrWatch::default(),
             trace: None,
@@ -179,8 +188,8 @@ impl<B: Board> C40<B> {
     pub fn reset(&mut self) {
         self.cpu.reset();
         self.sys.reset_peripherals();
-        self.probe = None;
-        self.next_probe = 0;
+        self.end_probe();
+        self.probe_soon();
         self.isr.close_all();
     }
 
@@ -325,37 +334,14 @@ impl<B: Board> C40<B> {
             }
             // An event at cycle t is handled before any step fetched after t.
             let next = self.sys.next_event_time().map_or(limit, |t| t.saturating_add(1).min(limit));
-            let mut deadline = next;
             let ff = self.ff_allowed();
-            if ff {
-                if self.probe.is_none() && f >= self.next_probe && next - f > 64 {
-                    if let Some(s) = Snapshot::of(&self.cpu) {
-                        self.ff_stats.probes += 1;
-                        self.probe = Some(Probe {
-                            start: s,
-                            cycles: self.cpu.cycles,
-                            instructions: self.cpu.instructions,
-                            rules: self.cpu.rule_cycles(),
-                            steps: 0,
-                        });
-                    }
-                }
-                deadline = if self.probe.is_some() {
-                    deadline.min(f + 1)
-                } else {
-                    deadline.min(self.next_probe.max(f + 1))
-                };
-                self.sys.volatile = false;
+            self.sys.deadline = if ff { self.ff_deadline(f, next) } else { next };
+            if let Some(d) = self.slice_cap {
+                self.sys.deadline = self.sys.deadline.min(f + d);
             }
-            self.sys.deadline = deadline;
-            let r = if self.trace.is_some() || (self.observe_isrs && self.isr.active()) {
-                self.step_until()
-            } else {
-                self.entry_cycle = u64::MAX;
-                self.cpu.run_until(&mut self.sys)
-            };
+            let r = self.run_slice();
             match r {
-                RunStop::Deadline => {}
+                RunStop::Deadline | RunStop::FlagWrite | RunStop::Break { .. } => {}
                 RunStop::Interrupt(v) => {
                     self.acknowledge(v);
                     let entry = match self.entry_cycle {
@@ -366,7 +352,7 @@ impl<B: Board> C40<B> {
                         self.isr_enter(v, entry);
                     }
                 }
-                RunStop::FlagWrite => {}
+                RunStop::Reti { pc, target, delayed } => self.isr_reti(pc, target, delayed),
                 RunStop::Idle { pc } => {
                     self.probe = None;
                     self.sync();
@@ -399,36 +385,116 @@ impl<B: Board> C40<B> {
                     // loop keeps spinning as on the chip (fast-forwarded like any idle loop),
                     // so every word still reaches the far end.
                     if !self.can_wake() && self.sys.next_transfer_time().is_none() {
+                        self.end_probe();
                         return Stop::Halt { pc };
                     }
                 }
-                RunStop::Swi { pc } => return Stop::Swi { pc },
-                RunStop::Fault(f) => return Stop::Fault(f),
+                RunStop::Swi { pc } => {
+                    self.end_probe();
+                    return Stop::Swi { pc };
+                }
+                RunStop::Fault(f) => {
+                    self.end_probe();
+                    return Stop::Fault(f);
+                }
             }
             if ff {
-                self.probe_step(r, next);
+                self.probe_end(r, next);
             }
         }
     }
 
-    /// One step of an active probe has run (or a slice without a probe ended).
-    fn probe_step(&mut self, r: RunStop, next: u64) {
-        let f = self.fetch_slot();
-        let Some(p) = self.probe.as_mut() else {
-            if f >= self.next_probe {
-                self.next_probe = f;
-            }
-            return;
-        };
-        let ok =
-            matches!(r, RunStop::Deadline | RunStop::Halt { .. }) && !self.sys.volatile && self.sys.blocked.is_none();
-        p.steps += 1;
-        if !ok || p.steps > PROBE_STEPS || f >= next {
-            self.probe = None;
-            self.next_probe = f + PROBE_INTERVAL;
-            return;
+    /// One run of the CPU up to `sys.deadline`: the stepping loop while a trace listens
+    /// (or an ISR's RETIcondD slots are still to come), else the CPU's own loop, which
+    /// stops at the RETI of a measured ISR.
+    fn run_slice(&mut self) -> RunStop {
+        if self.trace.is_some() || self.isr.stepping() {
+            return self.step_until();
         }
-        if self.cpu.pc != p.start.pc || Snapshot::of(&self.cpu).as_ref() != Some(&p.start) {
+        self.entry_cycle = u64::MAX;
+        let watch = self.observe_isrs && self.isr.active();
+        self.cpu.set_watch_reti(watch);
+        let (c0, i0) = (self.cpu.cycles, self.cpu.instructions);
+        let r = self.cpu.run_until(&mut self.sys);
+        if watch && self.cpu.instructions > i0 {
+            // the first step was an instruction (an entry would have stopped the run)
+            self.isr.first_step(c0);
+        }
+        r
+    }
+
+    /// The deadline of a slice with fast-forward on (see the module doc): a probe pass
+    /// when one is due and there is room before the next event, else up to the next
+    /// event or the next probe.
+    fn ff_deadline(&mut self, f: u64, next: u64) -> u64 {
+        self.sys.volatile = false;
+        if self.isr.active() {
+            // an ISR is no idle loop: probe after its return
+            return next;
+        }
+        if self.probe.is_none() && f >= self.next_probe {
+            if next - f <= PROBE_ROOM {
+                // nothing to gain before the event: probe after it
+                return next;
+            }
+            match Snapshot::of(&self.cpu) {
+                Some(s) => {
+                    self.ff_stats.probes += 1;
+                    self.cpu.add_breakpoint(s.pc);
+                    self.probe = Some(Probe {
+                        start: s,
+                        cycles: self.cpu.cycles,
+                        instructions: self.cpu.instructions,
+                        rules: self.cpu.rule_cycles(),
+                    });
+                }
+                None => self.probe_failed(f),
+            }
+        }
+        if self.probe.is_some() {
+            next.min(f + PASS_CYCLES)
+        } else {
+            next.min(self.next_probe.max(f + 1))
+        }
+    }
+
+    /// A probe failed (or could not start): try again later, twice as late each time
+    /// in a row, so code that never idles pays almost nothing.
+    fn probe_failed(&mut self, f: u64) {
+        self.next_probe = f + self.probe_interval;
+        self.probe_interval = (self.probe_interval * 2).min(PROBE_MAX_INTERVAL);
+    }
+
+    /// Forget an active probe (the run stops).
+    fn end_probe(&mut self) {
+        if let Some(p) = self.probe.take() {
+            self.cpu.remove_breakpoint(p.start.pc);
+        }
+    }
+
+    /// Probe soon (an idle loop is likely now: an ISR returned, a `B $` ran).
+    pub(crate) fn probe_soon(&mut self) {
+        self.next_probe = 0;
+        self.probe_interval = PROBE_INTERVAL;
+    }
+
+    /// A slice ran with fast-forward on: if it was a probe pass that came back to its
+    /// start in the same state having changed nothing, repeat the pass up to the event.
+    fn probe_end(&mut self, r: RunStop, next: u64) {
+        let f = self.fetch_slot();
+        if matches!(r, RunStop::Halt { .. }) && self.probe.is_none() {
+            self.probe_soon();
+        }
+        let Some(p) = self.probe.take() else { return };
+        self.cpu.remove_breakpoint(p.start.pc);
+        let back = matches!(r, RunStop::Break { pc } | RunStop::Halt { pc } if pc == p.start.pc);
+        let same = back
+            && !self.sys.volatile
+            && self.sys.blocked.is_none()
+            && f < next
+            && Snapshot::of(&self.cpu).as_ref() == Some(&p.start);
+        if !same {
+            self.probe_failed(f);
             return;
         }
         // One pass came back to the same state having changed nothing: repeat it.
@@ -436,8 +502,8 @@ impl<B: Board> C40<B> {
         let n = self.cpu.instructions - p.instructions;
         let now = self.cpu.rule_cycles();
         let rules: [u64; crate::cpu::N_RULES] = std::array::from_fn(|i| now[i] - p.rules[i]);
-        self.probe = None;
         if len == 0 {
+            self.probe_failed(f);
             return;
         }
         // Stepping would run every instruction fetched before `next`; pass j (j = 1..k)
@@ -446,7 +512,15 @@ impl<B: Board> C40<B> {
         self.cpu.repeat_passes(k, len, n, &rules);
         self.ff_stats.jumps += 1;
         self.ff_stats.cycles_skipped += k * len;
+        self.probe_interval = PROBE_INTERVAL;
         self.next_probe = next;
+    }
+
+    /// Force every run slice to end `cycles` after its first fetch slot (`Some(1)`: one
+    /// step per slice), for tests that check that slicing never changes results.
+    #[doc(hidden)]
+    pub fn set_slice_cap(&mut self, cycles: Option<u64>) {
+        self.slice_cap = cycles;
     }
 
     /// Run for `n` more cycles.
@@ -455,4 +529,3 @@ impl<B: Board> C40<B> {
         self.run_until(l)
     }
 }
-

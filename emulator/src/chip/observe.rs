@@ -27,7 +27,7 @@
 //! be missing from an instruction trace).
 
 use super::{Board, C40};
-use crate::cpu::hooks::{Clocked, RunStop};
+use crate::cpu::hooks::RunStop;
 use crate::bus::{AccessKind, Bus};
 use crate::cpu::timing::{RuleId, N_RULES};
 use crate::cpu::StepEvent;
@@ -130,6 +130,24 @@ impl IsrWatch {
         self.depth + self.overflow > 0
     }
 
+    /// The chip must step (a RETIcondD's slots are still to run).
+    #[inline]
+    pub(crate) fn stepping(&self) -> bool {
+        self.pending_reti.is_some()
+    }
+
+    /// A fast run's first step was an instruction that started at `c0`: the innermost
+    /// open ISR's first instruction, if it had none yet.
+    #[inline]
+    pub(crate) fn first_step(&mut self, c0: u64) {
+        if self.depth > 0 {
+            let top = &mut self.open[self.depth - 1];
+            if top.first == u64::MAX {
+                top.first = c0;
+            }
+        }
+    }
+
     /// Forget open invocations (reset).
     pub(crate) fn close_all(&mut self) {
         self.depth = 0;
@@ -193,11 +211,7 @@ impl ChipTrace {
     }
 }
 
-/// RETIcond (non-delayed) and RETIcondD word patterns (C4x guide, RETIcond/RETIcondD
-/// encodings: 0111 1000 00D0 cond 0…0).
-const RETI_MASK: u32 = 0xFFE0_FFFF;
-const RETI: u32 = 0x7800_0000;
-const RETID: u32 = 0x7820_0000;
+use crate::cpu::run_words::{RETI, RETID, RETI_MASK};
 
 impl<B: Board> C40<B> {
     /// Attach a trace: every following run steps the CPU and emits events to it.
@@ -287,7 +301,7 @@ impl<B: Board> C40<B> {
 
     fn step_loop(&mut self, mut trace: Option<&mut ChipTrace>) -> RunStop {
         loop {
-            if trace.is_none() && !self.isr.active() {
+            if trace.is_none() && !self.isr.stepping() {
                 return RunStop::Deadline;
             }
             if self.cpu.next_fetch_cycle() >= self.sys.deadline() {
@@ -406,6 +420,22 @@ impl<B: Board> C40<B> {
         self.isr.close(end);
         if let Some(t) = trace {
             t.tracer.emit(&Event::Reti(Reti { cycle: end, pc, return_pc: target }));
+        }
+        if !self.isr.active() {
+            // back in the interrupted code, often an idle loop
+            self.probe_soon();
+        }
+    }
+
+    /// The fast run stopped at a measured ISR's RETIcond(D) at `pc` (see
+    /// `cpu::hooks`): close the ISR now, or after the delayed form's three slots (the
+    /// stepping loop counts them).
+    pub(crate) fn isr_reti(&mut self, pc: u32, target: u32, delayed: bool) {
+        if delayed {
+            self.isr.pending_reti = Some(PendingReti { slots: 3, pc, target });
+        } else {
+            let end = self.cpu.cycles;
+            self.isr_return(None, end, pc, target);
         }
     }
 }

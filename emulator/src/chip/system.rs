@@ -18,6 +18,7 @@
 //! next instruction.
 
 use super::board::{AccessKind, Board, CommLink, ExtAccess, ExtBus};
+use super::plain::PlainMemory;
 use super::comm::CommPort;
 use super::dma::{self, DmaChannel, Phase};
 use super::irq;
@@ -25,7 +26,6 @@ use super::rules::*;
 use super::sched::{Scheduler, Source};
 use super::timer::Timer;
 use crate::bus::{AccessTiming, Bus, BusError, Port};
-use crate::cpu::hooks::Clocked;
 
 /// A word the trace should see (see `System::word_log`).
 #[derive(Clone, Copy, Debug)]
@@ -59,6 +59,10 @@ pub enum Blocked {
 pub struct System<B: Board> {
     pub board: B,
     ram: Box<[u32; RAM_WORDS]>,
+    /// The board's plain external RAM, owned here ([`Board::take_plain_banks`]).
+    plain: PlainMemory,
+    /// Access timings of external pages (see [`System::access_timing`]).
+    timing: TimingCache,
     mem_ctl: [u32; 2],
     analysis: [u32; 4],
     pub(crate) timers: [Timer; 2],
@@ -114,6 +118,37 @@ fn in_ram(addr: u32) -> bool {
     addr.wrapping_sub(RAM_BASE) < RAM_WORDS as u32
 }
 
+/// Pages of external access timings kept (direct-mapped by a hash of the page number:
+/// the local and global banks' low pages must not share a slot).
+const TIMING_PAGES: usize = 64;
+
+#[inline(always)]
+fn timing_slot(page: u32) -> usize {
+    (page.wrapping_mul(0x9E37_79B9) >> 26) as usize
+}
+
+/// The answers of [`Bus::access_timing`] for external addresses, per 1K-word page and
+/// access kind: they depend only on the board's RDY timing of the page (constant per
+/// page, the `Bus` timing protocol) and the memory-interface control registers (a write
+/// to them empties the cache).
+#[derive(Clone)]
+struct TimingCache {
+    page: [u32; TIMING_PAGES],
+    at: [[AccessTiming; 4]; TIMING_PAGES],
+}
+
+impl Default for TimingCache {
+    fn default() -> Self {
+        TimingCache { page: [u32::MAX; TIMING_PAGES], at: [[AccessTiming::zero_wait(Port::Rom); 4]; TIMING_PAGES] }
+    }
+}
+
+impl TimingCache {
+    fn clear(&mut self) {
+        self.page = [u32::MAX; TIMING_PAGES];
+    }
+}
+
 /// Port n's input (`Some((n, false))`) or output (`Some((n, true))`) FIFO register.
 pub(crate) fn fifo_reg(addr: u32) -> Option<(u8, bool)> {
     let off = addr.wrapping_sub(PERIPH_BASE);
@@ -129,12 +164,17 @@ pub(crate) fn fifo_reg(addr: u32) -> Option<(u8, bool)> {
 }
 
 impl<B: Board> System<B> {
-    pub fn new(board: B) -> Self {
+    pub fn new(mut board: B) -> Self {
         let pins = board.iiof() & 0xF;
         let nmi_pin = board.nmi();
+        let mut banks = board.take_plain_banks();
+        // on-chip addresses never reach the board
+        banks.retain(|b| b.base >= RAM_BASE + RAM_WORDS as u32 || (b.base as u64 + b.words.len() as u64) <= PERIPH_BASE as u64);
         System {
             board,
             ram: vec![0u32; RAM_WORDS].into_boxed_slice().try_into().unwrap_or_else(|_| unreachable!()),
+            plain: PlainMemory::new(banks),
+            timing: TimingCache::default(),
             mem_ctl: [0; 2],
             analysis: [0; 4],
             timers: Default::default(),
@@ -169,6 +209,7 @@ impl<B: Board> System<B> {
     /// Peripherals back to their reset state (RAM and the board are kept).
     pub fn reset_peripherals(&mut self) {
         self.mem_ctl = [0; 2];
+        self.timing.clear();
         self.analysis = [0; 4];
         for t in &mut self.timers {
             t.reset();
@@ -215,6 +256,9 @@ impl<B: Board> System<B> {
         if in_ram(addr) {
             return Some(self.ram[(addr - RAM_BASE) as usize]);
         }
+        if let Some(w) = self.plain.peek(addr) {
+            return Some(w);
+        }
         if (PERIPH_BASE..=PERIPH_END).contains(&addr) {
             if let Some((n, false)) = fifo_reg(addr) {
                 return Some(self.ports[n as usize].inp.front().copied().unwrap_or(0));
@@ -228,6 +272,10 @@ impl<B: Board> System<B> {
     pub fn poke(&mut self, addr: u32, value: u32) -> bool {
         if in_ram(addr) {
             self.ram[(addr - RAM_BASE) as usize] = value;
+            return true;
+        }
+        if let Some(w) = self.plain.word(addr) {
+            *w = value;
             return true;
         }
         self.board.poke(addr, value)
@@ -486,8 +534,10 @@ impl<B: Board> System<B> {
         let off = addr - PERIPH_BASE;
         let now = self.now;
         match off {
-            0x00 => self.mem_ctl[0] = v,
-            0x04 => self.mem_ctl[1] = v,
+            0x00 | 0x04 => {
+                self.mem_ctl[(off / 4) as usize] = v;
+                self.timing.clear();
+            }
             0x10..=0x13 => self.analysis[(off - 0x10) as usize] = v,
             0x20..=0x2F => {
                 self.timers[0].write(off - 0x20, v, now);
@@ -633,6 +683,11 @@ impl<B: Board> System<B> {
         if (PERIPH_BASE..=PERIPH_END).contains(&addr) {
             return (self.periph_read(addr), DMA_INTERNAL_READ_CYCLES);
         }
+        if let Some(&mut v) = self.plain.word(addr) {
+            let waits = self.board.wait_states(addr, AccessKind::DmaRead) as u64;
+            self.dma_external(c);
+            return (v, DMA_EXTERNAL_BASE_CYCLES + waits);
+        }
         let a = ExtAccess { cycle: self.now, addr, kind: AccessKind::DmaRead, bus: ExtBus::of(addr) };
         let r = self.board.read(&a);
         self.dma_external(c);
@@ -653,6 +708,12 @@ impl<B: Board> System<B> {
         if (PERIPH_BASE..=PERIPH_END).contains(&addr) {
             self.periph_write(addr, v);
             return DMA_INTERNAL_WRITE_CYCLES;
+        }
+        if let Some(w) = self.plain.word(addr) {
+            *w = v;
+            let waits = self.board.wait_states(addr, AccessKind::DmaWrite) as u64;
+            self.dma_external(c);
+            return DMA_EXTERNAL_BASE_CYCLES + waits;
         }
         let a = ExtAccess { cycle: self.now, addr, kind: AccessKind::DmaWrite, bus: ExtBus::of(addr) };
         let r = self.board.write(&a, v);
@@ -832,25 +893,35 @@ impl<B: Board> System<B> {
     // ------------------------------------------------------------------ the CPU's view
 
     fn board_read(&mut self, addr: u32, kind: AccessKind) -> Result<u32, BusError> {
-        let device = !self.board.is_plain(addr);
-        if device {
-            self.volatile = true;
-        }
         let a = ExtAccess { cycle: self.now, addr, kind, bus: ExtBus::of(addr) };
         // Wait states were reported by `access_timing` (the pipeline places them).
+        if self.board.is_plain(addr) {
+            // plain memory changes no pin and schedules nothing
+            return self.board.read(&a).map(|r| r.value);
+        }
+        self.volatile = true;
         let r = self.board.read(&a)?;
         // A device access may have (re)scheduled the board's own events (a read that
         // resets a module, a start-conversion): the slice's deadline is stale.
-        if self.sample_pins() || device {
-            self.touch();
-        }
+        self.sample_pins();
+        self.touch();
         Ok(r.value)
     }
 
+    #[inline(always)]
     fn cpu_read(&mut self, addr: u32, kind: AccessKind) -> Result<u32, BusError> {
         if in_ram(addr) {
             return Ok(self.ram[(addr - RAM_BASE) as usize]);
         }
+        if let Some(&mut v) = self.plain.word(addr) {
+            return Ok(v);
+        }
+        self.cpu_read_other(addr, kind)
+    }
+
+    /// [`System::cpu_read`] of the peripheral bus, reserved space and the board.
+    #[inline(never)]
+    fn cpu_read_other(&mut self, addr: u32, kind: AccessKind) -> Result<u32, BusError> {
         if (PERIPH_BASE..=PERIPH_END).contains(&addr) {
             self.volatile = true;
             if let Some((n, false)) = fifo_reg(addr) {
@@ -869,25 +940,39 @@ impl<B: Board> System<B> {
         }
         self.board_read(addr, kind)
     }
-}
 
-impl<B: Board> Bus for System<B> {
-    #[inline]
-    fn fetch(&mut self, addr: u32) -> Result<u32, BusError> {
-        self.cpu_read(addr, AccessKind::Fetch)
-    }
-
-    #[inline]
-    fn read(&mut self, addr: u32) -> Result<u32, BusError> {
-        self.cpu_read(addr, AccessKind::Read)
-    }
-
-    fn write(&mut self, addr: u32, value: u32) -> Result<(), BusError> {
-        self.volatile = true;
-        if in_ram(addr) {
-            self.ram[(addr - RAM_BASE) as usize] = value;
-            return Ok(());
+    /// [`Bus::access_timing`] of an external address, computed; remembered for its page
+    /// if a plain bank holds it (bank pages have one RDY timing each, see
+    /// [`Board::take_plain_banks`]; DSPLINK's spaces are 256 words apart, so device pages
+    /// are always asked).
+    #[inline(never)]
+    fn external_timing(&mut self, addr: u32, kind: crate::bus::AccessKind) -> AccessTiming {
+        use crate::bus::AccessKind as K;
+        let one = |s: &Self, kind: K| {
+            let k = match kind {
+                K::Fetch => AccessKind::Fetch,
+                K::Read => AccessKind::Read,
+                K::Write => AccessKind::Write,
+                K::Iack => AccessKind::Iack,
+            };
+            let rdy = s.board.wait_states(addr, k);
+            let global = addr >= 0x8000_0000;
+            // mem_ctl[0] = global (0x100000), mem_ctl[1] = local (0x100004)
+            let (strobe, wait) = strobe_waits(s.mem_ctl[!global as usize], addr & 0x7FFF_FFFF, rdy);
+            let port = if global { Port::Global(strobe) } else { Port::Local(strobe) };
+            AccessTiming { port, wait }
+        };
+        if self.plain.contains(addr) {
+            let slot = timing_slot(addr >> 10);
+            self.timing.page[slot] = addr >> 10;
+            self.timing.at[slot] = [K::Fetch, K::Read, K::Write, K::Iack].map(|k| one(self, k));
         }
+        one(self, kind)
+    }
+
+    /// A CPU write of the peripheral bus, reserved space or the board.
+    #[inline(never)]
+    fn write_other(&mut self, addr: u32, value: u32) -> Result<(), BusError> {
         if (PERIPH_BASE..=PERIPH_END).contains(&addr) {
             if let Some((n, true)) = fifo_reg(addr) {
                 let n = n as usize;
@@ -904,17 +989,21 @@ impl<B: Board> Bus for System<B> {
             return Ok(());
         }
         let a = ExtAccess { cycle: self.now, addr, kind: AccessKind::Write, bus: ExtBus::of(addr) };
+        let plain = self.board.is_plain(addr);
         self.board.write(&a, value)?;
         // As in `board_read`: a device write may schedule board events (AMELIA start).
-        if self.sample_pins() || !self.board.is_plain(addr) {
+        if !plain {
+            self.sample_pins();
             self.touch();
         }
         Ok(())
     }
 
-    fn iack(&mut self, addr: u32) -> Result<(), BusError> {
+    fn iack_any(&mut self, addr: u32) -> Result<(), BusError> {
         self.volatile = true;
-        if in_ram(addr) || (PERIPH_BASE..RAM_BASE).contains(&addr) {
+        if in_ram(addr) || (PERIPH_BASE..RAM_BASE).contains(&addr) || self.plain.contains(addr) {
+            // a dummy read of plain memory (see `Board::take_plain_banks`)
+            self.touch();
             return Ok(());
         }
         let a = ExtAccess { cycle: self.now, addr, kind: AccessKind::Iack, bus: ExtBus::of(addr) };
@@ -923,6 +1012,36 @@ impl<B: Board> Bus for System<B> {
         self.sample_pins();
         self.touch();
         Ok(())
+    }
+}
+
+impl<B: Board> Bus for System<B> {
+    #[inline]
+    fn fetch(&mut self, addr: u32) -> Result<u32, BusError> {
+        self.cpu_read(addr, AccessKind::Fetch)
+    }
+
+    #[inline]
+    fn read(&mut self, addr: u32) -> Result<u32, BusError> {
+        self.cpu_read(addr, AccessKind::Read)
+    }
+
+    #[inline]
+    fn write(&mut self, addr: u32, value: u32) -> Result<(), BusError> {
+        self.volatile = true;
+        if in_ram(addr) {
+            self.ram[(addr - RAM_BASE) as usize] = value;
+            return Ok(());
+        }
+        if let Some(w) = self.plain.word(addr) {
+            *w = value;
+            return Ok(());
+        }
+        self.write_other(addr, value)
+    }
+
+    fn iack(&mut self, addr: u32) -> Result<(), BusError> {
+        self.iack_any(addr)
     }
 
     /// The port and strobe of a CPU access, and its wait states: the board's RDY timing
@@ -937,18 +1056,12 @@ impl<B: Board> Bus for System<B> {
         if (PERIPH_BASE..RAM_BASE).contains(&addr) {
             return AccessTiming::zero_wait(Port::Peripheral);
         }
-        let k = match kind {
-            crate::bus::AccessKind::Fetch => AccessKind::Fetch,
-            crate::bus::AccessKind::Read => AccessKind::Read,
-            crate::bus::AccessKind::Write => AccessKind::Write,
-            crate::bus::AccessKind::Iack => AccessKind::Iack,
-        };
-        let rdy = self.board.wait_states(addr, k);
-        let global = addr >= 0x8000_0000;
-        // mem_ctl[0] = global (0x100000), mem_ctl[1] = local (0x100004)
-        let (strobe, wait) = strobe_waits(self.mem_ctl[!global as usize], addr & 0x7FFF_FFFF, rdy);
-        let port = if global { Port::Global(strobe) } else { Port::Local(strobe) };
-        AccessTiming { port, wait }
+        let page = addr >> 10;
+        let slot = timing_slot(page);
+        if self.timing.page[slot] == page {
+            return self.timing.at[slot][kind as usize];
+        }
+        self.external_timing(addr, kind)
     }
 
     /// The cycle of the access about to be made: peripheral and board accesses are
@@ -957,9 +1070,7 @@ impl<B: Board> Bus for System<B> {
     fn set_now(&mut self, cycle: u64) {
         self.now = cycle;
     }
-}
 
-impl<B: Board> Clocked for System<B> {
     #[inline]
     fn set_cycle(&mut self, cycle: u64) {
         self.now = cycle;

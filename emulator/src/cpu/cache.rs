@@ -65,6 +65,17 @@ impl DecodeCache {
         }
     }
 
+    /// Make the next lookup of `addr` miss (a breakpoint: the miss path checks for it).
+    /// `addr ^ 1` never matches, since the slot of `addr ^ 1` is another one.
+    pub(crate) fn poison(&mut self, addr: u32) {
+        if let Some(t) = &mut self.entries {
+            let e = &mut t[Self::slot(addr)];
+            if e.addr == addr {
+                e.addr ^= 1;
+            }
+        }
+    }
+
     #[inline(always)]
     pub(crate) fn slot(addr: u32) -> usize {
         (addr & MASK) as usize

@@ -1,39 +1,35 @@
 //! What the chip (`crate::chip`) needs on [`Cpu`] beyond the executor's public API: a
-//! cycle-bounded run that hands the bus the start cycle of every instruction.
+//! cycle-bounded run that stops wherever the world outside the CPU could change what it
+//! sees (the loop itself is `cpu::run`, shared with [`Cpu::run`]).
 //!
-//! Built on [`Cpu::run`] one step at a time (the chip's slices are short: every device
-//! event and every peripheral write ends one). The contract ([`Cpu::run_until`]):
+//! The contract ([`Cpu::run_until`]):
 //!
-//! 1. No instruction (and no interrupt entry) *starts* at or after `bus.deadline()`: a
+//! 1. No instruction (and no interrupt entry) *starts* at or after [`Bus::deadline`]: a
 //!    step starts in its fetch slot ([`Cpu::next_fetch_cycle`]; an interrupt entry is
 //!    acknowledged there, reference timing §6.5), so the run stops before the first step
 //!    whose fetch slot is ≥ the deadline. `cycles` (the last E) is then up to 3 past the
 //!    deadline (more after a stall). The deadline is re-read before every step (a
-//!    peripheral write may lower it).
-//! 2. Before every step, `bus.set_cycle(cycles)` tells the bus the cycle the step starts at
+//!    peripheral access may lower it). Each RPTS repetition is a step.
+//! 2. Before every step, [`Bus::set_cycle`]`(cycles)` tells the bus the cycle the step starts at
 //!    (the chip timestamps peripheral accesses with it).
-//! 3. After every step, `bus.take_stall()` cycles (comm-port READY stalls: waits that
-//!    are not wait states) are added to `cycles`, which shifts the whole pipeline by that
-//!    much (`timing::Pipe::shift`). Wait states are not stalls: the bus reports them
-//!    through [`crate::bus::Bus::access_timing`] and the pipeline model places them.
+//! 3. A step that waits on the bus beyond its wait states (comm-port READY) must end the
+//!    run (the bus lowers the deadline); the run then adds [`Bus::take_stall`] cycles to
+//!    `cycles`, which shifts the whole pipeline by that much (`timing::Pipe::shift`).
+//!    Wait states are not stalls: the bus reports them through
+//!    [`crate::bus::Bus::access_timing`] and the pipeline model places them.
 //! 4. The run returns right after a step that took an interrupt (the chip acknowledges it:
-//!    IIF flag clearing, level re-triggering), or that changed IIF, IIE or DIE (the chip
-//!    owns the interrupt-flag and DMA-synchronisation logic that depends on them), and on
-//!    IDLE, a `BR $` halt loop with nothing acceptable pending, SWI and faults.
+//!    IIF flag clearing, level re-triggering), or that wrote IIF, IIE or DIE (the chip
+//!    owns the interrupt-flag and DMA-synchronisation logic that depends on them), after
+//!    a RETIcond(D) that returns while the chip measures an ISR ([`Cpu::watch_reti`]),
+//!    before an instruction with a breakpoint (not the first step), and on IDLE, a
+//!    `BR $` halt loop with nothing acceptable pending, SWI and faults.
+//!
+//! Stopping early never changes results: the chip may run the same program in slices of
+//! one step (test `chip_slicing`).
 
-use super::{Cpu, Fault, StopReason};
+use super::run::Exit;
+use super::{Cpu, Fault};
 use crate::bus::Bus;
-use crate::regs::num;
-
-/// A bus that takes part in cycle-bounded runs (implemented by the chip).
-pub trait Clocked: Bus {
-    /// The cycle at which the next step starts.
-    fn set_cycle(&mut self, cycle: u64);
-    /// No step may start at or after this cycle.
-    fn deadline(&self) -> u64;
-    /// Extra cycles the last step spent waiting on the bus; reading resets it.
-    fn take_stall(&mut self) -> u64;
-}
 
 /// Why [`Cpu::run_until`] returned.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -44,6 +40,11 @@ pub enum RunStop {
     Interrupt(u8),
     /// The last instruction changed IIF, IIE or DIE.
     FlagWrite,
+    /// While [`Cpu::watch_reti`]: the RETIcond(D) at `pc` returned to `target`; for the
+    /// delayed form (`delayed`) its three slots have not run yet.
+    Reti { pc: u32, target: u32, delayed: bool },
+    /// The next instruction, at `pc`, has a breakpoint.
+    Break { pc: u32 },
     /// Halted by IDLE with nothing acceptable pending (`pc` = after the IDLE).
     Idle { pc: u32 },
     /// An unconditional non-delayed branch to itself executed with nothing acceptable
@@ -56,47 +57,22 @@ pub enum RunStop {
 
 impl Cpu {
     /// Run until one of the [`RunStop`] conditions (see the module doc for the contract).
-    /// One instruction per `run(bus, 1)` (cheaper than `step`: no outcome record).
-    pub fn run_until<B: Clocked>(&mut self, bus: &mut B) -> RunStop {
-        loop {
-            if self.next_fetch_cycle() >= bus.deadline() {
-                return RunStop::Deadline;
-            }
-            bus.set_cycle(self.cycles);
-            let iif = self.r[num::IIF as usize];
-            let die = self.r[num::DIE as usize];
-            let iie = self.r[num::IIE as usize];
-            let pending = self.irq_pending;
-            let executed = self.instructions;
-            let c0 = self.cycles;
-            let r = self.run(bus, 1);
-            let stall = bus.take_stall();
-            if stall != 0 {
-                // shift the pipeline now, so the chip sees the delayed fetch slot
-                self.advance_to(self.cycles + stall);
-            }
-            match r {
-                StopReason::Limit => {
-                    if self.instructions == executed {
-                        // no instruction ran: an interrupt entry (its request is gone)
-                        let v = (pending & !self.irq_pending).trailing_zeros() as u8;
-                        self.entry_start = c0;
-                        return RunStop::Interrupt(v);
-                    }
-                    if self.r[num::IIF as usize] != iif
-                        || self.r[num::DIE as usize] != die
-                        || self.r[num::IIE as usize] != iie
-                    {
-                        return RunStop::FlagWrite;
-                    }
-                }
-                // run(bus, 1) has no cycle limit
-                StopReason::CycleLimit => return RunStop::Deadline,
-                StopReason::Halt { pc } => return RunStop::Halt { pc },
-                StopReason::Idle { pc } => return RunStop::Idle { pc },
-                StopReason::Swi { pc } => return RunStop::Swi { pc },
-                StopReason::Fault(f) => return RunStop::Fault(f),
-            }
+    pub fn run_until<B: Bus>(&mut self, bus: &mut B) -> RunStop {
+        match self.run_slice(bus) {
+            Exit::Interrupt(v) => RunStop::Interrupt(v),
+            Exit::FlagWrite => RunStop::FlagWrite,
+            Exit::Reti { pc, target, delayed } => RunStop::Reti { pc, target, delayed },
+            Exit::Break { pc } => RunStop::Break { pc },
+            Exit::Halt { pc } => RunStop::Halt { pc },
+            Exit::Idle { pc } => RunStop::Idle { pc },
+            Exit::Swi { pc } => RunStop::Swi { pc },
+            Exit::Fault(f) => RunStop::Fault(f),
+            Exit::Deadline | Exit::Limit | Exit::CycleLimit => RunStop::Deadline,
         }
+    }
+
+    /// Stop the chip's runs after a RETIcond(D) that returns (the chip's ISR measurement).
+    pub(crate) fn set_watch_reti(&mut self, on: bool) {
+        self.watch_reti = on;
     }
 }

@@ -66,6 +66,11 @@ pub mod addressing;
 mod alu;
 mod cache;
 mod exec;
+mod run;
+/// The RETIcond(D) word patterns (for the chip's ISR watch).
+pub(crate) mod run_words {
+    pub(crate) use super::run::{RETI, RETID, RETI_MASK};
+}
 mod trace;
 mod flow;
 mod fpu;
@@ -74,7 +79,6 @@ pub mod hooks;
 pub mod timing;
 
 use crate::bus::Bus;
-use crate::decode::decode;
 use crate::float::F40;
 use crate::isa::{IllegalReason, Instr};
 use crate::regs::{is_ext, num, St};
@@ -407,6 +411,13 @@ pub struct Cpu {
     pub(crate) pipe: timing::Pipe,
     /// Cycle of the last interrupt acknowledge.
     last_ack: u64,
+    /// An instruction wrote DIE, IIE or IIF (set by [`Cpu::set_reg`]; the chip's run
+    /// stops after it and clears it).
+    flag_write: bool,
+    /// The chip measures an ISR: its run stops after a RETIcond(D) that returns.
+    pub(crate) watch_reti: bool,
+    /// Addresses the chip's run stops before (see `run`).
+    breakpoints: Vec<u32>,
 }
 
 impl Default for Cpu {
@@ -458,6 +469,9 @@ impl Cpu {
             cache: cache::DecodeCache::default(),
             pipe: timing::Pipe::default(),
             last_ack: 0,
+            flag_write: false,
+            watch_reti: false,
+            breakpoints: Vec::new(),
         }
     }
 
@@ -465,7 +479,8 @@ impl Cpu {
     /// delay-slot/RPTS/IDLE state) without reallocating the decode cache.
     pub fn reset(&mut self) {
         let cache = std::mem::take(&mut self.cache);
-        *self = Cpu { cache, ..Cpu::new_without_cache() };
+        let breakpoints = std::mem::take(&mut self.breakpoints);
+        *self = Cpu { cache, breakpoints, ..Cpu::new_without_cache() };
     }
 
     fn new_without_cache() -> Self {
@@ -490,10 +505,22 @@ impl Cpu {
     #[inline]
     pub fn set_reg(&mut self, n: u8, v: u32) {
         let n = n & 31;
+        // ST, DIE, IIE and IIF are adjacent: one test keeps the common case one branch.
+        if n.wrapping_sub(num::ST) <= num::IIF - num::ST {
+            self.set_control_reg(n, v);
+        } else {
+            self.r[n as usize] = v;
+        }
+    }
+
+    /// [`Cpu::set_reg`] of ST (its rules) or of DIE/IIE/IIF (noted for the chip).
+    #[inline]
+    fn set_control_reg(&mut self, n: u8, v: u32) {
         if n == num::ST {
             self.write_st(v);
         } else {
             self.r[n as usize] = v;
+            self.flag_write = true;
         }
     }
 
@@ -769,7 +796,7 @@ impl Cpu {
             None => {
                 // Lend the decode cache out so the instruction executes in place.
                 let mut cache = std::mem::take(&mut self.cache);
-                let r = match Self::fetch_decode(&mut cache, self.rpts, bus, pc) {
+                let r = match Self::fetch_decode(&mut cache, self.rpts, bus, pc, false, &[]).map_err(|e| e.unwrap_or(self.fault)) {
                     Ok(slot) => {
                         let (word, instr, _) = cache.entry(slot);
                         let tim = cache.timing(slot);
@@ -811,206 +838,6 @@ impl Cpu {
         self.last_cost = cost;
         self.instructions += 1;
         Ok(flow)
-    }
-
-    /// The fast execute loop: at most `max_instructions` steps (interrupt entries count as
-    /// steps), no outcome collection. Same as [`Cpu::run_cycles`] without a cycle limit.
-    pub fn run<B: Bus>(&mut self, bus: &mut B, max_instructions: u64) -> StopReason {
-        self.run_cycles(bus, u64::MAX, max_instructions)
-    }
-
-    /// The fast execute loop bounded by time, for a scheduler that runs the CPU in slices
-    /// between device events.
-    ///
-    /// Exactly: before each step (an instruction, one RPTS repetition, or an interrupt
-    /// entry) the loop stops with [`StopReason::CycleLimit`] if [`Cpu::cycles`] (the
-    /// step's start cycle) is ≥ `cycle_limit`, and with [`StopReason::Limit`] if
-    /// `max_instructions` steps were taken; a step that starts before the limit always
-    /// completes, so `cycles` may end past `cycle_limit` by at most the cost of one step
-    /// (less one). Interrupts raised between two calls are seen at the first step of the
-    /// next call. `run_cycles(bus, c, n)` followed by `run_cycles(bus, u64::MAX, m)` executes
-    /// the same instructions with the same cycle counts as one `run` (slicing never
-    /// changes timing).
-    pub fn run_cycles<B: Bus>(&mut self, bus: &mut B, cycle_limit: u64, max_instructions: u64) -> StopReason {
-        // The decode cache is lent to the loop for its whole duration, so instructions
-        // execute in place from their cache entries (no copies).
-        let mut cache = std::mem::take(&mut self.cache);
-        let r = self.run_loop(&mut cache, bus, max_instructions, cycle_limit);
-        self.cache = cache;
-        r
-    }
-
-    /// The loop keeps PC and the counters in locals (written back on exit and before
-    /// anything that reads them: interrupt entry), so the per-instruction path stores
-    /// nothing but the machine state the instruction itself changes.
-    #[inline(always)]
-    fn run_loop<B: Bus>(
-        &mut self,
-        cache: &mut cache::DecodeCache,
-        bus: &mut B,
-        max_instructions: u64,
-        cycle_limit: u64,
-    ) -> StopReason {
-        let mut rec = NoRecord;
-        self.sync_time();
-        self.pipe.trace_reset();
-        let mut pc = self.pc;
-        // Stop before a step that would start at or after the limit (internal time).
-        let limit_t = cycle_limit.saturating_add(timing::T0);
-        let mut executed = 0u64;
-        let mut n = 0u64;
-        let stop = 'run: loop {
-            if n >= max_instructions {
-                break StopReason::Limit;
-            }
-            if self.pipe.le >= limit_t {
-                break StopReason::CycleLimit;
-            }
-            n += 1;
-            if self.irq_pending != 0 || self.idle {
-                if let Some(v) = self.acceptable_interrupt() {
-                    self.pc = pc;
-                    self.pipe.trace_reset();
-                    if self.take_interrupt(bus, &mut rec, v).is_err() {
-                        break StopReason::Fault(self.fault);
-                    }
-                    pc = self.pc;
-                    continue;
-                }
-                if self.idle {
-                    break StopReason::Idle { pc };
-                }
-            }
-            let fetched = !matches!(self.rpts, Rpts::Active { .. });
-            let slot = match Self::fetch_decode(cache, self.rpts, bus, pc) {
-                Ok(x) => x,
-                Err(f) => break StopReason::Fault(f),
-            };
-            let (word, instr, mac) = cache.entry(slot);
-            let tim = cache.timing(slot);
-            let st = self.r[num::ST as usize];
-            let key = (pc as u64) << 32 | word as u64;
-            self.pipe.pre(bus, pc, st, tim, fetched, key);
-            let r = match mac {
-                Some(m) => self.execute_mac(bus, &mut rec, pc, word, m),
-                None => self.execute(bus, &mut rec, pc, word, instr),
-            };
-            match r {
-                Ok(flow) => {
-                    let next = self.sequence(pc, flow);
-                    self.pipe.post(tim, flow.kind(), key);
-                    executed += 1;
-                    if flow == Flow::SWI {
-                        break StopReason::Swi { pc };
-                    }
-                    if next == pc {
-                        if let Rpts::Active { .. } = self.rpts {
-                            self.pipe.trace_reset();
-                            // RPTS fast path: the held instruction repeats with nothing
-                            // fetched and no interrupt acceptance (reference timing §6.5),
-                            // so only execution, its pipeline timing and the RC count
-                            // remain. It is not flow control (checked on its first
-                            // execution), so every repetition's flow is NEXT.
-                            // The canonical DSP kernel, RPTS ∥ MPYF3/ADDF3, gets its
-                            // operand arrangement resolved once for all repetitions.
-                            if let Some(m) = mac.filter(|m| m.float_ext()) {
-                                let mut ctx = exec::Ctx { cpu: self, bus, rec: &mut rec, pc, word };
-                                let (k, r) = ctx.mac_repeat_f(&m, max_instructions - n, tim, limit_t);
-                                n += k;
-                                executed += k;
-                                match r {
-                                    Err(Stop) => break 'run StopReason::Fault(self.fault),
-                                    Ok(true) => {
-                                        self.rpts = Rpts::Off;
-                                        self.busy = self.delay_left != 0;
-                                        pc = pc.wrapping_add(1);
-                                    }
-                                    Ok(false) => {}
-                                }
-                                continue;
-                            }
-                            while n < max_instructions && self.pipe.le < limit_t {
-                                n += 1;
-                                self.pipe.rep_begin();
-                                let mut ctx = exec::Ctx { cpu: self, bus, rec: &mut rec, pc, word };
-                                let ok = match mac {
-                                    Some(m) => ctx.mac_step(m).is_ok(),
-                                    None => ctx.exec(instr).is_ok(),
-                                };
-                                if !ok {
-                                    self.pipe.rep_stop();
-                                    break 'run StopReason::Fault(self.fault);
-                                }
-                                self.pipe.rep_end(tim);
-                                executed += 1;
-                                if !self.rpts_continue() {
-                                    self.rpts = Rpts::Off;
-                                    self.busy = self.delay_left != 0;
-                                    pc = pc.wrapping_add(1);
-                                    break;
-                                }
-                            }
-                            self.pipe.rep_stop();
-                            continue;
-                        }
-                        if flow::is_halt_loop(instr) && self.acceptable_interrupt().is_none() {
-                            break StopReason::Halt { pc };
-                        }
-                    }
-                    pc = next;
-                }
-                Err(Stop) => break StopReason::Fault(self.fault),
-            }
-        };
-        self.pipe.trace_reset();
-        self.pc = pc;
-        self.cycles = self.pipe.cycles();
-        self.instructions += executed;
-        stop
-    }
-
-    /// Fetch the word at `pc` and make sure the decode cache holds its decoded form;
-    /// returns the cache slot. Under an active RPTS the held word is used without a fetch.
-    /// (The slot index, not the 28-byte instruction, crosses this boundary: returning the
-    /// instruction through a `Result` made the compiler repack it byte-wise, and the
-    /// store-forwarding stalls halved the loop's speed.)
-    #[inline(always)]
-    fn fetch_decode<B: Bus>(
-        cache: &mut cache::DecodeCache,
-        rpts: Rpts,
-        bus: &mut B,
-        pc: u32,
-    ) -> Result<usize, Fault> {
-        let word = if let Rpts::Active { word } = rpts {
-            word
-        } else {
-            match bus.fetch(pc) {
-                Ok(w) => w,
-                Err(_) => return Err(Fault::Bus { pc, addr: pc, write: false }),
-            }
-        };
-        let slot = cache::DecodeCache::slot(pc);
-        if cache.hit(slot, pc, word) {
-            return Ok(slot);
-        }
-        Self::decode_miss(cache, slot, pc, word)
-    }
-
-    #[cold]
-    #[inline(never)]
-    fn decode_miss(
-        cache: &mut cache::DecodeCache,
-        slot: usize,
-        pc: u32,
-        word: u32,
-    ) -> Result<usize, Fault> {
-        match decode(word, pc) {
-            Ok(i) => {
-                cache.insert(slot, pc, word, i);
-                Ok(slot)
-            }
-            Err(reason) => Err(Fault::Illegal { pc, word, reason }),
-        }
     }
 
     /// [`Cpu::execute`] for a parallel multiply-add whose operand arrangement the cache
