@@ -1,0 +1,345 @@
+//! The scheduler memo ([`Memo`]) and the loop-pass replay's hooks (`cpu/trace.rs`): state
+//! snapshots, identities, hits and records.
+
+use super::*;
+use crate::regs::St;
+use super::trace::{self, Step};
+
+/// The pipeline state relative to `le`, in a canonical form: everything the scheduler's
+/// later decisions depend on (see [`Pipe::snap`]).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub(super) struct Snap {
+    pub(super) lock: bool,
+    /// `le −` bd, br, be, floor, be2, le2 (unlocked; be2/le2 0 when i−2 defines
+    /// nothing); in the lockstep state only `rel[0]` = min(le − lock_le, 3).
+    pub(super) rel: [u32; 6],
+    pub(super) streak: u32,
+    pub(super) defs: u64,
+    pub(super) sums: u64,
+    /// Windows from `floor` (unlocked only): m1, m2.
+    pub(super) win: [(u64, u64); 5],
+}
+
+/// Scheduler memo entry: the last general scheduling of the instruction `key` from the
+/// state `in_id` with the access signature (`fsig`, `ram`, `ext`, `out`): its cost, the
+/// rule counters it added and the state it left (`snap`, identity `out_id`).
+///
+/// Exactness: the scheduler only compares times with each other, so an instruction's
+/// cost and the state it leaves, relative to `le`, are a function of the state it
+/// found, relative to `le`, and of its accesses' classification (fetch class, on-chip
+/// blocks, external buses and wait states, transfer outcome). A state identity names
+/// one relative state: a state left by a recorded scheduling gets a fresh identity
+/// unless it equals the state that entry left last time (then it keeps that one), so
+/// equal identities mean equal states, and a hit replays exactly what the scheduler
+/// would compute. Recorded only when the instruction's E ends within 20 cycles of its
+/// fetch slot (its resource queries then stay within 32 cycles of `floor`, where the
+/// windows never drop a booking a query can meet, so the canonical snapshot — windows
+/// re-based at `floor` — is equivalent to the real one). The one thing a replay can
+/// change: after one, a later instruction whose accesses span more than 32 cycles meets
+/// windows based at `floor` rather than wherever they were, which moves the model's
+/// own approximation for such spans (see [`Window::fit`]). Test `timing_diff` compares
+/// against the general scheduler.
+#[derive(Clone, Copy, Debug, Default)]
+#[repr(C)]
+pub(super) struct Memo {
+    pub(super) key: u64,
+    pub(super) in_id: u64,
+    /// [`Pipe::sig`]: fetch signature, transfer outcome, on-chip accesses.
+    pub(super) sig: u64,
+    /// The external accesses (their count follows: each packs non-zero).
+    pub(super) ext: u64,
+    pub(super) cost: u32,
+    /// `le − next F slot` after.
+    pub(super) f_rel: u32,
+    pub(super) out_id: u64,
+    pub(super) n_attr: u8,
+    pub(super) attr: [(u8, u32); 4],
+    pub(super) snap: Snap,
+}
+
+impl Pipe {
+
+    /// The pipeline state relative to `le`, when it is compact enough to compare: in
+    /// the lockstep state (no RPTS steady state) everything later costs depend on is the
+    /// interlock history, the access sums, the streak (≥ 3 all alike), how long ago the
+    /// lockstep began (only `< 3` matters, see [`Pipe::unlock`]) and the instruction
+    /// cache; the stage times follow from `le` and the resource windows hold nothing a
+    /// later access can meet. Two pipelines with equal keys schedule every later
+    /// instruction identically up to a shift of time. `None` outside the lockstep state.
+    pub(crate) fn steady_key(&self) -> Option<[u64; 8]> {
+        let (lock, sums, defs, streak, since) = if self.virt {
+            let n = &self.memo[self.vslot as usize].snap;
+            (n.lock, n.sums, n.defs, n.streak, n.rel[0] as u64)
+        } else {
+            (self.lock, self.sums, self.defs, self.streak.min(3), (self.le - self.lock_le).min(3))
+        };
+        if !lock || self.rep.on {
+            return None;
+        }
+        let c = &self.icache;
+        let tp = |k: usize| (c.tag[k] as u64) << 32 | c.present[k] as u64;
+        let lru = u32::from_le_bytes(c.lru) as u64;
+        let misc = (streak as u64) | since << 8 | (self.fast as u64) << 16 | lru << 32;
+        Some([sums, defs, misc, tp(0), tp(1), tp(2), tp(3), 0])
+    }
+
+    /// The canonical relative state (see [`Snap`]); `None` if the windows cannot be
+    /// re-based at `floor` (a booking before it that still matters cannot happen, one
+    /// more than 64 cycles after it).
+    pub(super) fn snap(&self) -> Option<Snap> {
+        let le = self.le;
+        let mut n = Snap { lock: self.lock, streak: self.streak.min(3), defs: self.defs, sums: self.sums, ..Snap::default() };
+        if self.lock {
+            n.rel[0] = (le - self.lock_le).min(3) as u32;
+            return Some(n);
+        }
+        let two = (self.defs >> 32) & 0x3FFF != 0;
+        let r = |x: u64| le.checked_sub(x).filter(|&d| d < 1 << 20).map(|d| d as u32);
+        n.rel = [
+            r(self.bd)?,
+            r(self.br)?,
+            r(self.be)?,
+            r(self.floor)?,
+            if two { r(self.be2)? } else { 0 },
+            if two { r(self.le2)? } else { 0 },
+        ];
+        let f = self.floor;
+        for (k, w) in self.win.iter().enumerate() {
+            n.win[k] = if w.base <= f {
+                let sh = f - w.base;
+                if sh >= 64 {
+                    (0, 0)
+                } else {
+                    (w.m1 >> sh, w.m2 >> sh)
+                }
+            } else {
+                let sh = w.base - f;
+                if sh >= 64 || (sh > 0 && w.m1 >> (64 - sh) != 0) {
+                    return None;
+                }
+                (w.m1 << sh, w.m2 << sh)
+            };
+        }
+        Some(n)
+    }
+
+    /// Make the real fields the state `n` at the current `le`.
+    pub(super) fn restore(&mut self, n: &Snap) {
+        let le = self.le;
+        self.lock = n.lock;
+        self.streak = n.streak;
+        self.defs = n.defs;
+        self.sums = n.sums;
+        if n.lock {
+            self.lock_le = le - n.rel[0] as u64;
+            self.bd = le - 2;
+            self.br = le - 1;
+            self.be = le;
+            self.floor = le - 2;
+            self.be2 = le;
+            self.le2 = le;
+            self.win = [Window { base: le - 8, m1: 0, m2: 0 }; 5];
+            return;
+        }
+        self.bd = le - n.rel[0] as u64;
+        self.br = le - n.rel[1] as u64;
+        self.be = le - n.rel[2] as u64;
+        self.floor = le - n.rel[3] as u64;
+        self.be2 = le - n.rel[4] as u64;
+        self.le2 = le - n.rel[5] as u64;
+        self.lock_le = le;
+        let f = self.floor;
+        for (w, &(m1, m2)) in self.win.iter_mut().zip(n.win.iter()) {
+            *w = Window { base: f, m1, m2 };
+        }
+    }
+
+    /// Leave the virtual state: the real fields become the state it names.
+    #[inline(always)]
+    pub(super) fn materialize(&mut self) {
+        if self.virt {
+            self.materialize_now();
+        }
+    }
+
+    #[cold]
+    #[inline(never)]
+    pub(super) fn materialize_now(&mut self) {
+        self.virt = false;
+        let n = self.memo[self.vslot as usize].snap;
+        self.restore(&n);
+    }
+
+    /// The replayed instruction in flight against its entry: if it met the recorded
+    /// flow and data accesses (an instruction without data accesses keeps the record of
+    /// the last one that had some, which the replay saw matched), apply the entry; else
+    /// end the replay (the instruction then meets its memo entry as usual).
+    #[inline(always)]
+    pub(super) fn replay_post(&mut self, s: &Static, flow: u64) -> Option<u64> {
+        let e = &self.tr.steps[self.tr.i as usize & (trace::MAX - 1)];
+        if e.flow as u64 == flow && (!s.mem || ((e.ram ^ self.ram) as u64 | (e.ext ^ self.ext_sig)) == 0) {
+            let cost = e.cost as u64;
+            self.le += cost;
+            self.virt_f = e.f_rel as u64;
+            for k in 0..e.n_attr as usize {
+                let (r, a) = e.attr[k];
+                self.counters[r as usize] += a as u64;
+            }
+            self.tr.i = e.next as u32;
+            return Some(cost);
+        }
+        self.replay_exit();
+        None
+    }
+
+    /// End the replay: the virtual state the last replayed entry's memo hit would have
+    /// left (memo entries do not change while a trace replays: nothing records), and the
+    /// fetch class of the instruction in flight if it is the next entry's.
+    #[cold]
+    #[inline(never)]
+    pub(super) fn replay_exit(&mut self) {
+        let e = *self.tr.last();
+        self.fc = self.tr.steps[self.tr.i as usize & (trace::MAX - 1)].fc;
+        self.tr.on = false;
+        self.tr.n = 0;
+        self.virt = true;
+        self.vslot = ((e.key >> 32) as usize & (MEMO - 1)) as u32;
+        let m = &self.memo[self.vslot as usize];
+        self.virt_f = m.f_rel as u64;
+        self.cur_id = m.out_id;
+    }
+
+    /// Forget the collected pass and end any replay: at the start and end of every
+    /// execute-loop call (fetch answers are kept only within one), before an interrupt
+    /// entry and an RPTS run (they move the pipeline outside `pre`/`post`), and after a
+    /// peripheral-bus access (memory-interface configuration lives there).
+    #[inline(always)]
+    pub(crate) fn trace_reset(&mut self) {
+        if self.tr.on {
+            self.replay_exit();
+        }
+        self.tr.n = 0;
+    }
+
+    /// The collected hits closed a cycle: build its entries from the memo (unchanged
+    /// since the hits: only a miss records) and replay it, unless the hits do not chain
+    /// (each one's output identity the next one's input; always so between two resets).
+    #[cold]
+    #[inline(never)]
+    pub(super) fn trace_start(&mut self) {
+        let n = self.tr.n as usize;
+        if !self.replay {
+            self.tr.n = 0;
+            return;
+        }
+        for k in 0..n {
+            let h = self.tr.hits[k];
+            let m = &self.memo[(h & 0xFFF) as usize];
+            let nxt = &self.memo[(self.tr.hits[(k + 1) % n] & 0xFFF) as usize];
+            let next_in = if k + 1 == n { self.tr.head_in } else { nxt.in_id };
+            if m.out_id != next_in {
+                self.tr.n = 0;
+                return;
+            }
+            self.tr.steps[k] = Step {
+                key: m.key,
+                ext: m.ext,
+                ram: (m.sig >> 32) as u32,
+                cost: m.cost,
+                f_rel: m.f_rel,
+                ce_mask: if h >> 31 != 0 { St::CE.bits() } else { 0 },
+                flow: ((h >> 24) & 0xF) as u8,
+                fc: ((h >> 16) & 0xF) as u8,
+                next: 0,
+                n_attr: m.n_attr,
+                attr: m.attr,
+            };
+        }
+        self.tr.start();
+        self.replays += 1;
+    }
+
+    /// The access signature of the instruction in flight with outcome `out`: fetch class
+    /// (4 bits; a slow fetch's resource and wait states above), outcome, on-chip
+    /// accesses (high half).
+    #[inline(always)]
+    pub(super) fn sig(&self, out: Out) -> u64 {
+        let mut f = self.fc as u64 | (out as u64) << 4;
+        if self.fc == FC_SLOW {
+            f |= (res_of(self.f_at.port) as u64) << 8 | (self.f_at.wait.min(0xFFFF) as u64) << 16;
+        }
+        f | (self.ram as u64) << 32
+    }
+
+    /// Replay the memo of the instruction in flight if it matches.
+    #[inline(always)]
+    pub(super) fn memo_hit(&mut self, out: Out) -> Option<u64> {
+        let slot = ((self.cur_key >> 32) as usize) & (MEMO - 1);
+        let m = &self.memo[slot];
+        if (m.key ^ self.cur_key) | (m.in_id ^ self.cur_id) | (m.sig ^ self.sig(out)) | (m.ext ^ self.ext_sig) != 0 {
+            return None;
+        }
+        let cost = m.cost as u64;
+        self.le += cost;
+        self.virt_f = m.f_rel as u64;
+        self.cur_id = m.out_id;
+        for k in 0..m.n_attr as usize {
+            let (r, a) = m.attr[k];
+            self.counters[r as usize] += a as u64;
+        }
+        self.virt = true;
+        self.vslot = slot as u32;
+        Some(cost)
+    }
+
+    /// Schedule the instruction in flight (general or lockstep path) and record it in the
+    /// memo.
+    #[inline(never)]
+    pub(super) fn post_record(&mut self, s: &Static, out: Out) -> u64 {
+        let in_id = self.cur_id;
+        let floor0 = self.f_slot();
+        let before = self.counters;
+        let (sig, ext) = (self.sig(out), self.ext_sig);
+        let cost = self.post_sched(s, out);
+        self.cur_id = 0;
+        if self.le - floor0 > 20 {
+            return cost;
+        }
+        let Some(snap) = self.snap() else { return cost };
+        let mut attr = [(0u8, 0u32); 4];
+        let mut n_attr = 0usize;
+        for (k, (&a, &b)) in self.counters.iter().zip(before.iter()).enumerate() {
+            if a != b {
+                if n_attr == attr.len() || a - b > u32::MAX as u64 {
+                    return cost;
+                }
+                attr[n_attr] = (k as u8, (a - b) as u32);
+                n_attr += 1;
+            }
+        }
+        let f_rel = self.le - self.f_slot();
+        let slot = ((self.cur_key >> 32) as usize) & (MEMO - 1);
+        let m = &mut self.memo[slot];
+        let out_id = if m.key == self.cur_key && m.snap == snap && m.out_id != 0 {
+            m.out_id
+        } else {
+            let id = self.next_id;
+            self.next_id += 1;
+            id
+        };
+        *m = Memo {
+            key: self.cur_key,
+            in_id: if in_id == 0 { u64::MAX } else { in_id },
+            sig,
+            ext,
+            n_attr: n_attr as u8,
+            cost: cost as u32,
+            f_rel: f_rel as u32,
+            attr,
+            out_id,
+            snap,
+        };
+        self.cur_id = out_id;
+        cost
+    }
+}
