@@ -412,3 +412,54 @@ fn interrupt_entry_never_goes_back() {
         }
     }
 }
+
+/// A bus whose cycle-bounded runs stop at `dl` (the chip's deadline, `cpu::hooks`).
+struct Sliced {
+    b: Board,
+    dl: u64,
+}
+impl Bus for Sliced {
+    fn read(&mut self, addr: u32) -> Result<u32, BusError> {
+        self.b.read(addr)
+    }
+    fn write(&mut self, addr: u32, value: u32) -> Result<(), BusError> {
+        self.b.write(addr, value)
+    }
+    fn access_timing(&mut self, addr: u32, kind: AccessKind) -> AccessTiming {
+        self.b.access_timing(addr, kind)
+    }
+    fn deadline(&self) -> u64 {
+        self.dl
+    }
+}
+
+/// The chip's runs stop before the first step whose fetch slot reaches the deadline;
+/// during a loop replay the fetch slot must be the one the memo hits would leave (it was
+/// the value of the last hit before the replay began: a run then stopped a step late or
+/// early, and an event was handled one step off). Random deadlines, with the replay and
+/// with the memo alone: the same stop points and the same state at each.
+#[test]
+fn fetch_slot_stops_are_exact_during_a_replay() {
+    let stops = |seed: u64, replay: bool| {
+        let c = case(seed);
+        let (mut cpu, mut bus) = (c.cpu, Sliced { b: c.bus, dl: 0 });
+        cpu.set_loop_replay(replay);
+        let mut r = Rng(seed ^ 0xA5A5);
+        let mut out = Vec::new();
+        for _ in 0..60 {
+            bus.dl = cpu.next_fetch_cycle() + 1 + r.below(400);
+            let stop = cpu.run_until(&mut bus);
+            out.push((format!("{stop:?}"), cpu.cycles, cpu.pc, cpu.instructions, cpu.next_fetch_cycle()));
+            assert!(cpu.next_fetch_cycle() >= bus.dl || !matches!(stop, c40_emulator::cpu::hooks::RunStop::Deadline));
+        }
+        (out, cpu.loop_replays())
+    };
+    let mut replayed = 0;
+    for seed in 1..=200 {
+        let (with, n) = stops(seed, true);
+        let (memo, _) = stops(seed, false);
+        replayed += (n > 0) as u32;
+        assert_eq!(with, memo, "seed {seed}");
+    }
+    assert!(replayed > 50, "only {replayed} of 200 cases replayed");
+}

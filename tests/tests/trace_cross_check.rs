@@ -35,18 +35,29 @@ fn isr_address(coff: &Coff) -> u32 {
     coff.symbols.iter().find(|s| s.name == "_c_int04").unwrap().value
 }
 
+#[derive(Debug, PartialEq)]
 struct Run {
     cycles: u64,
     stats: IsrStats,
-    /// FNV-1a of ERAM0 as linked (the kernels' globals and arrays).
+    /// FNV-1a of ERAM0 as linked (the kernels' globals and arrays) and of on-chip RAM.
     memory: u64,
+    /// The CPU at the end: registers, exponents, PC, instructions executed.
+    cpu: ([u32; 32], [i8; 32], u32, u64),
 }
 
 fn run(coff: &Coff, trace: Option<ChipTrace>, fast_forward: bool) -> (Run, LabTarget) {
+    run_sliced(coff, trace, fast_forward, None)
+}
+
+/// [`run`] with every run slice of the chip at most `cap` cycles long (`Some(1)`: one
+/// step per slice).
+fn run_sliced(coff: &Coff, trace: Option<ChipTrace>, fast_forward: bool, cap: Option<u64>) -> (Run, LabTarget) {
     let mut cfg = LabConfig::default();
     cfg.dm = cfg.dm.with_lag_seconds(0.002).unwrap();
     let mut target = LabTarget::new(cfg, BenchConfig::default());
     target.set_fast_forward(fast_forward);
+    target.chip_mut().set_slice_cap(cap);
+
     if let Some(t) = trace {
         target.chip_mut().attach_trace(t);
     }
@@ -59,10 +70,11 @@ fn run(coff: &Coff, trace: Option<ChipTrace>, fast_forward: bool) -> (Run, LabTa
     let end = chip.cycles() + RUN;
     assert_eq!(chip.run_until(end), c40_emulator::chip::Stop::Limit);
     let mut h = 0xcbf2_9ce4_8422_2325u64;
-    for a in 0x0030_0000..0x0031_0000u32 {
+    for a in (0x0030_0000..0x0031_0000u32).chain(0x002F_F800..0x0030_0000) {
         h = (h ^ chip.peek(a).unwrap_or(0) as u64).wrapping_mul(0x100_0000_01b3);
     }
-    let r = Run { cycles: chip.cycles(), stats: *chip.isr_stats(4), memory: h };
+    let cpu = (chip.cpu.r, chip.cpu.exp, chip.cpu.pc, chip.cpu.instructions);
+    let r = Run { cycles: chip.cycles(), stats: *chip.isr_stats(4), memory: h, cpu };
     (r, target)
 }
 
@@ -134,6 +146,44 @@ fn fast_forward_off_gives_the_same_run() {
 }
 
 
+/// Long run slices (the chip's default: the CPU runs up to the next event) against one
+/// step per slice: the same cycles, registers, memory, ISR statistics, DM counters and
+/// comm-port words for each kernel, with fast-forward on and off; and, with a trace
+/// attached, the same events in the same order. Stopping the CPU between any two steps
+/// never changes a run (`cpu::hooks`).
+#[test]
+fn slicing_never_changes_a_run() {
+    use c40_traces::VecSink;
+    for (stem, src, cmd) in KERNELS {
+        let coff = build(stem, src, cmd);
+        for ff in [true, false] {
+            let (long, lt) = run_sliced(&coff, None, ff, None);
+            let (short, st) = run_sliced(&coff, None, ff, Some(1));
+            assert!(long.stats.service.n > 300, "{stem}");
+            assert_eq!(long, short, "{stem}, fast-forward {ff}");
+            assert_eq!(lt.report().dm, st.report().dm, "{stem}");
+            // comm port 1 (the LIA's): FIFO contents, token and activity
+            let port = |t: &LabTarget| format!("{:?}", t.chip().sys.port(1));
+            assert_eq!(port(&lt), port(&st), "{stem}");
+        }
+        let traced = |cap| {
+            let sink = Shared::new(VecSink::default());
+            let mut t = ChipTrace::new(Tracer::new().with(sink.clone()));
+            t.keep_fast_forward = true;
+            t.dsplink = Some(0xB000_0000..0xB000_0400);
+            let (r, mut target) = run_sliced(&coff, Some(t), true, cap);
+            drop(target.chip_mut().detach_trace());
+            let events = std::mem::take(&mut sink.0.borrow_mut().0);
+            (r, events)
+        };
+        let (a, ea) = traced(None);
+        let (b, eb) = traced(Some(1));
+        assert_eq!(a, b, "{stem} traced");
+        assert!(ea.len() > 10_000, "{stem}: {} events", ea.len());
+        assert!(ea == eb, "{stem}: the event streams differ (first at {:?})", ea.iter().zip(&eb).position(|(x, y)| x != y));
+    }
+}
+
 /// The board's own events in a trace: one `DmSample` per conversion the Crystal DM made
 /// (consecutive sample numbers, the counter the board keeps), a `DmLost` per overwritten
 /// sample, and each traced sample's codes are what the ISR read at 0xB0000300/0xB0000304
@@ -185,3 +235,4 @@ fn dm_samples_in_the_trace_match_the_board_and_the_isr_reads() {
     assert!(checked as u64 >= 2 * dm.read - 2, "{checked} reads checked, {} samples read", dm.read);
     assert_eq!(calibration_reads, 2 * dm.calibration_frames, "both channels of every zero frame");
 }
+

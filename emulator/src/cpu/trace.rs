@@ -33,6 +33,9 @@ pub(crate) struct Step {
     pub ext: u64,
     pub ram: u32,
     pub cost: u32,
+    /// `le − next F slot` after it (the memo entry's `f_rel`): the next fetch slot stays
+    /// exact during the replay (the chip stops a run at a fetch slot).
+    pub f_rel: u32,
     /// ST.CE if the fetch address is cacheable: the recorded class holds while CE = 0.
     pub ce_mask: u32,
     /// The flow kind the instruction ended with (`super::FLOW_*`; equal flow kinds of one
