@@ -132,3 +132,98 @@ fn fast_forward_agrees_with_wait_states() {
     assert_eq!(on.regs[R5 as usize], 1600 - 1, "4 kHz for 0.4 s");
     println!("with wait states: {st:?}");
 }
+
+/// Random programs on the chip, run in one long `run_until` (the CPU runs up to each
+/// event), in one step per slice, in short random slices, and with fast-forward off: the
+/// same cycles, registers, memory, ISR statistics and board traffic. Each program is an
+/// outer loop reloading its pointers around an inner DB loop of random instructions
+/// (on-chip and external operands, parallel multiply-adds, RPTS, timer-counter reads on
+/// the peripheral bus, DIE/IIE writes, IACK), with timer 0 interrupting at a random
+/// period and the board's 4 kHz IIOF1 source, both with ISRs of their own.
+#[test]
+fn random_programs_give_the_same_run_in_any_slicing() {
+    use c40_emulator::bus::Bus;
+    use c40_emulator::isa::{Cond, Ind, Instr, PSrc, Target};
+    struct Rng(u64);
+    impl Rng {
+        fn below(&mut self, n: u64) -> u64 {
+            self.0 ^= self.0 << 13;
+            self.0 ^= self.0 >> 7;
+            self.0 ^= self.0 << 17;
+            self.0 % n
+        }
+    }
+    let ind = |mode: u8, ar: u8| Ind { mode, ar, disp: if matches!(mode, 0 | 4 | 5) { 1 } else { 0 } };
+    let body = |r: &mut Rng| -> Vec<Instr> {
+        let ar = r.below(3) as u8;
+        let d = r.below(5) as u8;
+        match r.below(13) {
+            0 => vec![addi(r.below(99) as u32, d)],
+            1 => vec![gen(Op::LDI, Src::Ind(ind([4, 5, 0x18][r.below(3) as usize], ar)), d)],
+            2 => vec![Instr::Store { op: Op::STI, src: d, dst: Src::Ind(ind(4, ar)) }],
+            3 | 4 => vec![Instr::ParMpy {
+                op: Op::MPYF3,
+                add_op: Op::ADDF3,
+                ma: PSrc::Ind(ind(4, ar)),
+                mb: PSrc::Ind(ind(4, r.below(3) as u8)),
+                aa: PSrc::Reg(0),
+                ab: PSrc::Reg(2),
+                d1: 0,
+                d2: 2,
+            }],
+            5 => vec![gen(Op::RPTS, Src::Imm(r.below(5) as u32), 0x1B), addi(1, d)],
+            6 => vec![gen(Op::LDI, Src::Direct(0x0024), d)], // timer 0 counter (DP 0x10)
+            7 => vec![gen(Op::OR, Src::Imm(0), DIE)],          // a flag write that changes nothing
+            8 => vec![gen(Op::LDI, Src::Imm(1), IIE)],          // ETINT0 (kept)
+            9 => vec![gen(Op::IACK, Src::Ind(ind(0x18, ar)), 0)],
+            10 => vec![gen(Op::PUSH, Src::Reg(d), d), gen(Op::POP, Src::Reg(4), 4)],
+            _ => vec![gen(Op::CMPI, Src::Imm(r.below(3) as u32), d)],
+        }
+    };
+    let base = 0x8000_0000u32;
+    for seed in 1..=40u64 {
+        let mut r = Rng(seed.wrapping_mul(0x9E37_79B9_7F4A_7C15) | 1);
+        let mut prog = vec![ldi(0x10, DP)];
+        for (ar, p) in [(AR0, 0x2FF900u32), (9, 0x0030_0200), (10, 0x8000_4000)] {
+            prog.push(gen(Op::LDHI, Src::Imm(p & 0xFFFF_0000), ar));
+            prog.push(or(p & 0xFFFF, ar));
+        }
+        prog.push(ldi(2 + r.below(30) as u32, 15));
+        let head = base + prog.len() as u32;
+        for _ in 0..1 + r.below(8) {
+            prog.extend(body(&mut r));
+        }
+        prog.push(Instr::DecBranch { op: Op::DBcond, cond: Cond::U, ar: 7, target: Target::Abs(head) });
+        prog.push(br(base));
+        let period = 50 + r.below(2000) as u32;
+        let run = |cap: Option<u64>, ff: bool| {
+            let mut board = TestBoard::new();
+            board.periodic = Some((Rate::new(25_000_000, 4000, 0), 1, 1));
+            let mut c = chip(board, base);
+            load(&mut c, base, &prog);
+            load(&mut c, isr(2), &[addi(1, R6), gen(Op::PUSH, Src::Reg(R6), R6), gen(Op::POP, Src::Reg(R5), R5), reti()]);
+            let at_ack = Src::Ind(Ind { mode: 0x18, ar: 3, disp: 0 });
+            load(&mut c, isr(4), &[gen(Op::LDI, at_ack, 7), addi(1, 6), reti()]);
+            c.cpu.r[11] = ACK_ADDR; // AR3
+            c.cpu.r[ST as usize] = GIE;
+            c.cpu.r[IIE as usize] = 1;
+            c.cpu.r[IIF as usize] = 0xB0;
+            c.sys.write(0x100028, period).unwrap();
+            c.sys.write(0x100020, 0x2C1).unwrap();
+            c.fast_forward = ff;
+            c.set_slice_cap(cap);
+            let stop = c.run_until(400_000);
+            let mut h = 0xcbf2_9ce4_8422_2325u64;
+            for a in (0x2FF800..0x30_0000).chain(0x30_0000..0x30_0800).chain(0x8000_3C00..0x8000_4800) {
+                h = (h ^ c.peek(a).unwrap_or(0) as u64).wrapping_mul(0x100_0000_01b3);
+            }
+            let isrs = (*c.isr_stats(2), *c.isr_stats(4));
+            (format!("{stop:?}"), c.cycles(), c.cpu.instructions, c.cpu.r, c.cpu.exp, c.cpu.pc, h, isrs, c.board().acks)
+        };
+        let long = run(None, true);
+        assert!(long.7 .0.taken > 10 && long.7 .1.taken > 10, "seed {seed}: {:?}", long.7);
+        assert_eq!(run(Some(1), true), long, "seed {seed}: one step per slice");
+        assert_eq!(run(Some(2 + r.below(40)), true), long, "seed {seed}: short slices");
+        assert_eq!(run(None, false), long, "seed {seed}: fast-forward off");
+    }
+}
