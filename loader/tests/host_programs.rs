@@ -288,6 +288,7 @@ fn csv_and_json() {
         emulated_s: Some(9.5),
         emulated_cycles: Some(237_500_000),
         wall_s: Some(1.25),
+        speed: None,
         unmapped: None,
         bench: None,
     };

@@ -38,12 +38,16 @@ pub fn run(a: Args) -> Result<(), super::Error> {
     }
     let sinks = observe::open_trace_sinks(&spec.trace, &coff).map_err(|e| format!("exec: {e}"))?;
     let (trace, observers) = observe::build(&spec, &coff, None, sinks).map_err(|e| format!("exec: {e}"))?;
+    let wall = std::time::Instant::now();
     let mut r = exec_coff_traced(&coff, &opts, trace).map_err(|e| format!("exec: {shown}: {e}"))?;
+    let wall_s = wall.elapsed().as_secs_f64();
     let budget = observe::finish(&mut r.chip, &observers, None).map_err(|e| format!("exec: {e}"))?;
     if let Some(b) = &budget {
         observe::write_budget_reports(b, &spec.budget_report).map_err(|e| format!("exec: {e}"))?;
     }
     print!("{r}");
+    let speed = c40_loader::host::SpeedFacts::of(r.cycles, r.chip.instructions_executed(), r.chip.isr_cycles(), wall_s);
+    println!("speed: {speed} ({wall_s:.2} s wall)");
     if r.chip.isr_vectors().next().is_some() {
         println!("{}", observe::isr_line(&r.chip));
     }

@@ -321,6 +321,7 @@ fn report(prep: &Prepared, out: &Outcome, written: &[PathBuf], wall: std::time::
         out.ff_skipped,
         wall.elapsed().as_secs_f64()
     )?;
+    writeln!(o, "speed       {}", out.speed())?;
     lab::observe::verdict(out.budget.as_ref(), &d.observe, &mut o).map_err(|e| format!("run: {e}"))?;
     let files: Vec<String> = written.iter().map(|p| p.display().to_string()).collect();
     writeln!(o, "files       {}", files.join(", "))?;

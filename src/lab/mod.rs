@@ -69,6 +69,10 @@ pub struct Outcome {
     pub isr_line: String,
     /// Cycles the idle fast-forward skipped.
     pub ff_skipped: u64,
+    /// Instructions the CPU executed (fast-forwarded passes not counted) and H1 cycles
+    /// of ISR code.
+    pub instructions_executed: u64,
+    pub isr_cycles: u64,
     /// The cycle-budget report, when the description's `observe` asked for one.
     pub budget: Option<BudgetReport>,
     /// With an input recording: its frame count.
@@ -141,6 +145,7 @@ impl Prepared {
             emulated_s: Some(cycles as f64 / H1_HZ),
             emulated_cycles: Some(cycles),
             wall_s: None,
+            speed: None,
             unmapped: Some(UnmappedAccesses {
                 policy: match self.desc.unmapped {
                     Unmapped::Fault => "fault",
@@ -171,6 +176,8 @@ impl Prepared {
         Outcome {
             isr_line: observe::isr_line(target.chip()),
             ff_skipped: target.chip().ff_stats.cycles_skipped,
+            instructions_executed: target.chip().instructions_executed(),
+            isr_cycles: target.chip().isr_cycles(),
             received,
             axis,
             facts,
@@ -181,6 +188,13 @@ impl Prepared {
             figures,
             wall_s: wall.elapsed().as_secs_f64(),
         }
+    }
+}
+
+impl Outcome {
+    /// How fast this run went (depends on the host: not part of the deterministic output).
+    pub fn speed(&self) -> c40_loader::host::SpeedFacts {
+        c40_loader::host::SpeedFacts::of(self.figures.emulated_cycles, self.instructions_executed, self.isr_cycles, self.wall_s)
     }
 }
 
@@ -201,6 +215,7 @@ impl Outcome {
         let mut facts = self.facts.clone();
         if o.json_wall_time {
             facts.wall_s = Some(self.wall_s);
+            facts.speed = Some(self.speed());
         }
         let oopts = c40_loader::host::OutputOptions { average_from: Some(self.average_from), plots: o.plots };
         let w = c40_loader::host::write_outputs(dir, &self.received, &self.axis, &facts, &oopts).map_err(|e| e.to_string())?;

@@ -141,6 +141,8 @@ pub struct FastForwardStats {
     pub probes: u64,
     pub jumps: u64,
     pub cycles_skipped: u64,
+    /// Instructions of the skipped passes (counted in `Cpu::instructions`, not executed).
+    pub instructions_skipped: u64,
 }
 
 /// The chip: CPU + on-chip RAM and peripherals + the board.
@@ -512,6 +514,7 @@ impl<B: Board> C40<B> {
         self.cpu.repeat_passes(k, len, n, &rules);
         self.ff_stats.jumps += 1;
         self.ff_stats.cycles_skipped += k * len;
+        self.ff_stats.instructions_skipped += k * n;
         self.probe_interval = PROBE_INTERVAL;
         self.next_probe = next;
     }
@@ -521,6 +524,17 @@ impl<B: Board> C40<B> {
     #[doc(hidden)]
     pub fn set_slice_cap(&mut self, cycles: Option<u64>) {
         self.slice_cap = cycles;
+    }
+
+    /// Instructions the CPU really executed (those of fast-forwarded passes left out).
+    pub fn instructions_executed(&self) -> u64 {
+        self.cpu.instructions - self.ff_stats.instructions_skipped
+    }
+
+    /// H1 cycles spent in ISRs (first instruction to return, every vector, invocations
+    /// that returned).
+    pub fn isr_cycles(&self) -> u64 {
+        self.isr.stats.iter().map(|s| s.service.sum).sum()
     }
 
     /// Run for `n` more cycles.

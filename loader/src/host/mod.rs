@@ -14,7 +14,7 @@ pub mod program;
 
 pub use output::{
     format_csv, format_dat, format_summary, summary, write_outputs, IsrCycles, OutputOptions,
-    RunFacts, Summary, TimeAxis, UnmappedAccesses,
+    RunFacts, SpeedFacts, Summary, TimeAxis, UnmappedAccesses,
 };
 pub use program::{
     run_program, Executable, HostError, HostOptions, Program, ProgramSpec, Quantity, ReadPolicy,

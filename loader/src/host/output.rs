@@ -122,6 +122,9 @@ pub struct RunFacts {
     /// Host wall-clock time of the run, seconds. `c40emu run` leaves it out (null) unless
     /// asked (`--json-wall-time`): it differs from run to run, the rest of the file does not.
     pub wall_s: Option<f64>,
+    /// How fast the emulation ran (with `wall_s` only: it depends on the host).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub speed: Option<SpeedFacts>,
     /// Accesses to unmapped addresses and the policy that served them (omitted when the
     /// caller does not say).
     #[serde(skip_serializing_if = "Option::is_none")]
@@ -130,6 +133,48 @@ pub struct RunFacts {
     /// whose truth is unknown).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub bench: Option<BenchFacts>,
+}
+
+/// Emulation speed of a run: emulated time over wall time, and the CPU's throughput.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize)]
+pub struct SpeedFacts {
+    /// Emulated seconds per wall second.
+    pub real_time_factor: f64,
+    /// Instructions the CPU executed (fast-forwarded idle passes not counted).
+    pub instructions_executed: u64,
+    pub instructions_per_s: f64,
+    /// H1 cycles of ISR code (first instruction to return) per wall second.
+    pub isr_cycles_per_s: f64,
+}
+
+impl SpeedFacts {
+    /// From the emulated cycles (H1 at 25 MHz), the instructions executed, the ISR
+    /// cycles and the wall time.
+    pub fn of(cycles: u64, instructions: u64, isr_cycles: u64, wall_s: f64) -> SpeedFacts {
+        let w = wall_s.max(1e-9);
+        SpeedFacts {
+            real_time_factor: cycles as f64 / 25.0e6 / w,
+            instructions_executed: instructions,
+            instructions_per_s: instructions as f64 / w,
+            isr_cycles_per_s: isr_cycles as f64 / w,
+        }
+    }
+}
+
+impl std::fmt::Display for SpeedFacts {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "{:.1}× real time; {:.1} M instructions/s ({} executed)",
+            self.real_time_factor,
+            self.instructions_per_s / 1e6,
+            self.instructions_executed
+        )?;
+        if self.isr_cycles_per_s > 0.0 {
+            write!(f, ", ISR code {:.1} M cycles/s", self.isr_cycles_per_s / 1e6)?;
+        }
+        Ok(())
+    }
 }
 
 /// The simulated bench's own modal parameters, to compare the identified ones with.
