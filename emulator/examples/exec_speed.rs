@@ -222,6 +222,23 @@ fn nop_loop_onchip() -> (Cpu, FlatBus) {
     (cpu, bus)
 }
 
+/// The `speed-vs-mame` loop (`tests/fixtures/perf/dbloop.asm`, `dbloop.out`'s `.text`
+/// word for word at 0x2FF800): MPYF3 || ADDF3 + DB over two 256-word vectors in RAM
+/// block 1, 195312 outer passes; `scripts/speed` sets it beside `c40emu exec` of the
+/// same file.
+fn dbloop() -> (Cpu, FlatBus) {
+    const TEXT: [u32; 13] = [
+        0x5070_002F, 0x082B_F80A, 0x0828_F80B, 0x0829_F80C, 0x086A_00FF, 0x0762_8000, 0x8010_2120, 0x6E80_FFFE,
+        0x6EC0_FFF9, 0x60FF_FFFF, 0x0002_FAEF, 0x002F_FC00, 0x002F_FD00,
+    ];
+    let mut bus = FlatBus::new();
+    bus.load(RAM0, &TEXT);
+    bus.map(RAM1, 0x400);
+    let mut cpu = Cpu::new();
+    cpu.pc = RAM0;
+    (cpu, bus)
+}
+
 fn main() {
     let steps: u64 = std::env::var("C40_STEPS").ok().and_then(|s| s.parse().ok()).unwrap_or(20_000_000);
     for (name, make) in [
@@ -235,6 +252,7 @@ fn main() {
         ("dot_db_onchip", dot_db_onchip),
         ("int_loop_cached", int_loop_cached),
         ("nop_loop_onchip", nop_loop_onchip),
+        ("dbloop", dbloop),
     ] {
         if let Some(only) = std::env::args().nth(1) {
             if only != name {
