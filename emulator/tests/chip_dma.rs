@@ -134,6 +134,42 @@ fn dma_external_source_with_dma_priority_steals_cpu_cycles() {
     assert_eq!(r[c40_emulator::cpu::RuleId::DataWait as usize], 16, "one stolen cycle per external DMA read");
 }
 
+/// DMA accesses take the strobe's wait states like the CPU's: a channel copying from the
+/// local bus to comm port 1 with LMCR STRB0 SWW 01 / WTCNT 7 (chip::memif) spends
+/// 1 + 7 cycles on each external read and 1 on the FIFO write (rules table), so a fast
+/// reader gets a word every 9 cycles instead of the link's 5.
+#[test]
+fn dma_reads_take_the_strobe_wait_states() {
+    let gap = |lmcr: u32| {
+        let mut c = chip(TestBoard::new(), 0);
+        for i in 0..16 {
+            c.poke(BUF + i, i);
+        }
+        poller(&mut c);
+        c.attach_link(1, Box::new(SlowReader::new(1)));
+        let s = &mut c.sys;
+        s.write(0x100004, lmcr).unwrap();
+        s.write(0x1000B0, 0).unwrap();
+        s.write(0x1000B1, BUF).unwrap();
+        s.write(0x1000B2, 1).unwrap();
+        s.write(0x1000B3, 16).unwrap();
+        s.write(0x1000B4, 0x100052).unwrap();
+        s.write(0x1000B0, 0x00C0_0084).unwrap();
+        c.cpu.r[DIE as usize] = 0x40;
+        assert!(matches!(c.run_until(1_000_000), Stop::Halt { .. }));
+        let t = c.cycles();
+        c.sys.run_events(t + 200);
+        let got = received(&c);
+        assert_eq!(got.len(), 16);
+        got[15].0 - got[14].0
+    };
+    use c40_emulator::chip::rules::{DMA_EXTERNAL_BASE_CYCLES, DMA_INTERNAL_WRITE_CYCLES};
+    assert_eq!(gap(1 << 4 | 30 << 24), COMM_WORD_CYCLES, "zero-wait source: the link paces");
+    assert_eq!(gap(1 << 4 | 7 << 8 | 30 << 24), DMA_EXTERNAL_BASE_CYCLES + 7 + DMA_INTERNAL_WRITE_CYCLES);
+    // the seed's LMCR: local SRAM on STRB0 with no wait state
+    assert_eq!(gap(0x3DEB_A050), COMM_WORD_CYCLES);
+}
+
 #[test]
 fn timer_period_is_exact_over_a_long_run() {
     // Period 12500 → TINT0 every 25000 cycles (1 kHz at 25 MHz); count flags over 10^8

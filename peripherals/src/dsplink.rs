@@ -19,19 +19,17 @@
 //! * the seed's order (§4.1.3.2: space 1 fastest … space 4 slowest);
 //! * a ribbon-cable peripheral needs several 40 ns cycles (timing reference §4.3's worked
 //!   example: a 150 ns board device → 3 wait states);
-//! * the GMCR value NetAPI loads for this module, 0x2F778010 (reference §5.2), read with
-//!   timing reference §4.2's field order at the C3x-style positions (SWW0 5–4, WTCNT0 8–6,
-//!   PAGESIZE0 13–9, SWW1 15–14, WTCNT1 18–16, PAGESIZE1 23–19, STRB ACTIVE 28–24, SWITCH
-//!   29 — **unverified**), gives STRB0 SWW = 01 / WTCNT = 0 (zero-wait SRAM bank 2) and
-//!   STRB1 SWW = 10 ("ready at RDY or when the internal count ends, whichever is first") /
-//!   WTCNT = 7: the C40 would end any DSPLINK access after 7 wait states at most, so the
-//!   slowest space cannot need more than 7. (The same layout reads the LMCR 0x3DEBA050 as
-//!   1 wait state on the local SRAM that the seed calls zero-wait, so the layout itself is
-//!   in doubt.)
+//! * the GMCR value NetAPI loads for this module, 0x2F778010 (LSI's MDC40S1_32K), decoded
+//!   with the inferred layout of `c40_emulator::chip::memif` (reference
+//!   `c4x-memory-interface.md` §1–§2.1): the global bus's STRB0 ends at 0x80010000 (SRAM
+//!   bank 2, SWW 01 / WTCNT 0: zero-wait) and everything above, DSPLINK included, is on
+//!   STRB1 with SWW 00: the access lasts as long as the device's RDY holds it, with no
+//!   internal cap. So the DSPLINK spaces' own timing is all there is (the seed, §4.1.3.2:
+//!   the QPC/C40B "supports interrupt and wait signals on the DSPLINK 50 way connector").
 //!
 //! They are this device's RDY timing, a configuration ([`DsplinkTiming`]), not a fact. The
-//! chip adds them to the access as they are (it does not decode GMCR today); a chip that
-//! decodes SWW = 10 should combine them with WTCNT as a minimum, not a sum.
+//! chip combines them with the strobe's SWW/WTCNT (under NetAPI's GMCR: RDY only, so they
+//! count as they are).
 
 use crate::dmcb::Dmcb;
 use crate::warnings::{AccessKind, BoardFault, UnmappedPolicy, Warnings};

@@ -57,6 +57,7 @@ pub mod board;
 pub mod comm;
 pub mod dma;
 pub mod irq;
+pub mod memif;
 pub mod observe;
 pub mod rules;
 pub mod sched;

@@ -15,8 +15,25 @@ pub enum Confirmed {
     C3xGuide,
     /// Derived from confirmed figures (the arithmetic is in the note).
     Derived,
-    /// A modelling choice where no source was found.
+    /// Inferred from real-world evidence that is not TI's own statement (register values
+    /// in board software, the reasoning in the cited reference section): `[I]`.
+    Inferred,
+    /// A modelling choice where no source was found: `[U]`.
     Assumed,
+}
+
+impl Confirmed {
+    /// The reference files' label: `[Q]` quoted from the C4x guide or data sheet, `[C3x]`,
+    /// `[D]` derived, `[I]` inferred, `[U]` unverified.
+    pub const fn label(self) -> &'static str {
+        match self {
+            Confirmed::C4xGuide => "[Q]",
+            Confirmed::C3xGuide => "[C3x]",
+            Confirmed::Derived => "[D]",
+            Confirmed::Inferred => "[I]",
+            Confirmed::Assumed => "[U]",
+        }
+    }
 }
 
 /// One row of the rules table.
@@ -158,17 +175,80 @@ pub const RULES: &[Rule] = &[
         confirmed: Confirmed::Derived,
     },
     Rule {
-        name: "memory-interface control (0x100000 global, 0x100004 local): SWW0 bits 5–4, WTCNT0 8–6, SWW1 15–14, WTCNT1 18–16, STRB ACTIVE 28–24 (C3x-style positions, as peripherals::dsplink reads NetAPI's GMCR); STRB0 serves bus offsets below 2^(STRB ACTIVE + 14) words, STRB1 the rest",
+        name: "memory-interface control registers: GMCR at 0x100000 (global bus), LMCR at 0x100004 (local bus)",
+        value: 0x10_0000,
+        unit: "word address",
+        source: "ref memory-interface §1 (HEL-VME LOC_A_MICR/GLOB_A_MICR, AS GMICR/LMICR equ)",
+        confirmed: Confirmed::Inferred,
+    },
+    Rule {
+        name: "GMCR/LMCR layout (chip::memif): SWW0 5–4, SWW1 7–6, WTCNT0 10–8, WTCNT1 13–11, PAGESIZE0 18–14, PAGESIZE1 23–19, STRB ACTIVE 28–24, STRB SWITCH 29",
         value: 0,
         unit: "bit layout",
-        source: "ref §4.1/§4.2 (field names; positions and STRB ACTIVE meaning [U], Q1)",
+        source: "ref memory-interface §1–§2: 23 register values of LSI, Helios, Ariel, RTEMS, Hunt, Spectrum boards decode consistently only so; TI's figure (SPRU063 ch. 9) not reached",
+        confirmed: Confirmed::Inferred,
+    },
+    Rule {
+        name: "STRB ACTIVE n: STRB0 serves bus offsets below 2^(n+1) words (global bus: from 0x80000000), STRB1 the rest; n = 30 → STRB0 everywhere",
+        value: 1,
+        unit: "log2 offset − n",
+        source: "ref memory-interface §1.1 (boundaries of the DSP1, PCI/C44S, MDC40S1 and F5 memory maps)",
+        confirmed: Confirmed::Inferred,
+    },
+    Rule {
+        name: "STRB ACTIVE 31 (no value found) treated like 30: STRB0 everywhere",
+        value: 31,
+        unit: "STRB ACTIVE",
+        source: "none found",
         confirmed: Confirmed::Assumed,
     },
     Rule {
-        name: "strobe wait states: SWW 00 = the device's RDY only, 01 = WTCNT only, 10 = whichever ends first (min), 11 = both (max); reset value 0 (SWW 00: the board's own wait states)",
+        name: "SWW 00: the access lasts as long as the device's RDY holds it (WTCNT ignored, no cap); SWW 01: WTCNT wait states, RDY ignored",
         value: 0,
         unit: "H1 cycles per access",
-        source: "ref §4.2 (SWW encoding, C3x-style [U]); ref §4.3 (1 + W per access)",
+        source: "ref memory-interface §1.3 (Ariel 'external only' ↔ 'internal only' = +0x50; 'Remove/Add external wait state dependency' = bit 4)",
+        confirmed: Confirmed::Inferred,
+    },
+    Rule {
+        name: "SWW 10: the earlier of RDY and WTCNT; SWW 11: both (the later); C3x-style",
+        value: 0,
+        unit: "H1 cycles per access",
+        source: "ref timing §4.2 (C3x-style reading); no C4x source",
+        confirmed: Confirmed::Assumed,
+    },
+    Rule {
+        name: "an external access takes 1 + W cycles of its bus (W from the strobe's SWW/WTCNT and the device's RDY); CPU and DMA alike",
+        value: 1,
+        unit: "H1 cycles + W",
+        source: "ref timing §4.3; HEL-CON '0 wait state memory takes 1 cycle'",
+        confirmed: Confirmed::Derived,
+    },
+    Rule {
+        name: "PAGESIZE n: pages of 2^(n+1) words",
+        value: 1,
+        unit: "log2 words − n",
+        source: "ref memory-interface §1 (MDC40S1 32K → 14, MDC40S2 128K → 16, C44 512K → 18, DRAM 1K → 9)",
+        confirmed: Confirmed::Inferred,
+    },
+    Rule {
+        name: "page-boundary crossing: no extra cycle (not modelled)",
+        value: 0,
+        unit: "H1 cycles",
+        source: "none found (ref timing §4.3 '+1' is [U]; Helios IDROM keeps separate in/out-of-page times for DRAM only)",
+        confirmed: Confirmed::Assumed,
+    },
+    Rule {
+        name: "STRB SWITCH: no dead cycle between STRB0 and STRB1 accesses (not modelled)",
+        value: 0,
+        unit: "H1 cycles",
+        source: "none found",
+        confirmed: Confirmed::Assumed,
+    },
+    Rule {
+        name: "memory-interface registers after reset: 0 (SWW 00, the board's RDY timing), although Helios calls 0x3E39FFF0 'same as C40 reset'; a program loaded without GMCR/LMCR (exec) runs at the board's own timing",
+        value: 0,
+        unit: "register value",
+        source: "HEL-TL comment (ref memory-interface §0); the emulator's choice",
         confirmed: Confirmed::Assumed,
     },
 ];
@@ -177,27 +257,9 @@ pub const RULES: &[Rule] = &[
 /// single-cycle code, vector table and stack on chip: 1 (to the next fetch boundary) + 8.
 pub const IRQ_LATENCY_FROM_REQUEST: u64 = 9;
 
-/// The strobe and wait states of an external CPU access under the memory-interface control
-/// register `ctl` of its bus (layout and semantics: the rows above), given the board's
-/// own wait states `rdy` for the address (its RDY timing). `offset` is the address's
-/// offset in its bus (0x80000000 subtracted on the global bus).
-pub fn strobe_waits(ctl: u32, offset: u32, rdy: u32) -> (crate::bus::Strobe, u32) {
-    use crate::bus::Strobe;
-    let active = (ctl >> 24) & 0x1F;
-    let strb1 = active + 14 < 32 && offset >> (active + 14) != 0;
-    let (sww, wtcnt, strobe) = if strb1 {
-        ((ctl >> 14) & 3, (ctl >> 16) & 7, Strobe::Strb1)
-    } else {
-        ((ctl >> 4) & 3, (ctl >> 6) & 7, Strobe::Strb0)
-    };
-    let w = match sww {
-        0 => rdy,
-        1 => wtcnt,
-        2 => rdy.min(wtcnt),
-        _ => rdy.max(wtcnt),
-    };
-    (strobe, w)
-}
+/// The one decode of GMCR/LMCR lives in [`super::memif`]; the chip's accesses use it
+/// through this name.
+pub use super::memif::strobe_waits;
 
 #[cfg(test)]
 mod tests {
@@ -207,13 +269,13 @@ mod tests {
         use crate::bus::Strobe;
         // reset: SWW 00, the board's RDY decides
         assert_eq!(strobe_waits(0, 0, 3), (Strobe::Strb0, 3));
-        // NetAPI's GMCR 0x2F778010: STRB ACTIVE 15 → STRB0 below 2^29 words; STRB0
-        // SWW 01 WTCNT 0; STRB1 SWW 10 WTCNT 7
+        // NetAPI's GMCR 0x2F778010 (ref memory-interface §2.1): STRB ACTIVE 15 → STRB0
+        // below 0x10000 words (SWW 01, WTCNT 0); STRB1 SWW 00: RDY only, no cap
         assert_eq!(strobe_waits(0x2F77_8010, 0, 5), (Strobe::Strb0, 0));
         assert_eq!(strobe_waits(0x2F77_8010, 0x3000_0300, 7), (Strobe::Strb1, 7));
-        assert_eq!(strobe_waits(0x2F77_8010, 0x3000_0300, 9), (Strobe::Strb1, 7));
-        // SWW 11: the longer of the two
-        assert_eq!(strobe_waits(3 << 4 | 2 << 6, 0, 1), (Strobe::Strb0, 2));
+        assert_eq!(strobe_waits(0x2F77_8010, 0x3000_0300, 9), (Strobe::Strb1, 9));
+        // SWW 11 (bits 5–4), WTCNT0 2 (bits 10–8): the longer of the two
+        assert_eq!(strobe_waits(3 << 4 | 2 << 8, 0, 1), (Strobe::Strb0, 2));
     }
 
     #[test]

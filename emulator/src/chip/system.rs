@@ -637,7 +637,7 @@ impl<B: Board> System<B> {
         let r = self.board.read(&a);
         self.dma_external(c);
         match r {
-            Ok(r) => (r.value, DMA_EXTERNAL_BASE_CYCLES + r.waits),
+            Ok(r) => (r.value, DMA_EXTERNAL_BASE_CYCLES + self.dma_waits(addr, r.waits)),
             Err(_) => {
                 self.dma_bus_errors += 1;
                 (0, DMA_EXTERNAL_BASE_CYCLES)
@@ -658,12 +658,20 @@ impl<B: Board> System<B> {
         let r = self.board.write(&a, v);
         self.dma_external(c);
         match r {
-            Ok(w) => DMA_EXTERNAL_BASE_CYCLES + w,
+            Ok(w) => DMA_EXTERNAL_BASE_CYCLES + self.dma_waits(addr, w),
             Err(_) => {
                 self.dma_bus_errors += 1;
                 DMA_EXTERNAL_BASE_CYCLES
             }
         }
+    }
+
+    /// The wait states of a DMA access to external `addr` whose device took `rdy`: the
+    /// strobe's SWW/WTCNT under GMCR/LMCR, as for the CPU ([`strobe_waits`]).
+    fn dma_waits(&self, addr: u32, rdy: u64) -> u64 {
+        let (reg, offset) = super::memif::bus_of(addr);
+        let rdy = u32::try_from(rdy).unwrap_or(u32::MAX);
+        u64::from(strobe_waits(self.mem_ctl[reg], offset, rdy).1)
     }
 
     fn dma_external(&mut self, c: usize) {
@@ -927,8 +935,9 @@ impl<B: Board> Bus for System<B> {
 
     /// The port and strobe of a CPU access, and its wait states: the board's RDY timing
     /// for the address ([`Board::wait_states`]) combined with the strobe's SWW/WTCNT in
-    /// the bus's memory-interface control register ([`strobe_waits`]; reference §4.2,
-    /// §4.3). On-chip RAM, the peripheral bus and the reserved on-chip space add none.
+    /// the bus's memory-interface control register ([`strobe_waits`], the decode of
+    /// `chip::memif`). On-chip RAM, the peripheral bus and the reserved on-chip space add
+    /// none.
     #[inline]
     fn access_timing(&mut self, addr: u32, kind: crate::bus::AccessKind) -> AccessTiming {
         if let Some(p) = crate::bus::ram_block(addr) {
