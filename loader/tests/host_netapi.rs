@@ -138,6 +138,47 @@ fn load_writes_sections_then_memory_interface_then_starts_at_entry() {
     assert_eq!(api.target().word(LMCR_ADDR), Some(0x9ABC_DEF0));
 }
 
+/// netapi.cfg's `Module_Type` selects the GMCR/LMCR pair Load_And_Run_File_LIA programs,
+/// from LSI's module table (the values as the reference `c4x-memory-interface.md` §0/§2
+/// quotes LSI's c4xapp.h: MDC40S1_32K, MDC40S2_128K, MDC40D, MDC40T1_32K, MDC40B1 and the
+/// PEROM variants). An unknown type is RC_UNKNOWN_MODULE_TYPE naming the file, line and
+/// column of its `Module_Type:` value.
+#[test]
+fn module_type_selects_the_memory_interface_values() {
+    let cases: &[(&str, u32, u32)] = &[
+        ("MDC40S1", 0x2F77_8010, 0x3DEB_A050),
+        ("MDC40S1_32K", 0x2F77_8010, 0x3DEB_A050),
+        ("MDC40S2", 0x303B_C010, 0x3DEC_2050),
+        ("MDC40D", 0x1EEA_0000, 0x3DEA_2540),
+        ("MDC40T1", 0x0F73_8000, 0x1E73_8510),
+        ("MDC40B1", 0x344A_4000, 0x1E4A_4000),
+        ("MDC40S1_PEROM", 0x2F77_8010, 0x3EEB_8550),
+        ("MDC40S2_128K_PEROM", 0x303B_C010, 0x3EE9_0550),
+        ("mdc40d_perom", 0x1EEA_0000, 0x3EEA_2540),
+    ];
+    for &(module, gmcr, lmcr) in cases {
+        let text = c40_loader::netapi::SEED_NETAPI_CFG.replace("Module_Type: MDC40S1", &format!("Module_Type: {module}"));
+        let cfg = c40_loader::netapi::cfg::parse(&text, "n.cfg").unwrap();
+        let mut api = NetApi::new(cfg, ScriptTarget::new(H1));
+        api.global_network_reboot().unwrap();
+        let h = api.open_processor_id("CPU_A", None).unwrap();
+        let info = api.load_and_run_bytes_lia(&h, &exe(), "T.OUT").unwrap();
+        assert_eq!(info.regs, MemCntrlRegs { gmcr, lmcr }, "{module}");
+        assert_eq!(api.target().word(GMCR_ADDR), Some(gmcr), "{module}");
+        assert_eq!(api.target().word(LMCR_ADDR), Some(lmcr), "{module}");
+    }
+    let text = c40_loader::netapi::SEED_NETAPI_CFG.replace("Module_Type: MDC40S1", "Module_Type: MDC40Q9");
+    let line = text.lines().position(|l| l.contains("MDC40Q9")).unwrap() + 1;
+    let col = text.lines().nth(line - 1).unwrap().find("MDC40Q9").unwrap() + 1;
+    let cfg = c40_loader::netapi::cfg::parse(&text, "n.cfg").unwrap();
+    let mut api = NetApi::new(cfg, ScriptTarget::new(H1));
+    api.global_network_reboot().unwrap();
+    let e = api.open_processor_id("CPU_A", None).unwrap_err();
+    assert_eq!(e.rc, Rc::UnknownModuleType);
+    assert!(e.detail.starts_with(&format!("n.cfg:{line}:{col}: Module_Type `MDC40Q9`")), "{e}");
+    assert!(e.detail.contains("MDC40S1") && e.detail.contains("MDC40T1"), "the known types are listed: {e}");
+}
+
 #[test]
 fn load_from_a_file() {
     let dir = std::env::temp_dir().join(format!("c40-host-netapi-{}", std::process::id()));

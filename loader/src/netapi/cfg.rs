@@ -161,6 +161,8 @@ pub struct BoardRegister {
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct Module {
     pub module_type: String,
+    /// Where the `Module_Type:` value stands.
+    pub module_type_pos: Pos,
     /// Carrier site, `A`–`D`.
     pub site: char,
     pub processors: Vec<Processor>,
@@ -724,6 +726,7 @@ impl<'a> Parser<'a> {
     fn module(&mut self, pos: Pos) -> PResult<Module> {
         self.expect(Tok::LBrace, "`{` after `Module`")?;
         let mut module_type = None;
+        let mut module_type_pos = pos;
         let mut site: Option<char> = None;
         let mut processors = Vec::new();
         loop {
@@ -735,6 +738,7 @@ impl<'a> Parser<'a> {
                     let (v, vp) = self.word("a module type")?;
                     self.trailing_label(vp.line);
                     module_type = Some(v);
+                    module_type_pos = vp;
                 }
                 Entry::Key(k, kp) if k.eq_ignore_ascii_case("Site") => {
                     self.once(&site, "Site", kp)?;
@@ -764,6 +768,7 @@ impl<'a> Parser<'a> {
         };
         Ok(Module {
             module_type,
+            module_type_pos,
             site,
             processors,
             pos,

@@ -31,6 +31,7 @@
 
 pub mod cfg;
 pub mod mock;
+pub mod modules;
 pub mod rc;
 pub mod target;
 
@@ -70,14 +71,11 @@ impl MemCntrlRegs {
         lmcr: 0x3DEB_A050,
     };
 
-    /// What `Open_Processor_ID(…, NULL)` takes for a module type (`None`: not known, which
-    /// the open answers with RC_UNKNOWN_MODULE_TYPE). Only the seed's MDC40S1 is known; its
-    /// PEROM-boot variant (LMCR 0x3EEB8550) is not what the seed's file describes.
+    /// What `Open_Processor_ID(…, NULL)` takes for a module type: LSI's table
+    /// ([`modules::MODULES`]; `None`: not in it, which the open answers with
+    /// RC_UNKNOWN_MODULE_TYPE naming the netapi.cfg line).
     pub fn for_module(module_type: &str) -> Option<MemCntrlRegs> {
-        match module_type.to_ascii_uppercase().as_str() {
-            "MDC40S1" => Some(MemCntrlRegs::MDC40S1_32K),
-            _ => None,
-        }
+        modules::find(module_type).map(|e| e.regs)
     }
 }
 
@@ -314,8 +312,11 @@ impl<T: Target> NetApi<T> {
                 return Err(NetError::new(
                     Rc::UnknownModuleType,
                     format!(
-                        "no memory-interface defaults for Module_Type {}",
-                        p.module.module_type
+                        "{}:{}: Module_Type `{}` is not one of LSI's modules, so there are no GMCR/LMCR values to program (known: {})",
+                        self.cfg.file,
+                        p.module.module_type_pos,
+                        p.module.module_type,
+                        modules::known_names().join(", ")
                     ),
                 ))
             }
