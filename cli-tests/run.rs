@@ -563,3 +563,43 @@ fn short_recording_stops_or_plays_zero() {
     assert_ne!(code, Some(0));
     assert!(se.contains("--input"), "{se}");
 }
+
+/// `--load comm-boot` (the default: the kernel as a boot table through the LIA, taken by
+/// the C40's on-chip boot loader) and `--load direct` (sections written into memory) start
+/// the same program in the same state, so the kernel's .dat files are byte-identical; the
+/// comm-port boot prints its emulated load time, which shifts the run by that much.
+fn comm_boot_and_direct_agree(kernel: &str, bench: &str, dats: [&str; 2]) {
+    let go = |mode: &str| run(&format!("load-{kernel}-{mode}"), &["--kernel", kernel, "--bench", bench, "--load", mode, "--no-plots"]);
+    let (boot, so_boot) = go("comm-boot");
+    let (direct, so_direct) = go("direct");
+    for f in dats {
+        assert!(same_file(&boot.join(f), &direct.join(f)), "{kernel}: {f} differs between --load comm-boot and direct");
+    }
+    let line = so_boot.lines().find(|l| l.starts_with("load ")).expect("a load line");
+    assert!(line.contains("comm-boot: ") && line.contains(" ms emulated ("), "{line}");
+    let cycles: u64 = line.split(" ms emulated (").nth(1).unwrap().split(' ').next().unwrap().parse().unwrap();
+    let emu = |so: &str| -> u64 {
+        let t = so.lines().find(|l| l.starts_with("time ")).unwrap();
+        t.split(" s emulated (").nth(1).unwrap().split(' ').next().unwrap().parse().unwrap()
+    };
+    // The run ends at a host-read slice (250 000 cycles) after the data came, plus the
+    // pipeline's few cycles past it: the boot shifts it by the load time, up to those.
+    let (b, d) = (emu(&so_boot), emu(&so_direct) + cycles);
+    assert!(b.abs_diff(d) <= 16, "{kernel}: the boot shifts the whole run by its load time: {b} vs {d}");
+    assert!(so_direct.lines().any(|l| l.starts_with("load        direct: ")), "{so_direct}");
+}
+
+#[test]
+fn comm_boot_and_direct_give_identical_dat_sdof() {
+    comm_boot_and_direct_agree("sdof", "beam", ["SDModPar.dat", "SDWeight.dat"]);
+}
+
+#[test]
+fn comm_boot_and_direct_give_identical_dat_ddof() {
+    comm_boot_and_direct_agree("ddof", "2dof", ["DDMP1.dat", "DDMP2.dat"]);
+}
+
+#[test]
+fn comm_boot_and_direct_give_identical_dat_ddoff() {
+    comm_boot_and_direct_agree("ddoff", "2dof", ["ModPar1.dat", "ModPar2.dat"]);
+}

@@ -259,3 +259,47 @@ fn split_mode_sends_and_receives_through_one_port() {
     assert_eq!((c.peek(0x1000C3), c.peek(0x1000C7)), (Some(0), Some(0)));
     assert_eq!(c.cpu.reg(R5), 2, "TCC and AUX TCC: two DMA INT2 (one flag each time)");
 }
+
+/// Offers one word from cycle `at` on (an event at `at`, to be looked at).
+struct LateSender {
+    at: u64,
+    word: Option<u32>,
+    woken: bool,
+}
+
+impl c40_emulator::chip::CommLink for LateSender {
+    fn can_accept(&mut self, _now: u64) -> bool {
+        true
+    }
+    fn deliver(&mut self, _now: u64, _word: u32) {}
+    fn peek_send(&mut self, now: u64) -> Option<u32> {
+        if now >= self.at {
+            self.word
+        } else {
+            None
+        }
+    }
+    fn sent(&mut self, _now: u64) {
+        self.word = None;
+    }
+    fn next_event(&self) -> Option<u64> {
+        (!self.woken).then_some(self.at)
+    }
+    fn advance(&mut self, cycle: u64) {
+        self.woken |= cycle >= self.at;
+    }
+}
+
+/// A CPU read of an empty input FIFO waits for the word (READY) even when the run's limit
+/// falls inside the wait: the word is on its way, and the read cannot end without it (it
+/// used to end with 0 at the limit).
+#[test]
+fn fifo_read_waits_past_the_run_limit_for_a_word_on_its_way() {
+    let mut c = chip(TestBoard::new(), 0x2FF900);
+    // LDI @0x100051,R0 (port 1 input FIFO); B $
+    load(&mut c, 0x2FF900, &[ldi(0x10, DP), ldi_dir(0x0051, R0), br(0x2FF902)]);
+    c.attach_link(1, Box::new(LateSender { at: 1000, word: Some(0xCAFE_F00D), woken: false }));
+    assert_eq!(c.run_until(500), Stop::Limit);
+    assert_eq!(c.cpu.reg(R0), 0xCAFE_F00D, "the read took the word, not a 0");
+    assert!(c.cycles() > 1000, "the wait went on past the limit: {}", c.cycles());
+}

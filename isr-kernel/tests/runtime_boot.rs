@@ -115,3 +115,23 @@ _main:  LDI     7,R0
     assert_eq!(pc, out.global("_exit").unwrap() + 1);
     assert_eq!(m.peek(OUT_BASE), 0);
 }
+
+/// The emulator's boot-loader ROM (`c40_emulator::chip::bootrom::ROM`) is its source,
+/// `emulator/src/chip/bootrom.asm`, assembled and linked at address 0 by this crate's
+/// assembler and linker, word for word.
+#[test]
+fn boot_rom_source_matches_the_embedded_words() {
+    use c40_isr_kernel::asm::{self, AsmOptions};
+    use c40_isr_kernel::link::{self, cmdfile, Input};
+    let src = include_str!("../../emulator/src/chip/bootrom.asm");
+    let obj = asm::assemble(src, "bootrom.asm", &AsmOptions::default()).unwrap_or_else(|d| panic!("{d:?}"));
+    let cmd = "-o BOOTROM.OUT\nMEMORY { ROM: origin = 0h length = 1000h }\nSECTIONS { bootrom : { } > ROM }\n";
+    let cf = cmdfile::parse(cmd, "bootrom.cmd").unwrap();
+    let out = link::link(&[Input::object("bootrom.obj".to_string(), obj.coff)], &cf.summary().options)
+        .unwrap_or_else(|d| panic!("{d:?}"))
+        .coff;
+    let s = out.sections.iter().find(|s| s.name == "bootrom").expect("the bootrom section");
+    assert_eq!(s.paddr, 0, "linked at the ROM's address");
+    assert_eq!(s.data, c40_emulator::chip::bootrom::ROM, "bootrom.asm and bootrom::ROM differ");
+    assert_eq!(c40_emulator::chip::bootrom::reset_vector(), 1, "the reset vector points past itself");
+}

@@ -6,6 +6,10 @@
 //!   deterministic);
 //! - `write_memory` pokes memory without cycles; 0x100000/0x100004 (GMCR/LMCR) go through
 //!   the chip's bus, which reaches the memory-interface registers;
+//! - `comm_boot` releases the CPU from reset into the on-chip boot loader (ROMEN is high on
+//!   this board: its modules boot through the LIA [I: NetAPI boots its monitors over the
+//!   comm port]) with the table queued at the LIA, and steps the chip one instruction at a
+//!   time until the PC reaches the table's first block;
 //! - `run_until_words` runs the chip in slices of [`LabTarget::slice`] cycles until the LIA
 //!   buffer of the port holds the words, the deadline passes, or the chip stops (halt, idle
 //!   with nothing to wake it, SWI, fault, a comm-port access that can never complete, a board
@@ -17,7 +21,7 @@ use c40_peripherals::bench::BenchConfig;
 use c40_peripherals::lab_board::{seed_chip, BoardReport, LabConfig, SeedBoard};
 use c40_peripherals::lia::Lia;
 
-use crate::netapi::{DspState, DspStatus, RunStop, Target, TargetError};
+use crate::netapi::{BootDone, BootFailure, DspState, DspStatus, RunStop, Target, TargetError};
 
 /// Word addresses of the memory-interface control registers.
 const GMCR_ADDR: u32 = 0x0010_0000;
@@ -40,7 +44,8 @@ pub struct LabTarget {
 
 impl LabTarget {
     pub fn new(cfg: LabConfig, bench: BenchConfig) -> LabTarget {
-        let (chip, lia) = seed_chip(&cfg, bench.clone());
+        let (mut chip, lia) = seed_chip(&cfg, bench.clone());
+        chip.sys.set_romen(true);
         LabTarget { cfg, bench, chip, lia, status: DspStatus::Reset, slice: 250_000, fast_forward: true, progress: None }
     }
 
@@ -90,7 +95,8 @@ impl LabTarget {
 
 impl Target for LabTarget {
     fn reboot(&mut self) -> Result<(), TargetError> {
-        let (chip, lia) = seed_chip(&self.cfg, self.bench.clone());
+        let (mut chip, lia) = seed_chip(&self.cfg, self.bench.clone());
+        chip.sys.set_romen(true);
         // A trace (and the ISR statistics' owner, the run) outlives the reboot.
         let trace = self.chip.detach_trace();
         self.chip = chip;
@@ -119,6 +125,54 @@ impl Target for LabTarget {
         self.chip.cpu.pc = entry;
         self.status = DspStatus::Running;
         Ok(())
+    }
+
+    fn set_vector_pointers(&mut self, ivtp: u32, tvtp: u32) -> Result<(), TargetError> {
+        self.chip.cpu.ivtp = ivtp;
+        self.chip.cpu.tvtp = tvtp;
+        Ok(())
+    }
+
+    fn comm_boot(&mut self, port: u8, table: &[u32], entry: u32, deadline: u64) -> Result<BootDone, BootFailure> {
+        let Some(host) = self.lia.host(port as usize).cloned() else {
+            return Err(BootFailure {
+                consumed: 0,
+                dsp: self.state(),
+                reason: format!("comm port {port} is not routed to the LIA"),
+            });
+        };
+        let base = host.counters().words_to_dsp;
+        host.write(table);
+        // Out of reset with RESETLOC(1,0) = 00 the CPU takes its reset vector from 0: the
+        // boot-loader ROM's first word [U: the vector's form, as on the C3x].
+        let start = self.chip.cycles();
+        self.chip.cpu.pc = self.chip.peek(0).unwrap_or(0);
+        self.status = DspStatus::Running;
+        let consumed = |chip: &C40<SeedBoard>| {
+            let level = (chip.sys.port(port as usize).control() >> 9) & 0xF;
+            let in_fifo = if level == 0xF { 8 } else { level as u64 };
+            (host.counters().words_to_dsp - base).saturating_sub(in_fifo) as usize
+        };
+        loop {
+            let n = consumed(&self.chip);
+            if self.chip.cpu.pc == entry && n == table.len() {
+                return Ok(BootDone { cycles: self.chip.cpu.next_fetch_cycle() - start, words: n });
+            }
+            let fail = |t: &Self, reason: String| BootFailure { consumed: n, dsp: t.state(), reason };
+            if self.chip.cycles() >= deadline {
+                return Err(fail(self, "the emulated-time limit passed".into()));
+            }
+            // One instruction at a time: the program's first fetch is where the boot ends.
+            let stop = self.chip.run_until(self.chip.cpu.next_fetch_cycle() + 1);
+            if let Some(f) = self.chip.board().fault() {
+                self.status = DspStatus::Faulted(format!("board: {f} (PC 0x{:08X})", self.chip.cpu.pc));
+                return Err(fail(self, "the board faulted".into()));
+            }
+            self.stopped(stop);
+            if !self.state().can_progress() {
+                return Err(fail(self, "the DSP stopped".into()));
+            }
+        }
     }
 
     fn now(&self) -> u64 {

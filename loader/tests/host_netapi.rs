@@ -7,8 +7,8 @@ use c40_emulator::float::F40;
 use c40_loader::coff::{self, styp, Coff, Section};
 use c40_loader::netapi::mock::{ScriptEnd, ScriptTarget};
 use c40_loader::netapi::{
-    c4x_to_ieee, check_return_code, ieee_to_c4x, DspState, DspStatus, MemCntrlRegs, NetApi, Rc,
-    RunStop, Target, TargetError, GMCR_ADDR, LMCR_ADDR,
+    c4x_to_ieee, check_return_code, ieee_to_c4x, BootDone, BootFailure, DspState, DspStatus, LoadMode,
+    MemCntrlRegs, NetApi, Rc, RunStop, Target, TargetError, GMCR_ADDR, LMCR_ADDR,
 };
 use proptest::prelude::*;
 use std::sync::mpsc;
@@ -64,8 +64,10 @@ fn exe() -> Vec<u8> {
     coff::to_bytes(&c).unwrap()
 }
 
+/// A direct load (the script's times then count from cycle 0).
 fn session(t: ScriptTarget) -> (NetApi<ScriptTarget>, c40_loader::netapi::ProcId) {
     let mut api = NetApi::with_seed_config(t);
+    api.set_load_mode(LoadMode::Direct);
     api.global_network_reboot().unwrap();
     let h = api.open_processor_id("CPU_A", None).unwrap();
     api.load_and_run_bytes_lia(&h, &exe(), "T.OUT").unwrap();
@@ -75,6 +77,7 @@ fn session(t: ScriptTarget) -> (NetApi<ScriptTarget>, c40_loader::netapi::ProcId
 #[test]
 fn load_writes_sections_then_memory_interface_then_starts_at_entry() {
     let mut api = NetApi::with_seed_config(ScriptTarget::new(H1));
+    api.set_load_mode(LoadMode::Direct);
     api.global_network_reboot().unwrap();
     let h = api.open_processor_id("CPU_A", None).unwrap();
     assert_eq!(h.name(), "CPU_A");
@@ -108,6 +111,8 @@ fn load_writes_sections_then_memory_interface_then_starts_at_entry() {
     );
     assert_eq!((GMCR_ADDR, LMCR_ADDR), (0x0010_0000, 0x0010_0004));
     assert_eq!(t.entry, Some(0x8000_0001));
+    // IVTP/TVTP as NetAPI's boot trailer carries them (LSI's IVTP_ADDR, TVTP_ADDR).
+    assert_eq!(t.vector_pointers, Some((0x002F_F800, 0x002F_F800)));
     assert_eq!(t.state().status, DspStatus::Running);
     assert_eq!(t.reboots, 1);
     assert!(t.word(0x0030_0002).is_none(), ".bss is not loaded");
@@ -177,6 +182,44 @@ fn module_type_selects_the_memory_interface_values() {
     assert_eq!(e.rc, Rc::UnknownModuleType);
     assert!(e.detail.starts_with(&format!("n.cfg:{line}:{col}: Module_Type `MDC40Q9`")), "{e}");
     assert!(e.detail.contains("MDC40S1") && e.detail.contains("MDC40T1"), "the known types are listed: {e}");
+}
+
+/// `--load comm-boot` (the default): the COFF becomes a boot table — GMCR, LMCR, the block
+/// that starts at the entry point first (its section split there), then every section in
+/// file order (the split one's head in its place), a 0, then IVTP, TVTP and the IACK address (C4x guide §10.3; Helios
+/// tload.c's stream) — and the target boots from it. The memory, the memory-interface
+/// values, IVTP/TVTP and the entry point come out as the direct load leaves them.
+#[test]
+fn comm_boot_streams_a_boot_table_with_the_same_result_as_direct() {
+    let mut direct = NetApi::with_seed_config(ScriptTarget::new(H1));
+    direct.set_load_mode(LoadMode::Direct);
+    direct.global_network_reboot().unwrap();
+    let h = direct.open_processor_id("CPU_A", None).unwrap();
+    let di = direct.load_and_run_bytes_lia(&h, &exe(), "T.OUT").unwrap();
+    assert_eq!((di.mode, di.boot), (LoadMode::Direct, None));
+
+    let mut api = NetApi::with_seed_config(ScriptTarget::new(H1));
+    assert_eq!(api.load_mode(), LoadMode::CommBoot, "the default");
+    api.global_network_reboot().unwrap();
+    let h = api.open_processor_id("CPU_A", None).unwrap();
+    let info = api.load_and_run_bytes_lia(&h, &exe(), "T.OUT").unwrap();
+    let t = api.target();
+    assert_eq!(
+        t.boot_tables,
+        [vec![
+            0x2F77_8010, 0x3DEB_A050, // GMCR, LMCR
+            2, 0x8000_0001, 0x1111_0001, 0x1111_0002, // .text from the entry
+            1, 0x8000_0000, 0x1111_0000, // the head of .text, in its file place
+            2, 0x0030_0000, 0x2222_0000, 0x2222_0001, // .data
+            1, 0x002F_FC00, 0x3333_0000, // .cinit
+            0, 0x002F_F800, 0x002F_F800, 0x0030_0000, // end; IVTP, TVTP, IACK (LSI's)
+        ]]
+    );
+    assert!(t.writes.is_empty(), "nothing written behind the boot loader's back");
+    assert_eq!(t.memory(), direct.target().memory());
+    assert_eq!(t.vector_pointers, direct.target().vector_pointers);
+    assert_eq!(t.entry, Some(0x8000_0001));
+    assert_eq!((info.mode, info.boot.map(|b| b.words)), (LoadMode::CommBoot, Some(20)));
 }
 
 #[test]
@@ -274,11 +317,21 @@ fn return_codes() {
 
     // The target has no memory where the file says there is: RC_MEM_ACCESS_ERROR.
     let mut api = NetApi::with_seed_config(t().with_memory(&[(0x8000_0000, 0x8000_7FFF)]));
+    api.set_load_mode(LoadMode::Direct);
     api.global_network_reboot().unwrap();
     let h = api.open_processor_id("CPU_A", None).unwrap();
     let e = api.load_and_run_bytes_lia(&h, &exe(), "T").unwrap_err();
     assert_eq!(e.rc, Rc::MemAccessError);
     assert!(e.detail.contains("0x00300000"), "{e}");
+    // Booted over the comm port, the boot loader stops at the block it cannot store: the
+    // error names that table word (.data's destination, word 11: after GMCR, LMCR, .text's
+    // 2 + 2, its head's 2 + 1 and .data's size).
+    let mut api = NetApi::with_seed_config(t().with_memory(&[(0x8000_0000, 0x8000_7FFF)]));
+    api.global_network_reboot().unwrap();
+    let h = api.open_processor_id("CPU_A", None).unwrap();
+    let e = api.load_and_run_bytes_lia(&h, &exe(), "T").unwrap_err();
+    assert_eq!(e.rc, Rc::TargetError);
+    assert!(e.detail.contains("word 11 = 0x00300000, block 3's destination"), "{e}");
 
     // A board NetAPI does not know; a module without memory-interface defaults; a board
     // without a LIA; a second processor of the file that this session does not emulate.
@@ -454,6 +507,12 @@ impl Target for Liar {
     }
     fn start(&mut self, _: u32) -> Result<(), TargetError> {
         Ok(())
+    }
+    fn set_vector_pointers(&mut self, _: u32, _: u32) -> Result<(), TargetError> {
+        Ok(())
+    }
+    fn comm_boot(&mut self, _: u8, table: &[u32], _: u32, _: u64) -> Result<BootDone, BootFailure> {
+        Ok(BootDone { cycles: 0, words: table.len() })
     }
     fn now(&self) -> u64 {
         0

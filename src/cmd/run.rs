@@ -1,6 +1,6 @@
 //! `c40emu run [KERNEL.out] [--kernel sdof|ddof|ddof-printed|ddoff] [--bench beam|beam2|sdof|2dof]
 //! [--input FILE.wav|FILE.csv [--input-any-rate]] [--seed N] [--seconds S] [--out DIR] [--set SYMBOL=VALUE]…
-//! [--adc-lag S] [--record-adc FILE] [--netapi-cfg|--board FILE] [--unmapped fault|warn] [--no-fast-forward] [--no-plots]
+//! [--adc-lag S] [--record-adc FILE] [--netapi-cfg|--board FILE] [--load comm-boot|direct] [--unmapped fault|warn] [--no-fast-forward] [--no-plots]
 //! [--no-progress] [--json-wall-time]`: the whole chain of one lab run.
 //!
 //! The kernel (a COFF file, or one of the seed's kernels compiled and linked from the
@@ -27,6 +27,14 @@
 //! ISR sees). The file is read through once before the run, so a malformed row fails at
 //! once with `file:line`; a recording shorter than the run stops it with an error naming the
 //! sample it ran out at.
+//!
+//! `--load comm-boot` (default) boots the kernel as the lab did: NetAPI streams it as a C40
+//! boot table through the LIA while the emulated C40 runs its on-chip boot loader, and the
+//! console's `load` line gives the emulated load time. It is the default because it is
+//! the lab's own path (the run's emulated time includes the load, the table is checked as
+//! the boot loader takes it) and costs a few milliseconds of wall time; the kernel's output
+//! is the same as with `--load direct` (sections written into memory at cycle 0, the
+//! debugger's way), which stays for comparing cycle numbers with `exec` and older runs.
 //!
 //! `--unmapped fault` (default): the first access to an address nothing decodes stops the run
 //! with the address, the cycle and the PC. `--unmapped warn`: such reads give 0, writes are
@@ -132,6 +140,12 @@ pub struct Args {
     /// Skip the PNG/SVG figures.
     #[arg(long)]
     pub no_plots: bool,
+    /// How Load_And_Run_File_LIA puts the kernel on the C40: comm-boot (as the lab did: the
+    /// COFF as a boot table through the LIA into comm port 1, taken by the C40's on-chip
+    /// boot loader; the load takes emulated time) or direct (sections written into memory,
+    /// no emulated time). Same program, same start state, same .dat files.
+    #[arg(long, value_enum, default_value_t = Load::CommBoot)]
+    pub load: Load,
     /// Accesses to unmapped addresses: fault (stop the run, naming address and PC) or warn
     /// (read 0 / drop the write, count them in the summary and the JSON).
     #[arg(long, value_enum, default_value_t = Unmapped::Fault)]
@@ -161,6 +175,13 @@ pub enum LagFrames {
 pub enum InputEnd {
     Error,
     Zero,
+}
+
+/// `--load`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum Load {
+    CommBoot,
+    Direct,
 }
 
 /// `--unmapped`.
@@ -422,6 +443,10 @@ pub fn run(a: Args) -> Result<(), super::Error> {
     if let Some(s) = a.seconds {
         api.set_read_timeout_s(s);
     }
+    api.set_load_mode(match a.load {
+        Load::CommBoot => c40_loader::netapi::LoadMode::CommBoot,
+        Load::Direct => c40_loader::netapi::LoadMode::Direct,
+    });
 
     // The host program.
     let opts = HostOptions { out_dir: a.out.clone(), read_policy: ReadPolicy::Strict };
@@ -520,6 +545,7 @@ pub fn run(a: Args) -> Result<(), super::Error> {
         )?;
     }
     writeln!(o, "            {}", super::observe::isr_line(target.chip()))?;
+    writeln!(o, "{}", load_line(&received.load))?;
     if a.unmapped == Unmapped::Warn {
         writeln!(
             o,
@@ -546,6 +572,22 @@ pub fn run(a: Args) -> Result<(), super::Error> {
     super::observe::verdict(budget.as_ref(), &observers, &mut o).map_err(|e| format!("run: {e}"))?;
     writeln!(o, "files       {}", received.dat_files.iter().chain(written.iter()).map(|p| p.display().to_string()).collect::<Vec<_>>().join(", "))?;
     Ok(())
+}
+
+/// The console's `load` line: how the kernel got onto the C40, and the emulated time of a
+/// comm-port boot.
+fn load_line(l: &c40_loader::netapi::LoadInfo) -> String {
+    let words: usize = l.sections.iter().map(|s| s.2).sum();
+    match l.boot {
+        Some(b) => format!(
+            "load        comm-boot: {} boot-table words ({words} loaded) through the LIA, {:.3} ms emulated ({} H1 cycles) from reset to the first fetch at 0x{:08X}",
+            b.words,
+            b.cycles as f64 * 1000.0 / H1_HZ,
+            b.cycles,
+            l.entry
+        ),
+        None => format!("load        direct: {words} words written with no emulated time, started at 0x{:08X}", l.entry),
+    }
 }
 
 /// The progress bar (emulated time, ms) on stderr, when stderr is a terminal and

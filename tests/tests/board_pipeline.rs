@@ -215,3 +215,123 @@ fn dm_to_isr_to_dma_to_lia_to_host() {
     assert!(rec.iter().any(|&c| c != 0));
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+// ---------------------------------------------------------------- comm-port boot
+
+use c40_loader::lab_target::LabTarget;
+use c40_loader::netapi::boot::{describe_word, BootTable, NETAPI_TRAILER};
+use c40_loader::netapi::{BootFailure, DspStatus, LoadMode, MemCntrlRegs, NetApi, Target};
+
+/// NetAPI's load over the LIA with the C40 running its on-chip boot loader (the ROM's
+/// instructions, executed): the program starts at the table's first block — the COFF
+/// entry — with every loaded word in place, GMCR/LMCR and IVTP/TVTP as the table carries
+/// them, and the registers the loader used back at 0, as after the direct load. The load
+/// takes about one LIA word time per table word (the LIA's configured rate).
+#[test]
+fn comm_boot_runs_the_boot_loader_and_starts_where_the_table_says() {
+    let coff = build();
+    let entry = coff.entry().unwrap();
+    let boot = |mode: LoadMode| {
+        let mut api = NetApi::with_seed_config(LabTarget::new(LabConfig::default(), BenchConfig::default()));
+        api.set_load_mode(mode);
+        api.global_network_reboot().unwrap();
+        let h = api.open_processor_id("CPU_A", None).unwrap();
+        let info = api.load_and_run_coff_lia(&h, &coff).unwrap();
+        (info, api.into_target())
+    };
+    let (info, t) = boot(LoadMode::CommBoot);
+    let (dinfo, d) = boot(LoadMode::Direct);
+    let b = info.boot.expect("a comm-port boot");
+    let chip = t.chip();
+    assert_eq!(chip.cpu.pc, entry, "the program's first fetch is next");
+    assert_eq!((chip.cpu.ivtp, chip.cpu.tvtp), (NETAPI_TRAILER.ivtp, NETAPI_TRAILER.tvtp));
+    assert_eq!((chip.peek(0x10_0000), chip.peek(0x10_0004)), (Some(0x2F77_8010), Some(0x3DEB_A050)));
+    for s in coff.loadable_sections() {
+        for (i, &w) in s.words.iter().enumerate() {
+            assert_eq!(chip.peek(s.load_addr + i as u32), Some(w), "{} word {i}", s.name);
+        }
+    }
+    // The same start state as the direct load: registers, IVTP/TVTP, PC (only the clock
+    // differs).
+    let dc = d.chip();
+    assert_eq!((dc.cpu.pc, dc.cpu.ivtp, dc.cpu.tvtp), (chip.cpu.pc, chip.cpu.ivtp, chip.cpu.tvtp));
+    for r in 0..32u8 {
+        if r == 0x18 {
+            // IIF's FLAG bits read the IIOF pins once the chip has run (IIOF0-3 high:
+            // 0x4444); the direct load has not run yet.
+            assert_eq!(chip.cpu.reg(r), 0x4444);
+            continue;
+        }
+        assert_eq!(chip.cpu.reg(r), dc.cpu.reg(r), "register {r}");
+    }
+    assert_eq!(dinfo.boot, None);
+    let table = BootTable::from_sections(
+        &coff.loadable_sections().map(|s| (s.load_addr, s.words)).collect::<Vec<_>>(),
+        entry,
+        MemCntrlRegs::MDC40S1_32K,
+        NETAPI_TRAILER,
+    )
+    .unwrap();
+    assert_eq!(b.words, table.to_words().len());
+    // One word per LIA word time (250 000 words/s = 100 H1 cycles; the first leaves at
+    // once), plus the loader's few instructions after the last word.
+    let per = LabConfig::default().lia.cycles_per_word();
+    assert!(b.cycles >= (b.words as u64 - 1) * per && b.cycles < b.words as u64 * per + 500, "{b:?}");
+    assert_eq!(chip.cpu.next_fetch_cycle(), b.cycles, "the load time ends at the program's first fetch");
+}
+
+/// A boot table that goes wrong at run time names the word: the seed's netapi.cfg lists
+/// the IDROM at 0x70000000, but the TIM-40 board emulated has no memory there, so a block
+/// sent there passes NetAPI's memory-map check and the C40's boot loader faults on its
+/// first store. Host-side checks of a corrupted table name the word before anything runs.
+#[test]
+fn corrupted_boot_tables_name_the_word() {
+    let coff = build();
+    let entry = coff.entry().unwrap();
+    let table = BootTable::from_sections(
+        &coff.loadable_sections().map(|s| (s.load_addr, s.words)).collect::<Vec<_>>(),
+        entry,
+        MemCntrlRegs::MDC40S1_32K,
+        NETAPI_TRAILER,
+    )
+    .unwrap();
+    let words = table.to_words();
+    let cfg = c40_loader::netapi::NetConfig::seed();
+    let cpu = cfg.processor("CPU_A").unwrap().processor.clone();
+    let covers = |a: u32, n: u64| cpu.covers(a, n);
+    assert!(BootTable::parse(&words, covers).is_ok());
+    // block 2's destination: word 2 (GMCR) + 2 + block 1's size word, its destination and data
+    let b2 = 2 + 2 + table.blocks[0].words.len();
+    assert_eq!(describe_word(&words, b2 + 1).split(", ").nth(1), Some("block 2's size"));
+    let mut bad = words.clone();
+    bad[b2 + 1] = 0x0000_0800; // into the boot ROM
+    let e = BootTable::parse(&bad, covers).unwrap_err();
+    assert_eq!(e.word, b2 + 2, "{e}");
+    assert!(e.to_string().starts_with(&format!("boot table word {} (0x00000800): block 2", b2 + 2)), "{e}");
+    let mut bad = words.clone();
+    bad[b2] = 0x00FF_FFFF; // a size past the table's end
+    assert_eq!(BootTable::parse(&bad, covers).unwrap_err().word, b2 + 1);
+    let cut = &words[..words.len() - 2]; // no TVTP, no IACK address
+    let e = BootTable::parse(cut, covers).unwrap_err();
+    assert_eq!((e.word, e.value), (words.len() - 1, None), "{e}");
+    let mut long = words.clone();
+    long.push(7);
+    assert_eq!(BootTable::parse(&long, covers).unwrap_err().word, words.len() + 1);
+    let mut bad = words.clone();
+    bad[b2 + 1] = 0x0800_0000; // in no page of the memory map
+    assert!(BootTable::parse(&bad, covers).unwrap_err().to_string().contains("outside the processor's memory map"));
+
+    // At run time: block 2 to the IDROM (in the map, not on the board).
+    let mut bad = words.clone();
+    bad[b2 + 1] = 0x7000_0000;
+    assert!(BootTable::parse(&bad, covers).is_ok(), "the map has the IDROM");
+    let mut t = LabTarget::new(LabConfig::default(), BenchConfig::default());
+    t.reboot().unwrap();
+    let f: BootFailure = t.comm_boot(1, &bad, entry, 25_000_000).unwrap_err();
+    assert!(matches!(f.dsp.status, DspStatus::Faulted(ref m) if m.contains("70000000")), "{f:?}");
+    // The loader had taken block 2's size, destination and first data word when its
+    // store faulted.
+    assert_eq!(f.consumed, b2 + 3, "{f:?}");
+    assert!(describe_word(&bad, f.consumed).contains("block 2's data word 1 of"), "{}", describe_word(&bad, f.consumed));
+    assert!(f.dsp.pc < c40_emulator::chip::bootrom::ROM_END, "stopped in the boot loader: {f:?}");
+}

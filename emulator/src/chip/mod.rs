@@ -54,6 +54,7 @@
 //! FUNCn & EIIOFn & FLAGn.
 
 pub mod board;
+pub mod bootrom;
 pub mod comm;
 pub mod dma;
 pub mod irq;

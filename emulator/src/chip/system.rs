@@ -104,6 +104,8 @@ pub struct System<B: Board> {
     pub(crate) word_log: Vec<(u64, Logged)>,
     /// Bit c: DMA channel c was active at the last look (kept while a trace listens).
     pub(crate) dma_active: u8,
+    /// The ROMEN pin: the boot-loader ROM ([`super::bootrom`]) answers 0x0–0xFFF.
+    romen: bool,
 }
 
 /// Pin changes logged between two flushes (one CPU step or one event batch); more are
@@ -163,7 +165,24 @@ impl<B: Board> System<B> {
             pin_log_n: 0,
             word_log: Vec::new(),
             dma_active: 0,
+            romen: false,
         }
+    }
+
+    /// The ROMEN pin (a board strap): high maps the boot-loader ROM at 0x0–0xFFF
+    /// (reads and fetches from [`super::bootrom::ROM`], writes ignored); low leaves the
+    /// range to the board.
+    pub fn set_romen(&mut self, high: bool) {
+        self.romen = high;
+    }
+
+    pub fn romen(&self) -> bool {
+        self.romen
+    }
+
+    #[inline]
+    fn in_rom(&self, addr: u32) -> bool {
+        self.romen && addr < super::bootrom::ROM_END
     }
 
     /// Peripherals back to their reset state (RAM and the board are kept).
@@ -221,6 +240,9 @@ impl<B: Board> System<B> {
             }
             return Some(self.periph_value(addr));
         }
+        if self.in_rom(addr) {
+            return Some(super::bootrom::word(addr));
+        }
         self.board.peek(addr)
     }
 
@@ -229,6 +251,9 @@ impl<B: Board> System<B> {
         if in_ram(addr) {
             self.ram[(addr - RAM_BASE) as usize] = value;
             return true;
+        }
+        if self.in_rom(addr) {
+            return false;
         }
         self.board.poke(addr, value)
     }
@@ -401,11 +426,15 @@ impl<B: Board> System<B> {
     }
 
     /// READY stall: run events until `ok`, charging the wait; false if it never comes.
+    /// An input-FIFO read goes on waiting past the run's limit while a word may still
+    /// reach the port ([`Self::input_may_come`]): it cannot end without a word (the CPU
+    /// would take a 0), and the word is at most one link transfer away.
     fn wait_until(&mut self, ok: impl Fn(&Self) -> bool, why: Blocked) -> bool {
         let t0 = self.now;
         while !ok(self) {
+            let past_limit = matches!(why, Blocked::InputEmpty(n) if self.input_may_come(n as usize));
             match self.next_event_time() {
-                Some(t) if t <= self.limit => self.run_events(t),
+                Some(t) if t <= self.limit || past_limit => self.run_events(t),
                 Some(_) => {
                     self.blocked = Some(Blocked::Limit);
                     self.touch();
@@ -421,6 +450,13 @@ impl<B: Board> System<B> {
         self.stall += self.now - t0;
         self.volatile = true;
         true
+    }
+
+    /// Can a word still arrive in port `n`'s input FIFO by itself: a transfer of the port
+    /// under way, or its far end has something scheduled.
+    fn input_may_come(&self, n: usize) -> bool {
+        self.sched.at_index(Source::Port(n as u8).index()) != u64::MAX
+            || self.links[n].as_ref().and_then(|l| l.next_event()).is_some()
     }
 
     // ------------------------------------------------------------------ peripherals
@@ -875,6 +911,9 @@ impl<B: Board> System<B> {
             self.volatile = true;
             return Ok(0);
         }
+        if self.in_rom(addr) {
+            return Ok(super::bootrom::word(addr));
+        }
         self.board_read(addr, kind)
     }
 }
@@ -908,7 +947,7 @@ impl<B: Board> Bus for System<B> {
             self.touch();
             return Ok(());
         }
-        if addr > PERIPH_END && addr < RAM_BASE {
+        if (addr > PERIPH_END && addr < RAM_BASE) || self.in_rom(addr) {
             return Ok(());
         }
         let a = ExtAccess { cycle: self.now, addr, kind: AccessKind::Write, bus: ExtBus::of(addr) };
@@ -945,6 +984,9 @@ impl<B: Board> Bus for System<B> {
         }
         if (PERIPH_BASE..RAM_BASE).contains(&addr) {
             return AccessTiming::zero_wait(Port::Peripheral);
+        }
+        if self.in_rom(addr) {
+            return AccessTiming::zero_wait(Port::Rom);
         }
         let k = match kind {
             crate::bus::AccessKind::Fetch => AccessKind::Fetch,

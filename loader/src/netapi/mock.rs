@@ -11,7 +11,7 @@
 //! # let _ = t;
 //! ```
 
-use super::target::{DspState, DspStatus, RunStop, Target, TargetError};
+use super::target::{BootDone, BootFailure, DspState, DspStatus, RunStop, Target, TargetError};
 use std::collections::{BTreeMap, HashMap, VecDeque};
 
 /// How the script ends once its last event has happened.
@@ -57,6 +57,10 @@ pub struct ScriptTarget {
     pub entry: Option<u32>,
     /// Every `write_memory` call in order: (address, words).
     pub writes: Vec<(u32, Vec<u32>)>,
+    /// IVTP and TVTP as last set (by `set_vector_pointers` or a boot table).
+    pub vector_pointers: Option<(u32, u32)>,
+    /// Every boot table `comm_boot` was given.
+    pub boot_tables: Vec<Vec<u32>>,
 }
 
 impl ScriptTarget {
@@ -81,6 +85,8 @@ impl ScriptTarget {
             reboots: 0,
             entry: None,
             writes: Vec::new(),
+            vector_pointers: None,
+            boot_tables: Vec::new(),
         }
     }
 
@@ -199,6 +205,42 @@ impl Target for ScriptTarget {
         self.started_at = Some(self.now);
         self.status = DspStatus::Running;
         Ok(())
+    }
+
+    fn set_vector_pointers(&mut self, ivtp: u32, tvtp: u32) -> Result<(), TargetError> {
+        self.vector_pointers = Some((ivtp, tvtp));
+        Ok(())
+    }
+
+    /// Takes the table as the C40's boot loader would (checked with
+    /// [`super::boot::BootTable::parse`] against the memory ranges), one word every
+    /// [`Self::cycles_per_word`] cycles, then starts at `entry`.
+    fn comm_boot(&mut self, port: u8, table: &[u32], entry: u32, deadline: u64) -> Result<BootDone, BootFailure> {
+        self.boot_tables.push(table.to_vec());
+        let valid = self.valid.clone();
+        let covers = |a: u32, n: u64| {
+            valid.as_ref().is_none_or(|v| (0..n).all(|k| v.iter().any(|&(s, e)| s as u64 <= a as u64 + k && a as u64 + k <= e as u64)))
+        };
+        let t = super::boot::BootTable::parse(table, covers).map_err(|e| BootFailure {
+            consumed: e.word,
+            dsp: self.state(),
+            reason: format!("comm port {port}: {e}"),
+        })?;
+        let cycles = table.len() as u64 * self.cycles_per_word;
+        if self.now + cycles > deadline {
+            return Err(BootFailure { consumed: 0, dsp: self.state(), reason: "deadline".into() });
+        }
+        for b in &t.blocks {
+            for (i, &w) in b.words.iter().enumerate() {
+                self.memory.insert(b.addr.wrapping_add(i as u32), w);
+            }
+        }
+        self.memory.insert(0x0010_0000, t.regs.gmcr);
+        self.memory.insert(0x0010_0004, t.regs.lmcr);
+        self.vector_pointers = Some((t.trailer.ivtp, t.trailer.tvtp));
+        self.now += cycles;
+        self.start(entry).map_err(|e| BootFailure { consumed: table.len(), dsp: self.state(), reason: e.to_string() })?;
+        Ok(BootDone { cycles, words: table.len() })
     }
 
     fn now(&self) -> u64 {

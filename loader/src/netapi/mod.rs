@@ -29,6 +29,7 @@
 //! - A `NetApi` drives one emulated processor (the seed's CPU_A): opening another processor
 //!   that netapi.cfg describes answers RC_TARGET_ERROR ("cannot talk to the target").
 
+pub mod boot;
 pub mod cfg;
 pub mod mock;
 pub mod modules;
@@ -37,7 +38,7 @@ pub mod target;
 
 pub use cfg::{NetConfig, SEED_BOARD000_CFG, SEED_NETAPI_CFG};
 pub use rc::{check_return_code, CheckError, Rc};
-pub use target::{DspState, DspStatus, RunStop, Target, TargetError};
+pub use target::{BootDone, BootFailure, DspState, DspStatus, RunStop, Target, TargetError};
 
 use crate::coff::Coff;
 use c40_emulator::float::{frieee, toieee, F40};
@@ -156,6 +157,29 @@ pub struct Call {
     pub rc: Rc,
 }
 
+/// How `Load_And_Run_File_LIA` puts the program on the DSP.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
+pub enum LoadMode {
+    /// As the lab did: the COFF becomes a boot table ([`boot::BootTable`]) streamed through
+    /// the LIA into the comm port while the C40 runs its on-chip boot loader (the load
+    /// takes emulated time, [`LoadInfo::boot`]).
+    #[default]
+    CommBoot,
+    /// Debugger style: the sections, GMCR/LMCR and IVTP/TVTP written into the target with no
+    /// emulated time, then the CPU started at the entry point. The program starts in the
+    /// same state as after a comm-port boot, at cycle 0.
+    Direct,
+}
+
+impl LoadMode {
+    pub fn name(self) -> &'static str {
+        match self {
+            LoadMode::CommBoot => "comm-boot",
+            LoadMode::Direct => "direct",
+        }
+    }
+}
+
 /// What [`NetApi::load_and_run_file_lia`] did.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct LoadInfo {
@@ -163,6 +187,12 @@ pub struct LoadInfo {
     /// (section name, load address, words) of every section written, in file order.
     pub sections: Vec<(String, u32, usize)>,
     pub regs: MemCntrlRegs,
+    /// IVTP, TVTP and the boot loader's IACK address the program starts with (NetAPI's
+    /// [`boot::NETAPI_TRAILER`] in both modes).
+    pub trailer: boot::Trailer,
+    pub mode: LoadMode,
+    /// Comm-port boot: the table's length and the emulated time it took.
+    pub boot: Option<BootDone>,
 }
 
 /// A NetAPI library session over one emulated processor.
@@ -176,6 +206,7 @@ pub struct NetApi<T: Target> {
     handles: Vec<Handle>,
     next_serial: u64,
     read_timeout_s: f64,
+    load_mode: LoadMode,
     calls: Vec<Call>,
 }
 
@@ -197,6 +228,7 @@ impl<T: Target> NetApi<T> {
             handles: Vec::new(),
             next_serial: 1,
             read_timeout_s: DEFAULT_READ_TIMEOUT_S,
+            load_mode: LoadMode::default(),
             calls: Vec::new(),
         }
     }
@@ -239,6 +271,14 @@ impl<T: Target> NetApi<T> {
     }
     pub fn read_timeout_s(&self) -> f64 {
         self.read_timeout_s
+    }
+
+    /// How the next `Load_And_Run_File_LIA` loads ([`LoadMode`]; default comm-boot).
+    pub fn set_load_mode(&mut self, mode: LoadMode) {
+        self.load_mode = mode;
+    }
+    pub fn load_mode(&self) -> LoadMode {
+        self.load_mode
     }
 
     fn log<R>(&mut self, function: &'static str, r: Result<R, NetError>) -> Result<R, NetError> {
@@ -515,27 +555,63 @@ impl<T: Target> NetApi<T> {
             TargetError::NoMemory(_) => NetError::new(Rc::MemAccessError, e.to_string()),
             TargetError::Failed(_) => NetError::new(Rc::TargetError, e.to_string()),
         };
-        let mut sections = Vec::new();
-        for s in &segs {
-            self.target
-                .write_memory(s.load_addr, s.words)
-                .map_err(werr)?;
-            sections.push((s.name.to_string(), s.load_addr, s.words.len()));
-        }
-        self.target
-            .write_memory(GMCR_ADDR, &[h.regs.gmcr])
-            .map_err(werr)?;
-        self.target
-            .write_memory(LMCR_ADDR, &[h.regs.lmcr])
-            .map_err(werr)?;
-        self.target
-            .start(entry)
-            .map_err(|e| NetError::new(Rc::TargetError, e.to_string()))?;
+        let sections: Vec<(String, u32, usize)> = segs.iter().map(|s| (s.name.to_string(), s.load_addr, s.words.len())).collect();
+        let trailer = boot::NETAPI_TRAILER;
+        let processor = p.processor.clone();
+        let boot = match self.load_mode {
+            LoadMode::Direct => {
+                for s in &segs {
+                    self.target.write_memory(s.load_addr, s.words).map_err(werr)?;
+                }
+                self.target.write_memory(GMCR_ADDR, &[h.regs.gmcr]).map_err(werr)?;
+                self.target.write_memory(LMCR_ADDR, &[h.regs.lmcr]).map_err(werr)?;
+                self.target
+                    .set_vector_pointers(trailer.ivtp, trailer.tvtp)
+                    .map_err(|e| NetError::new(Rc::TargetError, e.to_string()))?;
+                self.target.start(entry).map_err(|e| NetError::new(Rc::TargetError, e.to_string()))?;
+                None
+            }
+            LoadMode::CommBoot => Some(self.comm_boot(&h, &segs, entry, trailer, name, &processor)?),
+        };
         self.loaded = true;
-        Ok(LoadInfo {
-            entry,
-            sections,
-            regs: h.regs,
+        Ok(LoadInfo { entry, sections, regs: h.regs, trailer, mode: self.load_mode, boot })
+    }
+
+    /// The comm-port boot of [`LoadMode::CommBoot`]: the boot table, checked as the boot
+    /// loader will take it (an error names the word), streamed through the LIA. A boot that
+    /// stops names the table word it stopped at.
+    fn comm_boot(
+        &mut self,
+        h: &Handle,
+        segs: &[crate::coff::LoadSegment<'_>],
+        entry: u32,
+        trailer: boot::Trailer,
+        name: &str,
+        processor: &cfg::Processor,
+    ) -> Result<BootDone, NetError> {
+        let secs: Vec<(u32, &[u32])> = segs.iter().map(|s| (s.load_addr, s.words)).collect();
+        let table = boot::BootTable::from_sections(&secs, entry, h.regs, trailer)
+            .map_err(|e| NetError::new(Rc::InvalidFormat, format!("{name}: {e}")))?;
+        let words = table.to_words();
+        boot::BootTable::parse(&words, |a, n| processor.covers(a, n))
+            .map_err(|e| NetError::new(Rc::InvalidAddress, format!("{name}: {e}")))?;
+        let deadline = self.target.now().saturating_add((self.read_timeout_s * h.h1_hz as f64) as u64);
+        self.target.comm_boot(h.port, &words, entry, deadline).map_err(|f| {
+            let at = f.consumed.max(1);
+            let mut e = NetError::new(
+                Rc::TargetError,
+                format!(
+                    "{name}: the C40's boot loader stopped after taking {} of the {} boot-table words from comm port {} (the last: {}): {}",
+                    f.consumed,
+                    words.len(),
+                    h.port,
+                    boot::describe_word(&words, at),
+                    f.reason
+                ),
+            );
+            e.dsp = Some(f.dsp);
+            e.transferred = f.consumed;
+            e
         })
     }
 

@@ -12,12 +12,17 @@
 //! nothing to wake it), together with the DSP's [`DspState`].
 //!
 //! ## Loading
-//! The boot itself (a monitor and a boot stream through the LIA, reference §6.7) is not
-//! modelled: the NetAPI writes the COFF sections with [`Target::write_memory`] (debug-port
-//! style, no cycles), then the memory-interface control registers at 0x100000/0x100004
-//! through the same call, then [`Target::start`]s the CPU at the entry point. So the target
-//! needs no COFF knowledge, and the load logic (which sections, which addresses, which
-//! checks and return codes) lives in one place.
+//! Two ways, chosen by the NetAPI session ([`super::LoadMode`]); the target needs no COFF
+//! knowledge either way, and the load logic (which sections, which addresses, which checks
+//! and return codes) lives in the NetAPI:
+//! - **direct**: the NetAPI writes the COFF sections with [`Target::write_memory`]
+//!   (debug-port style, no cycles), the memory-interface control registers at
+//!   0x100000/0x100004 through the same call and IVTP/TVTP with
+//!   [`Target::set_vector_pointers`], then [`Target::start`]s the CPU at the entry point;
+//! - **comm-boot**: the NetAPI builds a boot table ([`super::boot`]) and
+//!   [`Target::comm_boot`] releases the CPU from reset into its on-chip boot loader with
+//!   the table queued at the host end of the comm port, and runs until the program starts.
+//!   The memory, GMCR/LMCR, IVTP/TVTP and PC the program starts with are the same.
 
 use std::fmt;
 
@@ -93,6 +98,26 @@ pub enum RunStop {
     Stuck(DspState),
 }
 
+/// What [`Target::comm_boot`] did.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct BootDone {
+    /// Target cycles from the release from reset to the program's first fetch (its F
+    /// slot; the boot loader's last instructions may still be in the pipeline then).
+    pub cycles: u64,
+    /// Boot-table words the DSP took.
+    pub words: usize,
+}
+
+/// Why [`Target::comm_boot`] did not start the program.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct BootFailure {
+    /// Boot-table words the DSP had taken (the word it went wrong at is the next one, or
+    /// the last one taken when the loader faulted on it).
+    pub consumed: usize,
+    pub dsp: DspState,
+    pub reason: String,
+}
+
 /// An error of a target operation.
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
 pub enum TargetError {
@@ -129,6 +154,17 @@ pub trait Target {
     /// Release the CPU at `entry` (PC ← entry; status [`DspStatus::Running`]).
     fn start(&mut self, entry: u32) -> Result<(), TargetError>;
 
+    /// Set IVTP and TVTP (the interrupt- and trap-vector table pointers) before
+    /// [`Target::start`], as the boot loader's table would.
+    fn set_vector_pointers(&mut self, ivtp: u32, tvtp: u32) -> Result<(), TargetError>;
+
+    /// Comm-port boot: release the CPU from reset (after [`Target::reboot`]) into the
+    /// C40's on-chip boot loader with the boot table `table` queued at the host end of
+    /// comm port `port`, and run until the program starts at `entry` (the table's first
+    /// block; status [`DspStatus::Running`]), the DSP can make no more progress, or
+    /// emulated time reaches `deadline`.
+    fn comm_boot(&mut self, port: u8, table: &[u32], entry: u32, deadline: u64) -> Result<BootDone, BootFailure>;
+
     /// Emulated time now, in target cycles (H1) since the last reboot.
     fn now(&self) -> u64;
 
@@ -160,6 +196,12 @@ impl<T: Target + ?Sized> Target for &mut T {
     fn start(&mut self, entry: u32) -> Result<(), TargetError> {
         (**self).start(entry)
     }
+    fn set_vector_pointers(&mut self, ivtp: u32, tvtp: u32) -> Result<(), TargetError> {
+        (**self).set_vector_pointers(ivtp, tvtp)
+    }
+    fn comm_boot(&mut self, port: u8, table: &[u32], entry: u32, deadline: u64) -> Result<BootDone, BootFailure> {
+        (**self).comm_boot(port, table, entry, deadline)
+    }
     fn now(&self) -> u64 {
         (**self).now()
     }
@@ -186,6 +228,12 @@ impl<T: Target + ?Sized> Target for Box<T> {
     }
     fn start(&mut self, entry: u32) -> Result<(), TargetError> {
         (**self).start(entry)
+    }
+    fn set_vector_pointers(&mut self, ivtp: u32, tvtp: u32) -> Result<(), TargetError> {
+        (**self).set_vector_pointers(ivtp, tvtp)
+    }
+    fn comm_boot(&mut self, port: u8, table: &[u32], entry: u32, deadline: u64) -> Result<BootDone, BootFailure> {
+        (**self).comm_boot(port, table, entry, deadline)
     }
     fn now(&self) -> u64 {
         (**self).now()
