@@ -221,6 +221,17 @@ fn ddof_budget_names_worst_invocation_and_shares() {
     // Self cycles: the three are disjoint parts of the worst invocation.
     let total: u64 = named.iter().map(|n| n.1).sum();
     assert!(named.iter().all(|n| n.1 > 0) && total < w["service"].as_u64().unwrap());
+    // The report's DB40 `?clk` figure for the 2-DOF ISR (§5.4.3: "approximately 3683 clock
+    // cycles") stands beside this run's cycles per invocation and its identification path
+    // (Newton loop and sqrt); the memory-interface facts carry their labels.
+    let r = &j["reference"];
+    assert_eq!(r["figure"]["cycles"], 3683);
+    assert_eq!(r["service"], j["service"]);
+    assert_eq!(r["path_service"], j["paths"][0]["service"]);
+    assert!(r["figure"]["notes"].as_array().unwrap().iter().any(|n| n.as_str().unwrap().contains("12500")));
+    let facts = j["facts"].as_array().unwrap();
+    let has = |label: &str, start: &str| facts.iter().any(|f| f["label"] == label && f["text"].as_str().unwrap().starts_with(start));
+    assert!(has("[I]", "local STRB0 0x00000000-0x3FFFFFFF under LMCR 0x3DEBA050") && has("[U]", "page-boundary"), "{facts:?}");
     let _ = std::fs::remove_dir_all(&d);
 }
 

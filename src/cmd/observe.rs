@@ -189,6 +189,21 @@ pub fn budget_config(funcs: &[(String, u32, u32)], lines: Vec<(u32, String, u32)
     (cfg, rule)
 }
 
+/// The report's own ISR figure for the 2-DOF kernel (§5.4.3), with how it compares with the
+/// emulator's (the text of the budget report; STATUS.md has the numbers of the seed run).
+pub fn clk_figure() -> c40_traces::ReferenceFigure {
+    c40_traces::ReferenceFigure {
+        what: "report §5.4.3: the DB40 debugger's ?clk gave the 2-DOF ISR \"approximately 3683 clock cycles\"".into(),
+        cycles: 3683,
+        notes: vec![
+            "units: the report's budget of 12500 \"clock cycles\" is 250 us of 20 ns CLKIN periods (50 MHz); this report counts H1 cycles (CLKIN/2, 40 ns), so the same budget is 6250 here".into(),
+            "?clk counts CPU cycles between the two halts of a debugger run [U: DB40's manual not found; TI's C4x debugger's CLK counts instruction cycles]: read as H1, 3683 is 59% of the period, not the 29% of 12500 the report set it against; read as CLKIN periods it would be 1842 H1 cycles, which no identification invocation here comes near".into(),
+            "what one ?clk run could not see: it times one invocation with that moment's data; 19 of 20 invocations only filter and decimate (the filter-only path above); in the 20th the Newton loop always makes 11 passes (for(i=0; i<=10; i++) has no exit), DIV_F40's and _sqrt's cycles depend on the operands; the interrupt entry before the ISR's first instruction (latency above) is outside a breakpoint-to-breakpoint count".into(),
+            "this model's own footing: the code timed is this project's compiler's (TI cl30 -v40 conventions, no optimisation), not the lab's cl30 output; 0 wait states on the SRAM follow from the inferred [I] GMCR/LMCR decode (facts below); most pipeline rules are modelling decisions (confirmed = no)".into(),
+        ],
+    }
+}
+
 /// The pipeline model's rule table (`cpu::timing::RULES`) for the report: a rule counts as
 /// confirmed only when the C4x guide itself states it.
 fn pipeline_rules() -> Vec<c40_traces::RuleInfo> {
@@ -262,6 +277,9 @@ pub fn build(
         named.extend(newton_loop(src, file, &lines));
     }
     let (mut cfg, rule) = budget_config(&funcs, lines);
+    if source.is_some_and(|(_, f)| f.starts_with("C40DDOF") && !f.starts_with("C40DDOFF")) {
+        cfg.reference = Some(clk_figure());
+    }
     for (n, r) in named {
         carve(&mut cfg.functions, &n, r);
         cfg.named.push(n);
@@ -331,7 +349,12 @@ pub fn finish<B: Board>(
     let Some(b) = &obs.budget else {
         return Ok(None);
     };
-    let r = b.0.borrow().report(board);
+    let mut r = b.0.borrow().report(board);
+    let reg = |a: u32| chip.peek(a).unwrap_or(0);
+    r.facts = c40_emulator::chip::memif::facts(reg(0x10_0000), reg(0x10_0004))
+        .into_iter()
+        .map(|(label, text)| c40_traces::Fact { label: label.to_string(), text })
+        .collect();
     for p in &obs.budget_files {
         r.write(p).map_err(|e| format!("--budget-report {}: {e}", p.display()))?;
     }

@@ -64,6 +64,37 @@ pub struct RuleInfo {
     pub confirmed: bool,
 }
 
+/// A figure from outside the run to set beside its ISR cycles (the report's DB40 `?clk`
+/// for the 2-DOF ISR), with the lines that say how the two compare.
+#[derive(Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub struct ReferenceFigure {
+    /// Where it comes from and what it counted.
+    pub what: String,
+    pub cycles: u64,
+    /// How it compares (units, what was measured, what the measurement could not see).
+    pub notes: Vec<String>,
+}
+
+/// The reference figure beside this run's service cycles: every invocation, and the first
+/// path's (the invocations the [`PathRule`] picked, e.g. the identification code).
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct ReferenceComparison {
+    pub figure: ReferenceFigure,
+    pub service: Stats,
+    pub path: String,
+    pub path_service: Stats,
+    /// Fraction (0..1) of the path's invocations whose service is at most the figure.
+    pub path_at_or_below: f64,
+}
+
+/// A fact the report's numbers rest on, labelled as the reference files label them
+/// (`[Q]` quoted, `[D]` derived, `[I]` inferred, `[U]` unverified).
+#[derive(Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub struct Fact {
+    pub label: String,
+    pub text: String,
+}
+
 /// Plain-data configuration of a budget report.
 #[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct BudgetConfig {
@@ -88,6 +119,8 @@ pub struct BudgetConfig {
     pub path_names: [String; 2],
     /// Keep a record of every invocation (for [`cross_check`]); memory grows with the run.
     pub keep_invocations: bool,
+    /// A figure to compare the ISR's cycles with (text and JSON: `reference`).
+    pub reference: Option<ReferenceFigure>,
 }
 
 impl Default for BudgetConfig {
@@ -104,6 +137,7 @@ impl Default for BudgetConfig {
             rules: Vec::new(),
             path_names: ["identification".into(), "filter only".into()],
             keep_invocations: false,
+            reference: None,
         }
     }
 }
@@ -406,6 +440,10 @@ pub struct BudgetReport {
     pub functions: Vec<FunctionProfile>,
     pub lines: Vec<LineProfile>,
     pub rules: Vec<RuleReport>,
+    pub reference: Option<ReferenceComparison>,
+    /// Facts the wait states and cycle counts rest on (the caller adds them, e.g. the
+    /// memory-interface decode in force), each with its label.
+    pub facts: Vec<Fact>,
 }
 
 #[derive(Clone, Debug)]
@@ -832,6 +870,18 @@ impl BudgetCollector {
             functions,
             lines,
             rules,
+            reference: cfg.reference.clone().map(|figure| {
+                let d = &self.path[0].1;
+                let below: u64 = d.m.range(..=figure.cycles).map(|(_, &c)| c).sum();
+                ReferenceComparison {
+                    service: self.service.stats(),
+                    path: cfg.path_names[0].clone(),
+                    path_service: d.stats(),
+                    path_at_or_below: if d.n > 0 { below as f64 / d.n as f64 } else { 0.0 },
+                    figure,
+                }
+            }),
+            facts: Vec::new(),
         }
     }
 }
@@ -1017,6 +1067,27 @@ impl BudgetReport {
             self.samples.late_isr_idle,
             self.samples.lost_isr_idle
         );
+        if let Some(r) = &self.reference {
+            let _ = writeln!(s);
+            let _ = writeln!(s, "{}: {} cycles", r.figure.what, r.figure.cycles);
+            let _ = writeln!(
+                s,
+                "  this run ({}): every invocation min {} mean {:.2} max {}; {} min {} mean {:.2} max {} ({:.1}% of them at or below {})",
+                self.clock,
+                r.service.min,
+                r.service.mean,
+                r.service.max,
+                r.path,
+                r.path_service.min,
+                r.path_service.mean,
+                r.path_service.max,
+                100.0 * r.path_at_or_below,
+                r.figure.cycles
+            );
+            for n in &r.figure.notes {
+                let _ = writeln!(s, "  {n}");
+            }
+        }
         let h = &self.service_histogram;
         if !h.bins.is_empty() {
             let _ = writeln!(s);
@@ -1135,6 +1206,13 @@ impl BudgetReport {
                     r.isr_hits,
                     r.isr_cycles
                 );
+            }
+        }
+        if !self.facts.is_empty() {
+            let _ = writeln!(s);
+            let _ = writeln!(s, "what the wait states rest on ([I] inferred, [U] unverified, [D] derived, [Q] quoted):");
+            for f in &self.facts {
+                let _ = writeln!(s, "  {} {}", f.label, f.text);
             }
         }
         let _ = writeln!(s);

@@ -85,7 +85,7 @@ pub mod event;
 pub mod sinks;
 pub mod tracer;
 
-pub use budget::{BoardCounters, BudgetCollector, BudgetConfig, BudgetReport, PathRule, RuleInfo};
+pub use budget::{BoardCounters, BudgetCollector, BudgetConfig, BudgetReport, Fact, PathRule, ReferenceComparison, ReferenceFigure, RuleInfo};
 pub use event::*;
 pub use sinks::{JsonlSink, PerfettoSink, TextSink, VcdSink};
 pub use tracer::{CountSink, Filter, NoTrace, Shared, Sink, Trace, Tracer, VecSink};

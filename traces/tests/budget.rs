@@ -590,3 +590,34 @@ fn outputs_by_extension() {
     insta::assert_snapshot!("budget_text", txt);
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+/// A reference figure (the report's `?clk`) is set beside the run's service cycles and the
+/// first path's: the identification invocations are #1 (2500) and #3 (6300), so with a
+/// figure of 3683 half of them are at or below it. Facts the caller adds are printed with
+/// their labels.
+#[test]
+fn reference_figure_and_facts() {
+    let mut cfg = config();
+    cfg.reference = Some(ReferenceFigure {
+        what: "report §5.4.3: DB40 ?clk".into(),
+        cycles: 3683,
+        notes: vec!["a note".into()],
+    });
+    let mut r = collect(cfg).report(None);
+    let c = r.reference.clone().unwrap();
+    assert_eq!(c.figure.cycles, 3683);
+    assert_eq!(c.service, stats(5, 2000, 2960.0, 2000, 6300, 6300));
+    assert_eq!(c.path, "identification");
+    assert_eq!((c.path_service.count, c.path_service.min, c.path_service.max), (2, 2500, 6300));
+    assert_eq!(c.path_at_or_below, 0.5);
+    r.facts.push(Fact { label: "[I]".into(), text: "LMCR layout".into() });
+    let t = r.to_text();
+    assert!(t.contains("report §5.4.3: DB40 ?clk: 3683 cycles"), "{t}");
+    assert!(t.contains("identification min 2500 mean 4400.00 max 6300 (50.0% of them at or below 3683)"), "{t}");
+    assert!(t.contains("\n  a note\n") && t.contains("\n  [I] LMCR layout\n"), "{t}");
+    let j = serde_json::to_value(&r).unwrap();
+    assert_eq!(j["reference"]["figure"]["cycles"], 3683);
+    assert_eq!(j["facts"][0]["label"], "[I]");
+    // Without a figure the report has none.
+    assert!(collect(config()).report(None).reference.is_none());
+}

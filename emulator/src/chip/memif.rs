@@ -180,6 +180,49 @@ pub const fn bus_of(addr: u32) -> (usize, u32) {
     }
 }
 
+/// The memory-interface facts a cycle count rests on, each with its label (`[I]`, `[U]`,
+/// …): the rows of the chip's rule table about the memory interface, then what `gmcr` and
+/// `lmcr` decode to, strobe by strobe (for the budget report).
+pub fn facts(gmcr: u32, lmcr: u32) -> Vec<(&'static str, String)> {
+    let about = |n: &str| ["GMCR", "STRB", "SWW", "PAGESIZE", "page-boundary", "memory-interface", "external access"].iter().any(|k| n.contains(k));
+    let mut v: Vec<(&'static str, String)> = super::rules::RULES
+        .iter()
+        .filter(|r| about(r.name))
+        .map(|r| (r.confirmed.label(), format!("{} ({})", r.name, r.source)))
+        .collect();
+    for (bus, raw, base) in [("local", lmcr, 0u64), ("global", gmcr, 0x8000_0000u64)] {
+        let d = MemIfControl::decode(raw);
+        let split = d.strb0_words().map_or(1u64 << 31, |n| n.min(1 << 31));
+        let ranges = [(base, base + split), (base + split, base + (1 << 31))];
+        for (k, (lo, hi)) in ranges.into_iter().enumerate() {
+            if lo >= hi {
+                continue;
+            }
+            let f = &d.strb[k];
+            let waits = match f.sww {
+                0 => "the device's RDY wait states".to_string(),
+                1 => format!("{} wait states", f.wtcnt),
+                _ => format!("RDY combined with WTCNT {}", f.wtcnt),
+            };
+            let label = if f.sww < 2 { "[I]" } else { "[U]" };
+            v.push((
+                label,
+                format!(
+                    "{bus} STRB{k} 0x{lo:08X}-0x{:08X} under {} 0x{raw:08X}: SWW {:02b} ({}), WTCNT {} -> {waits}; PAGESIZE {} (pages of {} words, no page cost)",
+                    hi - 1,
+                    if bus == "local" { "LMCR" } else { "GMCR" },
+                    f.sww,
+                    f.sww_text(),
+                    f.wtcnt,
+                    f.pagesize,
+                    f.page_words()
+                ),
+            ));
+        }
+    }
+    v
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -190,6 +233,20 @@ mod tests {
         // (STRB ACTIVE 0 leaves STRB0 only offsets 0 and 1).
         assert_eq!(strobe_waits(0, 1, 3), (Strobe::Strb0, 3));
         assert_eq!(strobe_waits(0, 0x4000_0000, 3), (Strobe::Strb1, 3));
+    }
+
+    #[test]
+    fn facts_of_the_seed_module() {
+        let f = facts(0x2F77_8010, 0x3DEB_A050);
+        let line = |p: &str| f.iter().find(|(_, t)| t.starts_with(p)).map(|(l, t)| (*l, t.clone())).unwrap();
+        let (l, t) = line("local STRB0 0x00000000-0x3FFFFFFF");
+        assert_eq!(l, "[I]");
+        assert!(t.contains("-> 0 wait states"), "{t}");
+        assert!(line("local STRB1 0x40000000-0x7FFFFFFF").1.contains("-> 4 wait states"));
+        assert!(line("global STRB0 0x80000000-0x8000FFFF").1.contains("-> 0 wait states"));
+        assert!(line("global STRB1 0x80010000-0xFFFFFFFF").1.contains("RDY wait states"));
+        assert!(f.iter().any(|(l, t)| *l == "[U]" && t.starts_with("page-boundary")));
+        assert!(f.iter().any(|(l, t)| *l == "[I]" && t.starts_with("GMCR/LMCR layout")));
     }
 
     #[test]

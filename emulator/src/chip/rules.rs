@@ -58,7 +58,8 @@ pub const COMM_FIFO_WORDS: usize = 8;
 pub const DMA_INTERNAL_READ_CYCLES: u64 = 1;
 /// DMA write of internal RAM or an on-chip peripheral register (a comm-port FIFO).
 pub const DMA_INTERNAL_WRITE_CYCLES: u64 = 1;
-/// DMA external access: this many cycles plus the board's wait states.
+/// DMA external access: this many cycles plus its wait states (the strobe's SWW/WTCNT
+/// combined with the device's RDY, `memif`).
 pub const DMA_EXTERNAL_BASE_CYCLES: u64 = 1;
 /// CPU cycles lost per DMA access when the channel's DMA PRI is 11 (DMA first) and the
 /// access is external (the CPU is assumed to want the same bus); 0 otherwise, since the DMA
@@ -133,10 +134,10 @@ pub const RULES: &[Rule] = &[
         confirmed: Confirmed::Assumed,
     },
     Rule {
-        name: "DMA external access = base + board wait states",
+        name: "DMA external access = base + W (the strobe's SWW/WTCNT with the device's RDY, as for the CPU)",
         value: DMA_EXTERNAL_BASE_CYCLES,
         unit: "H1 cycles + W",
-        source: "ref §4.3 (1 word per cycle per bus) [D]",
+        source: "ref §4.3 (1 word per cycle per bus) [D]; W: chip::memif",
         confirmed: Confirmed::Derived,
     },
     Rule {
