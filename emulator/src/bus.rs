@@ -27,8 +27,8 @@ pub enum Port {
     /// On-chip RAM block 1, 0x2FFC00–0x2FFFFF: dual-access.
     Ram1,
     /// On-chip boot-loader ROM (0x000000–0x000FFF while ROMEN = 1): internal, single
-    /// cycle, not cached. [`port_of`] never returns it (it assumes ROMEN = 0); a board
-    /// that maps the ROM says so from its `access_timing`.
+    /// cycle, not cached. [`port_of`] never returns it (it assumes ROMEN = 0); the chip
+    /// answers it while its ROMEN pin is high (`chip::System::set_romen`, `chip::bootrom`).
     Rom,
     /// The on-chip peripheral bus, 0x100000–0x2FF7FF (memory-interface, timer, comm-port,
     /// DMA registers; the rest reserved).
@@ -101,7 +101,8 @@ pub const fn ram_block(addr: u32) -> Option<Port> {
 /// timing §5.1), STRB0 for every external address (the memory-interface control
 /// registers' STRB ACTIVE field, which can hand part of each bus's range to STRB1, is the
 /// chip's: `chip` overrides [`Bus::access_timing`]). Boot ROM is taken as disabled
-/// (ROMEN = 0: the boot loader is host-side), so 0x000000–0x0FFFFF is local memory.
+/// (ROMEN = 0; the chip maps `chip::bootrom` itself when ROMEN is high), so
+/// 0x000000–0x0FFFFF is local memory.
 ///
 /// | range | port |
 /// |---|---|

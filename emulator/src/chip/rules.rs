@@ -1,6 +1,7 @@
 //! Every timing rule the chip's peripherals use, in one table (the CPU's own rules are in
-//! `cpu/timing.rs`, the pipeline engineer's). The cycle-budget report lists the rows whose
-//! [`Rule::confirmed`] is not [`Confirmed::C4xGuide`].
+//! `cpu/timing.rs`, the pipeline engineer's). Each row carries its label
+//! ([`Confirmed::label`]: `[Q]`, `[C3x]`, `[D]`, `[I]`, `[U]`); the cycle-budget report
+//! lists the memory-interface rows with their labels (`memif::facts`).
 //!
 //! Sources: "C4UG p.N" = TMS320C4x User's Guide (SPRU063), PDF page N as served by the
 //! reference's S1 mirror; "C3UG" = TMS320C3x User's Guide; "ref §" =
