@@ -153,8 +153,21 @@ impl Target for LabTarget {
             let in_fifo = if level == 0xF { 8 } else { level as u64 };
             (host.counters().words_to_dsp - base).saturating_sub(in_fifo) as usize
         };
+        // The loader takes a word every LIA word time; this long without one, it never will
+        // (and single steps through a lifetime of polling would not end in reasonable time).
+        let stall_limit = 10_000 + 100 * host.config().cycles_per_word().min(1 << 40);
+        let (mut last_n, mut last_t) = (0usize, start);
         loop {
             let n = consumed(&self.chip);
+            if n != last_n {
+                (last_n, last_t) = (n, self.chip.cycles());
+            } else if self.chip.cycles() - last_t > stall_limit {
+                return Err(BootFailure {
+                    consumed: n,
+                    dsp: self.state(),
+                    reason: format!("the boot loader took no word for {stall_limit} cycles"),
+                });
+            }
             if self.chip.cpu.pc == entry && n == table.len() {
                 return Ok(BootDone { cycles: self.chip.cpu.next_fetch_cycle() - start, words: n });
             }
