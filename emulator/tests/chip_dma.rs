@@ -134,6 +134,42 @@ fn dma_external_source_with_dma_priority_steals_cpu_cycles() {
     assert_eq!(r[c40_emulator::cpu::RuleId::DataWait as usize], 16, "one stolen cycle per external DMA read");
 }
 
+/// DMA accesses take the strobe's wait states like the CPU's: a channel copying from the
+/// local bus to comm port 1 with LMCR STRB0 SWW 01 / WTCNT 7 (chip::memif) spends
+/// 1 + 7 cycles on each external read and 1 on the FIFO write (rules table), so a fast
+/// reader gets a word every 9 cycles instead of the link's 5.
+#[test]
+fn dma_reads_take_the_strobe_wait_states() {
+    let gap = |lmcr: u32| {
+        let mut c = chip(TestBoard::new(), 0);
+        for i in 0..16 {
+            c.poke(BUF + i, i);
+        }
+        poller(&mut c);
+        c.attach_link(1, Box::new(SlowReader::new(1)));
+        let s = &mut c.sys;
+        s.write(0x100004, lmcr).unwrap();
+        s.write(0x1000B0, 0).unwrap();
+        s.write(0x1000B1, BUF).unwrap();
+        s.write(0x1000B2, 1).unwrap();
+        s.write(0x1000B3, 16).unwrap();
+        s.write(0x1000B4, 0x100052).unwrap();
+        s.write(0x1000B0, 0x00C0_0084).unwrap();
+        c.cpu.r[DIE as usize] = 0x40;
+        assert!(matches!(c.run_until(1_000_000), Stop::Halt { .. }));
+        let t = c.cycles();
+        c.sys.run_events(t + 200);
+        let got = received(&c);
+        assert_eq!(got.len(), 16);
+        got[15].0 - got[14].0
+    };
+    use c40_emulator::chip::rules::{DMA_EXTERNAL_BASE_CYCLES, DMA_INTERNAL_WRITE_CYCLES};
+    assert_eq!(gap(1 << 4 | 30 << 24), COMM_WORD_CYCLES, "zero-wait source: the link paces");
+    assert_eq!(gap(1 << 4 | 7 << 8 | 30 << 24), DMA_EXTERNAL_BASE_CYCLES + 7 + DMA_INTERNAL_WRITE_CYCLES);
+    // the seed's LMCR: local SRAM on STRB0 with no wait state
+    assert_eq!(gap(0x3DEB_A050), COMM_WORD_CYCLES);
+}
+
 #[test]
 fn timer_period_is_exact_over_a_long_run() {
     // Period 12500 → TINT0 every 25000 cycles (1 kHz at 25 MHz); count flags over 10^8
@@ -222,4 +258,48 @@ fn split_mode_sends_and_receives_through_one_port() {
     }
     assert_eq!((c.peek(0x1000C3), c.peek(0x1000C7)), (Some(0), Some(0)));
     assert_eq!(c.cpu.reg(R5), 2, "TCC and AUX TCC: two DMA INT2 (one flag each time)");
+}
+
+/// Offers one word from cycle `at` on (an event at `at`, to be looked at).
+struct LateSender {
+    at: u64,
+    word: Option<u32>,
+    woken: bool,
+}
+
+impl c40_emulator::chip::CommLink for LateSender {
+    fn can_accept(&mut self, _now: u64) -> bool {
+        true
+    }
+    fn deliver(&mut self, _now: u64, _word: u32) {}
+    fn peek_send(&mut self, now: u64) -> Option<u32> {
+        if now >= self.at {
+            self.word
+        } else {
+            None
+        }
+    }
+    fn sent(&mut self, _now: u64) {
+        self.word = None;
+    }
+    fn next_event(&self) -> Option<u64> {
+        (!self.woken).then_some(self.at)
+    }
+    fn advance(&mut self, cycle: u64) {
+        self.woken |= cycle >= self.at;
+    }
+}
+
+/// A CPU read of an empty input FIFO waits for the word (READY) even when the run's limit
+/// falls inside the wait: the word is on its way, and the read cannot end without it (it
+/// used to end with 0 at the limit).
+#[test]
+fn fifo_read_waits_past_the_run_limit_for_a_word_on_its_way() {
+    let mut c = chip(TestBoard::new(), 0x2FF900);
+    // LDI @0x100051,R0 (port 1 input FIFO); B $
+    load(&mut c, 0x2FF900, &[ldi(0x10, DP), ldi_dir(0x0051, R0), br(0x2FF902)]);
+    c.attach_link(1, Box::new(LateSender { at: 1000, word: Some(0xCAFE_F00D), woken: false }));
+    assert_eq!(c.run_until(500), Stop::Limit);
+    assert_eq!(c.cpu.reg(R0), 0xCAFE_F00D, "the read took the word, not a 0");
+    assert!(c.cycles() > 1000, "the wait went on past the limit: {}", c.cycles());
 }

@@ -55,6 +55,8 @@ pub struct RunDescription {
     pub netapi_cfg: Option<PathBuf>,
     /// Emulated-time limit of each host read, seconds (default: NetAPI's 60 s).
     pub seconds: Option<f64>,
+    /// How Load_And_Run_File_LIA puts the kernel on the C40 (`--load`).
+    pub load: Load,
     pub unmapped: Unmapped,
     /// Fast-forward the idle main loop (same results; `--no-fast-forward` = false).
     pub fast_forward: bool,
@@ -81,6 +83,7 @@ impl Default for RunDescription {
             record_adc: None,
             netapi_cfg: None,
             seconds: None,
+            load: Load::CommBoot,
             unmapped: Unmapped::Fault,
             fast_forward: true,
             observe: ObserveSpec::default(),
@@ -123,6 +126,18 @@ pub enum InputEnd {
     #[default]
     Error,
     Zero,
+}
+
+/// `--load`: comm-boot (as the lab did: the COFF as a boot table through the LIA into
+/// comm port 1, taken by the C40's on-chip boot loader; the load takes emulated time) or
+/// direct (sections written into memory, no emulated time). Same program, same start
+/// state, same .dat files.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, clap::ValueEnum)]
+#[serde(rename_all = "kebab-case")]
+pub enum Load {
+    #[default]
+    CommBoot,
+    Direct,
 }
 
 /// `--unmapped`.

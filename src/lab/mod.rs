@@ -36,7 +36,7 @@ use c40_loader::netapi::NetApi;
 use c40_peripherals::lab_board::BoardReport;
 use c40_traces::{BudgetReport, Sink};
 
-pub use desc::{InputEnd, InputSpec, LagFrames, ObserveSpec, RunDescription, SetValue, Symbols, Unmapped};
+pub use desc::{InputEnd, InputSpec, LagFrames, Load, ObserveSpec, RunDescription, SetValue, Symbols, Unmapped};
 pub use figures::{Figures, Status};
 pub use prepare::{prepare, prepare_with, KernelCache, Prepared};
 
@@ -113,6 +113,10 @@ impl Prepared {
         if let Some(s) = self.desc.seconds {
             api.set_read_timeout_s(s);
         }
+        api.set_load_mode(match self.desc.load {
+            Load::CommBoot => c40_loader::netapi::LoadMode::CommBoot,
+            Load::Direct => c40_loader::netapi::LoadMode::Direct,
+        });
         let opts = HostOptions { out_dir: None, read_policy: ReadPolicy::Strict, buf_size: Some(self.points as usize) };
         let mut sink = std::io::sink();
         let console: &mut dyn Write = match console {

@@ -54,9 +54,11 @@
 //! FUNCn & EIIOFn & FLAGn.
 
 pub mod board;
+pub mod bootrom;
 pub mod comm;
 pub mod dma;
 pub mod irq;
+pub mod memif;
 pub mod observe;
 mod plain;
 pub mod rules;

@@ -108,6 +108,8 @@ pub struct System<B: Board> {
     pub(crate) word_log: Vec<(u64, Logged)>,
     /// Bit c: DMA channel c was active at the last look (kept while a trace listens).
     pub(crate) dma_active: u8,
+    /// The ROMEN pin: the boot-loader ROM ([`super::bootrom`]) answers 0x0–0xFFF.
+    romen: bool,
 }
 
 /// Pin changes logged between two flushes (one CPU step or one event batch); more are
@@ -203,7 +205,24 @@ impl<B: Board> System<B> {
             pin_log_n: 0,
             word_log: Vec::new(),
             dma_active: 0,
+            romen: false,
         }
+    }
+
+    /// The ROMEN pin (a board strap): high maps the boot-loader ROM at 0x0–0xFFF
+    /// (reads and fetches from [`super::bootrom::ROM`], writes ignored); low leaves the
+    /// range to the board.
+    pub fn set_romen(&mut self, high: bool) {
+        self.romen = high;
+    }
+
+    pub fn romen(&self) -> bool {
+        self.romen
+    }
+
+    #[inline]
+    fn in_rom(&self, addr: u32) -> bool {
+        self.romen && addr < super::bootrom::ROM_END
     }
 
     /// Peripherals back to their reset state (RAM and the board are kept).
@@ -265,6 +284,9 @@ impl<B: Board> System<B> {
             }
             return Some(self.periph_value(addr));
         }
+        if self.in_rom(addr) {
+            return Some(super::bootrom::word(addr));
+        }
         self.board.peek(addr)
     }
 
@@ -277,6 +299,9 @@ impl<B: Board> System<B> {
         if let Some(w) = self.plain.word(addr) {
             *w = value;
             return true;
+        }
+        if self.in_rom(addr) {
+            return false;
         }
         self.board.poke(addr, value)
     }
@@ -449,11 +474,15 @@ impl<B: Board> System<B> {
     }
 
     /// READY stall: run events until `ok`, charging the wait; false if it never comes.
+    /// An input-FIFO read goes on waiting past the run's limit while a word may still
+    /// reach the port ([`Self::input_may_come`]): it cannot end without a word (the CPU
+    /// would take a 0), and the word is at most one link transfer away.
     fn wait_until(&mut self, ok: impl Fn(&Self) -> bool, why: Blocked) -> bool {
         let t0 = self.now;
         while !ok(self) {
+            let past_limit = matches!(why, Blocked::InputEmpty(n) if self.input_may_come(n as usize));
             match self.next_event_time() {
-                Some(t) if t <= self.limit => self.run_events(t),
+                Some(t) if t <= self.limit || past_limit => self.run_events(t),
                 Some(_) => {
                     self.blocked = Some(Blocked::Limit);
                     self.touch();
@@ -469,6 +498,13 @@ impl<B: Board> System<B> {
         self.stall += self.now - t0;
         self.volatile = true;
         true
+    }
+
+    /// Can a word still arrive in port `n`'s input FIFO by itself: a transfer of the port
+    /// under way, or its far end has something scheduled.
+    fn input_may_come(&self, n: usize) -> bool {
+        self.sched.at_index(Source::Port(n as u8).index()) != u64::MAX
+            || self.links[n].as_ref().and_then(|l| l.next_event()).is_some()
     }
 
     // ------------------------------------------------------------------ peripherals
@@ -684,7 +720,7 @@ impl<B: Board> System<B> {
             return (self.periph_read(addr), DMA_INTERNAL_READ_CYCLES);
         }
         if let Some(&mut v) = self.plain.word(addr) {
-            let waits = self.board.wait_states(addr, AccessKind::DmaRead) as u64;
+            let waits = self.dma_waits(addr, self.board.wait_states(addr, AccessKind::DmaRead) as u64);
             self.dma_external(c);
             return (v, DMA_EXTERNAL_BASE_CYCLES + waits);
         }
@@ -692,7 +728,7 @@ impl<B: Board> System<B> {
         let r = self.board.read(&a);
         self.dma_external(c);
         match r {
-            Ok(r) => (r.value, DMA_EXTERNAL_BASE_CYCLES + r.waits),
+            Ok(r) => (r.value, DMA_EXTERNAL_BASE_CYCLES + self.dma_waits(addr, r.waits)),
             Err(_) => {
                 self.dma_bus_errors += 1;
                 (0, DMA_EXTERNAL_BASE_CYCLES)
@@ -711,7 +747,7 @@ impl<B: Board> System<B> {
         }
         if let Some(w) = self.plain.word(addr) {
             *w = v;
-            let waits = self.board.wait_states(addr, AccessKind::DmaWrite) as u64;
+            let waits = self.dma_waits(addr, self.board.wait_states(addr, AccessKind::DmaWrite) as u64);
             self.dma_external(c);
             return DMA_EXTERNAL_BASE_CYCLES + waits;
         }
@@ -719,12 +755,20 @@ impl<B: Board> System<B> {
         let r = self.board.write(&a, v);
         self.dma_external(c);
         match r {
-            Ok(w) => DMA_EXTERNAL_BASE_CYCLES + w,
+            Ok(w) => DMA_EXTERNAL_BASE_CYCLES + self.dma_waits(addr, w),
             Err(_) => {
                 self.dma_bus_errors += 1;
                 DMA_EXTERNAL_BASE_CYCLES
             }
         }
+    }
+
+    /// The wait states of a DMA access to external `addr` whose device took `rdy`: the
+    /// strobe's SWW/WTCNT under GMCR/LMCR, as for the CPU ([`strobe_waits`]).
+    fn dma_waits(&self, addr: u32, rdy: u64) -> u64 {
+        let (reg, offset) = super::memif::bus_of(addr);
+        let rdy = u32::try_from(rdy).unwrap_or(u32::MAX);
+        u64::from(strobe_waits(self.mem_ctl[reg], offset, rdy).1)
     }
 
     fn dma_external(&mut self, c: usize) {
@@ -938,6 +982,9 @@ impl<B: Board> System<B> {
             self.volatile = true;
             return Ok(0);
         }
+        if self.in_rom(addr) {
+            return Ok(super::bootrom::word(addr));
+        }
         self.board_read(addr, kind)
     }
 
@@ -985,7 +1032,7 @@ impl<B: Board> System<B> {
             self.touch();
             return Ok(());
         }
-        if addr > PERIPH_END && addr < RAM_BASE {
+        if (addr > PERIPH_END && addr < RAM_BASE) || self.in_rom(addr) {
             return Ok(());
         }
         let a = ExtAccess { cycle: self.now, addr, kind: AccessKind::Write, bus: ExtBus::of(addr) };
@@ -1046,8 +1093,9 @@ impl<B: Board> Bus for System<B> {
 
     /// The port and strobe of a CPU access, and its wait states: the board's RDY timing
     /// for the address ([`Board::wait_states`]) combined with the strobe's SWW/WTCNT in
-    /// the bus's memory-interface control register ([`strobe_waits`]; reference §4.2,
-    /// §4.3). On-chip RAM, the peripheral bus and the reserved on-chip space add none.
+    /// the bus's memory-interface control register ([`strobe_waits`], the decode of
+    /// `chip::memif`). On-chip RAM, the peripheral bus and the reserved on-chip space add
+    /// none.
     #[inline]
     fn access_timing(&mut self, addr: u32, kind: crate::bus::AccessKind) -> AccessTiming {
         if let Some(p) = crate::bus::ram_block(addr) {
@@ -1055,6 +1103,9 @@ impl<B: Board> Bus for System<B> {
         }
         if (PERIPH_BASE..RAM_BASE).contains(&addr) {
             return AccessTiming::zero_wait(Port::Peripheral);
+        }
+        if self.in_rom(addr) {
+            return AccessTiming::zero_wait(Port::Rom);
         }
         let page = addr >> 10;
         let slot = timing_slot(page);
