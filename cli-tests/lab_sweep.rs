@@ -77,8 +77,10 @@ fn dump_config_then_config_repeats_the_run_exactly() {
     assert_eq!(j["bench_set"][0], "sensors.force_v_per_n=0.1");
     let so_b = ok(&d, &["run", "--config", "run.json", "--out", "b", "--no-plots", "--no-progress"]);
     same_files(&d.join("a"), &d.join("b"), &["SDModPar.dat", "SDWeight.dat", "PCSDOF.csv", "PCSDOF.json"]);
-    // All but the wall time and the output directory's name.
-    let no_wall = |s: &str| s.lines().filter(|l| !l.starts_with("time ") && !l.starts_with("files ")).collect::<Vec<_>>().join("\n");
+    // All but the wall time (and the speed measured with it) and the output directory's name.
+    let no_wall = |s: &str| {
+        s.lines().filter(|l| !l.starts_with("time ") && !l.starts_with("speed ") && !l.starts_with("files ")).collect::<Vec<_>>().join("\n")
+    };
     assert_eq!(no_wall(&so_a), no_wall(&so_b));
     // --points 300: each .dat array holds elements 1..299.
     assert_eq!(std::fs::read_to_string(d.join("a/SDModPar.dat")).unwrap().lines().count(), 3 * 299);

@@ -538,9 +538,16 @@ fn json_wall_time_only_on_request() {
     assert!((9.0..9.5).contains(&emulated), "{emulated}");
     let wall = b["run"]["wall_s"].as_f64().unwrap();
     assert!(wall > 0.0 && wall < 600.0, "{wall}");
+    // With the wall time, the speed (real-time factor, instructions/s) too.
+    assert!(a["run"].get("speed").is_none());
+    let speed = &b["run"]["speed"];
+    let rt = speed["real_time_factor"].as_f64().unwrap();
+    assert!((rt - emulated / wall).abs() < 1e-6 * rt, "{speed}");
+    assert!(speed["instructions_executed"].as_u64().unwrap() > 1_000_000, "{speed}");
     // Otherwise the same file.
     a["run"]["wall_s"] = serde_json::Value::Null;
     b["run"]["wall_s"] = serde_json::Value::Null;
+    b["run"].as_object_mut().unwrap().remove("speed");
     assert_eq!(a, b);
 }
 
