@@ -3,7 +3,7 @@
 //! gives memory − register, ASH3 shifts the memory operand by the register count — MAME
 //! `subi3sti`, `ash3sti`); which AR update survives when two operands use the same AR.
 mod common;
-use c40_emulator::isa::{Instr, Op, PSrc};
+use c40_emulator::isa::{Ind, Instr, Op, PSrc, Src};
 use common::*;
 
 /// Memory 0x10 = 1, 0x11 = 0x80000000, 0x12 = 5; AR0 = 0x10, AR1 = 0x20.
@@ -249,3 +249,91 @@ fn rpts_mac_fast_path_matches_single_stepping() {
 fn F40w(exp: i8, man: u32) -> u32 {
     c40_emulator::float::F40 { exp, man }.to_single()
 }
+
+// ---------------------------------------------------------------------------------------
+// Issue #17: the manual's rules for two operands through the same AR.
+//
+// TMS320C3x User's Guide (SPRU031; the C4x shares these encodings), §13.4.2 p. 13-24 (PDF
+// page 482), 3-operand instructions: "If the src1 and src2 fields both modify the same
+// auxiliary register, both addresses are correctly generated. However, only the value
+// created by the src1 field is saved in the auxiliary register specified. The assembler
+// issues a warning if you specify this condition." §13.4.3 p. 13-26 (PDF page 484), the
+// parallel multiply/add forms: the same for src3 (bits 15-8) and src4 (bits 7-0). A mode
+// that does not modify its AR creates no value: the other operand's update stays.
+
+/// `*+AR0(1)`: pre-displacement, AR0 unchanged (mod 0).
+fn pre(ar: u8) -> Ind {
+    ind(0x00, ar, 1)
+}
+
+#[test]
+fn triadic_both_modify_same_ar_src1_value_saved() {
+    // ADDI3 *AR0++(1) [src2], *AR0++(IR0) [src1], R2 with IR0 = 2: both addresses are
+    // AR0 = 0x10 (1 + 1), AR0 ends at 0x12 (src1's value).
+    let (mut cpu, mut bus) = setup();
+    cpu.r[IR0 as usize] = 2;
+    exec1(&mut cpu, &mut bus, tri(Op::ADDI3, Src::Ind(ind(0x0C, 0, 0)), Src::Ind(postinc(0)), R2));
+    assert_eq!((cpu.reg(R2), cpu.reg(AR0)), (2, 0x12));
+}
+
+#[test]
+fn triadic_one_modifies_its_update_is_kept() {
+    // src2 = *AR0++(1) modifies, src1 = *+AR0(1) does not: 0x10 (1) + 0x11 (0x80000000),
+    // AR0 → 0x11 (issue #17: the non-modifying operand used to write 0x10 back).
+    let (mut cpu, mut bus) = setup();
+    exec1(&mut cpu, &mut bus, tri(Op::ADDI3, Src::Ind(pre(0)), Src::Ind(postinc(0)), R2));
+    assert_eq!((cpu.reg(R2), cpu.reg(AR0)), (0x8000_0001, 0x11));
+    // The other way round: src1 modifies (*AR0--(1)), src2 = *AR0 does not.
+    let (mut cpu, mut bus) = setup();
+    cpu.r[AR0 as usize] = 0x12;
+    exec1(&mut cpu, &mut bus, tri(Op::ADDI3, Src::Ind(ind(0x05, 0, 1)), Src::Ind(at(0)), R2));
+    assert_eq!((cpu.reg(R2), cpu.reg(AR0)), (10, 0x11));
+}
+
+#[test]
+fn ldf_ldf_post_increment_with_pre_displacement_keeps_the_increment() {
+    // LDF *AR0++,R2 || LDF *+AR0,R3 — the issue's example. The first half is A (bits 7-0,
+    // dst bits 24-22), the second B (bits 15-8). R2 ← [0x10], R3 ← [0x11], AR0 → 0x11.
+    let (mut cpu, mut bus) = setup();
+    bus.load(0x10, &[0x0100_0000, 0x0200_0000]); // C4x floats 2.0 and 4.0
+    exec1(&mut cpu, &mut bus, Instr::ParLoad { op: Op::LDF, src_a: postinc(0), dst_a: R2, src_b: pre(0), dst_b: R3 });
+    assert_eq!((cpu.exp[R2 as usize], cpu.exp[R3 as usize], cpu.reg(AR0)), (1, 2, 0x11));
+    // Swapped halves: the modifying operand is now B.
+    let (mut cpu, mut bus) = setup();
+    exec1(&mut cpu, &mut bus, Instr::ParLoad { op: Op::LDI, src_a: pre(0), dst_a: R2, src_b: postinc(0), dst_b: R3 });
+    assert_eq!((cpu.reg(R2), cpu.reg(R3), cpu.reg(AR0)), (0x8000_0000, 1, 0x11));
+}
+
+#[test]
+fn mpy_add_one_operand_modifies_its_update_is_kept() {
+    // MPYI3 *AR0++(1), *+AR0(1), R1 || ADDI3 R5, R6, R3 (P=0: ma = src4, mb = src3).
+    // src3 = *+AR0(1) (0x11 = 0x80000000) does not modify, src4 = *AR0++(1) (0x10 = 1)
+    // does: product 0x80000000, AR0 → 0x11 (was left at 0x10 before the fix).
+    let (mut cpu, mut bus) = setup();
+    cpu.r[R5 as usize] = 2;
+    cpu.r[R6 as usize] = 3;
+    exec1(&mut cpu, &mut bus, imac(Op::ADDI3, pind(postinc(0)), pind(pre(0)), preg(R5), preg(R6)));
+    assert_eq!((cpu.reg(R1), cpu.reg(R3), cpu.reg(AR0)), (0x8000_0000, 5, 0x11));
+    // src3 modifies (*AR0++(IR0), IR0 = 2), src4 = *AR0 does not: AR0 0x11 → 0x13.
+    cpu.r[IR0 as usize] = 2;
+    exec1(&mut cpu, &mut bus, imac(Op::ADDI3, pind(at(0)), pind(ind(0x0C, 0, 0)), preg(R5), preg(R6)));
+    assert_eq!(cpu.reg(AR0), 0x13);
+}
+
+#[test]
+fn op_store_one_operand_modifies_its_update_is_kept() {
+    // LDI *+AR0(1), R2 || STI R3, *AR0++(1): the read does not modify, the store does:
+    // R2 ← [0x11], [0x10] ← R3, AR0 → 0x11.
+    let (mut cpu, mut bus) = setup();
+    cpu.r[R3 as usize] = 0x66;
+    let i = Instr::ParStore { op: Op::LDI, src1: None, src2: pre(0), dst1: R2, st_op: Op::STI, src3: R3, dst2: postinc(0) };
+    exec1(&mut cpu, &mut bus, i);
+    assert_eq!((cpu.reg(R2), bus.peek(0x10), cpu.reg(AR0)), (0x8000_0000, 0x66, 0x11));
+    // STI R1, *AR0++(1) || STI R2, *+AR0(1): [0x10] ← R1, [0x11] ← R2, AR0 → 0x11.
+    let (mut cpu, mut bus) = setup();
+    cpu.r[R1 as usize] = 0x11;
+    cpu.r[R2 as usize] = 0x22;
+    exec1(&mut cpu, &mut bus, Instr::ParStore2 { op: Op::STI, src_a: R1, dst_a: postinc(0), src_b: R2, dst_b: pre(0) });
+    assert_eq!((bus.peek(0x10), bus.peek(0x11), cpu.reg(AR0)), (0x11, 0x22, 0x11));
+}
+

@@ -109,18 +109,64 @@ impl Cpu {
 
     /// Two indirect operands of one instruction (triadic, parallel). Both addresses are
     /// formed from the register values before either update; then the updates are
-    /// written, `first`'s last, so when both name the same AR the first operand's update
-    /// is the one that remains (reference gotcha 18: MAME defers the first operand's
-    /// update — `INDIRECT_1_DEF` … `UPDATE_DEF` — until after the second was formed and
-    /// applied). "First" is the operand the hardware decodes first: src1 (bits 15-8) of a
-    /// triadic, the read operand (bits 7-0) of a parallel op∥store (MAME `*sti`/`*stf`
-    /// handlers), the first load/store of LDx∥LDx / STx∥STx.
+    /// written: `second`'s, then `first`'s **only if `first`'s mode modifies its AR**.
+    /// So when both name the same AR and both modify it, the first operand's update is the
+    /// one that remains, and when only one of them modifies it, that update remains.
+    ///
+    /// TI's rule (TMS320C3x User's Guide SPRU031, §13.4.2 p. 13-24, manual PDF page 482:
+    /// "If the src1 and src2 fields both modify the same auxiliary register, both addresses
+    /// are correctly generated. However, only the value created by the src1 field is
+    /// saved"; §13.4.3 p. 13-26, PDF page 484, the same for src3/src4 of the parallel
+    /// multiply/add forms; the C4x shares the encodings). A mode that does not modify its
+    /// AR creates no value, so it must not write the old one back over the other
+    /// operand's update (issue #17: `LDF *AR0++,R2 || LDF *+AR0,R3` lost its increment).
+    /// "First" is the operand the hardware decodes first: src1 (bits 15-8) of a triadic,
+    /// src3 (bits 15-8) of MPY∥ADD, the read operand (bits 7-0) of a parallel op∥store
+    /// (MAME `*sti`/`*stf` handlers), the bits 15-8 load/store of LDx∥LDx / STx∥STx.
     #[inline(always)]
     pub(crate) fn indirect_pair(&mut self, first: Ind, second: Ind) -> (u32, u32) {
         let (a1, n1) = self.indirect(first);
         let (a2, n2) = self.indirect(second);
         self.r[(num::AR0 + (second.ar & 7)) as usize] = n2;
-        self.r[(num::AR0 + (first.ar & 7)) as usize] = n1;
+        if modifies_ar(first.mode) {
+            self.r[(num::AR0 + (first.ar & 7)) as usize] = n1;
+        }
         (a1, a2)
+    }
+}
+
+/// Modes that write their AR back: pre-/post-modify (`*++ARn`, `*--ARn`, `*ARn++`,
+/// `*ARn--`, circular) with d, IR0 or IR1, and bit-reversed `*ARn++(IR0)B` (mods 2–7,
+/// 0x0A–0x0F, 0x12–0x17, 0x19). Not: `*+ARn(…)`, `*-ARn(…)` (0, 1, 8, 9, 0x10, 0x11),
+/// `*ARn` (0x18) and the reserved 0x1A–0x1F (reference §5.2 table).
+const AR_WRITING_MODES: u32 = 0b0000_0010_1111_1100_1111_1100_1111_1100;
+
+/// Whether indirect mode `mode` (5 bits) updates its auxiliary register.
+#[inline(always)]
+pub(crate) const fn modifies_ar(mode: u8) -> bool {
+    (AR_WRITING_MODES >> (mode & 0x1F)) & 1 != 0
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn writing_modes_are_those_whose_ar_changes() {
+        // Independent of the mask: a mode writes its AR iff evaluating it with a non-zero
+        // step moves the AR (every non-writing mode leaves it, every writing mode moves it
+        // with disp = IR0 = IR1 = 3 and BK = 0x100, AR = 0x1000).
+        let mut cpu = Cpu::new();
+        cpu.r[num::IR0 as usize] = 3;
+        cpu.r[num::IR1 as usize] = 3;
+        cpu.r[num::BK as usize] = 0x100;
+        cpu.r[num::AR0 as usize] = 0x1000;
+        for mode in 0..0x1Au8 {
+            let (_, new) = cpu.indirect(Ind { mode, ar: 0, disp: 3 });
+            assert_eq!(new != 0x1000, modifies_ar(mode), "mode {mode:#x}");
+        }
+        for mode in 0x1A..0x20u8 {
+            assert!(!modifies_ar(mode), "reserved mode {mode:#x}");
+        }
     }
 }

@@ -1012,8 +1012,11 @@ impl<B: Bus, R: Recorder> Ctx<'_, B, R> {
             if let PSrc::Ind(ind) = *s {
                 let (a, new) = self.cpu.indirect(ind);
                 addr[k] = a;
-                upd[n] = ((num::AR0 + (ind.ar & 7)) as usize, new);
-                n += 1;
+                // Only a modifying mode writes its AR back (see `Cpu::indirect_pair`).
+                if super::addressing::modifies_ar(ind.mode) {
+                    upd[n] = ((num::AR0 + (ind.ar & 7)) as usize, new);
+                    n += 1;
+                }
             }
         }
         for &(reg, new) in upd[..n].iter().rev() {
