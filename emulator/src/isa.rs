@@ -268,6 +268,23 @@ impl Ind {
     pub const fn plain(ar: u8) -> Ind {
         Ind { mode: 0x18, ar, disp: 0 }
     }
+
+    /// Whether this operand writes its AR back (pre-/post-modify, circular, bit-reversed).
+    pub const fn writes_ar(self) -> bool {
+        mode_writes_ar(self.mode)
+    }
+}
+
+/// Modes that write their AR back: pre-/post-modify (`*++ARn`, `*--ARn`, `*ARn++`,
+/// `*ARn--`, circular) with d, IR0 or IR1, and bit-reversed `*ARn++(IR0)B` (mods 2–7,
+/// 0x0A–0x0F, 0x12–0x17, 0x19). Not: `*+ARn(…)`, `*-ARn(…)` (0, 1, 8, 9, 0x10, 0x11),
+/// `*ARn` (0x18) and the reserved 0x1A–0x1F (reference `c4x-cpu.md` §5.2 table).
+const AR_WRITING_MODES: u32 = 0x02FC_FCFC;
+
+/// Whether indirect mode `mode` (5 bits) updates its auxiliary register.
+#[inline(always)]
+pub const fn mode_writes_ar(mode: u8) -> bool {
+    (AR_WRITING_MODES >> (mode & 0x1F)) & 1 != 0
 }
 
 /// A pre-decoded source operand.

@@ -1,5 +1,6 @@
 //! The runtime libraries, built in memory from embedded sources: `rts40.lib` (C start-up
-//! `c_int00`, the compiler's arithmetic helpers `DIV_F40`, `DIV_I40`, `DIV_U40`, `MOD_I40`,
+//! `c_int00`, the compiler's arithmetic helpers `DIV_F40`, `DIV_I40`, `DIV_U40` (also as
+//! `DIV_U`, the name TI's v4.x compilers call), `MOD_I40`,
 //! `MOD_U40`, and `sqrt`/`fabs` of `math.h`) and `prts40.lib` (the subset of TI's Parallel
 //! Runtime Support Library the seed's kernels call: `set_ivtp`, `install_int_vector`,
 //! `load_iif`, `set_iie`/`reset_iie`, the `.vector` table, `send_msg`, `chk_dma`,
@@ -202,7 +203,7 @@ mod tests {
     fn libraries_build() {
         let r = rts40().unwrap();
         let p = prts40().unwrap();
-        for sym in ["c_int00", "_c_int00", "DIV_F40", "DIV_I40", "DIV_U40", "MOD_I40", "MOD_U40", "_sqrt", "_fabs"] {
+        for sym in ["c_int00", "_c_int00", "DIV_F40", "DIV_I40", "DIV_U40", "DIV_U", "MOD_I40", "MOD_U40", "_sqrt", "_fabs"] {
             assert!(r.index.iter().any(|(s, _)| s == sym), "rts40 lacks {sym}");
         }
         for sym in [

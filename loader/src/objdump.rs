@@ -24,6 +24,9 @@ pub struct Options<'a> {
     pub relocs: bool,
     /// Disassembly of STYP_TEXT sections (`-d`), with this disassembler.
     pub disasm: Option<DisasmFn<'a>>,
+    /// In the disassembly, `FILE:LINE` before the first word of each C line (`-l`; from
+    /// the COFF line numbers, [`crate::coff::line_table`]).
+    pub lines: bool,
 }
 
 /// bfd's target name for the flavour (binutils 2.40 calls the C4x COFF2 vector
@@ -51,7 +54,7 @@ pub fn format(c: &Coff, file_name: &str, o: &Options) -> String {
         relocations(&mut out, c);
     }
     if let Some(d) = o.disasm {
-        disassembly(&mut out, c, d);
+        disassembly(&mut out, c, d, o.lines);
     }
     out
 }
@@ -228,6 +231,8 @@ fn labels<'c>(c: &'c Coff, scnum: i16, s: &Section) -> BTreeMap<u32, Vec<&'c str
     for y in &c.symbols {
         if y.section == scnum
             && y.class != StorageClass::C_FILE
+            && y.class != StorageClass::C_FCN
+            && y.class != StorageClass::C_BLOCK
             && !(y.name == s.name && y.section_aux().is_some())
         {
             m.entry(y.value).or_default().push(&y.name);
@@ -236,8 +241,13 @@ fn labels<'c>(c: &'c Coff, scnum: i16, s: &Section) -> BTreeMap<u32, Vec<&'c str
     m
 }
 
-fn disassembly(out: &mut String, c: &Coff, d: DisasmFn<'_>) {
+fn disassembly(out: &mut String, c: &Coff, d: DisasmFn<'_>, with_lines: bool) {
     let syms = SymIndex::new(c);
+    let clines: BTreeMap<u32, (String, u32)> = if with_lines {
+        crate::coff::line_table(c).into_iter().map(|l| (l.addr, (l.file, l.line))).collect()
+    } else {
+        BTreeMap::new()
+    };
     for (i, s) in c.sections.iter().enumerate() {
         if !s.is_text() || s.data.is_empty() {
             continue;
@@ -253,6 +263,9 @@ fn disassembly(out: &mut String, c: &Coff, d: DisasmFn<'_>) {
             let addr = s.vaddr.wrapping_add(k as u32);
             for l in labels.get(&addr).into_iter().flatten() {
                 let _ = writeln!(out, "\n{addr:08x} <{l}>:");
+            }
+            if let Some((f, l)) = clines.get(&addr) {
+                let _ = writeln!(out, "{f}:{l}");
             }
             let _ = writeln!(out, "{addr:08x}:  {w:08x}  {}", d(w, addr));
             for r in relocs.get(&addr).into_iter().flatten() {

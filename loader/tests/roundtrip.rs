@@ -456,6 +456,7 @@ fn large_object_round_trips_and_dumps() {
         syms: true,
         relocs: true,
         disasm: Some(&dis),
+        lines: false,
     };
     let text = c40_loader::objdump::format(&back, "big.obj", &opts);
     assert!(text.contains("00000006 PCR24     a_rather_long_label_1\n"));

@@ -1,4 +1,4 @@
-//! `c40emu objdump [-h] [-t] [-r] [-d] FILE`: the formatting is `c40_loader::objdump`.
+//! `c40emu objdump [-h] [-t] [-r] [-d] [-l] FILE`: the formatting is `c40_loader::objdump`.
 
 use c40_loader::objdump::{self, Options};
 use std::io::Write;
@@ -21,13 +21,17 @@ pub struct Args {
     /// Disassembly of code sections.
     #[arg(short = 'd', long = "disassemble")]
     pub disassemble: bool,
+    /// C source lines (`FILE:LINE`) in the disassembly, from the COFF line numbers of
+    /// TI-compiled code (`.line`); implies -d.
+    #[arg(short = 'l', long = "line-numbers")]
+    pub line_numbers: bool,
     pub file: std::path::PathBuf,
 }
 
 pub fn run(a: Args) -> Result<(), super::Error> {
     let shown = a.file.display();
-    if !(a.headers || a.syms || a.reloc || a.disassemble) {
-        return Err("objdump: say what to show: at least one of -h, -t, -r, -d".into());
+    if !(a.headers || a.syms || a.reloc || a.disassemble || a.line_numbers) {
+        return Err("objdump: say what to show: at least one of -h, -t, -r, -d, -l".into());
     }
     let bytes = std::fs::read(&a.file).map_err(|e| format!("objdump: {shown}: {e}"))?;
     let coff = c40_loader::coff::parse(&bytes).map_err(|e| format!("objdump: {shown}: {e}"))?;
@@ -36,7 +40,8 @@ pub fn run(a: Args) -> Result<(), super::Error> {
         headers: a.headers,
         syms: a.syms,
         relocs: a.reloc,
-        disasm: if a.disassemble { Some(&dis) } else { None },
+        disasm: if a.disassemble || a.line_numbers { Some(&dis) } else { None },
+        lines: a.line_numbers,
     };
     let text = objdump::format(&coff, &shown.to_string(), &opts);
     let mut out = std::io::stdout().lock();

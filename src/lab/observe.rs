@@ -13,7 +13,7 @@
 //!   (interrupts disabled by the program) are reported, not failed.
 
 use std::ops::Range;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 use c40_emulator::chip::{Board, ChipTrace, C40};
 use c40_loader::coff::Coff;
@@ -62,23 +62,35 @@ pub fn coff_functions(coff: &Coff) -> Vec<(String, u32, u32)> {
     out
 }
 
-/// Line table of a COFF executable (`(addr, file, line)`), from the sections' line-number
-/// entries (empty when the executable has none, as the embedded compiler's output).
+/// Line table of a COFF executable (`(addr, file, line)`): the C lines of TI-compiled code
+/// from the sections' line-number entries (`c40_loader::coff::line_table`); empty when the
+/// executable has none, as the embedded compiler's output.
 pub fn coff_lines(coff: &Coff) -> Vec<(u32, String, u32)> {
-    let mut out = Vec::new();
-    for sec in &coff.sections {
-        let mut func: Option<(String, u32)> = None;
-        for l in &sec.lines {
-            if l.line == 0 {
-                func = coff.symbols.get(l.addr as usize).map(|s| (s.name.clone(), s.value));
-                continue;
-            }
-            let Some((name, _)) = &func else { continue };
-            out.push((l.addr, name.clone(), l.line as u32));
+    c40_loader::coff::line_table(coff).into_iter().map(|l| (l.addr, l.file, l.line)).collect()
+}
+
+/// Where an output path will be written, as one key for two spellings of one file
+/// (`t.txt`, `./t.txt`, `dir/../t.txt`): the canonical parent directory and the name.
+fn output_key(p: &Path) -> PathBuf {
+    let name = p.file_name().map(PathBuf::from).unwrap_or_default();
+    let parent = match p.parent() {
+        Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
+        _ => PathBuf::from("."),
+    };
+    std::fs::canonicalize(&parent).unwrap_or(parent).join(name)
+}
+
+/// Two `--trace`/`--budget-report` options naming one file: an error before the run (issue
+/// #20: the second writer's rename found the first one's file gone).
+fn same_output_twice(traces: &[PathBuf], reports: &[PathBuf]) -> Result<(), String> {
+    let mut seen: std::collections::HashMap<PathBuf, String> = std::collections::HashMap::new();
+    for (opt, p) in traces.iter().map(|p| ("--trace", p)).chain(reports.iter().map(|p| ("--budget-report", p))) {
+        let here = format!("{opt} {}", p.display());
+        if let Some(first) = seen.insert(output_key(p), here.clone()) {
+            return Err(format!("{here}: the same file as {first}; give each output its own file"));
         }
     }
-    out.sort();
-    out
+    Ok(())
 }
 
 fn parse_num(s: &str) -> Result<u64, String> {
@@ -193,9 +205,14 @@ pub fn open_trace_sinks(paths: &[PathBuf], coff: &Coff) -> Result<Vec<Box<dyn Si
     let funcs = coff_functions(coff);
     let names: std::collections::BTreeMap<u32, String> = funcs.iter().map(|(n, s, _)| (*s, n.clone())).collect();
     let names = std::rc::Rc::new(names);
+    // The C line an instruction starts (TI-compiled code with `.line` information).
+    let clines: std::collections::BTreeMap<u32, String> =
+        coff_lines(coff).into_iter().map(|(addr, f, l)| (addr, format!("{f}:{l}"))).collect();
+    let clines = std::rc::Rc::new(clines);
     let mut out = Vec::new();
     for p in paths {
         let names = names.clone();
+        let clines = clines.clone();
         // The disassembly, with `<name>` after a branch or call to a function's start.
         let d: sinks::Disasm = Box::new(move |word, pc, out: &mut String| {
             let text = c40_emulator::disasm::disasm_word(word, pc);
@@ -205,6 +222,10 @@ pub fn open_trace_sinks(paths: &[PathBuf], coff: &Coff) -> Result<Vec<Box<dyn Si
                 out.push_str(" <");
                 out.push_str(n);
                 out.push('>');
+            }
+            if let Some(l) = clines.get(&pc) {
+                out.push_str("  ; ");
+                out.push_str(l);
             }
         });
         out.push(sinks::open(p, Some(d), 40).map_err(|e| format!("--trace {}: {e}", p.display()))?);
@@ -217,6 +238,7 @@ pub fn check(a: &ObserveSpec) -> Result<(), String> {
     if a.trace.is_empty() && a.budget_report.is_empty() && !a.fail_over_budget && a.trace_filter.is_some() {
         return Err("--trace-filter needs --trace FILE".into());
     }
+    same_output_twice(&a.trace, &a.budget_report)?;
     for p in &a.budget_report {
         let ext = p.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase);
         if !matches!(ext.as_deref(), Some("json" | "txt" | "text" | "svg")) {

@@ -135,16 +135,10 @@ impl Cpu {
     }
 }
 
-/// Modes that write their AR back: pre-/post-modify (`*++ARn`, `*--ARn`, `*ARn++`,
-/// `*ARn--`, circular) with d, IR0 or IR1, and bit-reversed `*ARn++(IR0)B` (mods 2–7,
-/// 0x0A–0x0F, 0x12–0x17, 0x19). Not: `*+ARn(…)`, `*-ARn(…)` (0, 1, 8, 9, 0x10, 0x11),
-/// `*ARn` (0x18) and the reserved 0x1A–0x1F (reference §5.2 table).
-const AR_WRITING_MODES: u32 = 0b0000_0010_1111_1100_1111_1100_1111_1100;
-
-/// Whether indirect mode `mode` (5 bits) updates its auxiliary register.
+/// Whether indirect mode `mode` updates its auxiliary register ([`Ind::writes_ar`]).
 #[inline(always)]
 pub(crate) const fn modifies_ar(mode: u8) -> bool {
-    (AR_WRITING_MODES >> (mode & 0x1F)) & 1 != 0
+    crate::isa::mode_writes_ar(mode)
 }
 
 #[cfg(test)]

@@ -3,6 +3,7 @@
 * Contract (NOT the stack convention; what TI's compiler calls for "/" and "%" on ints):
 *   DIV_I40   R0 = R0 / R1   signed, truncating toward zero (C)
 *   DIV_U40   R0 = R0 / R1   unsigned
+*   DIV_U     the same entry under the name TI's v4.x compilers call (issue #17)
 *   MOD_I40   R0 = R0 % R1   signed; the remainder has the dividend's sign (C)
 *   MOD_U40   R0 = R0 % R1   unsigned
 *   uses R0-R3, R9, RC, RS, RE, ST (flags; RM during the loop) and one stack word (an
@@ -19,9 +20,10 @@
 * gives the quotient. Divisors >= 2^31 (unsigned) are handled separately: the quotient
 * is then 0 or 1, and no partial remainder of the loop can exceed 32 bits otherwise.
 
-        .global DIV_I40, DIV_U40, MOD_I40, MOD_U40
+        .global DIV_I40, DIV_U40, DIV_U, MOD_I40, MOD_U40
 
         .text
+DIV_U:
 DIV_U40:
         LDI     R1,R1
         BZ      DIVU_Z

@@ -16,8 +16,14 @@
 //!   prog1 `.vectors`); `.usect` makes an uninitialized one (STYP_BSS).
 //! - `.ref` declares an external like `.global` (gas ignores `.ref` because it treats every
 //!   undefined symbol as external; we require a declaration, as asm30 does).
-//! - Debug directives of TI compiler output (`.file`, `.sym`, `.func`, `.line`, …) and
-//!   listing controls are accepted and ignored.
+//! - Debug directives of TI compiler output (`.file`, `.sym`, `.func`, `.line`, `.block`, …)
+//!   are kept in the COFF object ([`super::debug`]); listing controls are accepted and
+//!   ignored. `.block` is TI's debug directive, not gas' synonym of `.space`.
+//! - `.regalias` (TI C compiler v5.x, first line of every file): accepted; the register
+//!   aliases it allows (`FP .set AR3`, `.asg AR3, FP`) are always allowed here.
+//! - `.version 30/31/32/33`: C3x source, assembled as C40 code (the instruction encodings
+//!   are shared) with one warning; what differs is rejected where it is met (the C3x
+//!   registers IE/IF/IOF, the C31/C32 power-down instructions).
 
 use super::expr::{self, Base, Val};
 use super::fp;
@@ -30,8 +36,7 @@ use c40_loader::coff::RelocType;
 const NOP_WORD: u32 = 0x0C80_0000;
 
 const IGNORED: &[&str] = &[
-    ".file", ".sym", ".func", ".endfunc", ".line", ".stag", ".etag", ".utag", ".eos", ".member", ".length",
-    ".width", ".list", ".nolist", ".page", ".title", ".option", ".mlist", ".mnolist", ".tab", ".sslist",
+    ".length", ".width", ".list", ".nolist", ".page", ".title", ".option", ".mlist", ".mnolist", ".tab", ".sslist",
     ".ssnolist", ".drlist", ".drnolist", ".fclist", ".fcnolist", ".ident", ".asect",
 ];
 
@@ -194,7 +199,7 @@ impl Asm<'_> {
             ".ieee" => self.data(DataKind::Ieee, d, otext, ocol, loc, li, false),
             ".ldouble" | ".lfloat" => self.data(DataKind::Ldouble, d, otext, ocol, loc, li, false),
             ".field" => self.field(otext, ocol, loc, li),
-            ".space" | ".block" => {
+            ".space" => {
                 let Some(n) = self.eval_abs_text(operands, loc) else { return };
                 if !(0..=0x00FF_FFFF).contains(&n) {
                     return self.error(oloc, format!("{d}: size {n} out of range 0..16777215 words"));
@@ -278,10 +283,22 @@ impl Asm<'_> {
             }
             ".version" => {
                 let Some(v) = self.eval_abs_text(operands, loc) else { return };
-                if v != 40 && v != 44 {
-                    self.error(oloc, format!(".version {v}: this assembler targets the TMS320C40 (40 or 44)"));
+                match v {
+                    40 | 44 => {}
+                    30..=33 => {
+                        if !self.c3x {
+                            self.warn(
+                                oloc,
+                                format!(".version {v}: TMS320C3x source, assembled as TMS320C40 code (the encodings are shared; branches and calls become the C40's PC-relative forms, DP is 16 bits); the C3x registers IE/IF/IOF and C31/C32-only instructions are errors"),
+                            );
+                        }
+                        self.c3x = true;
+                    }
+                    _ => self.error(oloc, format!(".version {v}: this assembler targets the TMS320C40 (40 or 44; 30–33 for C3x source)")),
                 }
             }
+            ".regalias" => no_operands(self),
+            d if super::debug::DEBUG_DIRECTIVES.contains(&d) => self.debug_directive(d, operands, loc),
             d if IGNORED.contains(&d) => {}
             _ => self.error(dloc, format!("unknown directive `{d}`")),
         }

@@ -21,6 +21,7 @@
 //! Library API: [`assemble`] (includes read from the file system) and
 //! [`assemble_with_loader`] (includes through a callback).
 
+pub mod debug;
 pub mod directives;
 pub mod expr;
 pub mod fp;
@@ -286,6 +287,10 @@ pub struct Asm<'o> {
     /// Line sequence counter for diagnostics order.
     seq: u64,
     cur_loc: Loc,
+    /// Symbolic-debug directives (`.sym`, `.func`, `.line`, …).
+    pub(crate) debug: debug::DebugInfo,
+    /// `.version 30/31/32/33` seen: C3x source (warned once).
+    c3x: bool,
 }
 
 impl<'o> Asm<'o> {
@@ -307,6 +312,8 @@ impl<'o> Asm<'o> {
             asg: HashMap::new(),
             seq: 0,
             cur_loc: Loc::default(),
+            debug: debug::DebugInfo::default(),
+            c3x: false,
         }
     }
 
@@ -342,6 +349,7 @@ impl<'o> Asm<'o> {
     // --- pass 1 -------------------------------------------------------------------------
 
     fn pass1_file(&mut self, file: usize, text: &str, loader: &mut Loader<'_>, depth: usize) {
+        let text = self.strip_dos_eof(file, text);
         let nlines = text.split('\n').count();
         for (i, raw) in text.split('\n').enumerate() {
             if self.ended {
@@ -363,7 +371,107 @@ impl<'o> Asm<'o> {
         }
     }
 
+    /// A DOS end-of-file byte (^Z, 0x1A) ends the text, as it did for TI's DOS tools: at the
+    /// end of the file (also right after `.end`) it is ignored; text after it is an error.
+    fn strip_dos_eof<'t>(&mut self, file: usize, text: &'t str) -> &'t str {
+        let Some(i) = text.find('\x1A') else { return text };
+        let rest = &text[i..];
+        if !rest.bytes().all(|b| b == 0x1A || b.is_ascii_whitespace()) {
+            let line = text[..i].matches('\n').count() as u32 + 1;
+            let col = (i - text[..i].rfind('\n').map_or(0, |n| n + 1)) as u32 + 1;
+            self.error(Loc { file, line, col }, "DOS end-of-file mark (^Z, 0x1A) before the end of the file: the text after it would be lost");
+        }
+        &text[..i]
+    }
+
+    /// `.asg` substitution: every identifier of the line's code (outside strings and the
+    /// comment) that is a substitution symbol is replaced, repeatedly (a symbol may stand
+    /// for another), as TI's assembler substitutes wherever a symbol may appear. `None`:
+    /// nothing to replace.
+    fn substitute(&mut self, raw: &str, loc: Loc) -> Option<String> {
+        if self.asg.is_empty() {
+            return None;
+        }
+        let mut cur = raw.to_string();
+        let mut changed = false;
+        for _ in 0..32 {
+            let end = lexer::code_end(&cur);
+            let (code, comment) = cur.split_at(end);
+            let mut out = String::with_capacity(cur.len());
+            let mut hit = false;
+            let mut quote = false;
+            let mut it = code.char_indices().peekable();
+            let mut first_token = true;
+            while let Some((i, c)) = it.next() {
+                if quote {
+                    out.push(c);
+                    if c == '"' {
+                        quote = false;
+                    }
+                    continue;
+                }
+                if c == '"' {
+                    quote = true;
+                    out.push(c);
+                    continue;
+                }
+                if lexer::is_ident_start(c) && (i == 0 || !code[..i].ends_with(|p: char| lexer::is_ident_char(p))) {
+                    let mut j = i + c.len_utf8();
+                    while let Some(&(k, d)) = it.peek() {
+                        if lexer::is_ident_char(d) {
+                            j = k + d.len_utf8();
+                            it.next();
+                        } else {
+                            break;
+                        }
+                    }
+                    let word = &code[i..j];
+                    // A column-1 label is a definition, not a use.
+                    let is_label = first_token && i == 0;
+                    first_token = false;
+                    match self.asg.get(word) {
+                        Some(t) if !is_label => {
+                            out.push_str(t);
+                            hit = true;
+                        }
+                        _ => out.push_str(word),
+                    }
+                    continue;
+                }
+                if !c.is_whitespace() {
+                    first_token = false;
+                }
+                out.push(c);
+            }
+            if !hit {
+                return changed.then_some(cur);
+            }
+            out.push_str(comment);
+            if out.len() > 1 << 16 {
+                self.error(loc, ".asg substitution makes this line longer than 65536 characters");
+                return Some(String::new());
+            }
+            cur = out;
+            changed = true;
+        }
+        self.error(loc, ".asg substitution does not end (a substitution symbol stands for itself?)");
+        Some(String::new())
+    }
+
     fn line(&mut self, raw: &str, loc: Loc, li: usize, loader: &mut Loader<'_>, depth: usize) {
+        // `.asg` lines define substitution symbols: their operands are not substituted.
+        if !self.asg.is_empty() {
+            let is_asg = matches!(lexer::split_line(raw), Ok(Some(f)) if f.op.is_some_and(|(o, _)| o.eq_ignore_ascii_case(".asg")));
+            if !is_asg {
+                if let Some(t) = self.substitute(raw, loc) {
+                    return self.line_fields(&t, loc, li, loader, depth);
+                }
+            }
+        }
+        self.line_fields(raw, loc, li, loader, depth)
+    }
+
+    fn line_fields(&mut self, raw: &str, loc: Loc, li: usize, loader: &mut Loader<'_>, depth: usize) {
         let f = match lexer::split_line(raw) {
             Ok(None) => return,
             Ok(Some(f)) => f,
@@ -424,6 +532,11 @@ impl<'o> Asm<'o> {
             return;
         }
         if !operands::is_mnemonic(m) {
+            if let Some(msg) = c3x_only_instruction(m) {
+                self.error(loc.at(mcol), msg);
+                self.push_stmt(loc, 1, SKind::Failed, li);
+                return;
+            }
             let hint = if m.starts_with('$') || m.chars().next().is_some_and(|c| c.is_ascii_digit()) {
                 ""
             } else {
@@ -502,14 +615,6 @@ impl<'o> Asm<'o> {
                 ok = false;
                 continue;
             }
-            let subst;
-            let t = match self.asg.get(t) {
-                Some(s) => {
-                    subst = s.clone();
-                    subst.as_str()
-                }
-                None => t,
-            };
             match operands::parse_operand(t, c) {
                 Ok(mut o) => {
                     self.rename_locals_operand(&mut o);
@@ -580,6 +685,7 @@ impl<'o> Asm<'o> {
     fn define_label(&mut self, name: &str, loc: Loc) {
         let here = SymDef::Label { sect: self.cur, off: self.sections.cur_addr(self.cur) };
         self.define(name, here, loc);
+        self.debug.label_defined(name);
     }
 
     /// Define `name` (a label or `.set`), reporting redefinitions and reserved names.
@@ -676,6 +782,7 @@ impl<'o> Asm<'o> {
         if let Some(c) = self.conds.last().copied() {
             self.error(c.loc, "`.if` without `.endif`");
         }
+        self.finish_debug();
         // `.set` values that referred forward: evaluate them now, in definition order, so
         // that an error (undefined symbol, cycle) is reported once, at the `.set`.
         for id in 0..self.syms.list.len() {
@@ -836,6 +943,9 @@ impl<'o> Asm<'o> {
                 for (c, w) in &b.warnings {
                     self.warn2(loc.at(*c), w.clone());
                 }
+                if let Some(w) = operands::ar_conflict(&b.instr) {
+                    self.warn2(loc.at(mcol), w);
+                }
                 match c40_emulator::encode::encode(&b.instr, st.addr) {
                     Ok(w) => {
                         self.put(st.sect, st.addr, w);
@@ -855,8 +965,16 @@ impl<'o> Asm<'o> {
     }
 }
 
+/// C31/C32-only instructions (reference `c4x-cpu.md` §4: opcode 0x21 is LOPOWER/MAXSPEED
+/// on some C31/C32 parts only): named, so that C3x source fails with the reason.
+fn c3x_only_instruction(m: &str) -> Option<String> {
+    let u = m.to_ascii_uppercase();
+    matches!(u.as_str(), "LOPOWER" | "MAXSPEED")
+        .then(|| format!("`{u}` is a TMS320C31/C32 power-down instruction; the TMS320C40 has no such instruction"))
+}
+
 /// TI symbol names: letters, digits, `_`, `$`, `.`; not starting with a digit.
-fn valid_symbol(name: &str) -> bool {
+pub(crate) fn valid_symbol(name: &str) -> bool {
     let mut c = name.chars();
     match c.next() {
         Some(f) if lexer::is_ident_start(f) => c.all(lexer::is_ident_char),
@@ -876,6 +994,11 @@ impl Env for EvalEnv<'_> {
     fn lookup(&mut self, name: &str, col: u32) -> Result<Val, PErr> {
         if let Some(r) = section::register(name) {
             return Ok(r);
+        }
+        if let Some(msg) = section::c3x_register(name) {
+            if self.syms.find(name).is_none_or(|id| matches!(self.syms.list[id].def, SymDef::Undef)) {
+                return Err(PErr { col, msg: msg.to_string() });
+            }
         }
         if let Some(v) = section::predefined(name) {
             return Ok(Val::Abs(v));

@@ -1472,3 +1472,44 @@ fn build_par_mpy(mh: &Half, ah: &Half, pair: &str) -> MR<Built> {
 pub fn all_condition_names() -> impl Iterator<Item = &'static str> {
     COND_ALIASES.iter().map(|(n, _)| *n)
 }
+
+/// The warning TI's assembler gives when two indirect operands of one instruction modify
+/// the same AR (TMS320C3x User's Guide, §13.4.2 p. 13-24 and §13.4.3 p. 13-26: "both
+/// addresses are correctly generated, but only the value created by the src1 [src3] field
+/// is saved … The assembler issues a warning if you specify this condition"). `None` when
+/// at most one of them modifies it: that update is then the one kept (no conflict).
+pub fn ar_conflict(i: &Instr) -> Option<String> {
+    let pair = |kept: Ind, lost: Ind, kept_name: &str| -> Option<String> {
+        (kept.ar == lost.ar && kept.writes_ar() && lost.writes_ar()).then(|| {
+            format!(
+                "both indirect operands modify AR{}: both addresses use its old value and only the update of {kept_name} is kept",
+                kept.ar
+            )
+        })
+    };
+    match *i {
+        Instr::Tri { src1: Src::Ind(a), src2: Src::Ind(b), .. } => pair(a, b, "src1 (the second operand)"),
+        Instr::ParStore { src2, dst2, .. } => pair(src2, dst2, "the first instruction's operand"),
+        Instr::ParLoad { src_a, src_b, .. } => pair(src_b, src_a, "the second instruction's operand"),
+        Instr::ParStore2 { dst_a, dst_b, .. } => {
+            if dst_a == dst_b && !dst_a.writes_ar() {
+                return Some("both stores write the same address; one value is lost".into());
+            }
+            pair(dst_b, dst_a, "the second instruction's operand")
+        }
+        Instr::ParMpy { ma, mb, aa, ab, .. } => {
+            let inds: Vec<Ind> = [ma, mb, aa, ab]
+                .iter()
+                .filter_map(|p| match p {
+                    PSrc::Ind(x) => Some(*x),
+                    _ => None,
+                })
+                .collect();
+            match inds[..] {
+                [x, y] => pair(x, y, "src3 (the word's bits 15-8)"),
+                _ => None,
+            }
+        }
+        _ => None,
+    }
+}

@@ -16,7 +16,6 @@
 
 use std::collections::HashMap;
 
-use c40_emulator::regs::num;
 use c40_loader::coff::{styp, Coff, Reloc, Section, StorageClass, Symbol, N_ABS, N_UNDEF};
 
 use super::expr::{Base, Expr, Val};
@@ -157,7 +156,7 @@ impl Symbols {
 }
 
 /// Register names (case-insensitive), including the C3x aliases gas accepts with -m40
-/// (`IE`/`IF`/`IOF` = DIE/IIE/IIF, golden quirks `ldi ie,r0` …; `F0`–`F11` = R0–R11,
+/// (`F0`–`F11` = R0–R11,
 /// binutils tic4x.h) and the expansion registers IVTP/TVTP.
 pub fn register(name: &str) -> Option<Val> {
     if name.len() > 4 {
@@ -167,22 +166,31 @@ pub fn register(name: &str) -> Option<Val> {
     if let Some(i) = c40_emulator::regs::REG_NAMES.iter().position(|r| *r == up) {
         return Some(Val::Reg(i as u8));
     }
-    let r = match up.as_str() {
-        "IE" => num::DIE,
-        "IF" => num::IIE,
-        "IOF" => num::IIF,
-        "IVTP" => return Some(Val::XReg(0)),
-        "TVTP" => return Some(Val::XReg(1)),
+    match up.as_str() {
+        "IVTP" => Some(Val::XReg(0)),
+        "TVTP" => Some(Val::XReg(1)),
         _ => {
             let d = up.strip_prefix('F')?;
             if d.is_empty() || (d.len() > 1 && d.starts_with('0')) {
                 return None;
             }
             let n: u8 = d.parse().ok()?;
-            return (n <= 11).then(|| Val::Reg(c40_emulator::regs::ext_reg(n)));
+            (n <= 11).then(|| Val::Reg(c40_emulator::regs::ext_reg(n)))
         }
-    };
-    Some(Val::Reg(r))
+    }
+}
+
+/// The TMS320C3x register names whose numbers the C40 gives to other registers (reference
+/// `c4x-cpu.md` §1.1: C3x IE/IF/IOF are 0x13/0x14/0x15; on the C40 those numbers are
+/// DIE/IIE/IIF with other layouts). Taking them as the C40's registers would silently
+/// change the meaning of C3x code, so they are an error naming the C40's registers.
+pub fn c3x_register(name: &str) -> Option<&'static str> {
+    Some(match name.to_ascii_uppercase().as_str() {
+        "IE" => "`IE` is the TMS320C3x interrupt-enable register; the C40 has none (its register number is the C40's DIE, the DMA interrupt enable): write DIE, IIE (internal interrupt enable) or IIF (IIOF flags) for what the C40 code means",
+        "IF" => "`IF` is the TMS320C3x interrupt-flag register; the C40 has none (its register number is the C40's IIE, the internal interrupt enable): write IIF (IIOF flags) or IIE for what the C40 code means",
+        "IOF" => "`IOF` is the TMS320C3x I/O-flag register; the C40 has none (its register number is the C40's IIF, the IIOF flag register, with another layout): write IIF",
+        _ => return None,
+    })
 }
 
 /// Predefined symbols gas provides for TI compatibility (reference §2.3, SPRU035C
@@ -222,7 +230,18 @@ impl Asm<'_> {
             .file_name()
             .map(|f| f.to_string_lossy().into_owned())
             .unwrap_or_else(|| self.files[0].clone());
+        let file = self.debug.c_file.clone().unwrap_or(file);
         coff.symbols.push(Symbol::file_symbol(file));
+        // Symbolic-debug symbols (functions with .bf/.ef, .sym, tags) in source order.
+        let globals: std::collections::HashSet<String> =
+            self.syms.list.iter().filter(|s| s.global).map(|s| s.name.clone()).collect();
+        let dbg = self.debug_symbols(&|n: &str| globals.contains(n));
+        for (loc, e) in &dbg.errors {
+            self.error(*loc, e.clone());
+        }
+        let dbg_first = coff.symbols.len();
+        coff.symbols.extend(dbg.syms.iter().cloned());
+        let placed: std::collections::HashSet<&str> = dbg.placed.iter().map(String::as_str).collect();
         let text_like = |sect: usize| self.sections.list[sect].flags & styp::TEXT != 0;
         let mut locals = Vec::new();
         let mut gdef = Vec::new();
@@ -244,6 +263,9 @@ impl Asm<'_> {
                     None
                 }
             };
+            if placed.contains(s.name.as_str()) {
+                continue; // written with its debug entries
+            }
             if let Some((value, section, label)) = entry {
                 let class = if s.global {
                     StorageClass::C_EXT
@@ -252,7 +274,8 @@ impl Asm<'_> {
                 } else {
                     StorageClass::C_STAT
                 };
-                let sym = Symbol::new(s.name.clone(), value, section, class);
+                let mut sym = Symbol::new(s.name.clone(), value, section, class);
+                sym.typ = self.debug.types.get(&s.name).copied().unwrap_or(0);
                 if s.global {
                     gdef.push(sym);
                 } else {
@@ -275,6 +298,16 @@ impl Asm<'_> {
         let undef_start = coff.symbols.len();
         for &id in &gundef {
             coff.symbols.push(Symbol::new(self.syms.list[id].name.clone(), 0, N_UNDEF, StorageClass::C_EXT));
+        }
+        if !dbg.syms.is_empty() || !dbg.lines.is_empty() {
+            super::debug::fix_debug_indices(&mut coff, dbg_first, &dbg);
+            // The section symbols' aux entries count the line numbers now there.
+            for i in 0..nsect {
+                let n = coff.sections[i].lines.len().min(u16::MAX as usize) as u16;
+                if let Some(c40_loader::coff::Aux::Section { nlnno, .. }) = coff.symbols[first_sect_sym + i].aux.first_mut() {
+                    *nlnno = n;
+                }
+            }
         }
         let idx = coff.symbol_file_indices();
         let mut per_sect_counter = vec![0usize; nsect];

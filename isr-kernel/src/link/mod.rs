@@ -56,6 +56,7 @@
 
 pub mod archive;
 pub mod cmdfile;
+mod debug;
 pub mod diag;
 pub mod driver;
 pub mod layout;
@@ -67,6 +68,7 @@ pub use cmdfile::{Alloc, MemRange, SecType, SectionSpec};
 pub use diag::{Diagnostic, Loc, Severity};
 
 use c40_loader::coff::{self, styp, Coff, Section, StorageClass, Symbol, N_ABS, N_DEBUG, N_UNDEF};
+use debug::debug_lines;
 use layout::{Range, Space};
 use std::collections::{BTreeMap, BTreeSet, HashMap};
 
@@ -1181,6 +1183,10 @@ pub fn link(inputs: &[Input], opts: &LinkOptions) -> Result<LinkOutput, Vec<Diag
         s.data = data;
         c.sections.push(s);
     }
+    // Symbol positions in the output of input symbols that line numbers or debug aux
+    // entries refer to: (object, input file index) → position in `c.symbols`.
+    let mut out_pos: HashMap<(usize, u32), usize> = HashMap::new();
+    let mut placed_globals: std::collections::HashSet<String> = std::collections::HashSet::new();
     for (oi, o) in objs.iter().enumerate() {
         if !o
             .coff
@@ -1191,10 +1197,20 @@ pub fn link(inputs: &[Input], opts: &LinkOptions) -> Result<LinkOutput, Vec<Diag
             let base = o.name.rsplit(['/', '\\']).next().unwrap_or(&o.name);
             c.symbols.push(Symbol::file_symbol(base));
         }
-        for s in &o.coff.symbols {
-            if s.class == StorageClass::C_EXT {
+        let in_idx = o.coff.symbol_file_indices();
+        for (k, s) in o.coff.symbols.iter().enumerate() {
+            // A global function symbol with its `.bf` after it (symbolic debug): kept in
+            // place, so that its debug entries follow it; not repeated with the globals.
+            let debug_fn = s.class == StorageClass::C_EXT
+                && o.coff.symbols.get(k + 1).is_some_and(|b| b.name == ".bf" && b.class == StorageClass::C_FCN)
+                && defs.get(&s.name) == Some(&(oi, k));
+            if s.class == StorageClass::C_EXT && !debug_fn {
                 continue; // globals follow, once
             }
+            if debug_fn {
+                placed_globals.insert(s.name.clone());
+            }
+            out_pos.insert((oi, in_idx[k]), c.symbols.len());
             let mut t = s.clone();
             if s.section > 0 {
                 match sym_final(oi, s) {
@@ -1212,12 +1228,16 @@ pub fn link(inputs: &[Input], opts: &LinkOptions) -> Result<LinkOutput, Vec<Diag
         if g.name.starts_with('.') && g.origin == "*linker*" {
             continue; // `.text` etc. are the section symbols
         }
+        if placed_globals.contains(&g.name) && g.origin != "*linker*" {
+            continue; // written with its debug entries
+        }
         let mut s = Symbol::new(g.name.clone(), g.value, g.section, StorageClass::C_EXT);
         if let Some(&(oi, si)) = defs.get(&g.name) {
             s.typ = objs[oi].coff.symbols[si].typ;
         }
         c.symbols.push(s);
     }
+    debug_lines(&mut c, &objs, &osecs, &piece_of, &out_pos);
     c.finish_executable();
 
     let sections: Vec<OutSection> = osecs

@@ -12,12 +12,14 @@
 //! each section, line numbers of each section, symbol table, string table.
 
 pub mod header;
+pub mod lines;
 pub mod read;
 pub mod reloc;
 pub mod section;
 pub mod symbol;
 pub mod write;
 
+pub use lines::{aux_lnno, line_table, lnno_aux, CLine};
 pub use header::{fflags, ByteOrder, FileHeader, OptionalHeader, Version, TARGET_ID_C4X};
 pub use read::{parse, ReadError};
 pub use reloc::{Reloc, RelocType};
