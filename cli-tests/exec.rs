@@ -4,6 +4,9 @@
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
+#[path = "ti_corpus.rs"]
+mod ti_corpus;
+
 fn temp_dir(tag: &str) -> PathBuf {
     let d = std::env::temp_dir().join(format!("c40-cli-exec-{tag}-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&d);

@@ -170,3 +170,120 @@ fn case_and_syntax_variants() {
     assert_eq!(sym(&o.coff, "Lab").value, 0);
     assert_eq!(sym(&o.coff, "lab2").value, 1);
 }
+
+// ---------------------------------------------------------------------------------------
+// Issue #17: what real C3x/C4x files need.
+
+fn asm_err(src: &str) -> String {
+    match assemble(src, "t.asm", &AsmOptions::default()) {
+        Ok(_) => panic!("assembled: {src}"),
+        Err(d) => d.iter().map(|d| d.to_string()).collect::<Vec<_>>().join("\n"),
+    }
+}
+
+fn text_words(src: &str) -> Vec<u32> {
+    sect(&asm(src).coff, ".text").data.clone()
+}
+
+#[test]
+fn dos_end_of_file_mark_is_ignored_at_the_end_only() {
+    let plain = text_words("\t.text\n\tldi 5,r0\n\t.end\n");
+    assert_eq!(text_words("\t.text\r\n\tldi 5,r0\r\n\t.end\x1a"), plain, "glued to .end");
+    assert_eq!(text_words("\t.text\r\n\tldi 5,r0\r\n\t.end\r\n\x1a\x1a"), plain);
+    assert_eq!(text_words("\t.text\n\tldi 5,r0\n\x1a"), plain, "without .end");
+    let e = asm_err("\t.text\n\tldi 5,r0\x1a\n\tldi 6,r0\n");
+    assert!(e.contains("t.asm:2:") && e.contains("^Z"), "{e}");
+}
+
+#[test]
+fn regalias_is_accepted() {
+    let o = asm("\t.regalias\t; TI v5.x\n\t.text\n\tldi 1,r0\n");
+    assert!(o.warnings.is_empty());
+    assert!(asm_err("\t.regalias r0\n").contains("no operands"));
+}
+
+#[test]
+fn asg_substitutes_wherever_a_symbol_may_appear() {
+    let with = "\t.asg AR3, FP\n\t.asg 4, N\n\t.asg OFF, O\nOFF\t.set 2\nM\t.set N * 2\n\t.if N == 4\n\t.text\n\
+                \tldi *+FP(O),r0\n\tldi *-FP(N),r1\n\taddi3 *+FP(N-3),r0,r2\n\tldi M,r3\n\trpts N-1\n\tnop\n\t.endif\n\
+                \t.data\n\t.word N, O+1\n\t.space N\n";
+    let without = "\t.text\n\tldi *+ar3(2),r0\n\tldi *-ar3(4),r1\n\taddi3 *+ar3(1),r0,r2\n\tldi 8,r3\n\trpts 3\n\tnop\n\
+                   \t.data\n\t.word 4, 3\n\t.space 4\n";
+    let (a, b) = (asm(with).coff, asm(without).coff);
+    assert_eq!(sect(&a, ".text").data, sect(&b, ".text").data);
+    assert_eq!(sect(&a, ".data").data, sect(&b, ".data").data);
+    // A false .if on a substituted symbol skips its block; a label is not substituted.
+    let o = asm("\t.asg 0, ON\n\t.if ON\n\t.bogus\n\t.endif\nON:\tnop\n");
+    assert!(o.coff.symbols.iter().any(|s| s.name == "ON"));
+    // Substitution that never ends is an error, not a hang.
+    assert!(asm_err("\t.asg B, A\n\t.asg A, B\n\tldi A,r0\n").contains(".asg substitution does not end"));
+}
+
+#[test]
+fn version_3x_is_c40_code_with_one_warning() {
+    for v in [30, 31, 32] {
+        let src = format!("\t.version {v}\n\t.version {v}\n\t.text\n\tldi 1,r0\n");
+        let o = asm(&src);
+        assert_eq!(o.warnings.len(), 1, "{:?}", o.warnings);
+        assert!(o.warnings[0].message.contains("TMS320C3x source"), "{}", o.warnings[0]);
+        assert_eq!(sect(&o.coff, ".text").data, text_words("\t.text\n\tldi 1,r0\n"));
+    }
+    assert!(asm("\t.version 40\n").warnings.is_empty());
+    assert!(asm_err("\t.version 50\n").contains("30–33"));
+}
+
+#[test]
+fn c3x_register_names_and_c31_instructions_are_errors() {
+    for (r, c40) in [("ie", "DIE"), ("if", "IIF"), ("iof", "IIF")] {
+        let e = asm_err(&format!("\t.version 31\n\t.text\n\tldi {r},r0\n"));
+        assert!(e.contains("TMS320C3x") && e.contains(c40), "{e}");
+    }
+    // The C40's names still work.
+    assert_eq!(text_words("\t.text\n\tldi die,r0\n\tldi iie,r1\n\tldi iif,r2\n"), vec![0x0800_0016, 0x0801_0017, 0x0802_0018]);
+    for m in ["lopower", "maxspeed"] {
+        assert!(asm_err(&format!("\t.text\n\t{m}\n")).contains("C31/C32"));
+    }
+}
+
+#[test]
+fn parallel_operands_modifying_the_same_ar_warn() {
+    let warns = |s: &str| asm(&format!("\t.text\n{s}\n")).warnings.iter().map(|w| w.message.clone()).collect::<Vec<_>>();
+    // C3x guide §13.4.2/13.4.3: both modify → warning; one modifies → none (defined).
+    assert!(warns("\taddi3 *ar0++,*ar0++(ir0),r1")[0].contains("both indirect operands modify AR0"));
+    assert!(warns("\tmpyf3 *ar2++(ir0),*ar2++,r0 || addf3 r0,r2,r2")[0].contains("modify AR2"));
+    assert!(warns("\tldf *ar1++,r2 || ldf *ar1--,r3")[0].contains("modify AR1"));
+    assert!(warns("\tldf *+ar0(1),r2 || stf r3,*ar0++").is_empty());
+    assert!(warns("\taddi3 *ar0++,*+ar0(1),r1").is_empty());
+    assert!(warns("\tldf *ar0++(ir0),r2 || ldf *+ar0(1),r3").is_empty());
+    assert!(warns("\tmpyf3 *ar2++(ir0),*+ar2(1),r0 || addf3 r0,r2,r2").is_empty());
+    // Same destination of both loads, same address of both stores.
+    assert!(warns("\tldf *ar0,r2 || ldf *ar1,r2")[0].contains("same register"));
+    assert!(warns("\tsti r1,*ar0 || sti r2,*ar0")[0].contains("same address"));
+}
+
+#[test]
+fn ti_debug_directives_become_coff_symbols_and_line_numbers() {
+    let src = "\t.file \"m.c\"\n\t.stag _pt,64\n\t.member _x,0,4,8,32\n\t.member _y,32,4,8,32\n\t.eos\n\
+               \t.sym _f,_f,36,2,0\n\t.global _f\n\t.func 20\n_f:\n\t.sym _a,-2,4,9,32\n\t.sym _t,1,4,1,32\n\
+               \t.line 1\n\tnop\n\t.block 21\n\t.line 3\n\tnop\n\tnop\n\t.endblock 22\n\t.line 4\n\trets\n\t.endfunc 23,000000000H\n";
+    let c = asm(src).coff;
+    let names: Vec<&str> = c.symbols.iter().map(|s| s.name.as_str()).collect();
+    assert_eq!(&names[..12], &[".file", "_pt", "_x", "_y", ".eos", "_f", ".bf", "_a", "_t", ".bb", ".eb", ".ef"]);
+    assert_eq!(c.symbols[0].file_name(), Some("m.c"));
+    assert_eq!(sym(&c, "_f").class, StorageClass::C_EXT);
+    assert_eq!(sym(&c, "_f").typ, 36);
+    assert_eq!(sym(&c, "_a").class, StorageClass(9));
+    assert_eq!(sym(&c, "_pt").class, StorageClass(10));
+    // _f appears once (not again among the globals).
+    assert_eq!(names.iter().filter(|n| **n == "_f").count(), 1);
+    let lines = c40_loader::coff::line_table(&c);
+    let got: Vec<(u32, String, u32)> = lines.into_iter().map(|l| (l.addr, l.file, l.line)).collect();
+    // `.func 20`: `.line n` is C line 20 + n − 1.
+    assert_eq!(got, vec![(0, "m.c".into(), 20), (1, "m.c".into(), 22), (3, "m.c".into(), 23)]);
+    let t = sect(&c, ".text");
+    assert_eq!(t.lines[0].line, 0);
+    // Errors name the directive.
+    assert!(asm_err("\t.line 3\n").contains(".line outside a function"));
+    assert!(asm_err("\t.func 3\n_g:\tnop\n").contains(".func without .endfunc"));
+    assert!(asm_err("\t.eos\n").contains(".eos without"));
+}

@@ -18,7 +18,7 @@ fn exported(a: &Archive) -> Vec<String> {
 fn exports() {
     assert_eq!(
         exported(runtime::rts40().unwrap()),
-        ["DIV_F40", "DIV_I40", "DIV_U40", "MOD_I40", "MOD_U40", "__stack", "_c_int00", "_exit", "_fabs", "_sqrt", "c_int00"]
+        ["DIV_F40", "DIV_I40", "DIV_U", "DIV_U40", "MOD_I40", "MOD_U40", "__stack", "_c_int00", "_exit", "_fabs", "_sqrt", "c_int00"]
     );
     assert_eq!(
         exported(runtime::prts40().unwrap()),
