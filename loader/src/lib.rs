@@ -12,6 +12,7 @@
 pub mod coff;
 pub mod exec;
 pub mod host;
+pub mod input;
 pub mod lab_target;
 pub mod netapi;
 pub mod objdump;

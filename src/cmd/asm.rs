@@ -29,7 +29,7 @@ pub struct Args {
 }
 
 pub fn run(a: Args) -> Result<(), super::Error> {
-    let bytes = std::fs::read(&a.file).map_err(|e| format!("asm: {}: {e}", a.file.display()))?;
+    let bytes = c40_loader::input::read_input(&a.file).map_err(|e| format!("asm: {}: {e}", a.file.display()))?;
     let text = String::from_utf8_lossy(&bytes);
     let name = a.file.display().to_string();
     let opts = AsmOptions { include_dirs: a.include.clone(), listing: a.listing.is_some(), idle2: a.idle2 };

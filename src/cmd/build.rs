@@ -35,9 +35,9 @@ fn base(n: &str) -> &str {
 }
 
 pub fn run(a: Args) -> Result<(), super::Error> {
-    let src = std::fs::read(&a.file).map_err(|e| format!("build: {}: {e}", a.file.display()))?;
+    let src = c40_loader::input::read_input(&a.file).map_err(|e| format!("build: {}: {e}", a.file.display()))?;
     let src = String::from_utf8_lossy(&src).into_owned();
-    let cmd = std::fs::read(&a.cmd).map_err(|e| format!("build: {}: {e}", a.cmd.display()))?;
+    let cmd = c40_loader::input::read_input(&a.cmd).map_err(|e| format!("build: {}: {e}", a.cmd.display()))?;
     let cmd = String::from_utf8_lossy(&cmd).into_owned();
     let cmd_name = a.cmd.display().to_string();
     let cmd_dir = a.cmd.parent().map(Path::to_path_buf).unwrap_or_default();
@@ -57,7 +57,7 @@ pub fn run(a: Args) -> Result<(), super::Error> {
         if n.library {
             let arch = match on_disk {
                 Some(p) => {
-                    let bytes = std::fs::read(&p).map_err(|e| format!("build: {}: {e}", p.display()))?;
+                    let bytes = c40_loader::input::read_input(&p).map_err(|e| format!("build: {}: {e}", p.display()))?;
                     Archive::parse(&bytes).map_err(|e| format!("build: {}: {e}", p.display()))?
                 }
                 None => match cc::build::embedded_library(b) {
@@ -68,7 +68,7 @@ pub fn run(a: Args) -> Result<(), super::Error> {
             libraries.push((n.name.clone(), arch));
         } else if base(&n.name).rsplit_once('.').map_or(b, |(s, _)| s).to_ascii_lowercase() != stem {
             if let Some(p) = on_disk {
-                let bytes = std::fs::read(&p).map_err(|e| format!("build: {}: {e}", p.display()))?;
+                let bytes = c40_loader::input::read_input(&p).map_err(|e| format!("build: {}: {e}", p.display()))?;
                 objects.push((n.name.clone(), coff::parse(&bytes).map_err(|e| format!("build: {}: {e}", p.display()))?));
             }
         }

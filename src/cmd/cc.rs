@@ -40,7 +40,7 @@ pub fn parse_define(d: &str) -> (String, String) {
 }
 
 pub fn run(a: Args) -> Result<(), super::Error> {
-    let bytes = std::fs::read(&a.file).map_err(|e| format!("cc: {}: {e}", a.file.display()))?;
+    let bytes = c40_loader::input::read_input(&a.file).map_err(|e| format!("cc: {}: {e}", a.file.display()))?;
     let text = String::from_utf8_lossy(&bytes);
     let name = a.file.display().to_string();
     let opts = CcOptions { include_dirs: a.include.clone(), defines: a.define.iter().map(|d| parse_define(d)).collect(), listing: a.source };

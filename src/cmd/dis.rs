@@ -5,7 +5,7 @@
 //! starts a comment to the end of the line. Output, one line per word:
 //! `ADDR  WORD  TEXT` (8 hex digits each, TI-syntax text from the disassembler).
 
-use std::io::{Read, Write};
+use std::io::Write;
 
 #[derive(clap::Args)]
 pub struct Args {
@@ -23,12 +23,14 @@ pub fn run(a: Args) -> Result<(), super::Error> {
     };
     let (name, text) = match &a.file {
         Some(p) if p.as_os_str() != "-" => {
-            let t = std::fs::read_to_string(p).map_err(|e| format!("dis: {}: {e}", p.display()))?;
+            let b = c40_loader::input::read_input(p).map_err(|e| format!("dis: {}: {e}", p.display()))?;
+            let t = String::from_utf8(b).map_err(|_| format!("dis: {}: not text (hex words expected)", p.display()))?;
             (p.display().to_string(), t)
         }
         _ => {
-            let mut t = String::new();
-            std::io::stdin().read_to_string(&mut t).map_err(|e| format!("dis: <stdin>: {e}"))?;
+            let b = c40_loader::input::read_stream(std::io::stdin().lock(), c40_loader::input::MAX_INPUT_BYTES)
+                .map_err(|e| format!("dis: <stdin>: {e}"))?;
+            let t = String::from_utf8(b).map_err(|_| "dis: <stdin>: not text (hex words expected)".to_string())?;
             ("<stdin>".to_string(), t)
         }
     };

@@ -28,7 +28,7 @@ pub struct Args {
 pub fn run(a: Args) -> Result<(), super::Error> {
     let shown = a.file.display();
     let dumps = a.dump.iter().map(|s| s.parse::<DumpSpec>()).collect::<Result<Vec<_>, _>>()?;
-    let bytes = std::fs::read(&a.file).map_err(|e| format!("exec: {shown}: {e}"))?;
+    let bytes = c40_loader::input::read_input(&a.file).map_err(|e| format!("exec: {shown}: {e}"))?;
     let opts = ExecOptions { max_cycles: a.max_cycles, fast_forward: !a.no_fast_forward, dumps };
     let coff = c40_loader::coff::parse(&bytes).map_err(|e| format!("exec: {shown}: {e}"))?;
     let spec = a.observe.spec();

@@ -33,7 +33,7 @@ pub fn run(a: Args) -> Result<(), super::Error> {
     if !(a.headers || a.syms || a.reloc || a.disassemble || a.line_numbers) {
         return Err("objdump: say what to show: at least one of -h, -t, -r, -d, -l".into());
     }
-    let bytes = std::fs::read(&a.file).map_err(|e| format!("objdump: {shown}: {e}"))?;
+    let bytes = c40_loader::input::read_input(&a.file).map_err(|e| format!("objdump: {shown}: {e}"))?;
     let coff = c40_loader::coff::parse(&bytes).map_err(|e| format!("objdump: {shown}: {e}"))?;
     let dis = c40_emulator::disasm::disasm_word;
     let opts = Options {

@@ -129,6 +129,10 @@ fn parse_bin(c: &mut Cursor, level: usize) -> Result<Expr, PErr> {
         c.skip_ws();
         let Some((op, len)) = binop_at(c, level) else { break };
         let col = lhs.col;
+        c.ops += 1;
+        if c.ops > MAX_OPS {
+            return perr(c.col(), format!("expression too long: more than {MAX_OPS} operators (split it with .set)"));
+        }
         c.pos += len;
         c.skip_ws();
         let rhs = parse_bin(c, level + 1)?;
@@ -139,6 +143,10 @@ fn parse_bin(c: &mut Cursor, level: usize) -> Result<Expr, PErr> {
 
 /// Deepest nesting of parentheses and unary operators accepted.
 const MAX_DEPTH: u32 = 200;
+
+/// Most binary operators in one expression (issue #20: a flat 40,000-term sum overflowed
+/// the stack in evaluation). Real code stays far below; TI's assembler has limits too.
+pub const MAX_OPS: u32 = 1000;
 
 fn parse_unary(c: &mut Cursor) -> Result<Expr, PErr> {
     c.skip_ws();

@@ -19,11 +19,14 @@ pub struct Cursor<'a> {
     /// Nesting depth of the expression parser (bounded, so that no input can exhaust the
     /// stack).
     pub depth: u32,
+    /// Binary operators parsed so far in this text (bounded: an operator chain makes a
+    /// tree as deep as it is long, and every pass over it recurses).
+    pub ops: u32,
 }
 
 impl<'a> Cursor<'a> {
     pub fn new(s: &'a str, col: u32) -> Self {
-        Cursor { s, pos: 0, base: col.saturating_sub(1), depth: 0 }
+        Cursor { s, pos: 0, base: col.saturating_sub(1), depth: 0, ops: 0 }
     }
     pub fn col(&self) -> u32 {
         self.base + self.pos as u32 + 1

@@ -109,8 +109,11 @@ pub fn fs_loader(dirs: Vec<PathBuf>) -> impl FnMut(&str, &str) -> Result<(String
             }
         }
         for t in &tries {
-            if let Ok(bytes) = std::fs::read(t) {
-                return Ok((t.display().to_string(), String::from_utf8_lossy(&bytes).into_owned()));
+            match c40_loader::input::read_input(t) {
+                Ok(bytes) => return Ok((t.display().to_string(), String::from_utf8_lossy(&bytes).into_owned())),
+                // A file that is there but cannot be used is reported as such.
+                Err(e) if t.exists() => return Err(format!("`{}`: {e}", t.display())),
+                Err(_) => {}
             }
         }
         Err(format!(
@@ -291,6 +294,10 @@ pub struct Asm<'o> {
     pub(crate) debug: debug::DebugInfo,
     /// `.version 30/31/32/33` seen: C3x source (warned once).
     c3x: bool,
+    /// Diagnostics already reported (deduplication without a quadratic search).
+    diag_seen: std::collections::HashSet<(u32, u32, String, String)>,
+    /// (file, line) → first listing line (pass-2 diagnostic order), built on first use.
+    line_seq: HashMap<(usize, u32), u64>,
 }
 
 impl<'o> Asm<'o> {
@@ -314,6 +321,8 @@ impl<'o> Asm<'o> {
             cur_loc: Loc::default(),
             debug: debug::DebugInfo::default(),
             c3x: false,
+            diag_seen: Default::default(),
+            line_seq: HashMap::new(),
         }
     }
 
@@ -325,7 +334,7 @@ impl<'o> Asm<'o> {
         let file = self.files.get(loc.file).cloned().unwrap_or_default();
         let d = Diagnostic { file, line: loc.line, col: loc.col.max(1), severity: sev, message: msg.into() };
         // One diagnostic per position is enough (e.g. a bad line may fail twice).
-        if self.diags.iter().any(|x| x.d == d) {
+        if !self.diag_seen.insert((d.line, d.col, d.message.clone(), d.file.clone())) {
             return;
         }
         self.diags.push(SeqDiag { seq, d });
@@ -856,8 +865,13 @@ impl<'o> Asm<'o> {
     }
 
     /// Sequence number of the listing line at `loc` (for ordering diagnostics).
-    fn seq_of(&self, loc: Loc) -> u64 {
-        self.list.iter().position(|l| l.file == loc.file && l.line == loc.line).map_or(u64::MAX, |p| p as u64 + 1)
+    fn seq_of(&mut self, loc: Loc) -> u64 {
+        if self.line_seq.is_empty() && !self.list.is_empty() {
+            for (p, l) in self.list.iter().enumerate().rev() {
+                self.line_seq.insert((l.file, l.line), p as u64 + 1);
+            }
+        }
+        self.line_seq.get(&(loc.file, loc.line)).copied().unwrap_or(u64::MAX)
     }
 
     fn eval2(&mut self, e: &Expr, st: &Stmt) -> Result<Val, PErr> {

@@ -46,18 +46,20 @@ pub struct Sect {
 #[derive(Clone, Debug)]
 pub struct Sections {
     pub list: Vec<Sect>,
+    /// name → index (a file may have tens of thousands of sections: no linear search).
+    index: HashMap<String, usize>,
 }
 
 impl Sections {
     pub fn new() -> Self {
         let mk = |n: &str, kind, flags| Sect { name: n.into(), kind, flags, size: 0, field_bits: 0, align: 1 };
-        Sections {
-            list: vec![
-                mk(".text", SectKind::Text, styp::TEXT),
-                mk(".data", SectKind::Data, styp::DATA),
-                mk(".bss", SectKind::Bss, styp::BSS),
-            ],
-        }
+        let list = vec![
+            mk(".text", SectKind::Text, styp::TEXT),
+            mk(".data", SectKind::Data, styp::DATA),
+            mk(".bss", SectKind::Bss, styp::BSS),
+        ];
+        let index = list.iter().enumerate().map(|(i, s)| (s.name.clone(), i)).collect();
+        Sections { list, index }
     }
     pub fn get(&self, i: usize) -> &Sect {
         &self.list[i]
@@ -66,7 +68,7 @@ impl Sections {
         &mut self.list[i]
     }
     pub fn find(&self, name: &str) -> Option<usize> {
-        self.list.iter().position(|s| s.name == name)
+        self.index.get(name).copied()
     }
     /// The section `name`, created as `kind` if new.
     pub fn find_or_add(&mut self, name: &str, kind: SectKind) -> usize {
@@ -75,6 +77,7 @@ impl Sections {
         }
         let flags = if kind == SectKind::Bss { styp::BSS } else { styp::DATA };
         self.list.push(Sect { name: name.into(), kind, flags, size: 0, field_bits: 0, align: 1 });
+        self.index.insert(name.to_string(), self.list.len() - 1);
         self.list.len() - 1
     }
     /// Current location counter of section `i`.
@@ -310,11 +313,12 @@ impl Asm<'_> {
             }
         }
         let idx = coff.symbol_file_indices();
+        let undef_pos: HashMap<usize, usize> = gundef.iter().enumerate().map(|(p, &id)| (id, p)).collect();
         let mut per_sect_counter = vec![0usize; nsect];
         for (sect, _vaddr, _kind, base) in &self.relocs {
             let symndx = match base {
                 Base::Sect(s) => idx[first_sect_sym + *s],
-                Base::Ext(id) => match gundef.iter().position(|g| g == id) {
+                Base::Ext(id) => match undef_pos.get(id).copied() {
                     Some(p) => idx[undef_start + p],
                     None => 0,
                 },

@@ -120,7 +120,7 @@ pub fn fs_loader(dirs: Vec<PathBuf>) -> impl FnMut(&str, bool, &str) -> Result<(
         tries.dedup();
         for t in &tries {
             if t.is_file() {
-                if let Ok(bytes) = std::fs::read(t) {
+                if let Ok(bytes) = c40_loader::input::read_input(t) {
                     return Ok((t.display().to_string(), String::from_utf8_lossy(&bytes).into_owned()));
                 }
             }

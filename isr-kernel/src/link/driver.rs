@@ -198,7 +198,7 @@ impl State<'_> {
     }
 
     fn read(&mut self, path: &Path, loc: &Loc) -> Option<Vec<u8>> {
-        match std::fs::read(path) {
+        match c40_loader::input::read_input(path) {
             Ok(b) => Some(b),
             Err(e) => {
                 self.errors.push(Diagnostic::at(
