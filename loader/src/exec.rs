@@ -50,7 +50,10 @@ impl FromStr for DumpSpec {
                         .parse()
                         .ok()
                         .filter(|&c| c > 0)
-                        .ok_or_else(|| format!("--dump {s:?}: {n:?} is neither a count nor one of i, u, f, x"))?
+                        .ok_or_else(|| format!("--dump {s:?}: {n:?} is neither a count nor one of i, u, f, x"))?;
+                    if spec.count > MAX_DUMP_WORDS {
+                        return Err(format!("--dump {s:?}: count {} is more than {MAX_DUMP_WORDS} words", spec.count));
+                    }
                 }
             }
         }
@@ -172,7 +175,12 @@ pub enum ExecError {
     Load(u32),
     #[error("--dump: no symbol {0:?} (nor _{0})")]
     UnknownSymbol(String),
+    #[error("--dump {0}: word 0x{1:08x} of its range is outside the TIM-40's memory")]
+    DumpUnmapped(String, u32),
 }
+
+/// Most words one `--dump` prints (issue #20: `sym:100000000` built a 6 GB table).
+pub const MAX_DUMP_WORDS: usize = 65536;
 
 /// Find `name` (or `_name`) among the symbols.
 pub fn symbol_address(coff: &Coff, name: &str) -> Option<(String, u32)> {
@@ -217,6 +225,12 @@ pub fn exec_coff_traced(
         places.push((d.clone(), name, addr));
     }
     let mut chip = load_chip(coff)?;
+    // Every dumped word must be memory the board has, checked before the run.
+    for (d, _, addr) in &places {
+        if let Some(a) = (0..d.count as u32).map(|i| addr.wrapping_add(i)).find(|&a| chip.peek(a).is_none()) {
+            return Err(ExecError::DumpUnmapped(format!("{}:{}", d.symbol, d.count), a));
+        }
+    }
     chip.fast_forward = opts.fast_forward;
     if let Some(t) = trace {
         chip.attach_trace(t);
