@@ -14,6 +14,10 @@ use super::lex::{self, Kind, Token};
 type PResult<T> = Result<T, Msg>;
 
 const MAX_DEPTH: usize = 256;
+/// Longest left-associative chain (`a+b+…`, `a,b,…`, `else if …`) in one expression or
+/// statement: such chains are not nesting (issue #20: a 250-term sum was refused with a
+/// message about parentheses), but every pass recurses over the tree they make.
+const MAX_CHAIN: usize = 1024;
 
 pub struct Parser<'t> {
     toks: &'t [Token],
@@ -21,6 +25,8 @@ pub struct Parser<'t> {
     /// Scopes of ordinary identifiers: `true` = typedef name.
     scopes: Vec<HashMap<String, bool>>,
     depth: usize,
+    /// Operators of the open left-associative chains (bounded by [`MAX_CHAIN`]).
+    chain: usize,
     eof: Loc,
     pub warnings: Vec<Msg>,
 }
@@ -87,7 +93,7 @@ fn describe(t: Option<&Token>) -> String {
 
 impl<'t> Parser<'t> {
     pub fn new(toks: &'t [Token], eof: Loc) -> Self {
-        Parser { toks, i: 0, scopes: vec![HashMap::new()], depth: 0, eof, warnings: Vec::new() }
+        Parser { toks, i: 0, scopes: vec![HashMap::new()], depth: 0, chain: 0, eof, warnings: Vec::new() }
     }
 
     // ------------------------------------------------------------------ token helpers
@@ -601,7 +607,22 @@ impl<'t> Parser<'t> {
                     self.expect(")", "after the `if` condition")?;
                     let end_line = self.last_line();
                     let a = self.stmt()?;
-                    let b = if self.eat("else") { Some(Box::new(self.stmt()?)) } else { None };
+                    let b = if self.eat("else") {
+                        if self.at("if") {
+                            // `else if`: a chain, not nesting.
+                            self.chain += 1;
+                            if self.chain > MAX_CHAIN {
+                                return Err(Msg::error(self.loc(), format!("more than {MAX_CHAIN} `else if` branches in one chain (split it)")));
+                            }
+                            let r = self.stmt_inner();
+                            self.chain -= 1;
+                            Some(Box::new(r?))
+                        } else {
+                            Some(Box::new(self.stmt()?))
+                        }
+                    } else {
+                        None
+                    };
                     return Ok(Stmt { kind: StmtKind::If(c, Box::new(a), b), loc, end_line });
                 }
                 "while" => {
@@ -774,10 +795,14 @@ impl<'t> Parser<'t> {
     /// against the nesting limit (later passes recurse over the tree).
     fn chain(&mut self, links: &mut usize) -> PResult<()> {
         *links += 1;
-        self.enter()
+        self.chain += 1;
+        if self.chain > MAX_CHAIN {
+            return Err(Msg::error(self.loc(), format!("expression too long: more than {MAX_CHAIN} operators in a row (split it into several statements)")));
+        }
+        Ok(())
     }
     fn unchain(&mut self, links: usize) {
-        self.depth -= links;
+        self.chain -= links;
     }
 
     pub fn expr(&mut self) -> PResult<Expr> {

@@ -67,6 +67,8 @@ struct Src {
 const MAX_INCLUDE_DEPTH: usize = 64;
 const MAX_ARG_NESTING: usize = 200;
 const MAX_EXPANDED: usize = 2_000_000;
+/// Deepest macro-within-macro expansion (the size of a token's hide set).
+const MAX_MACRO_DEPTH: usize = 4096;
 
 struct Pp<'l, 'a> {
     files: Vec<String>,
@@ -264,6 +266,14 @@ impl Pp<'_, '_> {
                 return None;
             }
             let name: Rc<str> = t.text.clone();
+            // Chained macros (`#define A2 A1+1`, …) hide one more name per level; the hide
+            // sets are copied per level, so the depth is bounded (issue #20: 100,000 chained
+            // #defines took minutes).
+            if t.hide.as_ref().is_some_and(|h| h.len() >= MAX_MACRO_DEPTH) {
+                self.err(t.loc, format!("macro expansion nested more than {MAX_MACRO_DEPTH} deep (a chain of #defines?)"));
+                self.fatal = true;
+                return None;
+            }
             let body = if m.params.is_none() {
                 let hs = union(&t.hide, &Some(Rc::new(vec![name.clone()])));
                 self.subst(&m, &[], &hs, &t)
@@ -303,6 +313,12 @@ impl Pp<'_, '_> {
             };
             if t.is("(") {
                 depth += 1;
+                if depth > MAX_ARG_NESTING {
+                    // Before copying them: each level of F(F(…)) would copy the rest again.
+                    self.err(name.loc, format!("macro arguments nested too deeply (more than {MAX_ARG_NESTING} levels of parentheses)"));
+                    self.fatal = true;
+                    return None;
+                }
             } else if t.is(")") {
                 if depth == 0 {
                     // `F()` is one empty argument, which is right for a one-parameter macro
