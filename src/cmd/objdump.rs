@@ -34,7 +34,6 @@ pub fn run(a: Args) -> Result<(), super::Error> {
         return Err("objdump: say what to show: at least one of -h, -t, -r, -d, -l".into());
     }
     let bytes = c40_loader::input::read_input(&a.file).map_err(|e| format!("objdump: {shown}: {e}"))?;
-    let coff = c40_loader::coff::parse(&bytes).map_err(|e| format!("objdump: {shown}: {e}"))?;
     let dis = c40_emulator::disasm::disasm_word;
     let opts = Options {
         headers: a.headers,
@@ -43,7 +42,21 @@ pub fn run(a: Args) -> Result<(), super::Error> {
         disasm: if a.disassemble || a.line_numbers { Some(&dis) } else { None },
         lines: a.line_numbers,
     };
-    let text = objdump::format(&coff, &shown.to_string(), &opts);
+    let text = if bytes.starts_with(b"!<arch>\n") {
+        // A library (`c40emu lib` writes them): every member, as GNU objdump shows them.
+        let lib = c40_isr_kernel::link::Archive::parse(&bytes).map_err(|e| format!("objdump: {shown}: {e}"))?;
+        let mut text = format!("In archive {shown}: {} members\n", lib.members.len());
+        for m in &lib.members {
+            match c40_loader::coff::parse(&m.data) {
+                Ok(c) => text.push_str(&objdump::format(&c, &format!("{} (in {shown})", m.name), &opts)),
+                Err(e) => return Err(format!("objdump: {shown}: member {}: {e}", m.name).into()),
+            }
+        }
+        text
+    } else {
+        let coff = c40_loader::coff::parse(&bytes).map_err(|e| format!("objdump: {shown}: {e}"))?;
+        objdump::format(&coff, &shown.to_string(), &opts)
+    };
     let mut out = std::io::stdout().lock();
     match out.write_all(text.as_bytes()).and_then(|()| out.flush()) {
         // `c40emu objdump ... | head` closing the pipe early is not an error.
