@@ -3,6 +3,9 @@
 use std::path::PathBuf;
 use std::process::Command;
 
+#[path = "robust.rs"]
+mod robust;
+
 fn tmpdir(name: &str) -> PathBuf {
     let d = std::env::temp_dir().join(format!("c40emu-cli-asm-{}-{name}", std::process::id()));
     let _ = std::fs::remove_dir_all(&d);
