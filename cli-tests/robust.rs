@@ -3,7 +3,7 @@
 //! the child with setrlimit) and a time cap (20 s per run): no abort, no signal, no panic,
 //! every error a `c40emu:` message. First the defects of the issue, each a test that failed
 //! before its fix (abort 134, gigabytes, minutes, or a wrong message); then generated and
-//! mutated inputs from a fixed seed (`robustness_suite`, about a thousand runs).
+//! mutated inputs from a fixed seed (`robustness_suite`: 1500 runs, ≈ 45 s; `C40_ROBUST_RUNS=N` for more).
 
 use std::io::Write;
 use std::os::unix::process::{CommandExt, ExitStatusExt};
@@ -144,7 +144,7 @@ fn defect2_readers_of_endless_inputs_stop_at_their_limits() {
 fn defect2_dump_counts_are_bounded_and_inside_memory() {
     let d = dir("d2b");
     std::fs::write(d.join("p.asm"), "\t.global start\n\t.text\nstart:\tbr start\n\t.data\nv:\t.word 7\n").unwrap();
-    std::fs::write(d.join("p.cmd"), "-e start\n-o p.out\np.obj\nMEMORY { E0: o = 300000h l = 100h  E2: o = 80000000h l = 100h }\nSECTIONS { .text > E2  .data > E0 }\n").unwrap();
+    std::fs::write(d.join("p.cmd"), "-e start\n-o p.out\np.obj\nMEMORY { E0: o = 300000h l = 100h  E2: o = 80000000h l = 100h }\nSECTIONS { .text : {} > E2  .data : {} > E0 }\n").unwrap();
     assert_eq!(capped(&d, &["asm", "p.asm"], None).code, Some(0));
     let o = capped(&d, &["link", "p.cmd"], None);
     assert_eq!(o.code, Some(0), "{}", o.stderr);
@@ -180,7 +180,7 @@ fn defect3_many_sections_and_chained_defines_end_quickly() {
 fn defect7_the_same_trace_file_twice_is_an_error_up_front() {
     let d = dir("d7");
     std::fs::write(d.join("p.asm"), "\t.global start\n\t.text\nstart:\tbr start\n").unwrap();
-    std::fs::write(d.join("p.cmd"), "-e start\n-o p.out\np.obj\nMEMORY { E2: o = 80000000h l = 100h }\nSECTIONS { .text > E2 }\n").unwrap();
+    std::fs::write(d.join("p.cmd"), "-e start\n-o p.out\np.obj\nMEMORY { E2: o = 80000000h l = 100h }\nSECTIONS { .text : {} > E2 }\n").unwrap();
     assert_eq!(capped(&d, &["asm", "p.asm"], None).code, Some(0));
     assert_eq!(capped(&d, &["link", "p.cmd"], None).code, Some(0));
     let o = capped(&d, &["exec", "p.out", "--trace", "same.txt", "--trace", "./same.txt"], None);
@@ -319,7 +319,7 @@ fn robustness_suite() {
     let seeds = seeds();
     let t0 = Instant::now();
     let mut runs = 0;
-    let n = std::env::var("C40_ROBUST_RUNS").ok().and_then(|v| v.parse().ok()).unwrap_or(600usize);
+    let n = std::env::var("C40_ROBUST_RUNS").ok().and_then(|v| v.parse().ok()).unwrap_or(1500usize);
     for k in 0..n {
         let (kind, bytes) = if k % 4 == 3 {
             generated(&mut r)
