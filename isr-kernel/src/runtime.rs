@@ -166,7 +166,7 @@ impl fmt::Display for WriteError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
             WriteError::Build(e) => write!(f, "{e}"),
-            WriteError::Io(p, e) => write!(f, "{}: {e}", p.display()),
+            WriteError::Io(p, e) => write!(f, "{}: {}", p.display(), c40_loader::input::io_message(e)),
         }
     }
 }

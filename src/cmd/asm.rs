@@ -48,9 +48,9 @@ pub fn run(a: Args) -> Result<(), super::Error> {
     }
     let out = a.output.clone().unwrap_or_else(|| a.file.with_extension("obj"));
     let data = coff::to_bytes(&obj.coff).map_err(|e| format!("asm: {e}"))?;
-    coff::write_file_atomic(&out, &data).map_err(|e| format!("asm: {}: {e}", out.display()))?;
+    coff::write_file_atomic(&out, &data).map_err(|e| format!("asm: {}: {}", out.display(), c40_loader::input::io_message(&e)))?;
     if let (Some(p), Some(l)) = (&a.listing, &obj.listing) {
-        coff::write_file_atomic(p, l.as_bytes()).map_err(|e| format!("asm: {}: {e}", p.display()))?;
+        coff::write_file_atomic(p, l.as_bytes()).map_err(|e| format!("asm: {}: {}", p.display(), c40_loader::input::io_message(&e)))?;
     }
     Ok(())
 }

@@ -86,10 +86,10 @@ pub fn run(a: Args) -> Result<(), super::Error> {
     }
     let out = a.output.clone().or_else(|| built.output.as_ref().map(PathBuf::from)).unwrap_or_else(|| a.file.with_extension("out"));
     let data = coff::to_bytes(&built.link.coff).map_err(|e| format!("build: {e}"))?;
-    coff::write_file_atomic(&out, &data).map_err(|e| format!("build: {}: {e}", out.display()))?;
+    coff::write_file_atomic(&out, &data).map_err(|e| format!("build: {}: {}", out.display(), c40_loader::input::io_message(&e)))?;
     if let Some(m) = &built.map {
         let p = out.parent().map(Path::to_path_buf).unwrap_or_default().join(base(m));
-        coff::write_file_atomic(&p, built.link.map.as_bytes()).map_err(|e| format!("build: {}: {e}", p.display()))?;
+        coff::write_file_atomic(&p, built.link.map.as_bytes()).map_err(|e| format!("build: {}: {}", p.display(), c40_loader::input::io_message(&e)))?;
     }
     Ok(())
 }

@@ -60,17 +60,17 @@ pub fn run(a: Args) -> Result<(), super::Error> {
         eprintln!("{w}");
     }
     if !to_obj {
-        coff::write_file_atomic(&out, compiled.asm.as_bytes()).map_err(|e| format!("cc: {}: {e}", out.display()))?;
+        coff::write_file_atomic(&out, compiled.asm.as_bytes()).map_err(|e| format!("cc: {}: {}", out.display(), c40_loader::input::io_message(&e)))?;
         return Ok(());
     }
     let asm_name = out.with_extension("asm").display().to_string();
     let obj = asm::assemble_with_loader(&compiled.asm, &asm_name, &asm::AsmOptions::default(), &mut |n: &str, _: &str| Err(format!("no include `{n}`")))
         .map_err(|d| d.iter().map(|d| d.to_string()).collect::<Vec<_>>().join("\n") + "\ncc: the generated assembly did not assemble")?;
     let data = coff::to_bytes(&obj.coff).map_err(|e| format!("cc: {e}"))?;
-    coff::write_file_atomic(&out, &data).map_err(|e| format!("cc: {}: {e}", out.display()))?;
+    coff::write_file_atomic(&out, &data).map_err(|e| format!("cc: {}: {}", out.display(), c40_loader::input::io_message(&e)))?;
     if a.source {
         let p = out.with_extension("asm");
-        coff::write_file_atomic(&p, compiled.asm.as_bytes()).map_err(|e| format!("cc: {}: {e}", p.display()))?;
+        coff::write_file_atomic(&p, compiled.asm.as_bytes()).map_err(|e| format!("cc: {}: {}", p.display(), c40_loader::input::io_message(&e)))?;
     }
     Ok(())
 }

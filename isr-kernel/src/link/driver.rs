@@ -511,14 +511,14 @@ pub fn run(args: &[String], cfg: &Config) -> Result<Report, Vec<Diagnostic>> {
     c40_loader::coff::write_file_atomic(&out_path, &bytes).map_err(|e| {
         vec![Diagnostic::in_file(
             out_path.display().to_string(),
-            format!("cannot write: {e}"),
+            format!("cannot write: {}", c40_loader::input::io_message(&e)),
         )]
     })?;
     if let Some(m) = &map_path {
         c40_loader::coff::write_file_atomic(m, output.map.as_bytes()).map_err(|e| {
             vec![Diagnostic::in_file(
                 m.display().to_string(),
-                format!("cannot write: {e}"),
+                format!("cannot write: {}", c40_loader::input::io_message(&e)),
             )]
         })?;
     }
