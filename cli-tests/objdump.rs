@@ -77,7 +77,7 @@ fn missing_file() {
         e.starts_with("c40emu: objdump: /nonexistent/prog.out: "),
         "{e}"
     );
-    assert!(e.contains("No such file"), "{e}");
+    assert!(e.contains("no such file"), "{e}");
 }
 
 #[test]
