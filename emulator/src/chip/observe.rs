@@ -300,6 +300,7 @@ impl<B: Board> C40<B> {
     }
 
     fn step_loop(&mut self, mut trace: Option<&mut ChipTrace>) -> RunStop {
+        let mut first = true;
         loop {
             if trace.is_none() && !self.isr.stepping() {
                 return RunStop::Deadline;
@@ -307,6 +308,12 @@ impl<B: Board> C40<B> {
             if self.cpu.next_fetch_cycle() >= self.sys.deadline() {
                 return RunStop::Deadline;
             }
+            // As `Cpu::run_until`: stop before a breakpoint's instruction, never at the
+            // step the slice starts with (the fast-forward's probes end this way).
+            if !first && self.cpu.breakpoints().contains(&self.cpu.pc) {
+                return RunStop::Break { pc: self.cpu.pc };
+            }
+            first = false;
             let c0 = self.cpu.cycles;
             self.sys.set_cycle(c0);
             let iif = self.cpu.r[num::IIF as usize];
@@ -384,16 +391,21 @@ impl<B: Board> C40<B> {
                 }));
             }
             // The ISR's return.
+            let mut returned = false;
             if let Some(p) = self.isr.pending_reti.as_mut() {
                 p.slots -= 1;
                 if p.slots == 0 {
                     let p = self.isr.pending_reti.take().unwrap();
                     self.isr_return(trace.as_deref_mut(), end, p.pc, p.target);
+                    returned = !self.isr.active();
                 }
             } else if self.isr.active() {
                 if let Some(b) = out.branch.filter(|b| b.taken) {
                     match out.word & RETI_MASK {
-                        RETI => self.isr_return(trace.as_deref_mut(), end, out.pc, b.target),
+                        RETI => {
+                            self.isr_return(trace.as_deref_mut(), end, out.pc, b.target);
+                            returned = !self.isr.active();
+                        }
                         RETID => self.isr.pending_reti = Some(PendingReti { slots: 3, pc: out.pc, target: b.target }),
                         _ => {}
                     }
@@ -401,6 +413,11 @@ impl<B: Board> C40<B> {
             }
             if trace.is_some() {
                 flush_pins(trace.as_deref_mut(), &mut self.sys);
+            }
+            if returned {
+                // Back in the interrupted code, often an idle loop: end the slice so the
+                // chip can probe it for a fast-forward (as `Cpu::run_until` stops at RETI).
+                return RunStop::Deadline;
             }
             if self.cpu.r[num::IIF as usize] != iif
                 || self.cpu.r[num::DIE as usize] != die
