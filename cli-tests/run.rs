@@ -539,9 +539,16 @@ fn json_wall_time_only_on_request() {
     assert!((9.0..9.5).contains(&emulated), "{emulated}");
     let wall = b["run"]["wall_s"].as_f64().unwrap();
     assert!(wall > 0.0 && wall < 600.0, "{wall}");
+    // With the wall time, the speed (real-time factor, instructions/s) too.
+    assert!(a["run"].get("speed").is_none());
+    let speed = &b["run"]["speed"];
+    let rt = speed["real_time_factor"].as_f64().unwrap();
+    assert!((rt - emulated / wall).abs() < 1e-6 * rt, "{speed}");
+    assert!(speed["instructions_executed"].as_u64().unwrap() > 1_000_000, "{speed}");
     // Otherwise the same file.
     a["run"]["wall_s"] = serde_json::Value::Null;
     b["run"]["wall_s"] = serde_json::Value::Null;
+    b["run"].as_object_mut().unwrap().remove("speed");
     assert_eq!(a, b);
 }
 
@@ -565,4 +572,44 @@ fn short_recording_stops_or_plays_zero() {
     let (code, _, se) = run_in(&d, "e", &["--input-end", "zero"]);
     assert_ne!(code, Some(0));
     assert!(se.contains("--input"), "{se}");
+}
+
+/// `--load comm-boot` (the default: the kernel as a boot table through the LIA, taken by
+/// the C40's on-chip boot loader) and `--load direct` (sections written into memory) start
+/// the same program in the same state, so the kernel's .dat files are byte-identical; the
+/// comm-port boot prints its emulated load time, which shifts the run by that much.
+fn comm_boot_and_direct_agree(kernel: &str, bench: &str, dats: [&str; 2]) {
+    let go = |mode: &str| run(&format!("load-{kernel}-{mode}"), &["--kernel", kernel, "--bench", bench, "--load", mode, "--no-plots"]);
+    let (boot, so_boot) = go("comm-boot");
+    let (direct, so_direct) = go("direct");
+    for f in dats {
+        assert!(same_file(&boot.join(f), &direct.join(f)), "{kernel}: {f} differs between --load comm-boot and direct");
+    }
+    let line = so_boot.lines().find(|l| l.starts_with("load ")).expect("a load line");
+    assert!(line.contains("comm-boot: ") && line.contains(" ms emulated ("), "{line}");
+    let cycles: u64 = line.split(" ms emulated (").nth(1).unwrap().split(' ').next().unwrap().parse().unwrap();
+    let emu = |so: &str| -> u64 {
+        let t = so.lines().find(|l| l.starts_with("time ")).unwrap();
+        t.split(" s emulated (").nth(1).unwrap().split(' ').next().unwrap().parse().unwrap()
+    };
+    // The run ends at a host-read slice (250 000 cycles) after the data came, plus the
+    // pipeline's few cycles past it: the boot shifts it by the load time, up to those.
+    let (b, d) = (emu(&so_boot), emu(&so_direct) + cycles);
+    assert!(b.abs_diff(d) <= 16, "{kernel}: the boot shifts the whole run by its load time: {b} vs {d}");
+    assert!(so_direct.lines().any(|l| l.starts_with("load        direct: ")), "{so_direct}");
+}
+
+#[test]
+fn comm_boot_and_direct_give_identical_dat_sdof() {
+    comm_boot_and_direct_agree("sdof", "beam", ["SDModPar.dat", "SDWeight.dat"]);
+}
+
+#[test]
+fn comm_boot_and_direct_give_identical_dat_ddof() {
+    comm_boot_and_direct_agree("ddof", "2dof", ["DDMP1.dat", "DDMP2.dat"]);
+}
+
+#[test]
+fn comm_boot_and_direct_give_identical_dat_ddoff() {
+    comm_boot_and_direct_agree("ddoff", "2dof", ["ModPar1.dat", "ModPar2.dat"]);
 }

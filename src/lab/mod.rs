@@ -36,7 +36,7 @@ use c40_loader::netapi::NetApi;
 use c40_peripherals::lab_board::BoardReport;
 use c40_traces::{BudgetReport, Sink};
 
-pub use desc::{InputEnd, InputSpec, LagFrames, ObserveSpec, RunDescription, SetValue, Symbols, Unmapped};
+pub use desc::{InputEnd, InputSpec, LagFrames, Load, ObserveSpec, RunDescription, SetValue, Symbols, Unmapped};
 pub use figures::{Figures, Status};
 pub use prepare::{prepare, prepare_with, KernelCache, Prepared};
 
@@ -69,6 +69,10 @@ pub struct Outcome {
     pub isr_line: String,
     /// Cycles the idle fast-forward skipped.
     pub ff_skipped: u64,
+    /// Instructions the CPU executed (fast-forwarded passes not counted) and H1 cycles
+    /// of ISR code.
+    pub instructions_executed: u64,
+    pub isr_cycles: u64,
     /// The cycle-budget report, when the description's `observe` asked for one.
     pub budget: Option<BudgetReport>,
     /// With an input recording: its frame count.
@@ -109,6 +113,10 @@ impl Prepared {
         if let Some(s) = self.desc.seconds {
             api.set_read_timeout_s(s);
         }
+        api.set_load_mode(match self.desc.load {
+            Load::CommBoot => c40_loader::netapi::LoadMode::CommBoot,
+            Load::Direct => c40_loader::netapi::LoadMode::Direct,
+        });
         let opts = HostOptions { out_dir: None, read_policy: ReadPolicy::Strict, buf_size: Some(self.points as usize) };
         let mut sink = std::io::sink();
         let console: &mut dyn Write = match console {
@@ -141,6 +149,7 @@ impl Prepared {
             emulated_s: Some(cycles as f64 / H1_HZ),
             emulated_cycles: Some(cycles),
             wall_s: None,
+            speed: None,
             unmapped: Some(UnmappedAccesses {
                 policy: match self.desc.unmapped {
                     Unmapped::Fault => "fault",
@@ -171,6 +180,8 @@ impl Prepared {
         Outcome {
             isr_line: observe::isr_line(target.chip()),
             ff_skipped: target.chip().ff_stats.cycles_skipped,
+            instructions_executed: target.chip().instructions_executed(),
+            isr_cycles: target.chip().isr_cycles(),
             received,
             axis,
             facts,
@@ -181,6 +192,13 @@ impl Prepared {
             figures,
             wall_s: wall.elapsed().as_secs_f64(),
         }
+    }
+}
+
+impl Outcome {
+    /// How fast this run went (depends on the host: not part of the deterministic output).
+    pub fn speed(&self) -> c40_loader::host::SpeedFacts {
+        c40_loader::host::SpeedFacts::of(self.figures.emulated_cycles, self.instructions_executed, self.isr_cycles, self.wall_s)
     }
 }
 
@@ -201,6 +219,7 @@ impl Outcome {
         let mut facts = self.facts.clone();
         if o.json_wall_time {
             facts.wall_s = Some(self.wall_s);
+            facts.speed = Some(self.speed());
         }
         let oopts = c40_loader::host::OutputOptions { average_from: Some(self.average_from), plots: o.plots };
         let w = c40_loader::host::write_outputs(dir, &self.received, &self.axis, &facts, &oopts).map_err(|e| e.to_string())?;

@@ -27,7 +27,7 @@
 //! be missing from an instruction trace).
 
 use super::{Board, C40};
-use crate::cpu::hooks::{Clocked, RunStop};
+use crate::cpu::hooks::RunStop;
 use crate::bus::{AccessKind, Bus};
 use crate::cpu::timing::{RuleId, N_RULES};
 use crate::cpu::StepEvent;
@@ -130,6 +130,24 @@ impl IsrWatch {
         self.depth + self.overflow > 0
     }
 
+    /// The chip must step (a RETIcondD's slots are still to run).
+    #[inline]
+    pub(crate) fn stepping(&self) -> bool {
+        self.pending_reti.is_some()
+    }
+
+    /// A fast run's first step was an instruction that started at `c0`: the innermost
+    /// open ISR's first instruction, if it had none yet.
+    #[inline]
+    pub(crate) fn first_step(&mut self, c0: u64) {
+        if self.depth > 0 {
+            let top = &mut self.open[self.depth - 1];
+            if top.first == u64::MAX {
+                top.first = c0;
+            }
+        }
+    }
+
     /// Forget open invocations (reset).
     pub(crate) fn close_all(&mut self) {
         self.depth = 0;
@@ -193,11 +211,7 @@ impl ChipTrace {
     }
 }
 
-/// RETIcond (non-delayed) and RETIcondD word patterns (C4x guide, RETIcond/RETIcondD
-/// encodings: 0111 1000 00D0 cond 0…0).
-const RETI_MASK: u32 = 0xFFE0_FFFF;
-const RETI: u32 = 0x7800_0000;
-const RETID: u32 = 0x7820_0000;
+use crate::cpu::run_words::{RETI, RETID, RETI_MASK};
 
 impl<B: Board> C40<B> {
     /// Attach a trace: every following run steps the CPU and emits events to it.
@@ -286,13 +300,20 @@ impl<B: Board> C40<B> {
     }
 
     fn step_loop(&mut self, mut trace: Option<&mut ChipTrace>) -> RunStop {
+        let mut first = true;
         loop {
-            if trace.is_none() && !self.isr.active() {
+            if trace.is_none() && !self.isr.stepping() {
                 return RunStop::Deadline;
             }
             if self.cpu.next_fetch_cycle() >= self.sys.deadline() {
                 return RunStop::Deadline;
             }
+            // As `Cpu::run_until`: stop before a breakpoint's instruction, never at the
+            // step the slice starts with (the fast-forward's probes end this way).
+            if !first && self.cpu.breakpoints().contains(&self.cpu.pc) {
+                return RunStop::Break { pc: self.cpu.pc };
+            }
+            first = false;
             let c0 = self.cpu.cycles;
             self.sys.set_cycle(c0);
             let iif = self.cpu.r[num::IIF as usize];
@@ -370,16 +391,21 @@ impl<B: Board> C40<B> {
                 }));
             }
             // The ISR's return.
+            let mut returned = false;
             if let Some(p) = self.isr.pending_reti.as_mut() {
                 p.slots -= 1;
                 if p.slots == 0 {
                     let p = self.isr.pending_reti.take().unwrap();
                     self.isr_return(trace.as_deref_mut(), end, p.pc, p.target);
+                    returned = !self.isr.active();
                 }
             } else if self.isr.active() {
                 if let Some(b) = out.branch.filter(|b| b.taken) {
                     match out.word & RETI_MASK {
-                        RETI => self.isr_return(trace.as_deref_mut(), end, out.pc, b.target),
+                        RETI => {
+                            self.isr_return(trace.as_deref_mut(), end, out.pc, b.target);
+                            returned = !self.isr.active();
+                        }
                         RETID => self.isr.pending_reti = Some(PendingReti { slots: 3, pc: out.pc, target: b.target }),
                         _ => {}
                     }
@@ -387,6 +413,11 @@ impl<B: Board> C40<B> {
             }
             if trace.is_some() {
                 flush_pins(trace.as_deref_mut(), &mut self.sys);
+            }
+            if returned {
+                // Back in the interrupted code, often an idle loop: end the slice so the
+                // chip can probe it for a fast-forward (as `Cpu::run_until` stops at RETI).
+                return RunStop::Deadline;
             }
             if self.cpu.r[num::IIF as usize] != iif
                 || self.cpu.r[num::DIE as usize] != die
@@ -406,6 +437,22 @@ impl<B: Board> C40<B> {
         self.isr.close(end);
         if let Some(t) = trace {
             t.tracer.emit(&Event::Reti(Reti { cycle: end, pc, return_pc: target }));
+        }
+        if !self.isr.active() {
+            // back in the interrupted code, often an idle loop
+            self.probe_soon();
+        }
+    }
+
+    /// The fast run stopped at a measured ISR's RETIcond(D) at `pc` (see
+    /// `cpu::hooks`): close the ISR now, or after the delayed form's three slots (the
+    /// stepping loop counts them).
+    pub(crate) fn isr_reti(&mut self, pc: u32, target: u32, delayed: bool) {
+        if delayed {
+            self.isr.pending_reti = Some(PendingReti { slots: 3, pc, target });
+        } else {
+            let end = self.cpu.cycles;
+            self.isr_return(None, end, pc, target);
         }
     }
 }
