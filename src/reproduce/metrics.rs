@@ -87,6 +87,23 @@ pub struct BudgetPaths {
     pub period_cycles: u64,
     /// All invocations, then each path.
     pub rows: Vec<PathStats>,
+    /// The report's own figure for this kernel (the DB40 `?clk` of the 2-DOF ISR), beside
+    /// the run's first path.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub reference: Option<BudgetReference>,
+}
+
+/// The budget report's reference figure (`lab::observe::clk_figure`) as it compares with
+/// the run.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct BudgetReference {
+    pub what: String,
+    pub cycles: u64,
+    /// The path it is set against, and the fraction of that path's invocations at or below it.
+    pub path: String,
+    pub path_at_or_below: f64,
+    /// How the two compare (units, what was measured, what one debugger run could not see).
+    pub notes: Vec<String>,
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -486,7 +503,14 @@ pub fn measure(run: usize, seed: u64, outcome: &Outcome, series: bool) -> RunRec
         };
         let mut rows = vec![stats("all invocations", b.invocations, &b.service, &b.response, b.overruns)];
         rows.extend(b.paths.iter().map(|p| stats(&p.name, p.invocations, &p.service, &p.response, p.overruns)));
-        BudgetPaths { clock: b.clock.clone(), period_cycles: b.period_cycles, rows }
+        let reference = b.reference.as_ref().map(|r| BudgetReference {
+            what: r.figure.what.clone(),
+            cycles: r.figure.cycles,
+            path: r.path.clone(),
+            path_at_or_below: r.path_at_or_below,
+            notes: r.figure.notes.clone(),
+        });
+        BudgetPaths { clock: b.clock.clone(), period_cycles: b.period_cycles, rows, reference }
     });
     if let Some(b) = &budget {
         for (prefix, row) in ["id", "filter"].iter().zip(b.rows.iter().skip(1)) {

@@ -216,6 +216,20 @@ fn markdown(file: &CaseFile, h: &Header, plan: &Plan, ev: &Evaluation, figures: 
             for p in &b.budget.rows {
                 let _ = writeln!(s, "| {} | {} | {} | {:.1} | {} | {} | {} | {} |", cell(&p.name), p.invocations, p.min, p.mean, p.p99, p.max, p.response_max, p.overruns);
             }
+            if let Some(r) = &b.budget.reference {
+                let _ = writeln!(s, "| **the report**: {} | – | – | **{}** | – | – | – | – |", cell(&r.what), r.cycles);
+                s.push('\n');
+                let _ = writeln!(
+                    s,
+                    "Beside the report's {} cycles: {:.1} % of the run's {} invocations take at most that many. How the two compare, from the run's budget report (`c40emu run --budget-report F.txt`, whose latency and memory-interface facts these notes refer to):\n",
+                    r.cycles,
+                    100.0 * r.path_at_or_below,
+                    cell(&r.path)
+                );
+                for n in &r.notes {
+                    let _ = writeln!(s, "- {}", cell(n));
+                }
+            }
             s.push('\n');
         }
         let figs: Vec<String> = figures.iter().filter(|f| f.0 == sec.id).map(|f| format!("[{}]({})", f.1, f.2)).collect();
