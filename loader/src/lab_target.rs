@@ -40,13 +40,27 @@ pub struct LabTarget {
     fast_forward: bool,
     /// Called with the cycle count after every slice (a progress display).
     progress: Option<Box<dyn FnMut(u64) + Send>>,
+    /// Called after every slice of a wait for the host: what it waits for, and the cycles
+    /// when the wait began, now, and when it gives up.
+    wait_notice: Option<Box<dyn FnMut(&Wait<'_>) + Send>>,
+    waiting_for: String,
+}
+
+/// A wait of the host for words from the DSP, as [`LabTarget::set_wait_notice`] reports it.
+#[derive(Debug, Clone, Copy)]
+pub struct Wait<'a> {
+    /// `Read_LIA_Words_32 of w (TempW): 1 word on comm port 1`.
+    pub what: &'a str,
+    pub since: u64,
+    pub now: u64,
+    pub deadline: u64,
 }
 
 impl LabTarget {
     pub fn new(cfg: LabConfig, bench: BenchConfig) -> LabTarget {
         let (mut chip, lia) = seed_chip(&cfg, bench.clone());
         chip.sys.set_romen(true);
-        LabTarget { cfg, bench, chip, lia, status: DspStatus::Reset, slice: 250_000, fast_forward: true, progress: None }
+        LabTarget { cfg, bench, chip, lia, status: DspStatus::Reset, slice: 250_000, fast_forward: true, progress: None, wait_notice: None, waiting_for: String::new() }
     }
 
     /// The chip's main-loop fast-forward (on by default); kept across reboots.
@@ -59,6 +73,12 @@ impl LabTarget {
     /// across reboots.
     pub fn set_progress(&mut self, f: impl FnMut(u64) + Send + 'static) {
         self.progress = Some(Box::new(f));
+    }
+
+    /// Calls `f` after every emulation slice the host spends waiting for words (see
+    /// [`Wait`]); kept across reboots.
+    pub fn set_wait_notice(&mut self, f: impl FnMut(&Wait<'_>) + Send + 'static) {
+        self.wait_notice = Some(Box::new(f));
     }
 
     pub fn chip(&self) -> &C40<SeedBoard> {
@@ -200,6 +220,7 @@ impl Target for LabTarget {
                 cycle: self.now(),
             });
         };
+        let since = self.now();
         loop {
             if host.available() >= n {
                 return RunStop::Ready;
@@ -214,6 +235,9 @@ impl Target for LabTarget {
             let stop = self.chip.run_until(deadline.min(now.saturating_add(self.slice.max(1))));
             if let Some(p) = self.progress.as_mut() {
                 p(self.chip.cycles());
+            }
+            if let Some(w) = self.wait_notice.as_mut() {
+                w(&Wait { what: &self.waiting_for, since, now: self.chip.cycles(), deadline });
             }
             if let Some(f) = self.chip.board().fault() {
                 self.status = DspStatus::Faulted(format!("board: {f} (PC 0x{:08X})", self.chip.cpu.pc));
@@ -243,5 +267,9 @@ impl Target for LabTarget {
 
     fn state(&self) -> DspState {
         DspState { status: self.status.clone(), pc: self.chip.cpu.pc, cycle: self.now() }
+    }
+
+    fn waiting_for(&mut self, what: &str) {
+        what.clone_into(&mut self.waiting_for);
     }
 }

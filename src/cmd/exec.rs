@@ -10,9 +10,10 @@ use c40emu::lab::observe;
 pub struct Args {
     /// The COFF executable.
     pub file: std::path::PathBuf,
-    /// Stop after N H1 cycles (40 ns each at 50 MHz CLKIN).
-    #[arg(long, value_name = "N")]
-    pub max_cycles: Option<u64>,
+    /// Stop after N H1 cycles (40 ns each at 50 MHz CLKIN). Default 250000000 (10 s
+    /// emulated), so a program that never halts ends; 0: no limit.
+    #[arg(long, value_name = "N", default_value_t = DEFAULT_MAX_CYCLES)]
+    pub max_cycles: u64,
     /// Print COUNT words at symbol SYM (with or without its leading underscore) after the
     /// run, as i (signed, default), u (unsigned), f (C40 float) or x (hex).
     #[arg(long, value_name = "SYM[:COUNT][:i|u|f|x]")]
@@ -25,11 +26,14 @@ pub struct Args {
     pub observe: super::trace_args::TraceArgs,
 }
 
+/// `exec`'s cycle limit when `--max-cycles` is not given: 10 s of emulated time.
+pub const DEFAULT_MAX_CYCLES: u64 = 250_000_000;
+
 pub fn run(a: Args) -> Result<(), super::Error> {
     let shown = a.file.display();
     let dumps = a.dump.iter().map(|s| s.parse::<DumpSpec>()).collect::<Result<Vec<_>, _>>()?;
     let bytes = c40_loader::input::read_input(&a.file).map_err(|e| format!("exec: {shown}: {e}"))?;
-    let opts = ExecOptions { max_cycles: a.max_cycles, fast_forward: !a.no_fast_forward, dumps };
+    let opts = ExecOptions { max_cycles: (a.max_cycles > 0).then_some(a.max_cycles), fast_forward: !a.no_fast_forward, dumps };
     let coff = c40_loader::coff::parse(&bytes).map_err(|e| format!("exec: {shown}: {e}"))?;
     let spec = a.observe.spec();
     observe::check(&spec).map_err(|e| format!("exec: {e}"))?;
@@ -54,6 +58,9 @@ pub fn run(a: Args) -> Result<(), super::Error> {
     observe::verdict(budget.as_ref(), &spec, &mut std::io::stdout())?;
     if r.finished() {
         Ok(())
+    } else if matches!(r.stop, c40_emulator::chip::Stop::Limit) {
+        let how = if a.max_cycles == DEFAULT_MAX_CYCLES { "the default --max-cycles, 10 s emulated" } else { "--max-cycles" };
+        Err(format!("exec: {shown}: {} ({how}; a larger --max-cycles N, or 0 for none, runs longer)", r.stop_message()).into())
     } else {
         Err(format!("exec: {shown}: {}", r.stop_message()).into())
     }

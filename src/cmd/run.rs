@@ -69,8 +69,8 @@ pub struct Args {
     /// samples were zero).
     #[arg(long, value_enum, requires = "input")]
     pub input_end: Option<InputEnd>,
-    /// Seed of the bench's random streams.
-    #[arg(long)]
+    /// Seed of the bench's random streams (0..=2^64-1).
+    #[arg(long, allow_negative_numbers = true)]
     pub seed: Option<u64>,
     /// A JSON object merged over the `--bench` preset: any field of the bench (structure and
     /// its modes, excitation and response points, `excitation.force_rms_n`, `.cutoff_hz`,
@@ -85,14 +85,19 @@ pub struct Args {
     /// The seed kernel's decimation counter (its `counter == 12` / `== 20` / `== 16`), with
     /// its `fs` set to 4000/N to match: the effective sampling rate of §5.4's Table 5.1
     /// (100, 200, 400 Hz: N = 40, 20, 10). Only for the embedded kernels.
-    #[arg(long, value_name = "N", conflicts_with = "file")]
+    ///
+    /// N is 1..=4000 (fs 4000 Hz down to 1 Hz); the run then lasts points × N / 4000 s of
+    /// emulated time (the default --seconds follows).
+    #[arg(long, value_name = "N", conflicts_with = "file", allow_negative_numbers = true)]
     pub decimate: Option<u32>,
     /// The system configuration file NetAPI reads (default: the seed's, App. B). The host
     /// programs open its processor CPU_A. `--board` is the same switch (the issue's name).
     #[arg(long, visible_alias = "board", value_name = "FILE")]
     pub netapi_cfg: Option<PathBuf>,
-    /// Emulated-time limit of each host read, seconds (default: NetAPI's 60 s).
-    #[arg(long, value_name = "S")]
+    /// Emulated-time limit of each host read, seconds, in (0, 1e6]. Default: the time the
+    /// kernel needs to store its record, plus a quarter and 5 s (16.25 s for the default run;
+    /// NetAPI's own default is 60 s).
+    #[arg(long, value_name = "S", allow_negative_numbers = true)]
     pub seconds: Option<f64>,
     /// Output directory.
     #[arg(long, default_value = "c40emu-out")]
@@ -100,8 +105,8 @@ pub struct Args {
     /// Patch an initialized global (its .cinit record) before the load.
     #[arg(long = "set", value_name = "SYMBOL=VALUE")]
     pub set: Vec<String>,
-    /// ADC calibration delay before the first sample, seconds (default 1).
-    #[arg(long, value_name = "S")]
+    /// ADC calibration delay before the first sample, seconds, in [0, 3600] (default 1).
+    #[arg(long, value_name = "S", allow_negative_numbers = true)]
     pub adc_lag: Option<f64>,
     /// What the DM delivers during the calibration delay: zero (frames and IIOF1 at the
     /// sample rate with 0 codes, so the ISR runs on flat data: §5.4.1's "flat region at
@@ -135,11 +140,13 @@ pub struct Args {
     #[arg(long)]
     pub json_wall_time: bool,
     /// The kernel's record length: points stored (and read by the host program) per array,
-    /// its BUF_SIZE (default 3000). Only for the embedded kernels.
-    #[arg(long, value_name = "N", conflicts_with_all = ["file", "record_s"])]
+    /// its BUF_SIZE (default 3000; 2..=10000: the six arrays share ERAM0's 64K words). Only
+    /// for the embedded kernels.
+    #[arg(long, value_name = "N", conflicts_with_all = ["file", "record_s"], allow_negative_numbers = true)]
     pub points: Option<u32>,
-    /// The record length in seconds of stored points: points = ⌈S · point rate⌉.
-    #[arg(long, value_name = "S", conflicts_with = "file")]
+    /// The record length in seconds of stored points: points = ⌈S · point rate⌉ (> 0, at
+    /// most 10000 points).
+    #[arg(long, value_name = "S", conflicts_with = "file", allow_negative_numbers = true)]
     pub record_s: Option<f64>,
     /// Read the run description from FILE.json (what --dump-config writes); switches given
     /// too override its fields (--set and --bench-set add to its lists).
@@ -225,6 +232,7 @@ pub fn run(a: Args) -> Result<(), super::Error> {
         return dump(&d, p);
     }
     let prep = lab::prepare(&d).map_err(|e| format!("run: {e}"))?;
+    lab::checks::probe_dir("--out", &a.out).map_err(|e| format!("run: {e}"))?;
     let bar = progress_bar(&a, &prep);
     let progress = bar.as_ref().map(|b| {
         let b = b.clone();
@@ -239,21 +247,46 @@ pub fn run(a: Args) -> Result<(), super::Error> {
     let sinks = lab::observe::open_trace_sinks(&d.observe.trace, &prep.coff).map_err(|e| format!("run: {e}"))?;
     let stdout = std::io::stdout();
     let mut console = stdout.lock();
-    let hooks = lab::Hooks { progress, console: Some(&mut console), trace_sinks: sinks };
+    let waiting = Some(wait_notice(&prep, bar.clone()));
+    let hooks = lab::Hooks { progress, console: Some(&mut console), trace_sinks: sinks, waiting };
     let out = prep.run(hooks);
     if let Some(b) = &bar {
         b.finish_and_clear();
     }
     drop(console);
     let out = out.map_err(|e| format!("run: {e}"))?;
-    if let Some(r) = &out.budget {
-        lab::observe::write_budget_reports(r, &d.observe.budget_report).map_err(|e| format!("run: {e}"))?;
-    }
     let wopts = lab::WriteOptions { plots: !a.no_plots, json_wall_time: a.json_wall_time };
     let mut out = out;
     out.wall_s = wall.elapsed().as_secs_f64();
-    let written = out.write_files(&a.out, &wopts).map_err(|e| format!("run: {e}"))?;
+    // All of --out or none of it; the budget reports after it (each atomic), so a run that
+    // fails writing leaves no half of its outputs.
+    let written = lab::checks::write_staged(&a.out, |dir| out.write_files(dir, &wopts)).map_err(|e| format!("run: {e}"))?;
+    if let Some(r) = &out.budget {
+        lab::observe::write_budget_reports(r, &d.observe.budget_report).map_err(|e| format!("run: {e}"))?;
+    }
     report(&prep, &out, &written, wall)
+}
+
+/// The line a late answer gets on stderr: once the host has waited longer than the kernel
+/// needs for its record (plus 1 s), then every 10 emulated seconds, what it waits for and
+/// when it gives up — a kernel that never answers is not waited for in silence.
+fn wait_notice(prep: &Prepared, bar: Option<indicatif::ProgressBar>) -> Box<dyn FnMut(&str, f64, f64) + Send> {
+    let first = prep.record_s + 1.0;
+    let mut next = first;
+    Box::new(move |what: &str, waited: f64, limit: f64| {
+        if waited < next {
+            return;
+        }
+        next = waited + 10.0;
+        let line = format!(
+            "run: still waiting for {what}: {waited:.1} s of emulated time so far (the kernel should have answered after {:.1} s); the host gives up at {limit:.1} s (--seconds)",
+            first - 1.0
+        );
+        match &bar {
+            Some(b) => b.suspend(|| eprintln!("{line}")),
+            None => eprintln!("{line}"),
+        }
+    })
 }
 
 /// `--dump-config FILE`: the description as JSON (`-`: stdout).

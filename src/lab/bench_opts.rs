@@ -20,9 +20,16 @@ pub fn configure_bench(mut bench: BenchConfig, patch: Option<&BenchPatch>, sets:
     let mut v = serde_json::to_value(&bench).map_err(|e| format!("bench: {e}"))?;
     match patch {
         Some(BenchPatch::File(p)) => {
-            let text = std::fs::read_to_string(p).map_err(|e| format!("--bench-config {}: {e}", p.display()))?;
-            let patch: Value = serde_json::from_str(&text)
+            let bytes = c40_loader::input::read_limited(p, MAX_BENCH_JSON_BYTES).map_err(|e| format!("--bench-config {}: {e}", p.display()))?;
+            let patch: Value = serde_json::from_slice(&bytes)
                 .map_err(|e| format!("--bench-config {}:{}:{}: {e}", p.display(), e.line(), e.column()))?;
+            if !patch.is_object() {
+                return Err(format!(
+                    "--bench-config {}: must be a JSON object (a partial bench, e.g. {{\"excitation\": {{\"cutoff_hz\": 20}}}}), not {}",
+                    p.display(),
+                    kind(&patch)
+                ));
+            }
             merge(&mut v, &patch, "").map_err(|e| format!("--bench-config {}: {e}", p.display()))?;
         }
         Some(BenchPatch::Inline(m)) => {
@@ -62,9 +69,36 @@ fn merge(base: &mut Value, patch: &Value, at: &str) -> Result<(), String> {
             Ok(())
         }
         (b, p) => {
+            same_kind(b, p, at)?;
             *b = p.clone();
             Ok(())
         }
+    }
+}
+
+/// Largest `--bench-config` file: a bench is a few hundred bytes; 4 MiB leaves room for
+/// comments-free hand-written mode lists and still bounds what is read.
+pub const MAX_BENCH_JSON_BYTES: u64 = 4 << 20;
+
+/// A value may replace one of its own kind (a number a number, an object an object…), or
+/// stand where the preset has `null` (an unset option), or be `null` (unset it). Otherwise
+/// serde would take e.g. `[]` for a struct (all defaults) and the typo would run silently.
+fn same_kind(base: &Value, patch: &Value, at: &str) -> Result<(), String> {
+    if base.is_null() || patch.is_null() || std::mem::discriminant(base) == std::mem::discriminant(patch) {
+        return Ok(());
+    }
+    let key = if at.is_empty() { "the bench".to_string() } else { format!("`{at}`") };
+    Err(format!("{key} is {} here, not {}", kind(base), kind(patch)))
+}
+
+fn kind(v: &Value) -> &'static str {
+    match v {
+        Value::Null => "null",
+        Value::Bool(_) => "true/false",
+        Value::Number(_) => "a number",
+        Value::String(_) => "a string",
+        Value::Array(_) => "a list",
+        Value::Object(_) => "an object",
     }
 }
 
@@ -101,6 +135,7 @@ fn set_path(v: &mut Value, spec: &str) -> Result<(), String> {
             _ => return Err(format!("`{}` is not an object or a list", parts[..i].join("."))),
         };
     }
+    same_kind(cur, &value, path)?;
     *cur = value;
     Ok(())
 }

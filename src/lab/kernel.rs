@@ -75,11 +75,18 @@ pub fn kernel_source(s: &Seed, decimate: Option<u32>, points: Option<u32>) -> Re
     Ok(src)
 }
 
+/// Largest `--points`: six float arrays of 10000 words fit the 64K words of ERAM0 that
+/// the seed's .cmd files give .bss (10909 would be the last to link for C40SDOF.C).
+pub const MAX_POINTS: u32 = 10_000;
+
+/// Largest `--decimate`: the counter's 4000 makes fs = 1 Hz at the 4 kHz DM rate.
+pub const MAX_DECIMATE: u32 = 4000;
+
 /// `--points N` on a seed kernel's C text: its `#define BUF_SIZE 3000` becomes N (the
 /// arrays, the stores and the sends all use it; the line numbers stay).
 pub fn buf_size(src: &str, file: &str, n: u32) -> Result<String, String> {
-    if !(2..=100_000).contains(&n) {
-        return Err(format!("--points {n}: must be 2..=100000"));
+    if !(2..=MAX_POINTS).contains(&n) {
+        return Err(format!("--points {n}: must be 2..={MAX_POINTS} (the kernel's six arrays of N words share ERAM0's 64K words with its other data)"));
     }
     let pat = "#define BUF_SIZE ";
     let hits: Vec<usize> = src.match_indices(pat).map(|(i, _)| i).collect();
@@ -97,8 +104,8 @@ pub fn buf_size(src: &str, file: &str, n: u32) -> Result<String, String> {
 /// 100, 200 and 400 Hz: N = 40, 20, 10). Line numbers are unchanged, so traces still point
 /// at the printed lines.
 pub fn decimate(src: &str, file: &str, n: u32, adc_rate_hz: f64) -> Result<String, String> {
-    if !(1..=4000).contains(&n) {
-        return Err(format!("--decimate {n}: must be 1..=4000"));
+    if !(1..=MAX_DECIMATE).contains(&n) {
+        return Err(format!("--decimate {n}: must be 1..={MAX_DECIMATE} (fs = {adc_rate_hz}/N: {adc_rate_hz} Hz down to {} Hz)", adc_rate_hz / f64::from(MAX_DECIMATE)));
     }
     let one = |pat: &str| -> Result<usize, String> {
         let hits: Vec<usize> = src.match_indices(pat).map(|(i, _)| i).collect();

@@ -20,6 +20,7 @@
 //! an outcome depends on its description alone.
 
 pub mod bench_opts;
+pub mod checks;
 pub mod desc;
 pub mod figures;
 pub mod kernel;
@@ -38,7 +39,7 @@ use c40_traces::{BudgetReport, Sink};
 
 pub use desc::{InputEnd, InputSpec, LagFrames, Load, ObserveSpec, RunDescription, SetValue, Symbols, Unmapped};
 pub use figures::{Figures, Status};
-pub use prepare::{prepare, prepare_with, KernelCache, Prepared};
+pub use prepare::{default_read_timeout, prepare, prepare_with, KernelCache, Prepared, MAX_ADC_LAG_S, MAX_SECONDS};
 
 /// H1 cycles per second (50 MHz CLKIN / 2).
 pub const H1_HZ: f64 = 25.0e6;
@@ -53,6 +54,9 @@ pub struct Hooks<'a> {
     pub console: Option<&'a mut dyn Write>,
     /// Sinks for the description's `observe.trace` files ([`observe::open_trace_sinks`]).
     pub trace_sinks: Vec<Box<dyn Sink>>,
+    /// Called after every slice the host program spends waiting for the DSP: what it
+    /// waits for, and the emulated seconds waited so far and until it gives up.
+    pub waiting: Option<Box<dyn FnMut(&str, f64, f64) + Send>>,
 }
 
 /// Everything a run produced.
@@ -95,11 +99,14 @@ impl Prepared {
     /// read that failed or timed out, a recording that ran out), named.
     pub fn run(&self, hooks: Hooks<'_>) -> Result<Outcome, String> {
         let wall = Instant::now();
-        let Hooks { progress, console, trace_sinks } = hooks;
+        let Hooks { progress, console, trace_sinks, waiting } = hooks;
         let mut target = LabTarget::new(self.lab.clone(), self.bench.clone());
         target.set_fast_forward(self.desc.fast_forward);
         if let Some(p) = progress {
             target.set_progress(p);
+        }
+        if let Some(mut w) = waiting {
+            target.set_wait_notice(move |x| w(x.what, (x.now - x.since) as f64 / H1_HZ, (x.deadline - x.since) as f64 / H1_HZ));
         }
         let source = self.source.as_ref().map(|(s, f)| (s.as_str(), f.as_str()));
         let (trace, observers) = observe::build(&self.desc.observe, &self.coff, source, trace_sinks)?;
@@ -110,9 +117,7 @@ impl Prepared {
             None => NetApi::with_seed_config(target),
             Some(cfg) => NetApi::new(cfg.clone(), target),
         };
-        if let Some(s) = self.desc.seconds {
-            api.set_read_timeout_s(s);
-        }
+        api.set_read_timeout_s(self.read_timeout_s);
         api.set_load_mode(match self.desc.load {
             Load::CommBoot => c40_loader::netapi::LoadMode::CommBoot,
             Load::Direct => c40_loader::netapi::LoadMode::Direct,

@@ -13,7 +13,7 @@ use c40_peripherals::lab_board::{set_record_adc, LabConfig};
 use c40_peripherals::warnings::UnmappedPolicy;
 
 use super::desc::{InputEnd, LagFrames, RunDescription, Unmapped};
-use super::{bench_opts, kernel, observe};
+use super::{bench_opts, checks, kernel, observe};
 
 /// A checked description with its kernel built: ready to run (any number of times; each
 /// run starts from the same state).
@@ -43,6 +43,25 @@ pub struct Prepared {
     /// gives no calibration frames; 0 with them).
     pub silent_lag_s: f64,
     pub(crate) netapi_cfg: Option<NetConfig>,
+    /// Emulated seconds until the kernel has stored its record (the calibration delay when
+    /// it is silent, plus points × samples per point / DM rate): when the host's first read
+    /// can expect its answer.
+    pub record_s: f64,
+    /// Emulated-time limit of each host read: `--seconds`, else [`default_read_timeout`].
+    pub read_timeout_s: f64,
+}
+
+/// Largest `--seconds`: about 11.6 emulated days.
+pub const MAX_SECONDS: f64 = 1e6;
+
+/// Largest `--adc-lag`: an hour of calibration delay.
+pub const MAX_ADC_LAG_S: f64 = 3600.0;
+
+/// The host's read limit when `--seconds` is not given: the record's time with a quarter
+/// and 5 s to spare (the default run: 9 s → 16.25 s). A kernel that never answers is then
+/// given up on soon after it should have answered, not after NetAPI's 60 s.
+pub fn default_read_timeout(record_s: f64) -> f64 {
+    record_s * 1.25 + 5.0
 }
 
 fn bench_of(name: &str) -> Result<BenchConfig, String> {
@@ -71,8 +90,10 @@ fn points_of(d: &RunDescription, axis: &TimeAxis) -> Result<Option<u32>, String>
         (p, None) => Ok(p),
         (None, Some(s)) => {
             let n = (s * axis.point_rate_hz()).ceil();
-            if !(s.is_finite() && s > 0.0 && n <= 100_000.0) {
-                return Err(format!("--record-s {s}: must be > 0 s and give at most 100000 points"));
+            let max_s = f64::from(kernel::MAX_POINTS) / axis.point_rate_hz();
+            checks::float_in("--record-s", Some(s), 0.0, max_s, true, &format!(" s (at most {} points at {:.2} points/s)", kernel::MAX_POINTS, axis.point_rate_hz()))?;
+            if n > f64::from(kernel::MAX_POINTS) {
+                return Err(format!("--record-s {s}: gives {n} points, more than {}", kernel::MAX_POINTS));
             }
             Ok(Some((n as u32).max(2)))
         }
@@ -165,6 +186,9 @@ pub fn prepare_with(d: &RunDescription, cache: &KernelCache) -> Result<Prepared,
         bench.seed = s;
     }
     let mut bench = bench_opts::configure_bench(bench, d.bench_config.as_ref(), &d.bench_set)?;
+    if d.input.is_none() {
+        bench.validate(axis.adc_rate_hz).map_err(|e| format!("bench `{}`: {e}", d.bench))?;
+    }
     let bench_facts = match &d.input {
         Some(_) => None,
         None => Some(bench_opts::bench_facts(&bench, &d.bench, axis.point_rate_hz())?),
@@ -180,11 +204,24 @@ pub fn prepare_with(d: &RunDescription, cache: &KernelCache) -> Result<Prepared,
             InputEnd::Error => EndOfRecording::Error,
             InputEnd::Zero => EndOfRecording::HoldZero,
         };
-        input_frames = Some(RecordingSource::check(&rec).map_err(|e| format!("--input {e}"))? as usize);
+        // A seed kernel's DM rate is known now: check the file's rate against it too. (A
+        // FILE kernel programs its own rate; the DM checks that when it starts.)
+        let frames = match d.file {
+            None => RecordingSource::check_at(&rec, axis.adc_rate_hz),
+            Some(_) => RecordingSource::check(&rec),
+        };
+        input_frames = Some(frames.map_err(|e| format!("--input {e}"))? as usize);
         bench.input = Some(rec);
     }
     if let Some(f) = &d.record_adc {
         set_record_adc(&mut bench, f).map_err(|e| e.to_string())?;
+        checks::probe_file("--record-adc", f)?;
+    }
+    for p in &d.observe.budget_report {
+        checks::probe_file("--budget-report", p)?;
+    }
+    for p in &d.observe.trace {
+        checks::probe_file("--trace", p)?;
     }
     let (lab, silent_lag_s) = lab_config(d)?;
     observe::check(&d.observe)?;
@@ -196,15 +233,31 @@ pub fn prepare_with(d: &RunDescription, cache: &KernelCache) -> Result<Prepared,
     let netapi_cfg = match &d.netapi_cfg {
         None => None,
         Some(p) => {
-            let text = std::fs::read(p).map_err(|e| format!("--netapi-cfg {}: {e}", p.display()))?;
-            Some(c40_loader::netapi::cfg::parse_bytes(&text, &p.display().to_string()).map_err(|e| format!("--netapi-cfg {e}"))?)
+            let text = c40_loader::input::read_input(p).map_err(|e| format!("--netapi-cfg {}: {e}", p.display()))?;
+            let cfg = c40_loader::netapi::cfg::parse_bytes(&text, &p.display().to_string()).map_err(|e| format!("--netapi-cfg {e}"))?;
+            c40_loader::netapi::emulated::check(&cfg).map_err(|e| format!("--netapi-cfg {e}"))?;
+            Some(cfg)
         }
     };
-    if let Some(s) = d.seconds {
-        if !(s.is_finite() && s > 0.0) {
-            return Err(format!("--seconds {s}: must be a positive number of seconds"));
+    checks::float_in("--seconds", d.seconds, 0.0, MAX_SECONDS, true, " s of emulated time")?;
+    let points_n = points.unwrap_or(program.spec().buf_size as u32);
+    let record_s = silent_lag_s + f64::from(points_n) * f64::from(axis.samples_per_point) / axis.adc_rate_hz;
+    let read_timeout_s = match d.seconds {
+        Some(s) => {
+            if d.file.is_none() && s < record_s {
+                return Err(format!(
+                    "--seconds {s}: the {} kernel needs {record_s:.1} s of emulated time to store its {points_n} points ({} DM samples each at {} Hz{}), so its host program's first read would time out; give at least --seconds {}",
+                    d.kernel.as_deref().unwrap_or("sdof"),
+                    axis.samples_per_point,
+                    axis.adc_rate_hz,
+                    if silent_lag_s > 0.0 { format!(", after the {silent_lag_s} s calibration delay") } else { String::new() },
+                    (record_s * 1.25 + 5.0).ceil()
+                ));
+            }
+            s
         }
-    }
+        None => default_read_timeout(record_s),
+    };
     Ok(Prepared {
         desc: d.clone(),
         coff: k.coff,
@@ -216,8 +269,10 @@ pub fn prepare_with(d: &RunDescription, cache: &KernelCache) -> Result<Prepared,
         bench,
         bench_facts,
         axis,
-        points: points.unwrap_or(program.spec().buf_size as u32),
+        points: points_n,
         input_frames,
+        record_s,
+        read_timeout_s,
         lab,
         silent_lag_s,
         netapi_cfg,
@@ -235,6 +290,7 @@ fn lab_config(d: &RunDescription) -> Result<(LabConfig, f64), String> {
     cfg.dm.calibration_frames = d.adc_lag_frames == LagFrames::Zero;
     // With zero frames the kernel stores points from the start: no silent lag to wait for.
     let silent_lag = if cfg.dm.calibration_frames { 0.0 } else { d.adc_lag.unwrap_or(1.0) };
+    checks::float_in("--adc-lag", d.adc_lag, 0.0, MAX_ADC_LAG_S, false, " s")?;
     if let Some(l) = d.adc_lag {
         cfg.dm = cfg.dm.with_lag_seconds(l).map_err(|e| format!("--adc-lag: {e}"))?;
     }

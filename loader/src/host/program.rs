@@ -458,6 +458,7 @@ pub fn run_program<T: Target>(
     let mut arrays = vec![vec![0f32; opts.buf_size.unwrap_or(spec.buf_size)]; 6]; // calloc
     let mut read_failures = Vec::new();
     for (k, a) in spec.arrays.iter().enumerate() {
+        api.set_read_context(format!("{} ({})", a.host, a.dsp));
         let mut num = [0u32; 1];
         let r = api.read_lia_words_32(&handle, &mut num);
         counts[k] = num[0];

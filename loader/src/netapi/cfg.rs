@@ -185,8 +185,12 @@ impl Module {
 pub struct Processor {
     pub name: String,
     pub processor_type: String,
+    /// Where the `Processor_Type:` value stands.
+    pub processor_type_pos: Pos,
     /// `Clock_Speed:` in MHz: the CLKIN frequency (the seed's "50 MHz C40").
     pub clock_speed_mhz: u32,
+    /// Where the `Clock_Speed:` value stands.
+    pub clock_speed_pos: Pos,
     /// The `Memory_Map` pages in file order (empty without a `Memory_Map` block).
     pub memory_map: Vec<Page>,
     pub pos: Pos,
@@ -779,7 +783,9 @@ impl<'a> Parser<'a> {
         let (name, _) = self.word("a processor name after `Processor`")?;
         self.expect(Tok::LBrace, "`{` after the processor name")?;
         let mut processor_type = None;
+        let mut processor_type_pos = pos;
         let mut clock = None;
+        let mut clock_speed_pos = pos;
         let mut map: Option<Vec<Page>> = None;
         loop {
             match self.entry()? {
@@ -790,6 +796,7 @@ impl<'a> Parser<'a> {
                     let (v, vp) = self.word("a processor type")?;
                     self.trailing_label(vp.line);
                     processor_type = Some(v);
+                    processor_type_pos = vp;
                 }
                 Entry::Key(k, kp) if k.eq_ignore_ascii_case("Clock_Speed") => {
                     self.once(&clock, "Clock_Speed", kp)?;
@@ -799,6 +806,7 @@ impl<'a> Parser<'a> {
                     }
                     self.trailing_label(vp.line);
                     clock = Some(v);
+                    clock_speed_pos = vp;
                 }
                 Entry::Keyword(k, kp) if k.eq_ignore_ascii_case("Memory_Map") => {
                     self.once(&map, "Memory_Map", kp)?;
@@ -823,7 +831,9 @@ impl<'a> Parser<'a> {
         Ok(Processor {
             name,
             processor_type,
+            processor_type_pos,
             clock_speed_mhz,
+            clock_speed_pos,
             memory_map: map.unwrap_or_default(),
             pos,
         })

@@ -31,6 +31,7 @@
 
 pub mod boot;
 pub mod cfg;
+pub mod emulated;
 pub mod mock;
 pub mod modules;
 pub mod rc;
@@ -208,6 +209,8 @@ pub struct NetApi<T: Target> {
     read_timeout_s: f64,
     load_mode: LoadMode,
     calls: Vec<Call>,
+    /// What the host program reads next (`w (TempW)`), for [`Target::waiting_for`].
+    read_context: String,
 }
 
 impl<T: Target> NetApi<T> {
@@ -230,6 +233,7 @@ impl<T: Target> NetApi<T> {
             read_timeout_s: DEFAULT_READ_TIMEOUT_S,
             load_mode: LoadMode::default(),
             calls: Vec::new(),
+            read_context: String::new(),
         }
     }
 
@@ -621,6 +625,7 @@ impl<T: Target> NetApi<T> {
     /// deadline passed), RC_DSP_ERROR (the DSP can send nothing more, or no program was
     /// loaded), RC_INVALID_PROCESSOR_ID.
     pub fn read_lia_words_32(&mut self, id: &ProcId, data: &mut [u32]) -> Result<(), NetError> {
+        self.announce("Read_LIA_Words_32", id, data.len());
         let r = self.read_inner(id, data);
         self.log("Read_LIA_Words_32", r)
     }
@@ -630,6 +635,7 @@ impl<T: Target> NetApi<T> {
     /// ([`c4x_to_ieee`]).
     pub fn read_lia_floats_32(&mut self, id: &ProcId, data: &mut [f32]) -> Result<(), NetError> {
         let mut words = vec![0u32; data.len()];
+        self.announce("Read_LIA_Floats_32", id, data.len());
         let r = self.read_inner(id, &mut words);
         let n = match &r {
             Ok(()) => words.len(),
@@ -639,6 +645,19 @@ impl<T: Target> NetApi<T> {
             *d = c4x_to_ieee(w);
         }
         self.log("Read_LIA_Floats_32", r)
+    }
+
+    /// Names what the next reads are for (`w (TempW)`): the progress display of a target
+    /// that waits says so ([`Target::waiting_for`]).
+    pub fn set_read_context(&mut self, what: impl Into<String>) {
+        self.read_context = what.into();
+    }
+
+    fn announce(&mut self, function: &str, id: &ProcId, n: usize) {
+        let port = self.handle(id).map(|h| h.port).unwrap_or(0);
+        let of = if self.read_context.is_empty() { String::new() } else { format!(" of {}", self.read_context) };
+        let s = if n == 1 { "" } else { "s" };
+        self.target.waiting_for(&format!("{function}{of}: {n} word{s} on comm port {port}"));
     }
 
     fn read_inner(&mut self, id: &ProcId, data: &mut [u32]) -> Result<(), NetError> {

@@ -184,9 +184,16 @@ pub trait Target {
 
     /// The DSP's state now.
     fn state(&self) -> DspState;
+
+    /// What the host is about to wait for in [`Target::run_until_words`] (`Read_LIA_Words_32
+    /// of w (TempW): 1 word on comm port 1`), for a progress display. Default: ignored.
+    fn waiting_for(&mut self, _what: &str) {}
 }
 
 impl<T: Target + ?Sized> Target for &mut T {
+    fn waiting_for(&mut self, what: &str) {
+        (**self).waiting_for(what)
+    }
     fn reboot(&mut self) -> Result<(), TargetError> {
         (**self).reboot()
     }

@@ -26,6 +26,7 @@
 
 pub mod discretize;
 pub mod excitation;
+pub mod limits;
 pub mod recording;
 pub mod sensors;
 pub mod structure;
@@ -57,7 +58,7 @@ pub enum BenchError {
     },
     #[error("{}: {msg}", path.display())]
     Wav { path: PathBuf, msg: String },
-    #[error("{}: {source}", path.display())]
+    #[error("{}: {}", path.display(), io_sentence(source))]
     Io {
         path: PathBuf,
         source: std::io::Error,
@@ -71,6 +72,21 @@ pub enum BenchError {
     Rewind { k: u64, last: u64 },
     #[error("bench numerics: {0}")]
     Numeric(String),
+}
+
+/// An I/O error as a sentence, without the `(os error N)` tail.
+fn io_sentence(e: &std::io::Error) -> String {
+    use std::io::ErrorKind as K;
+    match e.kind() {
+        K::NotFound => "no such file".into(),
+        K::PermissionDenied => "permission denied".into(),
+        K::IsADirectory => "is a directory, not a file".into(),
+        K::UnexpectedEof => "the file ends early (truncated?)".into(),
+        _ => {
+            let s = e.to_string();
+            s.find(" (os error").map_or(s.clone(), |i| s[..i].to_string())
+        }
+    }
 }
 
 /// What the DM's two analog inputs see, one sample at a time.
@@ -193,6 +209,16 @@ impl BenchConfig {
         self.structure.modal_parameters(q, p)
     }
 
+    /// Checks every field against its range ([`limits`]) for DM rate `fs`, and builds the
+    /// simulation once (its numerics can fail too): what a run does before it starts.
+    pub fn validate(&self, fs: f64) -> Result<(), BenchError> {
+        limits::check(self, fs)?;
+        if self.input.is_none() {
+            Bench::new(self, fs)?;
+        }
+        Ok(())
+    }
+
     /// Opens what the DM inputs see at DM rate `fs`: the recording if `input` is set, the
     /// simulation otherwise.
     pub fn open(&self, fs: f64) -> Result<Box<dyn AnalogInput>, BenchError> {
@@ -260,6 +286,7 @@ pub struct Bench {
 impl Bench {
     /// Builds the simulation for DM rate `fs` (Hz). `cfg.input` is ignored.
     pub fn new(cfg: &BenchConfig, fs: f64) -> Result<Bench, BenchError> {
+        limits::check(cfg, fs)?;
         if !(fs.is_finite() && fs > 0.0) {
             return Err(BenchError::Config(format!(
                 "DM sample rate {fs} Hz must be > 0"

@@ -150,6 +150,25 @@ fn csv_err(path: &Path, line: u64, msg: impl Into<String>) -> BenchError {
     }
 }
 
+/// A `hound` error as a sentence a user can act on (hound's own texts are terse:
+/// "Failed to read enough bytes.", "no RIFF tag found").
+fn hound_sentence(e: &hound::Error) -> String {
+    match e {
+        hound::Error::IoError(io) if io.kind() == std::io::ErrorKind::UnexpectedEof => {
+            "the file ends before its header or data chunk is complete (truncated?)".into()
+        }
+        hound::Error::IoError(io) => {
+            let s = io.to_string();
+            s.find(" (os error").map_or(s.clone(), |i| s[..i].to_string())
+        }
+        hound::Error::FormatError(m) => format!("the file is not a valid WAV file ({})", m.trim_end_matches('.')),
+        hound::Error::TooWide => "its samples are wider than 16 bits".into(),
+        hound::Error::UnfinishedSample => "its data chunk ends inside a sample".into(),
+        hound::Error::Unsupported => "it uses a WAV feature this reader does not support (compressed or extensible format)".into(),
+        hound::Error::InvalidSampleFormat => "its sample format does not match its header".into(),
+    }
+}
+
 fn wav_err(path: &Path, msg: impl Into<String>) -> BenchError {
     BenchError::Wav {
         path: path.to_path_buf(),
@@ -221,11 +240,11 @@ impl RecordingSource {
         let (frames, file_rate) = match rec.resolved_format()? {
             RecordingFormat::Wav => {
                 let reader = hound::WavReader::open(&path).map_err(|e| match e {
-                    hound::Error::IoError(io) => BenchError::Io {
+                    hound::Error::IoError(io) if io.kind() != std::io::ErrorKind::UnexpectedEof => BenchError::Io {
                         path: path.clone(),
                         source: io,
                     },
-                    other => wav_err(&path, format!("not a readable WAV file: {other}")),
+                    other => wav_err(&path, format!("not a readable WAV file: {}", hound_sentence(&other))),
                 })?;
                 let spec = reader.spec();
                 if spec.channels != 2 {
@@ -344,7 +363,13 @@ impl RecordingSource {
     pub fn check(rec: &InputRecording) -> Result<u64, BenchError> {
         let mut r = rec.clone();
         r.allow_rate_mismatch = true;
-        let mut src = RecordingSource::open(&r, 4000.0)?;
+        Self::check_at(&r, 4000.0)
+    }
+
+    /// [`check`](Self::check) at DM rate `fs`, the rate checked too (the WAV header's, a
+    /// volts CSV's `t` column) unless `rec.allow_rate_mismatch`.
+    pub fn check_at(rec: &InputRecording, fs: f64) -> Result<u64, BenchError> {
+        let mut src = RecordingSource::open(rec, fs)?;
         let mut n = 0u64;
         while src.frame()?.is_some() {
             n += 1;
@@ -388,7 +413,8 @@ impl RecordingSource {
                                 &self.path,
                                 format!(
                                     "truncated or unreadable data at frame {frame} (the header \
-                                     promises {promised_frames} frames): {e}"
+                                     promises {promised_frames} frames): {}",
+                                    hound_sentence(&e)
                                 ),
                             ));
                         }
