@@ -53,7 +53,9 @@ fn dumps_symbols_and_cycles() {
     // same cycle count with the fast-forward off
     let (code, out2, _) = c40emu(&d, &["exec", "sum.out", "--no-fast-forward", "--dump", "result"]);
     assert_eq!(code, Some(0));
-    assert_eq!(out2.lines().last(), out.lines().last());
+    // (the cycles line: the last one, `speed:`, has the wall time)
+    let cycles = |o: &str| o.lines().find(|l| l.starts_with("cycles: ")).map(str::to_string);
+    assert_eq!(cycles(&out2), cycles(&out));
 }
 
 #[test]

@@ -268,12 +268,19 @@ fn sweep_errors_are_one_clear_message_and_a_failed_run_is_a_fault_row() {
         assert_eq!(se.trim().lines().count(), 1, "{a:?}: one message:\n{se}");
         assert!(!se.contains("panicked"), "{se}");
     }
-    // A host read that times out (0.05 s emulated for 100 points at 333 Hz) fails its run:
-    // a `fault` row with the reason, and the sweep goes on.
-    let so = ok(&d, &["sweep", "ok.toml", "--axis", "seconds=0.05,60", "--no-progress", "--out", "f"]);
-    assert!(so.contains("ok 2") && so.contains("fault 2"), "{so}");
+    // A run that fails while it runs (a 50-frame recording that ends with `input.end =
+    // "error"` while the kernel still reads) is a `fault` row with the reason, and the sweep
+    // goes on. (A --seconds too short for the record is refused before any point runs.)
+    let csv: String = (0..50).map(|k| format!("{},0.1,0.1\n", k as f64 / 4000.0)).collect();
+    std::fs::write(d.join("short.csv"), format!("t,ch0_volts,ch1_volts\n{csv}")).unwrap();
+    std::fs::write(d.join("short.toml"), "[base]\npoints = 100\nadc_lag = 0.1\ninput = { file = \"short.csv\" }\n[axes]\n\"input.end\" = [\"error\", \"zero\"]\n").unwrap();
+    let so = ok(&d, &["sweep", "short.toml", "--no-progress", "--out", "f"]);
+    assert!(so.contains("ok 1") && so.contains("fault 1"), "{so}");
     let rows = csv_rows(&d.join("f/sweep.csv"));
-    assert_eq!(rows[1][3], "fault", "{:?}", rows[1]);
+    assert_eq!(rows[1][2], "fault", "{:?}", rows[1]);
     let text = std::fs::read_to_string(d.join("f/sweep.csv")).unwrap();
-    assert!(text.lines().nth(1).unwrap().contains("Read_LIA"), "{text}");
+    assert!(text.lines().nth(1).unwrap().contains("the recording ends after 50 samples"), "{text}");
+    let (code, _, se) = c40emu(&d, &["sweep", "ok.toml", "--axis", "seconds=0.05,60", "--no-progress", "--out", "g"]);
+    assert_ne!(code, Some(0));
+    assert!(se.contains("--seconds 0.05: the sdof kernel needs 0.3 s"), "{se}");
 }

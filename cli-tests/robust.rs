@@ -77,7 +77,9 @@ pub fn capped(cwd: &Path, args: &[&str], stdin: Option<&[u8]>) -> Outcome {
 /// The outcome is a clean success or a clean error message.
 fn clean(o: &Outcome, what: &str) {
     assert!(o.signal.is_none() && o.elapsed < TIME_CAP, "{what}: killed or aborted (signal {:?}, {:?}): {}", o.signal, o.elapsed, o.stderr);
-    assert!(matches!(o.code, Some(0) | Some(1)), "{what}: exit {:?}: {}", o.code, o.stderr);
+    // 2: clap's own refusal of a switch value (`--seed=-1`), a message of its own.
+    let clap = o.code == Some(2) && o.stderr.starts_with("error:");
+    assert!(matches!(o.code, Some(0) | Some(1)) || clap, "{what}: exit {:?}: {}", o.code, o.stderr);
     assert!(!o.stderr.contains("panicked"), "{what}: {}", o.stderr);
     if o.code == Some(1) {
         assert!(o.stderr.contains("c40emu:") || o.stderr.contains(": error:"), "{what}: no message: {}", o.stderr);
@@ -224,6 +226,181 @@ fn defect10_objdump_lists_library_members() {
     assert!(o.stderr.contains("cut.lib"), "{}", o.stderr);
 }
 
+// --------------------------------------------------------------------- the run side
+
+/// `run ARGS… --no-plots` in `d` under the caps.
+fn run(d: &Path, args: &[&str]) -> Outcome {
+    let mut a = vec!["run", "--no-plots", "--no-progress"];
+    a.extend_from_slice(args);
+    capped(d, &a, None)
+}
+
+/// Rejected before the run started: an error naming `msg`, quickly, and the host program
+/// never began (its first console line is "Rebooting"/"Loading").
+fn rejected_up_front(o: &Outcome, msg: &str, what: &str) {
+    rejected(o, msg, what);
+    assert!(!o.stdout.contains("Loading program") && !o.stdout.contains("Rebooting"), "{what}: the run started: {}", o.stdout);
+    assert!(!o.stderr.contains("RC_"), "{what}: a NetAPI error chain: {}", o.stderr);
+    assert!(o.elapsed < Duration::from_secs(10), "{what}: {:?}", o.elapsed);
+}
+
+/// A 2-channel 16-bit PCM WAV of `frames` zero frames at `rate` Hz (the header by hand:
+/// RIFF/WAVE, a 16-byte `fmt ` chunk, `data`).
+fn wav(rate: u32, frames: u32) -> Vec<u8> {
+    let data = frames * 4;
+    let mut v = Vec::new();
+    v.extend_from_slice(b"RIFF");
+    v.extend_from_slice(&(36 + data).to_le_bytes());
+    v.extend_from_slice(b"WAVEfmt ");
+    v.extend_from_slice(&16u32.to_le_bytes());
+    v.extend_from_slice(&1u16.to_le_bytes());
+    v.extend_from_slice(&2u16.to_le_bytes());
+    v.extend_from_slice(&rate.to_le_bytes());
+    v.extend_from_slice(&(rate * 4).to_le_bytes());
+    v.extend_from_slice(&4u16.to_le_bytes());
+    v.extend_from_slice(&16u16.to_le_bytes());
+    v.extend_from_slice(b"data");
+    v.extend_from_slice(&data.to_le_bytes());
+    v.resize(v.len() + data as usize, 0);
+    v
+}
+
+#[test]
+fn defect1b_50000_beam_modes_are_an_error_naming_the_key() {
+    let d = dir("d1b");
+    let mode = r#"{"freq_hz":11,"zeta":0.01,"shape":[1,1]}"#;
+    let modes = vec![mode; 50_000].join(",");
+    std::fs::write(d.join("m.json"), format!(r#"{{"structure":{{"kind":"beam","modes":[{modes}]}}}}"#)).unwrap();
+    let o = run(&d, &["--bench-config", "m.json"]);
+    rejected_up_front(&o, "`structure.modes` = a list of 50000: must be 1 to 64 modes", "50,000 modes");
+    let few = vec![mode; 1000].join(",");
+    let o = run(&d, &["--bench-set", &format!("structure.modes=[{few}]")]);
+    rejected_up_front(&o, "must be 1 to 64 modes", "1,000 modes by --bench-set");
+    // Counts and sizes of the JSON itself: a 5 MiB file is refused unread.
+    std::fs::write(d.join("huge.json"), vec![b' '; 5 << 20]).unwrap();
+    rejected_up_front(&run(&d, &["--bench-config", "huge.json"]), "larger than 4 MiB", "5 MiB JSON");
+}
+
+#[test]
+fn defect4_bad_numbers_non_objects_and_other_hardware_are_rejected() {
+    let d = dir("d4");
+    for (opt, v) in [("--seconds", "nan"), ("--seconds", "inf"), ("--seconds", "-1"), ("--seconds", "0"), ("--adc-lag", "nan"), ("--adc-lag", "-0.5"), ("--adc-lag", "1e9"), ("--record-s", "inf"), ("--record-s", "-1")] {
+        let o = run(&d, &[opt, v]);
+        rejected_up_front(&o, &format!("{opt} "), &format!("{opt} {v}"));
+        assert!(o.stderr.contains("must be a number in"), "{opt} {v}: {}", o.stderr);
+        assert!(!o.stderr.contains("tip:"), "clap's tip instead of the range: {}", o.stderr);
+    }
+    std::fs::write(d.join("arr.json"), "[]").unwrap();
+    rejected_up_front(&run(&d, &["--bench-config", "arr.json"]), "must be a JSON object", "[]");
+    std::fs::write(d.join("s.json"), r#"{"sensors": []}"#).unwrap();
+    rejected_up_front(&run(&d, &["--bench-config", "s.json"]), "`sensors` is an object here, not a list", "sensors: []");
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let cfg = std::fs::read_to_string(root.join("loader/netapi/netapi.cfg")).unwrap();
+    let line = cfg.lines().position(|l| l.contains("Clock_Speed")).unwrap() + 1;
+    std::fs::write(d.join("c40.cfg"), cfg.replace("Clock_Speed: 50", "Clock_Speed: 40")).unwrap();
+    rejected_up_front(&run(&d, &["--netapi-cfg", "c40.cfg"]), &format!("c40.cfg:{line}:22: Clock_Speed 40 MHz"), "Clock_Speed 40");
+    let line = cfg.lines().position(|l| l.contains("Processor_Type")).unwrap() + 1;
+    std::fs::write(d.join("z80.cfg"), cfg.replace("Processor_Type: C40", "Processor_Type: Z80")).unwrap();
+    rejected_up_front(&run(&d, &["--netapi-cfg", "z80.cfg"]), &format!("z80.cfg:{line}:25: Processor_Type `Z80`"), "Z80");
+}
+
+#[test]
+fn defect5_bad_bench_values_recordings_and_record_paths_fail_before_the_run() {
+    let d = dir("d5");
+    for (set, key) in [
+        ("excitation.force_rms_n=-1", "`excitation.force_rms_n` = -1: must be in [0, 10000] N"),
+        ("excitation.cutoff_hz=9000", "`excitation.cutoff_hz` = 9000: must be > 0 and below the internal Nyquist frequency 8000 Hz"),
+        ("excitation.filter_order=0", "`excitation.filter_order` = 0: must be 1..=10"),
+        ("oversample=0", "`oversample` = 0: must be 1..=64"),
+        ("oversample=-1", "`oversample`: invalid value: integer `-1`, expected u32"),
+        ("sensors.noise_rms_v=[-1,0]", "`sensors.noise_rms_v.0` = -1"),
+        ("structure.modes.0.zeta=2", "`structure.modes.0.zeta` = 2: must be in (0, 1)"),
+    ] {
+        rejected_up_front(&run(&d, &["--bench-set", set]), key, set);
+    }
+    std::fs::write(d.join("r8k.wav"), wav(8000, 100)).unwrap();
+    rejected_up_front(&run(&d, &["--input", "r8k.wav"]), "r8k.wav: recorded at 8000 Hz but the DM samples at 4000 Hz", "8 kHz WAV");
+    let mut cut = wav(4000, 100);
+    cut.truncate(30);
+    std::fs::write(d.join("cut.wav"), cut).unwrap();
+    let o = run(&d, &["--input", "cut.wav"]);
+    rejected_up_front(&o, "cut.wav: not a readable WAV file: the file ends before its header", "truncated WAV");
+    assert!(!o.stderr.contains("Failed to read enough bytes"), "{}", o.stderr);
+    std::fs::write(d.join("afile"), "x").unwrap();
+    rejected_up_front(&run(&d, &["--record-adc", "afile/rec.csv"]), "--record-adc afile/rec.csv: afile is not a directory", "record path");
+    rejected_up_front(&run(&d, &["--record-adc", "/proc/rec.wav"]), "--record-adc /proc/rec.wav: cannot create files in /proc", "record in /proc");
+}
+
+#[test]
+fn defect6_output_paths_are_checked_first_and_a_failed_run_leaves_nothing() {
+    let d = dir("d6");
+    std::fs::write(d.join("afile"), "x").unwrap();
+    for (args, msg) in [
+        (vec!["--out", "/proc/x"], "--out /proc/x: cannot create files in /proc"),
+        (vec!["--out", "afile"], "--out afile: exists and is not a directory"),
+        (vec!["--out", "afile/sub"], "--out afile/sub: afile is not a directory"),
+        (vec!["--budget-report", "afile/b.json"], "--budget-report afile/b.json"),
+        (vec!["--budget-report", "/proc/b.txt"], "--budget-report /proc/b.txt"),
+        (vec!["--trace", "/proc/t.txt"], "--trace /proc/t.txt"),
+    ] {
+        rejected_up_front(&run(&d, &args), msg, msg);
+    }
+    // A run that fails while it runs (a kernel reading an unmapped address): --out keeps
+    // what it had, and no staging directory or half-written file is left.
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let src = std::fs::read_to_string(root.join("isr-kernel/kernels/C40SDOF.C")).unwrap();
+    std::fs::write(d.join("BAD.C"), src.replacen("dummy = *DM1_RESET;", "dummy = *DM1_RESET; dummy = *((volatile long *) 0xB0000000);", 1)).unwrap();
+    std::fs::copy(root.join("isr-kernel/cmd/C40SDOF.CMD"), d.join("C40SDOF.CMD")).unwrap();
+    assert_eq!(capped(&d, &["build", "BAD.C", "--cmd", "C40SDOF.CMD", "-o", "BAD.OUT"], None).code, Some(0));
+    std::fs::create_dir(d.join("o")).unwrap();
+    std::fs::write(d.join("o/old.txt"), "old").unwrap();
+    let before: Vec<_> = std::fs::read_dir(&d).unwrap().map(|e| e.unwrap().file_name()).collect();
+    let o = run(&d, &["BAD.OUT", "--out", "o", "--budget-report", "o/b.json", "--trace", "t.jsonl", "--trace-filter", "cycles=0..1000"]);
+    rejected(&o, "unmapped address", "a failing run");
+    let after: Vec<_> = std::fs::read_dir(&d).unwrap().map(|e| e.unwrap().file_name()).collect();
+    assert_eq!(before.len(), after.len(), "{before:?} → {after:?}");
+    let inside: Vec<_> = std::fs::read_dir(d.join("o")).unwrap().map(|e| e.unwrap().file_name()).collect();
+    assert_eq!(inside, ["old.txt"]);
+}
+
+#[test]
+fn defect9_exec_ends_by_default_and_a_silent_kernel_is_named_while_waited_for() {
+    let d = dir("d9");
+    std::fs::write(d.join("p.asm"), "\t.global start\n\t.text\nstart:\tldi 0,r0\nl:\taddi 1,r0\n\tbr l\n").unwrap();
+    std::fs::write(d.join("p.cmd"), "-e start\n-o p.out\np.obj\nMEMORY { E2: o = 80000000h l = 100h }\nSECTIONS { .text : {} > E2 }\n").unwrap();
+    assert_eq!(capped(&d, &["asm", "p.asm"], None).code, Some(0));
+    assert_eq!(capped(&d, &["link", "p.cmd"], None).code, Some(0));
+    let o = capped(&d, &["exec", "p.out"], None);
+    rejected(&o, "stopped at the cycle limit (2500000", "exec spin");
+    assert!(o.stderr.contains("(the default --max-cycles, 10 s emulated; a larger --max-cycles N, or 0 for none, runs longer)"), "{}", o.stderr);
+    let o = capped(&d, &["exec", "--help"], None);
+    assert!(o.stdout.contains("Default 250000000 (10 s") && o.stdout.contains("[default: 250000000]"), "{}", o.stdout);
+    // A kernel that never sends: the host gives up after the record's time + 25 % + 5 s
+    // (9 s → 16.25 s), and says on the way what it waits for.
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let src = std::fs::read_to_string(root.join("isr-kernel/kernels/C40SDOF.C")).unwrap();
+    std::fs::write(d.join("MUTE.C"), src.replacen("dummy = *DM1_RESET;", "dummy = *DM1_RESET; while(1) dummy = 0;", 1)).unwrap();
+    std::fs::copy(root.join("isr-kernel/cmd/C40SDOF.CMD"), d.join("C40SDOF.CMD")).unwrap();
+    assert_eq!(capped(&d, &["build", "MUTE.C", "--cmd", "C40SDOF.CMD", "-o", "MUTE.OUT"], None).code, Some(0));
+    let o = run(&d, &["MUTE.OUT"]);
+    rejected(&o, "within 16.25 s of emulated time", "a mute kernel");
+    assert!(o.stderr.contains("run: still waiting for Read_LIA_Words_32 of w (TempW): 1 word on comm port 1: 10."), "{}", o.stderr);
+    assert!(o.stderr.contains("the host gives up at 16.2 s (--seconds)"), "{}", o.stderr);
+}
+
+#[test]
+fn defect10_messages_state_ranges_and_name_files() {
+    let d = dir("d10r");
+    let o = capped(&d, &["run", "--help"], None);
+    assert!(o.stdout.contains("N is 1..=4000 (fs 4000 Hz down to 1 Hz)"), "--decimate's range: {}", o.stdout);
+    rejected_up_front(&run(&d, &["--decimate", "4001"]), "--decimate 4001: must be 1..=4000", "decimate");
+    rejected_up_front(&run(&d, &["--points", "20000"]), "--points 20000: must be 2..=10000", "points");
+    rejected_up_front(&run(&d, &["--input", "none.wav"]), "none.wav: no such file", "missing WAV");
+    std::fs::write(d.join("junk.wav"), b"RIFF\x10\x00\x00\x00JUNKjunkjunkjunk").unwrap();
+    let o = run(&d, &["--input", "junk.wav"]);
+    rejected_up_front(&o, "junk.wav: not a readable WAV file: the file is not a valid WAV file", "junk WAV");
+}
+
 // --------------------------------------------------------------------- the suite
 
 /// xorshift64*: fixed seed, so every run of the suite feeds the same inputs.
@@ -340,4 +517,89 @@ fn robustness_suite() {
         runs += 1;
     }
     eprintln!("robustness_suite: {runs} runs in {:?}", t0.elapsed());
+}
+
+// --------------------------------------------------------------------- the run's readers
+
+fn run_seeds() -> Vec<(&'static str, Vec<u8>)> {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let cfg = std::fs::read(root.join("loader/netapi/netapi.cfg")).unwrap();
+    let bench = br#"{"structure": {"kind": "beam", "modes": [{"freq_hz": 11, "zeta": 0.01, "shape": [0.68, 2.0]}, {"freq_hz": 50, "zeta": 0.02, "shape": [1.43, -2.0]}]}, "excitation": {"force_rms_n": 0.5, "cutoff_hz": 20, "filter_order": 4}, "sensors": {"force_v_per_n": 0.1, "noise_rms_v": [0.001, 0.002], "hum": {"amplitude_v": [0.01, 0], "freq_hz": 60}}, "oversample": 2, "start": "rest", "seed": 7}"#.to_vec();
+    let csv: String = std::iter::once("t,ch0_volts,ch1_volts\n".to_string()).chain((0..400).map(|k| format!("{},{:.4},{:.4}\n", k as f64 / 4000.0, (k as f64 * 0.07).sin() * 0.3, (k as f64 * 0.11).cos() * 0.1))).collect();
+    let codes: String = std::iter::once("sample,cycle,ch0,ch1\n".to_string()).chain((0..400).map(|k| format!("{k},{},{},{}\n", 2_000_000 + k * 6250, (k * 37) % 2000 - 1000, (k * 11) % 500))).collect();
+    vec![("netapi", cfg), ("bench", bench), ("csv", csv.into_bytes()), ("csv", codes.into_bytes()), ("wav", wav(4000, 400))]
+}
+
+/// A random value for a number option: ordinary, edge, huge, non-finite, negative, junk.
+fn value(r: &mut Rng) -> String {
+    let pool = ["0", "-1", "1", "0.5", "1e-9", "1e9", "1e300", "nan", "inf", "-inf", "3000", "4000", "4001", "65536", "18446744073709551616", "0x10", "1..2", "", " ", "[]", "{}", "null", "true", "\"x\"", "[1,2,3]", "-0"];
+    match r.below(3) {
+        0 => pool[r.below(pool.len())].to_string(),
+        1 => format!("{}", (r.next() as i64 as f64) / 2f64.powi(r.below(70) as i32)),
+        _ => format!("{}", r.below(5000)),
+    }
+}
+
+/// Generated `--set` / `--bench-set` / option values.
+fn run_args(r: &mut Rng) -> Vec<String> {
+    let keys = ["excitation.force_rms_n", "excitation.cutoff_hz", "excitation.filter_order", "oversample", "sensors.force_v_per_n", "sensors.noise_rms_v", "sensors.offset_v.1", "sensors.hum.freq_hz", "structure.modes", "structure.modes.0.freq_hz", "structure.modes.1.zeta", "structure.modes.2.shape", "structure.kind", "start", "seed", "excitation_point", "response_point", "input", "nope", "structure.modes.99.zeta"];
+    let syms = ["alpha", "fs", "counter", "index", "TempW", "TempW[2999]", "TempW[3000]", "P1", "nosuch", "_alpha", "alpha[1]"];
+    let opts = ["--seconds", "--adc-lag", "--record-s", "--decimate", "--points", "--seed"];
+    let mut a = Vec::new();
+    for _ in 0..1 + r.below(3) {
+        match r.below(3) {
+            0 => a.extend(["--bench-set".to_string(), format!("{}={}", keys[r.below(keys.len())], value(r))]),
+            1 => a.extend(["--set".to_string(), format!("{}={}", syms[r.below(syms.len())], value(r))]),
+            _ => a.push(format!("{}={}", opts[r.below(opts.len())], value(r))),
+        }
+    }
+    a
+}
+
+/// The run's readers (netapi.cfg, bench JSON, WAV/CSV recordings, `--set`/`--bench-set`
+/// values, option values), mutated and generated from a fixed seed, each through a short
+/// real run (40 points, 10 ms calibration delay) under the caps: every outcome a result or
+/// one `c40emu:` message. 400 runs (≈ 40 s); `C40_ROBUST_RUN_RUNS=N` for more.
+#[test]
+fn run_robustness_suite() {
+    let d = dir("runsuite");
+    let mut r = Rng(0x1178_2026_0020_u64);
+    let seeds = run_seeds();
+    let n = std::env::var("C40_ROBUST_RUN_RUNS").ok().and_then(|v| v.parse().ok()).unwrap_or(400usize);
+    let t0 = Instant::now();
+    let (mut ok, mut refused) = (0, 0);
+    for k in 0..n {
+        let mut args: Vec<String> = ["run", "--no-plots", "--no-progress", "--points", "40", "--adc-lag", "0.01", "--out", "o"].iter().map(|s| s.to_string()).collect();
+        let what = if k % 3 == 2 {
+            args.extend(run_args(&mut r));
+            format!("run {k} (values {:?})", &args[9..])
+        } else {
+            let (kind, s) = &seeds[r.below(seeds.len())];
+            let bytes = mutate(&mut r, s);
+            let (file, opt) = match *kind {
+                "netapi" => ("n.cfg", "--netapi-cfg"),
+                "bench" => ("b.json", "--bench-config"),
+                "csv" => ("i.csv", "--input"),
+                _ => ("i.wav", "--input"),
+            };
+            std::fs::write(d.join(file), &bytes).unwrap();
+            args.extend([opt.to_string(), file.to_string()]);
+            if opt == "--input" && r.below(2) == 0 {
+                args.extend(["--input-end".to_string(), "zero".to_string()]);
+            }
+            format!("run {k} ({kind}, {} bytes)", bytes.len())
+        };
+        let a: Vec<&str> = args.iter().map(String::as_str).collect();
+        let o = capped(&d, &a, None);
+        clean(&o, &what);
+        if o.code == Some(0) {
+            ok += 1;
+        } else {
+            refused += 1;
+            let msgs = o.stderr.trim().lines().filter(|l| l.starts_with("c40emu:") || l.starts_with("error:")).count();
+            assert_eq!(msgs, 1, "{what}: {}", o.stderr);
+        }
+    }
+    eprintln!("run_robustness_suite: {n} runs ({ok} ran, {refused} refused with a message) in {:?}", t0.elapsed());
+    assert!(ok > n / 25 && refused > n / 10, "the inputs should both pass and fail: {ok} / {refused}");
 }

@@ -48,7 +48,7 @@ fn bench_options_reach_the_bench_and_bad_ones_name_the_key_or_line() {
     assert!(err.contains("unknown key `sensors.forc_v_per_n`") && err.contains("force_v_per_n"), "{err}");
     let (code, _, err) = run_in(&d, "o", &["--bench-set", "excitation.filter_order=99"]);
     assert_ne!(code, Some(0));
-    assert!(err.contains("filter order 99"), "{err}");
+    assert!(err.contains("`excitation.filter_order` = 99: must be 1..=10"), "{err}");
     std::fs::write(d.join("bad.json"), "{\n  \"sensors\": { \"force_v_per_n\": 0.1,, }\n}\n").unwrap();
     let (code, _, err) = run_in(&d, "o", &["--bench-config", "bad.json"]);
     assert_ne!(code, Some(0));

@@ -148,6 +148,11 @@ pub struct Args {
     /// most 10000 points).
     #[arg(long, value_name = "S", conflicts_with = "file", allow_negative_numbers = true)]
     pub record_s: Option<f64>,
+    /// Run C40SDOF.C as printed (333 Hz, the default bench's 0.03 V/N force channel) instead
+    /// of the first-hour default (the same kernel at --decimate 40 with the force channel at
+    /// 0.1 V/N). The same as --kernel sdof.
+    #[arg(long, conflicts_with_all = ["kernel", "file", "config"])]
+    pub printed: bool,
     /// Read the run description from FILE.json (what --dump-config writes); switches given
     /// too override its fields (--set and --bench-set add to its lists).
     #[arg(long, value_name = "FILE.json")]
@@ -221,8 +226,36 @@ impl Args {
         d.unmapped = self.unmapped.unwrap_or(d.unmapped);
         d.load = self.load.unwrap_or(d.load);
         self.observe.apply(&mut d.observe);
+        if self.printed {
+            d.kernel = Some("sdof".into());
+        }
+        if self.config.is_none() && first_hour(&d) {
+            d.decimate = Some(FIRST_HOUR_DECIMATE);
+            d.bench_set.push(FIRST_HOUR_FORCE.into());
+        }
         Ok(d)
     }
+}
+
+/// The first-hour run's decimation: fs = 100 Hz, Table 5.1 Case 1's rate (§5.4), where
+/// C40SDOF.C's α = 0.01 identifies the beam's first mode within 3000 points.
+pub const FIRST_HOUR_DECIMATE: u32 = 40;
+/// ... with the force channel at 0.1 V/N (a conditioner gain; the report gives none), which
+/// keeps the modal constant's NLMS step large enough to settle in those points.
+pub const FIRST_HOUR_FORCE: &str = "sensors.force_v_per_n=0.1";
+
+/// A bare `c40emu run` (the embedded kernel not named, the beam, no bench option, no
+/// recording, no decimation): the first-hour run, in which the report's identification
+/// works. Naming the kernel (`--kernel sdof`, `--printed`) or any of those options runs
+/// exactly what is named.
+fn first_hour(d: &RunDescription) -> bool {
+    d.kernel.is_none()
+        && d.file.is_none()
+        && d.decimate.is_none()
+        && d.input.is_none()
+        && d.bench.eq_ignore_ascii_case("beam")
+        && d.bench_config.is_none()
+        && d.bench_set.is_empty()
 }
 
 pub fn run(a: Args) -> Result<(), super::Error> {
@@ -343,6 +376,7 @@ fn report(prep: &Prepared, out: &Outcome, written: &[PathBuf], wall: std::time::
             )?;
         }
     }
+    verdicts(prep, out, &mut o)?;
     let r = &out.board;
     if let Some(dm) = r.dm {
         writeln!(
@@ -376,6 +410,39 @@ fn report(prep: &Prepared, out: &Outcome, written: &[PathBuf], wall: std::time::
     lab::observe::verdict(out.budget.as_ref(), &d.observe, &mut o).map_err(|e| format!("run: {e}"))?;
     let files: Vec<String> = written.iter().map(|p| p.display().to_string()).collect();
     writeln!(o, "files       {}", files.join(", "))?;
+    Ok(())
+}
+
+/// Per identified mode and parameter: converged or not against the bench (see
+/// `c40emu::lab::verdict`), and why not; then one line for the whole identification.
+fn verdicts(prep: &Prepared, out: &Outcome, o: &mut dyn Write) -> Result<(), super::Error> {
+    let Some(b) = &prep.bench_facts else { return Ok(()) };
+    let vs = lab::verdict::judge_modes(&out.received, &out.figures, &b.modes, out.axis.point_rate_hz(), out.average_from);
+    for v in &vs {
+        for p in &v.params {
+            let got = p.got.map_or("-".into(), |g| format!("{g:.4}{}", p.unit));
+            let off = p.got.map_or(String::new(), |g| format!("{:.1} % off; ", (g - p.want).abs() / p.want.abs() * 100.0));
+            let head = format!("mode {} {}: {}", v.mode, p.name, if p.converged { "converged" } else { "NOT converged" });
+            let what = if p.name == "modal constant" { "the bench's" } else { "the bench's, warped at this rate:" };
+            writeln!(o, "verdict     {head}, {got} against {what} {:.4}{} ({off}tolerance {:.0} %)", p.want, p.unit, p.tolerance * 100.0)?;
+            if let Some(w) = &p.why {
+                writeln!(o, "            why: {w}")?;
+            }
+        }
+    }
+    if !vs.is_empty() {
+        let all = vs.iter().all(|v| v.converged());
+        let line = if all {
+            "the identification matches the bench within the tolerances (f 5 %, ζ 30 %, modal constant 15 %)".to_string()
+        } else {
+            let n: usize = vs.iter().map(|v| v.params.iter().filter(|p| !p.converged).count()).sum();
+            format!("the identification does NOT match the bench: {n} parameter(s) outside the tolerances (f 5 %, ζ 30 %, modal constant 15 %)")
+        };
+        writeln!(o, "identified  {line}")?;
+    }
+    if prep.desc.decimate == Some(FIRST_HOUR_DECIMATE) && prep.desc.kernel.is_none() && prep.desc.bench_set.iter().any(|s| s == FIRST_HOUR_FORCE) {
+        writeln!(o, "defaults    the first-hour run: C40SDOF.C at --decimate 40 (fs 100 Hz, Table 5.1 Case 1) on the beam, force channel 0.1 V/N; --printed runs the kernel as printed (333 Hz)")?;
+    }
     Ok(())
 }
 

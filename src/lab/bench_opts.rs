@@ -40,7 +40,10 @@ pub fn configure_bench(mut bench: BenchConfig, patch: Option<&BenchPatch>, sets:
     for s in sets {
         set_path(&mut v, s).map_err(|e| format!("--bench-set {s}: {e}"))?;
     }
-    bench = serde_json::from_value(v).map_err(|e| format!("bench options: {e}"))?;
+    bench = serde_path_to_error::deserialize(v).map_err(|e| {
+        let at = e.path().to_string();
+        format!("bench options: `{at}`: {}", e.into_inner())
+    })?;
     if bench.input.is_some() || bench.record_csv.is_some() || bench.record_wav.is_some() {
         // Those have their own switches (--input, --record-adc), which check the files.
         return Err("bench options: use --input / --record-adc for recordings, not the bench config".into());

@@ -25,6 +25,7 @@ pub mod desc;
 pub mod figures;
 pub mod kernel;
 pub mod observe;
+pub mod verdict;
 mod prepare;
 
 use std::io::Write;

@@ -154,7 +154,7 @@ fn csv_err(path: &Path, line: u64, msg: impl Into<String>) -> BenchError {
 /// "Failed to read enough bytes.", "no RIFF tag found").
 fn hound_sentence(e: &hound::Error) -> String {
     match e {
-        hound::Error::IoError(io) if io.kind() == std::io::ErrorKind::UnexpectedEof => {
+        hound::Error::IoError(io) if hound_short_read(io) => {
             "the file ends before its header or data chunk is complete (truncated?)".into()
         }
         hound::Error::IoError(io) => {
@@ -167,6 +167,12 @@ fn hound_sentence(e: &hound::Error) -> String {
         hound::Error::Unsupported => "it uses a WAV feature this reader does not support (compressed or extensible format)".into(),
         hound::Error::InvalidSampleFormat => "its sample format does not match its header".into(),
     }
+}
+
+/// A read that found the file shorter than its structure says (hound reports it as an
+/// `Other` error with its own text, or as end of file).
+fn hound_short_read(io: &std::io::Error) -> bool {
+    io.kind() == std::io::ErrorKind::UnexpectedEof || io.to_string().starts_with("Failed to read enough bytes")
 }
 
 fn wav_err(path: &Path, msg: impl Into<String>) -> BenchError {
@@ -240,7 +246,7 @@ impl RecordingSource {
         let (frames, file_rate) = match rec.resolved_format()? {
             RecordingFormat::Wav => {
                 let reader = hound::WavReader::open(&path).map_err(|e| match e {
-                    hound::Error::IoError(io) if io.kind() != std::io::ErrorKind::UnexpectedEof => BenchError::Io {
+                    hound::Error::IoError(io) if !hound_short_read(&io) => BenchError::Io {
                         path: path.clone(),
                         source: io,
                     },
