@@ -45,11 +45,39 @@ fn default_run_identifies_the_beam_mode() {
     for f in ["SDModPar.dat", "SDWeight.dat", "PCSDOF.csv", "PCSDOF.json", "SDModPar.png", "SDModPar.svg", "SDWeight.png"] {
         assert!(out.join(f).is_file(), "{f} missing; stdout:\n{so}");
     }
-    let hz = final_hz(&out);
-    assert!((10.5..12.0).contains(&hz), "final frequency {hz} Hz\n{so}");
+    // The first-hour default (issue #20): C40SDOF.C at --decimate 40, fs = 100 Hz (Table 5.1
+    // Case 1), force channel 0.1 V/N. Expected values from the report, evaluated here: the
+    // beam's first mode at 11 Hz (§5.4.1) seen through the bilinear model at 2·fs·tan(πf/fs)
+    // (§5.4's warping), its modal constant "the expected value of 1.0" (§5.4.1; 1.02 1/kg in
+    // the beam model) times the gains 0.03 V/(m/s²) / 0.1 V/N.
+    let fs = 100.0;
+    let warped = fs / std::f64::consts::PI * (std::f64::consts::PI * 11.0 / fs).tan();
+    let mean = |k: usize| {
+        let v = dat_column(&out.join("SDModPar.dat"), k);
+        v[v.len() - 300..].iter().sum::<f64>() / 300.0
+    };
+    let f = mean(0) / std::f64::consts::TAU;
+    assert!((f - warped).abs() / warped < 0.05, "mean frequency {f} Hz against {warped}\n{so}");
+    let a = mean(2);
+    assert!((a - 1.02 * 0.3).abs() / (1.02 * 0.3) < 0.15, "modal constant {a} V/V\n{so}");
+    let z = mean(1);
+    assert!((0.007..0.013).contains(&z), "ζ {z}\n{so}");
+    for p in ["mode 1 f: converged", "mode 1 ζ: converged", "mode 1 modal constant: converged"] {
+        assert!(so.contains(&format!("verdict     {p}")), "{p}\n{so}");
+    }
+    assert!(so.contains("identified  the identification matches the bench within the tolerances"), "{so}");
+    assert!(so.contains("defaults    the first-hour run") && so.contains("--printed"), "{so}");
     assert!(so.contains("mode 1") && so.contains("IIOF1 interrupts"), "{so}");
     let json: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(out.join("PCSDOF.json")).unwrap()).unwrap();
-    assert!(json["run"]["emulated_cycles"].as_u64().unwrap() > 9 * 25_000_000, "{json}");
+    assert!(json["run"]["emulated_cycles"].as_u64().unwrap() > 30 * 25_000_000, "{json}");
+
+    // One flag away: the kernel as printed (333 Hz) does not converge in its 3000 points, and
+    // the summary says which parameter and why.
+    let (_, so) = run("printed", &["--printed", "--no-plots"]);
+    assert!(so.contains("verdict     mode 1 ζ: NOT converged") && so.contains("verdict     mode 1 modal constant: NOT converged"), "{so}");
+    assert!(so.contains("            why: "), "{so}");
+    assert!(so.contains("identified  the identification does NOT match the bench"), "{so}");
+    assert!(!so.contains("first-hour"), "{so}");
 }
 
 #[test]
@@ -369,7 +397,7 @@ fn offline_modal_constant(rec: &Path) -> f64 {
 #[test]
 fn sdof_kernel_identifies_the_beam_mode_and_the_data_hold_the_modal_constant() {
     let d = temp_dir("sdof-id");
-    let (code, so, se) = run_in(&d, "o", &["--set", "alpha=0.1", "--record-adc", "rec.csv"]);
+    let (code, so, se) = run_in(&d, "o", &["--kernel", "sdof", "--set", "alpha=0.1", "--record-adc", "rec.csv"]);
     assert_eq!(code, Some(0), "{so}\n{se}");
     let w = dat_column(&d.join("o/SDModPar.dat"), 0);
     let hz = mean(last_tenth(&w)) / std::f64::consts::TAU;
@@ -472,7 +500,7 @@ fn netapi_cfg_errors_name_line_and_processor() {
     assert!(se.contains(&format!("bad.cfg:{}:", at + 1)), "want line {}:\n{se}", at + 1);
     // The seed file itself runs (same as the embedded one).
     std::fs::write(d.join("netapi.cfg"), &seed).unwrap();
-    let (code, so, se) = run_in(&d, "seed", &["--netapi-cfg", "netapi.cfg", "--seconds", "20"]);
+    let (code, so, se) = run_in(&d, "seed", &["--kernel", "sdof", "--netapi-cfg", "netapi.cfg", "--seconds", "20"]);
     assert_eq!(code, Some(0), "{so}\n{se}");
     // A file whose processor is CPU_B: PCSDOF opens CPU_A.
     std::fs::write(d.join("cpub.cfg"), seed.replace("Processor CPU_A", "Processor CPU_B")).unwrap();
@@ -520,12 +548,12 @@ fn wrong_target_and_dsp_fault_are_clear_errors() {
 #[test]
 fn json_wall_time_only_on_request() {
     let d = temp_dir("wall");
-    let (code, so, se) = run_in(&d, "a", &["--seed", "3"]);
+    let (code, so, se) = run_in(&d, "a", &["--kernel", "sdof", "--seed", "3"]);
     assert_eq!(code, Some(0), "{so}\n{se}");
     // Not a terminal: no progress bar, nothing on stderr.
     assert!(se.is_empty(), "{se}");
     assert!(so.contains(" s wall"), "{so}");
-    let (code, so, se) = run_in(&d, "b", &["--seed", "3", "--json-wall-time"]);
+    let (code, so, se) = run_in(&d, "b", &["--kernel", "sdof", "--seed", "3", "--json-wall-time"]);
     assert_eq!(code, Some(0), "{so}\n{se}");
     let read = |p: &str| -> serde_json::Value {
         serde_json::from_str(&std::fs::read_to_string(d.join(p)).unwrap()).unwrap()
@@ -556,7 +584,7 @@ fn json_wall_time_only_on_request() {
 #[test]
 fn short_recording_stops_or_plays_zero() {
     let d = temp_dir("short");
-    let (code, so, se) = run_in(&d, "a", &["--record-adc", "rec.csv"]);
+    let (code, so, se) = run_in(&d, "a", &["--kernel", "sdof", "--record-adc", "rec.csv"]);
     assert_eq!(code, Some(0), "{so}\n{se}");
     let rec = std::fs::read_to_string(d.join("rec.csv")).unwrap();
     let short: String = rec.lines().take(30_001).map(|l| format!("{l}\n")).collect();

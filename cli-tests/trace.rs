@@ -246,7 +246,7 @@ fn ddof_budget_names_worst_invocation_and_shares() {
 fn fail_over_budget_sets_the_exit_code() {
     let d = dir("fob");
     let p = |n: &str| d.join(n).display().to_string();
-    let o = c40emu(&["run", "--out", &p("out"), "--no-plots", "--fail-over-budget", "--budget-report", &p("b.json")]);
+    let o = c40emu(&["run", "--kernel", "sdof", "--out", &p("out"), "--no-plots", "--fail-over-budget", "--budget-report", &p("b.json")]);
     let out = ok(&o);
     // The board's counters (independent of the ISR measurement): samples were lost.
     let lost: u64 = out
@@ -360,7 +360,7 @@ fn full_trace_of_a_ten_second_run_stays_under_100_mb() {
     let d = dir("full");
     let trace = d.join("full.txt");
     let mut child = Command::new(env!("CARGO_BIN_EXE_c40emu"))
-        .args(["run", "--no-plots", "--out"])
+        .args(["run", "--kernel", "sdof", "--no-plots", "--out"])
         .arg(d.join("out"))
         .arg("--trace")
         .arg(&trace)

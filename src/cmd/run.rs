@@ -50,7 +50,9 @@ pub struct Args {
     /// the file name, else sdof).
     #[arg(long, value_name = "NAME")]
     pub kernel: Option<String>,
-    /// The analog bench: beam (default: §5.4.1's cantilever, one mode), beam2 (two modes),
+    /// The analog bench: beam (default: §5.4.1's cantilever, modes at 11, 50 and 178 Hz
+    /// driven through a 15 Hz low-pass, so the first dominates), beam2 (the same beam driven
+    /// to 60 Hz: the first two modes),
     /// sdof (§3.1: 11 Hz, ζ 0.01, modal constant 1), 2dof (§3.2's chain, excite 1, respond 2).
     #[arg(long)]
     pub bench: Option<String>,
