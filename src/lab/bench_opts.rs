@@ -186,7 +186,7 @@ mod tests {
         let e = configure_bench(BenchConfig::default(), None, &["sensors.forc_v_per_n=0.1".into()]).unwrap_err();
         assert!(e.contains("unknown key `sensors.forc_v_per_n`") && e.contains("force_v_per_n"), "{e}");
         let e = configure_bench(BenchConfig::default(), None, &["sensors.force_v_per_n=abc".into()]).unwrap_err();
-        assert!(e.contains("bench options"), "{e}");
+        assert!(e.contains("`sensors.force_v_per_n` is a number here, not a string"), "{e}");
         let b = configure_bench(BenchConfig::default(), None, &["structure.modes.0.zeta=0.02".into()]).unwrap();
         assert!(b.modal_parameters().unwrap()[0].zeta == 0.02);
     }
