@@ -287,6 +287,10 @@ fn reproduce_errors_are_one_clear_message() {
     assert!(code != Some(0) && se.contains("case a") && se.contains("alfa"), "{se}");
     let (code, _, se) = c40emu(&d, &["reproduce", "--seeds", "0"]);
     assert!(code != Some(0) && se.contains("--seeds 0"), "{se}");
+    let (code, _, se) = c40emu(&d, &["reproduce", "--seeds", "100000"]);
+    assert!(code != Some(0) && se.contains("--seeds 100000: 1 to 100"), "{se}");
+    let (code, _, se) = c40emu(&d, &["reproduce", "--cases", "."]);
+    assert!(code != Some(0) && se.contains("--cases .: is a directory"), "{se}");
 }
 
 #[test]

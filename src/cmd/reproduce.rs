@@ -76,7 +76,8 @@ fn load_cases(p: &Option<PathBuf>) -> Result<(cases::CaseFile, String, String), 
     match p {
         None => Ok((cases::embedded()?, cases::EMBEDDED.to_string(), cases::EMBEDDED_NAME.to_string())),
         Some(p) => {
-            let text = std::fs::read_to_string(p).map_err(|e| format!("--cases {}: {e}", p.display()))?;
+            let bytes = c40_loader::input::read_input(p).map_err(|e| format!("--cases {}: {e}", p.display()))?;
+            let text = String::from_utf8(bytes).map_err(|_| format!("--cases {}: not valid UTF-8 text", p.display()))?;
             let name = p.display().to_string();
             Ok((cases::parse(&text, &name)?, text, name))
         }
@@ -142,7 +143,8 @@ fn report(file: &cases::CaseFile, h: &Header, plan: &Plan, records: &[rp::metric
         println!("{:<12}✓ {:>3}  ≈ {:>3}  ✗ {:>3}  not yet runnable {:>3}   {}", s.id, c[0], c[1], c[2], c[3], s.title);
     }
     if let Some(p) = readme {
-        let text = std::fs::read_to_string(p).map_err(|x| format!("--readme {}: {x}", p.display()))?;
+        let bytes = c40_loader::input::read_input(p).map_err(|x| format!("--readme {}: {x}", p.display()))?;
+        let text = String::from_utf8(bytes).map_err(|_| format!("--readme {}: not valid UTF-8 text", p.display()))?;
         let from = p.parent().filter(|d| !d.as_os_str().is_empty()).unwrap_or(std::path::Path::new("."));
         let section = output::summary(file, h, &ev, &output::relative_dir(from, out));
         let new = output::splice_readme(&text, &section, &p.display().to_string()).map_err(|x| format!("--readme {x}"))?;

@@ -394,8 +394,8 @@ impl CaseFile {
     }
 
     pub fn check(&self) -> Result<(), String> {
-        if self.default_seeds == 0 {
-            return Err("default_seeds must be at least 1".into());
+        if !(1..=super::MAX_SEEDS).contains(&self.default_seeds) {
+            return Err(format!("default_seeds = {}: 1 to {}", self.default_seeds, super::MAX_SEEDS));
         }
         let unique = |what: &str, ids: Vec<&str>| -> Result<(), String> {
             for (i, a) in ids.iter().enumerate() {
@@ -434,8 +434,8 @@ impl CaseFile {
                 return Err(format!("needs `{n}`, which is not in [[features]]"));
             }
         }
-        if c.seeds == Some(0) {
-            return Err("seeds must be at least 1".into());
+        if c.seeds.is_some_and(|k| !(1..=super::MAX_SEEDS).contains(&k)) {
+            return Err(format!("seeds must be 1 to {}", super::MAX_SEEDS));
         }
         if let Some(r) = &c.run {
             if !r.observe.trace.is_empty() || !r.observe.budget_report.is_empty() || r.record_adc.is_some() || r.input.is_some() {

@@ -34,6 +34,9 @@ use crate::sweep::{self, shard::Shard, Job};
 use cases::CaseFile;
 use metrics::RunRecord;
 
+/// Most seeds per case (`--seeds`, `default_seeds`): a plan's size stays reasonable.
+pub const MAX_SEEDS: u32 = 100;
+
 /// One run of a plan.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct PlannedRun {
@@ -58,8 +61,8 @@ pub struct Plan {
 impl Plan {
     /// The runs of `sections` (ids, checked) with `seeds` seeds.
     pub fn new(file: &CaseFile, sections: &[String], seeds: u32) -> Result<Plan, String> {
-        if seeds == 0 {
-            return Err("--seeds 0: at least 1".into());
+        if !(1..=MAX_SEEDS).contains(&seeds) {
+            return Err(format!("--seeds {seeds}: 1 to {MAX_SEEDS}"));
         }
         let mut wanted: Vec<&str> = file.cases.iter().filter(|c| sections.contains(&c.section)).map(|c| c.id.as_str()).collect();
         // The cases a wanted row compares with, and theirs.
@@ -76,20 +79,19 @@ impl Plan {
             i += 1;
         }
         let mut runs: Vec<PlannedRun> = Vec::new();
-        let mut keys: Vec<String> = Vec::new();
+        let mut keys: std::collections::HashMap<String, usize> = std::collections::HashMap::new();
         for c in file.cases.iter().filter(|c| wanted.contains(&c.id.as_str())) {
             let Some(base) = &c.run else { continue };
             for seed in 1..=u64::from(seeds.min(c.seeds.unwrap_or(seeds))) {
                 let mut d = base.clone();
                 d.seed = Some(seed);
-                let key = d.to_json();
-                match keys.iter().position(|k| *k == key) {
-                    Some(k) => {
+                match keys.get(&d.to_json()) {
+                    Some(&k) => {
                         runs[k].cases.push(c.id.clone());
                         runs[k].series |= c.figure.is_some();
                     }
                     None => {
-                        keys.push(key);
+                        keys.insert(d.to_json(), runs.len());
                         runs.push(PlannedRun { desc: d, seed, series: c.figure.is_some(), cases: vec![c.id.clone()] });
                     }
                 }

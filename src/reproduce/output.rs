@@ -333,7 +333,9 @@ fn json(file: &CaseFile, h: &Header, ev: &Evaluation) -> Result<String, String> 
 /// Reads runs.json of `dir`.
 pub fn read_runs(dir: &Path) -> Result<RunsFile, String> {
     let p = dir.join(RUNS);
-    let text = std::fs::read_to_string(&p).map_err(|e| format!("{}: {e} (is the shard finished?)", p.display()))?;
+    // runs.json holds every run's series: far more than a source file, still bounded.
+    let bytes = c40_loader::input::read_limited(&p, 1 << 30).map_err(|e| format!("{}: {e} (is the shard finished?)", p.display()))?;
+    let text = String::from_utf8(bytes).map_err(|_| format!("{}: not valid UTF-8 text", p.display()))?;
     serde_json::from_str(&text).map_err(|e| format!("{}:{}:{}: {e}", p.display(), e.line(), e.column()))
 }
 
