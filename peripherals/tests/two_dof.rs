@@ -192,3 +192,75 @@ fn ddofsim_printed_stiffness_does_not_reproduce_the_weights() {
         .fold(0.0, f64::max);
     assert!(worst > 0.05, "{w:?}");
 }
+
+/// Eq. 2.5 then eq. 2.19, written out in the test.
+fn printed_model_weights(f: [f64; 2], z: [f64; 2], a: [f64; 2], fs: f64) -> [f64; 7] {
+    let sec = |i: usize| {
+        let w = 2.0 * std::f64::consts::PI * f[i];
+        let den = 4.0 * fs * fs + 4.0 * z[i] * w * fs + w * w;
+        (
+            4.0 * a[i] * fs * fs / den,
+            (-8.0 * fs * fs + 2.0 * w * w) / den,
+            (4.0 * fs * fs - 4.0 * z[i] * w * fs + w * w) / den,
+        )
+    };
+    let ((b1, a11, a12), (b2, a21, a22)) = (sec(0), sec(1));
+    [
+        -(a11 + a21),
+        -(a12 + a21 * a11 + a22),
+        -(a21 * a12 + a22 * a11),
+        -(a22 * a12),
+        b1 + b2,
+        a21 * b1 + a11 * b2,
+        b1 * a22 + b2 * a12,
+    ]
+}
+
+#[test]
+fn tustin_plant_on_the_bench_reruns_section_3_2() {
+    use c40_peripherals::bench::{Bench, BenchConfig, Discretization};
+    use c40_peripherals::identify::{fit, sections, Lead, Model};
+    let mut cfg = BenchConfig::two_dof();
+    cfg.plant.discretization = Discretization::Tustin;
+    cfg.sensors.noise_rms_v = [0.0, 0.0];
+    // The chain's modes (from the eigenproblem, checked against §3.2 above).
+    let m = StructureConfig::TwoDof(TwoDofConfig::default()).modal_parameters(1, 2).unwrap();
+    // §3.2's rates: 110 (Case 1), 128 (the printed run, Case 2), 256 (Cases 3-4), 1024 (Case 5);
+    // the DM at a whole multiple of each.
+    for (fs, dm) in [(110.0, 110.0 * 40.0), (128.0, 16000.0), (256.0, 32000.0), (1024.0, 4096.0)] {
+        cfg.plant.rate_hz = Some(fs);
+        let every = (dm / fs) as usize;
+        let (mut u, mut y) = (Vec::new(), Vec::new());
+        for s in Bench::new(&cfg, dm).unwrap().skip(3).step_by(every).take(2048) {
+            u.push(s.volts[1]);
+            y.push(s.volts[0]);
+        }
+        let w = fit(Model::TwoDof, &u, &y, Lead::Skip).unwrap();
+        // The kernels see volts; the sensors are equal (0.03 V per unit), so V/V = 1/kg.
+        let want = printed_model_weights(
+            [m[0].freq_hz, m[1].freq_hz],
+            [m[0].zeta, m[1].zeta],
+            [m[0].modal_constant, m[1].modal_constant],
+            fs,
+        );
+        println!("fs {fs}: W = {w:.4?}");
+        for i in 0..7 {
+            assert!((w[i] - want[i]).abs() < 1e-6, "fs {fs} W{}: {} vs {}", i + 1, w[i], want[i]);
+        }
+        if fs == 128.0 {
+            for (i, (a, b)) in w.iter().zip(PRINTED_WEIGHTS).enumerate() {
+                assert!((a - b).abs() <= 5e-4, "W{} = {a:.5}, printed {b}", i + 1);
+            }
+            let s = sections(Model::TwoDof, &w, fs).unwrap();
+            let (m1, m2) = (s[0].bilinear.unwrap(), s[1].bilinear.unwrap());
+            // §3.2: 74.1 rad/s, 0.004, 0.1655; 326 rad/s, 0.016, −0.1655.
+            assert!((m1.omega - 74.1).abs() < 0.05 && (m1.zeta - 0.004).abs() < 5e-4);
+            assert!((m1.modal_constant - 0.1655).abs() < 5e-4);
+            assert!((m2.omega - 326.0).abs() < 0.5 && (m2.zeta - 0.016).abs() < 5e-4);
+            assert!((m2.modal_constant + 0.1655).abs() < 5e-4);
+            // The quartic's roots and DDOFSIM.M's Newton on eq. 2.26 agree.
+            let nw = modal_from_weights_2dof(&w.clone().try_into().unwrap(), fs, 1.0, 20);
+            assert!((nw[0].omega - m1.omega).abs() < 1e-6 && (nw[1].omega - m2.omega).abs() < 1e-6);
+        }
+    }
+}

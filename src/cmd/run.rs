@@ -230,6 +230,7 @@ fn time_axis(program: Program, decimate: Option<u32>) -> TimeAxis {
     let mut axis = TimeAxis::for_program(program);
     if let Some(n) = decimate {
         axis.samples_per_point = n * program.spec().keep_every;
+        axis.decimation = n;
     }
     axis
 }
@@ -356,7 +357,9 @@ pub fn run(a: Args) -> Result<(), super::Error> {
     let mut axis = time_axis(program, a.decimate);
     let bench_facts = match &a.input {
         Some(_) => None,
-        None => Some(super::run_opts::bench_facts(&bench, &a.bench, axis.point_rate_hz()).map_err(|e| format!("run: {e}"))?),
+        // The bilinear model's rate is the kernel's (fs), not the stored-point rate: C40DDOFF.C
+        // identifies at fs and keeps every 2nd result.
+        None => Some(super::run_opts::bench_facts(&bench, &a.bench, axis.kernel_rate_hz()).map_err(|e| format!("run: {e}"))?),
     };
     let mut input_frames = None;
     if let Some(f) = &a.input {
@@ -504,7 +507,7 @@ pub fn run(a: Args) -> Result<(), super::Error> {
                 "bench {}     f = {:.4} Hz (bilinear at {:.2} Hz: {}), ζ = {:.5}, modal constant {:.4} 1/kg = {:.4} V/V",
                 i + 1,
                 m.f_hz,
-                axis.point_rate_hz(),
+                axis.kernel_rate_hz(),
                 m.f_warped_hz.map_or("above Nyquist, aliased".to_string(), |w| format!("{w:.4} Hz")),
                 m.zeta,
                 m.modal_constant_per_kg,

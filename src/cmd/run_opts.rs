@@ -143,9 +143,9 @@ fn fmt_fs(fs: f64) -> String {
 /// What the bench itself says the kernel should find: every mode between the excitation and
 /// the response point, with the modal constant also in the kernel's units (volts of the
 /// response channel per volt of the excitation channel: `TY`, `TU` of App. B) and the
-/// frequency the bilinear model reports at the kernel's point rate, 2·fs·tan(π f/fs)/(2π)
-/// (§5.4's warping).
-pub fn bench_facts(bench: &BenchConfig, name: &str, point_rate_hz: f64) -> Result<BenchFacts, String> {
+/// frequency the bilinear model reports at the kernel's rate fs (its decimated rate, not the
+/// rate it stores points at), 2·fs·tan(π f/fs)/(2π) (§5.4's warping).
+pub fn bench_facts(bench: &BenchConfig, name: &str, kernel_rate_hz: f64) -> Result<BenchFacts, String> {
     let modes = bench.modal_parameters().map_err(|e| format!("bench: {e}"))?;
     let (q, p) = bench.points();
     let volts_per_volt = bench.sensors.accel_v_per_ms2 / bench.sensors.force_v_per_n;
@@ -163,8 +163,8 @@ pub fn bench_facts(bench: &BenchConfig, name: &str, point_rate_hz: f64) -> Resul
                 zeta: m.zeta,
                 modal_constant_per_kg: m.modal_constant,
                 modal_constant_v_per_v: m.modal_constant * volts_per_volt,
-                f_warped_hz: (m.freq_hz < point_rate_hz / 2.0).then(|| {
-                    (point_rate_hz / std::f64::consts::PI) * (std::f64::consts::PI * m.freq_hz / point_rate_hz).tan()
+                f_warped_hz: (m.freq_hz < kernel_rate_hz / 2.0).then(|| {
+                    (kernel_rate_hz / std::f64::consts::PI) * (std::f64::consts::PI * m.freq_hz / kernel_rate_hz).tan()
                 }),
             })
             .collect(),

@@ -36,6 +36,10 @@ pub struct TimeAxis {
     pub adc_rate_hz: f64,
     /// ADC samples per stored point.
     pub samples_per_point: u32,
+    /// ADC samples per kernel sample (the decimation counter): the identification runs at
+    /// `adc_rate_hz / decimation`, which is the `fs` of its modal formulas (eq. 2.8–2.10).
+    /// A kernel that keeps every k-th result (C40DDOFF.C: 2) stores points at 1/k of that.
+    pub decimation: u32,
 }
 
 impl TimeAxis {
@@ -46,7 +50,13 @@ impl TimeAxis {
             first_sample_s: 0.0,
             adc_rate_hz: s.adc_rate_hz,
             samples_per_point: s.decimation * s.keep_every,
+            decimation: s.decimation,
         }
+    }
+
+    /// The kernel's identification rate (Hz): the `fs` of eq. 2.8–2.10 and 5.7.
+    pub fn kernel_rate_hz(&self) -> f64 {
+        self.adc_rate_hz / self.decimation.max(1) as f64
     }
 
     /// The time of stored point `i` (C index), seconds.

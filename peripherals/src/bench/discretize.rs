@@ -7,11 +7,11 @@
 //! matrix exponential of the augmented matrix `[[A, B], [0, 0]]·h` (Van Loan's trick), with
 //! nalgebra's scaling-and-squaring Padé `exp`.
 //!
-//! [`tustin`] (the bilinear transformation of eq. 2.3, MATLAB's `c2dm(...,'tustin')`) is here
-//! only so that tests can re-run the report's own off-line simulation of §3.2 (DDOFSIM.M). It
-//! is never used to simulate the bench: the report itself shows (§5.4.2 "Bilinear
-//! z-Transformation and Frequency Warping", §5.5) that a Tustin-simulated structure hides the
-//! frequency warping that the real, continuous beam shows.
+//! [`tustin`] (the bilinear transformation of eq. 2.3, MATLAB's `c2dm(...,'tustin')`) is the
+//! bench's optional chapter-3 plant (`plant.discretization = tustin`, see `plant.rs`), never
+//! its default: the report itself shows (§5.4.2 "Bilinear z-Transformation and Frequency
+//! Warping", §5.5) that a Tustin-simulated structure hides the frequency warping that the
+//! real, continuous beam shows.
 
 use nalgebra::DMatrix;
 
@@ -140,7 +140,6 @@ pub fn zoh(
 /// the same: `Ad = (I − AT/2)⁻¹(I + AT/2)`, `Bd = (I − AT/2)⁻¹ B T`, `Cd = C (I − AT/2)⁻¹`,
 /// `Dd = D + C (I − AT/2)⁻¹ B T/2`.
 ///
-/// For tests that re-run the report's Tustin simulations only (see the module comment).
 pub fn tustin(ss: &StateSpace, t: f64) -> Result<StateSpace, BenchError> {
     ss.validate()?;
     if !(t.is_finite() && t > 0.0) {
@@ -193,7 +192,15 @@ pub fn stationary_covariance(
     phi: &DMatrix<f64>,
     gamma: &DMatrix<f64>,
 ) -> Result<DMatrix<f64>, BenchError> {
-    let mut p = gamma * gamma.transpose();
+    stationary_covariance_of(phi, gamma * gamma.transpose())
+}
+
+/// [`stationary_covariance`] from the noise covariance `Q = Γ Γᵀ` itself.
+pub fn stationary_covariance_of(
+    phi: &DMatrix<f64>,
+    q: DMatrix<f64>,
+) -> Result<DMatrix<f64>, BenchError> {
+    let mut p = q;
     let mut a = phi.clone();
     // Converged once Φ^(2^j) has decayed to nothing (doubly exponential for a stable Φ: 64
     // doublings cover 2^64 steps); an unstable Φ blows up instead.

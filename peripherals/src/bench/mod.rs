@@ -26,6 +26,7 @@
 
 pub mod discretize;
 pub mod excitation;
+pub mod plant;
 pub mod recording;
 pub mod sensors;
 pub mod structure;
@@ -39,6 +40,7 @@ use rand_distr::{Distribution, StandardNormal};
 use serde::{Deserialize, Serialize};
 
 pub use excitation::ExcitationConfig;
+pub use plant::{Discretization, PlantConfig};
 pub use recording::{EndOfRecording, InputRecording, Recorder, RecordingSource};
 pub use sensors::{HumConfig, SensorConfig};
 pub use structure::{BeamConfig, ModalParameters, SdofConfig, StructureConfig, TwoDofConfig};
@@ -122,6 +124,9 @@ pub struct BenchConfig {
     /// did on the real DM. Default 4 (16 kHz internal at the 4 kHz DM rate).
     pub oversample: u32,
     pub start: StartState,
+    /// How the structure is simulated: exactly in continuous time (`zoh_exact`, default) or
+    /// as chapter 3's Tustin plant stepped at the kernel's rate (`tustin`), see [`plant`].
+    pub plant: PlantConfig,
     /// Play this recording instead of simulating (the simulation options are then unused).
     pub input: Option<InputRecording>,
     /// Record the DM's conversions to this `sample,cycle,ch0,ch1` CSV ([`Recorder`]).
@@ -143,6 +148,7 @@ impl Default for BenchConfig {
             seed: 1998,
             oversample: 4,
             start: StartState::Stationary,
+            plant: PlantConfig::default(),
             input: None,
             record_csv: None,
             record_wav: None,
@@ -255,6 +261,8 @@ pub struct Bench {
     k_next: u64,
     last: Option<BenchSample>,
     modes: Vec<ModalParameters>,
+    /// Chapter 3's discrete plant, when `plant.discretization = tustin`.
+    plant: Option<plant::DiscretePlant>,
 }
 
 impl Bench {
@@ -277,8 +285,23 @@ impl Bench {
         cfg.sensors.validate()?;
         let (q, p) = cfg.points();
         let modes = cfg.structure.modal_parameters(q, p)?;
-        let st = cfg.structure.state_space(q, p)?;
-        st.validate()?;
+        let st_full = cfg.structure.state_space(q, p)?;
+        st_full.validate()?;
+        let plant_steps = cfg.plant.steps(fs)?;
+        // With a discrete plant the continuous chain is the drive alone.
+        let st = match plant_steps {
+            Some(_) => discretize::StateSpace {
+                a: DMatrix::zeros(0, 0),
+                b: DMatrix::zeros(0, 1),
+                c: DMatrix::zeros(1, 0),
+                d: DMatrix::zeros(1, 1),
+            },
+            None => st_full.clone(),
+        };
+        let mut plant = match plant_steps {
+            Some(every) => Some(plant::DiscretePlant::tustin(&st_full, fs, every)?),
+            None => None,
+        };
         let dr = excitation::drive_model(&cfg.excitation, h)?;
         dr.validate()?;
 
@@ -321,9 +344,20 @@ impl Bench {
             r
         };
         let mut x = vec![0.0; n];
-        if cfg.start == StartState::Stationary && n > 0 {
-            let p = discretize::stationary_covariance(&phi, &g)?;
-            x = draw_gaussian(&p, &mut seed_stream(1))?;
+        if cfg.start == StartState::Stationary {
+            match plant.as_mut() {
+                None if n > 0 => {
+                    let p = discretize::stationary_covariance(&phi, &g)?;
+                    x = draw_gaussian(&p, &mut seed_stream(1))?;
+                }
+                None => {}
+                Some(pl) => {
+                    let z = stationary_with_plant(&phi, &g, &c_force, d_force, pl)?;
+                    let z = draw_gaussian(&z, &mut seed_stream(1))?;
+                    x.copy_from_slice(&z[..n]);
+                    pl.x.copy_from_slice(&z[n..]);
+                }
+            }
         }
 
         let row_major = |m: &DMatrix<f64>| -> Vec<f64> {
@@ -350,6 +384,7 @@ impl Bench {
             k_next: 0,
             last: None,
             modes,
+            plant,
         };
         if bench.phi.iter().chain(&bench.g).any(|v| !v.is_finite()) {
             return Err(BenchError::Numeric(
@@ -382,8 +417,11 @@ impl Bench {
         }
         let w0 = self.w.first().copied().unwrap_or(0.0);
         let dot = |c: &[f64], x: &[f64]| c.iter().zip(x).map(|(a, b)| a * b).sum::<f64>();
-        let force_n = dot(&self.c_force, &self.x) + self.d_force * w0;
-        let accel_ms2 = dot(&self.c_accel, &self.x) + self.d_accel * w0;
+        let mut force_n = dot(&self.c_force, &self.x) + self.d_force * w0;
+        let mut accel_ms2 = dot(&self.c_accel, &self.x) + self.d_accel * w0;
+        if let Some(p) = self.plant.as_mut() {
+            (accel_ms2, force_n) = p.sample(k, force_n);
+        }
         let mut volts = self.sensors.volts(accel_ms2, force_n, k, self.fs);
         // Two draws per sample whatever the noise levels, so the stream stays aligned.
         for (ch, v) in volts.iter_mut().enumerate() {
@@ -440,6 +478,54 @@ impl AnalogInput for Bench {
     fn volts(&mut self, k: u64) -> Result<[f64; 2], BenchError> {
         Ok(self.sample(k)?.volts)
     }
+}
+
+/// Stationary covariance of [drive state; plant state] at the start of a plant step, for
+/// the Tustin plant. Over one plant step (`N` DM periods of `os` held noise values each) the
+/// drive goes `x_d ← Pᴺ x_d + Σ_p P^{N−1−p} G w_p` (`P = Φ^os`, `G` = the per-period input
+/// matrix); the plant takes the force at the step's first sample, `u = c_f x_d + d_f w_{0,0}`,
+/// and goes `x_s ← A_d x_s + B_d u`. The noise covariance of that joint step is summed
+/// column group by column group (never built as a matrix with `N·os` columns).
+fn stationary_with_plant(
+    phi: &DMatrix<f64>,
+    g: &DMatrix<f64>,
+    c_force: &DMatrix<f64>,
+    d_force: f64,
+    pl: &plant::DiscretePlant,
+) -> Result<DMatrix<f64>, BenchError> {
+    let nf = phi.nrows();
+    let (ad, bd) = pl.matrices();
+    let ns = ad.nrows();
+    let steps = pl.every as usize;
+    // Q Qᵀ and the first column Q₀ (the noise value the force is sampled with).
+    let mut qq = DMatrix::<f64>::zeros(nf, nf);
+    let mut m = DMatrix::<f64>::identity(nf, nf);
+    let mut q0 = DMatrix::<f64>::zeros(nf, 1);
+    for p in (0..steps).rev() {
+        let mg = &m * g;
+        qq += &mg * mg.transpose();
+        if p == 0 {
+            q0 = mg.columns(0, 1.min(mg.ncols())).into_owned();
+            if q0.ncols() == 0 {
+                q0 = DMatrix::zeros(nf, 1);
+            }
+        }
+        m = &m * phi;
+    }
+    // m is now Pᴺ.
+    let n = nf + ns;
+    let mut a = DMatrix::<f64>::zeros(n, n);
+    a.view_mut((0, 0), (nf, nf)).copy_from(&m);
+    a.view_mut((nf, 0), (ns, nf)).copy_from(&(&bd * c_force));
+    a.view_mut((nf, nf), (ns, ns)).copy_from(&ad);
+    let bdf = &bd * d_force;
+    let mut gg = DMatrix::<f64>::zeros(n, n);
+    gg.view_mut((0, 0), (nf, nf)).copy_from(&qq);
+    let cross = &q0 * bdf.transpose();
+    gg.view_mut((0, nf), (nf, ns)).copy_from(&cross);
+    gg.view_mut((nf, 0), (ns, nf)).copy_from(&cross.transpose());
+    gg.view_mut((nf, nf), (ns, ns)).copy_from(&(&bdf * bdf.transpose()));
+    discretize::stationary_covariance_of(&a, gg)
 }
 
 /// Draws `x ~ N(0, P)`. Works on the correlation matrix (the bench's states span ~10 orders

@@ -109,6 +109,7 @@ enum Frames {
         volts: bool,
         prev_sample: Option<i64>,
         prev_cycle: Option<u64>,
+        first_cycle: Option<u64>,
         t0: Option<f64>,
         prev_t: Option<f64>,
     },
@@ -294,6 +295,7 @@ impl RecordingSource {
                         volts,
                         prev_sample: None,
                         prev_cycle: None,
+                        first_cycle: None,
                         t0: None,
                         prev_t: None,
                     },
@@ -357,6 +359,75 @@ impl RecordingSource {
         self.file_rate
     }
 
+    /// The recording's sample rate as far as the frames read so far show it: the WAV
+    /// header's; for a codes CSV, `(n−1)·f_H1 / (last cycle − first cycle)` (the `cycle`
+    /// column is the C40's H1 cycle of each conversion, ⌊k·f_H1/f_s⌋, so this is exact to
+    /// ~1 cycle over the whole file); for a volts CSV, `(n−1)/(t_last − t_first)`.
+    fn rate_so_far(&self) -> Option<f64> {
+        if self.file_rate.is_some() {
+            return self.file_rate;
+        }
+        let n = self.next_frame;
+        match &self.frames {
+            Frames::Csv { volts: false, first_cycle: Some(a), prev_cycle: Some(b), .. } if b > a => {
+                Some((n - 1) as f64 * crate::dmcb::F_H1_HZ as f64 / (b - a) as f64)
+            }
+            Frames::Csv { volts: true, t0: Some(a), prev_t: Some(b), .. } if b > a => {
+                Some((n - 1) as f64 / (b - a))
+            }
+            _ => None,
+        }
+    }
+
+    /// Reads a whole recording for off-line analysis (`c40emu identify`), keeping every
+    /// `every`-th frame starting at frame `phase` (at most `max_kept` of them: more is an
+    /// error, memory stays bounded). Returns the kept frames (volts at the DM inputs,
+    /// `[ch0 response, ch1 excitation]`), the number of frames in the file, and its rate
+    /// ([`Self::file_rate`] or what the `cycle`/`t` column shows; `None` for a one-frame
+    /// CSV).
+    pub fn read_decimated(
+        rec: &InputRecording,
+        every: u64,
+        phase: u64,
+        max_kept: usize,
+    ) -> Result<(Vec<[f64; 2]>, u64, Option<f64>), BenchError> {
+        if every == 0 || phase >= every {
+            return Err(BenchError::Config(format!(
+                "decimation {every} with phase {phase}: need every ≥ 1 and phase < every"
+            )));
+        }
+        let mut r = rec.clone();
+        r.allow_rate_mismatch = true;
+        let mut src = RecordingSource::open(&r, 4000.0)?;
+        let mut kept = Vec::new();
+        let mut n = 0u64;
+        while let Some(v) = src.frame()? {
+            if n % every == phase {
+                if kept.len() >= max_kept {
+                    return Err(BenchError::Config(format!(
+                        "{}: more than {max_kept} frames to keep; decimate more",
+                        rec.path.display()
+                    )));
+                }
+                kept.push(v);
+            }
+            n += 1;
+        }
+        Ok((kept, n, src.rate_so_far()))
+    }
+
+    /// The rate and length of a recording without keeping its frames (one streaming pass).
+    pub fn rate_and_len(rec: &InputRecording) -> Result<(u64, Option<f64>), BenchError> {
+        let mut r = rec.clone();
+        r.allow_rate_mismatch = true;
+        let mut src = RecordingSource::open(&r, 4000.0)?;
+        let mut n = 0u64;
+        while src.frame()?.is_some() {
+            n += 1;
+        }
+        Ok((n, src.rate_so_far()))
+    }
+
     /// With [`EndOfRecording::HoldZero`]: the first sample index that got 0 V instead of
     /// recorded data (`None` while the recording lasts).
     pub fn exhausted_at(&self) -> Option<u64> {
@@ -404,6 +475,7 @@ impl RecordingSource {
                 volts,
                 prev_sample,
                 prev_cycle,
+                first_cycle,
                 t0,
                 prev_t,
             } => {
@@ -503,6 +575,7 @@ impl RecordingSource {
                     }
                     *prev_sample = Some(sample);
                     *prev_cycle = Some(cycle as u64);
+                    first_cycle.get_or_insert(cycle as u64);
                     [crystal_dm::code_to_volts(c0), crystal_dm::code_to_volts(c1)]
                 }
             }
