@@ -35,6 +35,8 @@ enum Cmd {
     Exec(cmd::exec::Args),
     /// A whole lab run: kernel → NetAPI load → emulated board and bench → host program → .dat, CSV, JSON, plots.
     Run(cmd::run::Args),
+    /// Off-line least-squares identification of a recording (§3.1-3.2), with §5.5's correction.
+    Identify(cmd::identify::Args),
 }
 
 fn main() -> ExitCode {
@@ -50,6 +52,7 @@ fn main() -> ExitCode {
         Cmd::Lib(a) => cmd::lib::run(a),
         Cmd::Exec(a) => cmd::exec::run(a),
         Cmd::Run(a) => cmd::run::run(a),
+        Cmd::Identify(a) => cmd::identify::run(a),
     };
     match r {
         Ok(()) => ExitCode::SUCCESS,

@@ -141,6 +141,7 @@ fn run(
     let opts = HostOptions {
         out_dir: dir.to_path_buf(),
         read_policy: policy,
+        buf_size: None,
     };
     let r = host::run_program(
         &mut api,
@@ -514,6 +515,7 @@ fn read_failures_strict_and_as_printed() {
     let opts = HostOptions {
         out_dir: tmpdir("bad"),
         read_policy: ReadPolicy::Strict,
+        buf_size: None,
     };
     let e = host::run_program(
         &mut api,

@@ -6,6 +6,8 @@ pub mod cc;
 pub mod dis;
 pub mod exec;
 pub mod float;
+pub mod identify;
+pub mod kernel_opts;
 pub mod lib;
 pub mod link;
 pub mod objdump;

@@ -36,6 +36,10 @@ pub struct TraceArgs {
     /// late or lost while an ISR ran; those lost with interrupts disabled are only reported).
     #[arg(long)]
     pub fail_over_budget: bool,
+    /// The DM's sample rate (Hz) the budget's period is taken from; `None`: the seed's
+    /// 4 kHz. Set by `run --fs`, not a switch.
+    #[arg(skip)]
+    pub dm_rate_hz: Option<u32>,
 }
 
 /// Functions of a COFF executable: `(name, start, end)`, end exclusive, sorted. A function
@@ -168,13 +172,14 @@ pub struct Observers {
 /// COFF functions and lines, the division and square-root routines named, and the
 /// identification path = invocations that call `_sqrt` (the modal-parameter step every
 /// seed kernel runs only on decimated samples).
-pub fn budget_config(funcs: &[(String, u32, u32)], lines: Vec<(u32, String, u32)>) -> (BudgetConfig, PathRule) {
+/// At another DM rate (`run --fs`) the period is `25 MHz / dm_hz` H1 cycles.
+pub fn budget_config(funcs: &[(String, u32, u32)], lines: Vec<(u32, String, u32)>, dm_hz: u32) -> (BudgetConfig, PathRule) {
     let mut named: Vec<String> = ["DIV_F40", "_sqrt"].iter().map(|s| s.to_string()).collect();
     if let Some((n, ..)) = funcs.iter().find(|(n, ..)| n == "NEWTON" || n == "_newton") {
         named.push(n.clone());
     }
     let cfg = BudgetConfig {
-        period_cycles: BudgetConfig::period_for(25_000_000, 4000),
+        period_cycles: BudgetConfig::period_for(25_000_000, u64::from(dm_hz.max(1))),
         functions: funcs.to_vec(),
         lines,
         named,
@@ -261,7 +266,7 @@ pub fn build(
         }
         named.extend(newton_loop(src, file, &lines));
     }
-    let (mut cfg, rule) = budget_config(&funcs, lines);
+    let (mut cfg, rule) = budget_config(&funcs, lines, a.dm_rate_hz.unwrap_or(4000));
     for (n, r) in named {
         carve(&mut cfg.functions, &n, r);
         cfg.named.push(n);
@@ -277,8 +282,8 @@ pub fn build(
     Ok((Some(t), obs))
 }
 
-/// The cycles-per-ISR numbers of the run's busiest vector.
-pub fn isr_cycles<B: Board>(chip: &C40<B>) -> Option<(u8, IsrCycles)> {
+/// The cycles-per-ISR numbers of the run's busiest vector, with the period of a DM at `dm_hz`.
+pub fn isr_cycles_at<B: Board>(chip: &C40<B>, dm_hz: u32) -> Option<(u8, IsrCycles)> {
     let v = chip.isr_vectors().max_by_key(|&v| (chip.isr_stats(v).taken, std::cmp::Reverse(v)))?;
     let s = chip.isr_stats(v);
     if s.service.n == 0 {
@@ -291,14 +296,19 @@ pub fn isr_cycles<B: Board>(chip: &C40<B>) -> Option<(u8, IsrCycles)> {
             mean: s.service.mean(),
             max: s.service.max,
             calls: s.service.n,
-            period: Some(6250),
+            period: Some(25_000_000 / u64::from(dm_hz.max(1))),
         },
     ))
 }
 
 /// The console line: `cycles per ISR (vector 0x04, 2400 calls): min … mean … max …, latency …`.
 pub fn isr_line<B: Board>(chip: &C40<B>) -> String {
-    match isr_cycles(chip) {
+    isr_line_at(chip, 4000)
+}
+
+/// [`isr_line`] with the period of a DM at `dm_hz`.
+pub fn isr_line_at<B: Board>(chip: &C40<B>, dm_hz: u32) -> String {
+    match isr_cycles_at(chip, dm_hz) {
         None => "cycles per ISR: no ISR returned".to_string(),
         Some((v, c)) => {
             let s = chip.isr_stats(v);

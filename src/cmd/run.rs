@@ -49,9 +49,11 @@ use c40_loader::host::{
 };
 use c40_loader::lab_target::LabTarget;
 use c40_loader::netapi::NetApi;
-use c40_peripherals::bench::{BenchConfig, InputRecording, RecordingSource};
+use c40_peripherals::bench::{BenchConfig, Discretization, InputRecording, RecordingSource};
 use c40_peripherals::lab_board::{set_record_adc, LabConfig};
 use c40_peripherals::warnings::UnmappedPolicy;
+
+use super::kernel_opts::KernelOpts;
 
 /// H1 cycles per second (50 MHz CLKIN / 2).
 const H1_HZ: f64 = 25.0e6;
@@ -102,6 +104,18 @@ pub struct Args {
     /// (100, 200, 400 Hz: N = 40, 20, 10). Only for the embedded kernels.
     #[arg(long, value_name = "N", conflicts_with = "file")]
     pub decimate: Option<u32>,
+    /// The kernel's identification rate (Hz): picks a DM rate from §4.1.4's table (4, 6, 8,
+    /// 12, 16, 24, 32, 48 kHz; the lowest that gives HZ exactly) and the decimation counter,
+    /// patching the seed kernel's AMELIA/User Control writes, `counter ==` and `fs`; if no
+    /// combination is exact, the nearest achievable rate, with a message. Only for the
+    /// embedded kernels.
+    #[arg(long, value_name = "HZ", conflicts_with_all = ["file", "decimate"])]
+    pub fs: Option<f64>,
+    /// A build option of the embedded kernel (repeatable): `filter=off` (no Butterworth
+    /// pre-filter: Table 5.1 Cases 2, 4), `record_points=N` (BUF_SIZE), `store_every=N`
+    /// (keep every N-th result). The host's reads and time axis follow.
+    #[arg(long = "kernel-opt", value_name = "KEY=VALUE", conflicts_with = "file")]
+    pub kernel_opt: Vec<String>,
     /// The system configuration file NetAPI reads (default: the seed's, App. B). The host
     /// programs open its processor CPU_A. `--board` is the same switch (the name).
     #[arg(long, visible_alias = "board", value_name = "FILE")]
@@ -216,22 +230,55 @@ fn seed_kernel(name: &str) -> Result<&'static Seed, super::Error> {
     })
 }
 
-/// The seed kernel's C text, with `--decimate` applied.
-fn kernel_source(s: &Seed, decimate: Option<u32>) -> Result<String, super::Error> {
-    match decimate {
-        None => Ok(s.src.to_string()),
-        Some(n) => Ok(super::run_opts::decimate(s.src, &format!("{}.C", s.file), n, s.program.spec().adc_rate_hz)
-            .map_err(|e| format!("run: {e}"))?),
+/// How the kernel's rate is set: as printed, `--decimate N` at 4 kHz, or `--fs`'s choice.
+#[derive(Clone, Copy)]
+enum KernelRate {
+    Printed,
+    Decimate(u32),
+    Fs(super::run_opts::RateChoice),
+}
+
+impl KernelRate {
+    fn of(a: &Args) -> Result<KernelRate, super::Error> {
+        Ok(match (a.decimate, a.fs) {
+            (Some(n), _) => KernelRate::Decimate(n),
+            (None, Some(f)) => KernelRate::Fs(super::run_opts::choose_rate(f).map_err(|e| format!("run: {e}"))?),
+            (None, None) => KernelRate::Printed,
+        })
     }
 }
 
-/// The host's time axis: the program's, with `--decimate`'s counter.
-fn time_axis(program: Program, decimate: Option<u32>) -> TimeAxis {
+/// The seed kernel's C text, with `--decimate` or `--fs`, then `--kernel-opt` applied.
+fn kernel_source(s: &Seed, rate: KernelRate, opts: &[String]) -> Result<(String, KernelOpts), super::Error> {
+    let file = format!("{}.C", s.file);
+    let src = kernel_rate_source(s, rate)?;
+    Ok(super::kernel_opts::apply(&src, &file, opts).map_err(|e| format!("run: {e}"))?)
+}
+
+fn kernel_rate_source(s: &Seed, rate: KernelRate) -> Result<String, super::Error> {
+    let file = format!("{}.C", s.file);
+    Ok(match rate {
+        KernelRate::Printed => s.src.to_string(),
+        KernelRate::Decimate(n) => super::run_opts::decimate(s.src, &file, n, s.program.spec().adc_rate_hz)
+            .map_err(|e| format!("run: {e}"))?,
+        KernelRate::Fs(c) => super::run_opts::set_rate(s.src, &file, &c).map_err(|e| format!("run: {e}"))?,
+    })
+}
+
+/// The host's time axis: the program's, with `--decimate`'s counter or `--fs`'s DM rate and
+/// counter.
+fn time_axis(program: Program, rate: KernelRate, opts: &KernelOpts) -> TimeAxis {
     let mut axis = TimeAxis::for_program(program);
-    if let Some(n) = decimate {
-        axis.samples_per_point = n * program.spec().keep_every;
-        axis.decimation = n;
-    }
+    let n = match rate {
+        KernelRate::Printed => program.spec().decimation,
+        KernelRate::Decimate(n) => n,
+        KernelRate::Fs(c) => {
+            axis.adc_rate_hz = f64::from(c.dm_hz);
+            c.decimation
+        }
+    };
+    axis.samples_per_point = n * opts.keep_every.unwrap_or(program.spec().keep_every);
+    axis.decimation = n;
     axis
 }
 
@@ -319,7 +366,9 @@ fn program_for_file(path: &Path) -> Program {
 
 pub fn run(a: Args) -> Result<(), super::Error> {
     let wall = Instant::now();
+    let rate = KernelRate::of(&a)?;
     // The executable.
+    let mut kopts = KernelOpts::default();
     let (mut coff, name, program, kernel_label) = match &a.file {
         Some(p) => {
             let bytes = std::fs::read(p).map_err(|e| format!("run: {}: {e}", p.display()))?;
@@ -336,7 +385,8 @@ pub fn run(a: Args) -> Result<(), super::Error> {
         }
         None => {
             let s = seed_kernel(a.kernel.as_deref().unwrap_or("sdof"))?;
-            let src = kernel_source(s, a.decimate)?;
+            let (src, k) = kernel_source(s, rate, &a.kernel_opt)?;
+            kopts = k;
             let out = cc::build(&src, &format!("{}.C", s.file), s.cmd, &format!("{}.CMD", s.file), &BuildOptions::default())
                 .map_err(|e| format!("run: building the embedded {} kernel: {e}", s.file))?;
             (out.coff, format!("{}.OUT", s.file), s.program, format!("embedded {}.C", s.file))
@@ -354,7 +404,11 @@ pub fn run(a: Args) -> Result<(), super::Error> {
     }
     let mut bench = super::run_opts::configure_bench(bench, a.bench_config.as_deref(), &a.bench_set)
         .map_err(|e| format!("run: {e}"))?;
-    let mut axis = time_axis(program, a.decimate);
+    let mut axis = time_axis(program, rate, &kopts);
+    if bench.plant.discretization == Discretization::Tustin && bench.plant.rate_hz.is_none() {
+        // Chapter 3's plant is stepped at the identification rate: the kernel's.
+        bench.plant.rate_hz = Some(axis.kernel_rate_hz());
+    }
     let bench_facts = match &a.input {
         Some(_) => None,
         // The bilinear model's rate is the kernel's (fs), not the stored-point rate: C40DDOFF.C
@@ -390,7 +444,7 @@ pub fn run(a: Args) -> Result<(), super::Error> {
     let mut target = LabTarget::new(cfg, bench);
     target.set_fast_forward(!a.no_fast_forward);
     // With zero frames the kernel stores points from the start: no silent lag to wait for.
-    let bar = progress_bar(&a, &axis, program, silent_lag);
+    let bar = progress_bar(&a, &axis, kopts.buf_size.unwrap_or(program.spec().buf_size), silent_lag);
     if let Some(b) = &bar {
         let b = b.clone();
         target.set_progress(move |cycles| {
@@ -403,13 +457,15 @@ pub fn run(a: Args) -> Result<(), super::Error> {
     }
     let source = match &a.file {
         None => match seed_kernel(a.kernel.as_deref().unwrap_or("sdof")) {
-            Ok(s) => Some((kernel_source(s, a.decimate)?, format!("{}.C", s.file))),
+            Ok(s) => Some((kernel_source(s, rate, &a.kernel_opt)?.0, format!("{}.C", s.file))),
             Err(_) => None,
         },
         Some(_) => None,
     };
     let source = source.as_ref().map(|(s, f)| (s.as_str(), f.as_str()));
-    let (trace, observers) = super::observe::build(&a.observe, &coff, source).map_err(|e| format!("run: {e}"))?;
+    let mut observe = a.observe.clone();
+    observe.dm_rate_hz = Some(axis.adc_rate_hz as u32);
+    let (trace, observers) = super::observe::build(&observe, &coff, source).map_err(|e| format!("run: {e}"))?;
     if let Some(t) = trace {
         target.chip_mut().attach_trace(t);
     }
@@ -427,7 +483,7 @@ pub fn run(a: Args) -> Result<(), super::Error> {
     }
 
     // The host program.
-    let opts = HostOptions { out_dir: a.out.clone(), read_policy: ReadPolicy::Strict };
+    let opts = HostOptions { out_dir: a.out.clone(), read_policy: ReadPolicy::Strict, buf_size: kopts.buf_size };
     let stdout = std::io::stdout();
     let mut console = stdout.lock();
     let received = run_program(&mut api, program, Executable::Bytes { name: &name, bytes: &bytes }, &opts, &mut console);
@@ -452,7 +508,7 @@ pub fn run(a: Args) -> Result<(), super::Error> {
     let facts = RunFacts {
         kernel: Some(kernel_label.clone()),
         cycle_unit: Some("H1 (CLKIN/2, 40 ns)".to_string()),
-        cycles_per_isr: super::observe::isr_cycles(target.chip()).map(|(_, c)| c),
+        cycles_per_isr: super::observe::isr_cycles_at(target.chip(), axis.adc_rate_hz as u32).map(|(_, c)| c),
         lost_samples: report.dm.map(|d| d.lost),
         emulated_s: Some(cycles as f64 / H1_HZ),
         emulated_cycles: Some(cycles),
@@ -471,7 +527,8 @@ pub fn run(a: Args) -> Result<(), super::Error> {
         bench: bench_facts.clone(),
     };
     let spec = program.spec();
-    let average_from = spec.buf_size - spec.buf_size / 10;
+    let buf = kopts.buf_size.unwrap_or(spec.buf_size);
+    let average_from = buf - buf / 10;
     let oopts = OutputOptions { average_from: Some(average_from), plots: !a.no_plots };
     let written = write_outputs(&a.out, &received, &axis, &facts, &oopts).map_err(|e| format!("run: {e}"))?;
 
@@ -479,6 +536,17 @@ pub fn run(a: Args) -> Result<(), super::Error> {
     let sum = summary(&received, &axis, &facts, Some(average_from));
     let mut o = std::io::stdout().lock();
     writeln!(o)?;
+    if let (KernelRate::Fs(c), Some(f)) = (rate, a.fs) {
+        let how = if c.exact(f) { "exactly".to_string() } else { format!("nearest to the {f} Hz asked (no table rate and counter give it exactly)") };
+        writeln!(
+            o,
+            "rate        --fs {f}: DM at {} Hz (AMELIA Control 0x{:02X}, User Control 0x{:04X}), counter == {}: fs = {:.4} Hz {how}",
+            c.dm_hz, c.control, c.user_control, c.decimation, c.fs_hz
+        )?;
+        if c.dm_hz != 4000 {
+            writeln!(o, "            (the kernel's Butterworth prefilters were designed for 4 kHz: at {} Hz their cutoffs are {}x higher)", c.dm_hz, c.dm_hz / 4000)?;
+        }
+    }
     match (&a.input, input_frames) {
         (Some(f), Some(n)) => {
             writeln!(o, "kernel      {kernel_label} ({}), input {} ({n} frames)", spec.name, f.display())?
@@ -499,6 +567,16 @@ pub fn run(a: Args) -> Result<(), super::Error> {
         let a_last = m.last.modal_constant.map_or("-".into(), |v| format!("{v:.4}"));
         let a_avg = m.average.modal_constant.map_or("-".into(), |v| format!("{v:.4}"));
         writeln!(o, "            modal constant: final {a_last}, mean of last 10 % {a_avg} (V/V)")?;
+        if let Some(c) = sum.corrected.modes.iter().find(|c| c.mode == m.mode) {
+            let g = |v: &c40_loader::host::output::CorrectedValue| {
+                format!(
+                    "f = {} Hz, ζ = {}",
+                    v.f_hz.map_or("-".into(), |v| format!("{v:.4}")),
+                    v.zeta.map_or("-".into(), |v| format!("{v:.5}"))
+                )
+            };
+            writeln!(o, "            corrected (§5.5, eq. 5.6-5.8 at {:.2} Hz): final {}; mean of last 10 % {}", sum.corrected.fs_hz, g(&c.last), g(&c.average))?;
+        }
     }
     if let Some(b) = &bench_facts {
         for (i, m) in b.modes.iter().enumerate() {
@@ -522,7 +600,7 @@ pub fn run(a: Args) -> Result<(), super::Error> {
             d.interrupts, d.calibration_frames, d.read, d.lost, d.unacknowledged
         )?;
     }
-    writeln!(o, "            {}", super::observe::isr_line(target.chip()))?;
+    writeln!(o, "            {}", super::observe::isr_line_at(target.chip(), axis.adc_rate_hz as u32))?;
     if a.unmapped == Unmapped::Warn {
         writeln!(
             o,
@@ -555,12 +633,12 @@ pub fn run(a: Args) -> Result<(), super::Error> {
 /// `--no-progress` is not given. Its length is the emulated time a seed kernel needs:
 /// the calibration delay plus BUF_SIZE stored points (a FILE kernel may take longer; the bar
 /// then stays full).
-fn progress_bar(a: &Args, axis: &TimeAxis, program: Program, lag_s: f64) -> Option<indicatif::ProgressBar> {
+fn progress_bar(a: &Args, axis: &TimeAxis, points: usize, lag_s: f64) -> Option<indicatif::ProgressBar> {
     use std::io::IsTerminal;
     if a.no_progress || !std::io::stderr().is_terminal() {
         return None;
     }
-    let points = program.spec().buf_size as f64;
+    let points = points as f64;
     let expect_s = lag_s + points * axis.samples_per_point as f64 / axis.adc_rate_hz;
     let bar = indicatif::ProgressBar::with_draw_target(
         Some((expect_s * 1000.0).ceil() as u64),
@@ -571,6 +649,6 @@ fn progress_bar(a: &Args, axis: &TimeAxis, program: Program, lag_s: f64) -> Opti
     )
     .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar());
     bar.set_style(style.progress_chars("=> "));
-    bar.set_message(program.spec().name);
+    bar.set_message("run");
     Some(bar)
 }

@@ -131,6 +131,71 @@ pub fn decimate(src: &str, file: &str, n: u32, adc_rate_hz: f64) -> Result<Strin
     Ok(out)
 }
 
+/// What `--fs HZ` chose: a DM rate of the AMELIA/DM table (§4.1.4's eight register sets)
+/// and the decimation counter that give `fs` (or the nearest rate they can give).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RateChoice {
+    pub dm_hz: u32,
+    /// AMELIA Control with CM6 = 1 (the second write; the first is the same with CM6 = 0).
+    pub control: u8,
+    pub user_control: u16,
+    pub decimation: u32,
+    /// The rate the kernel really gets: `dm_hz / decimation`.
+    pub fs_hz: f64,
+}
+
+impl RateChoice {
+    pub fn exact(&self, asked: f64) -> bool {
+        (self.fs_hz - asked).abs() <= 1e-9 * asked
+    }
+}
+
+/// `--fs HZ`: the lowest DM rate of the table (most ISR cycles per sample) with a decimation
+/// 1..=4000 giving `fs` exactly; if none does, the nearest achievable rate (ties: the lower DM
+/// rate). The seed kernels' own choice is 4 kHz.
+pub fn choose_rate(fs: f64) -> Result<RateChoice, String> {
+    use c40_peripherals::amelia::SEED_SETS;
+    if !(fs.is_finite() && fs > 0.0) {
+        return Err(format!("--fs {fs}: must be a positive rate in Hz"));
+    }
+    let mut best: Option<(f64, RateChoice)> = None;
+    for &(dm, control, user_control) in SEED_SETS.iter() {
+        let n = (f64::from(dm) / fs).round().clamp(1.0, 4000.0);
+        for n in [n - 1.0, n, n + 1.0] {
+            if !(1.0..=4000.0).contains(&n) {
+                continue;
+            }
+            let got = f64::from(dm) / n;
+            let err = (got - fs).abs() / fs;
+            let c = RateChoice { dm_hz: dm, control, user_control, decimation: n as u32, fs_hz: got };
+            // A relative tie (within 1e-12) keeps the lower DM rate (earlier in the table).
+            if best.is_none_or(|(e, _)| err < e - 1e-12) {
+                best = Some((err, c));
+            }
+        }
+    }
+    best.map(|b| b.1).ok_or_else(|| format!("--fs {fs}: no DM rate and decimation reach it"))
+}
+
+/// `--fs` on a seed kernel's C text: its AMELIA Control writes (`0xB30000`, `0xF30000`) and
+/// its User Control write (`0xA8E00000`) get the chosen register set, then [`decimate`] sets
+/// the counter and `fs`. Each pattern must occur exactly once.
+pub fn set_rate(src: &str, file: &str, c: &RateChoice) -> Result<String, String> {
+    let mut out = src.to_string();
+    for (from, to) in [
+        ("= 0xB30000;", format!("= 0x{:02X}0000;", c.control & !c40_peripherals::amelia::CM6)),
+        ("= 0xF30000;", format!("= 0x{:02X}0000;", c.control)),
+        ("= 0xA8E00000;", format!("= 0x{:04X}0000;", c.user_control)),
+    ] {
+        let hits = out.matches(from).count();
+        if hits != 1 {
+            return Err(format!("--fs: {file} has {hits} `{from}` (expected the seed's one DM register write)"));
+        }
+        out = out.replacen(from, &to, 1);
+    }
+    decimate(&out, file, c.decimation, f64::from(c.dm_hz))
+}
+
 /// The printed kernels write fs with two decimals (333.33) or none (200).
 fn fmt_fs(fs: f64) -> String {
     if fs.fract() == 0.0 {
@@ -186,6 +251,33 @@ mod tests {
         assert!(e.contains("bench options"), "{e}");
         let b = configure_bench(BenchConfig::default(), None, &["structure.modes.0.zeta=0.02".into()]).unwrap();
         assert!(b.modal_parameters().unwrap()[0].zeta == 0.02);
+    }
+
+    #[test]
+    fn fs_picks_the_lowest_dm_rate_that_gives_it() {
+        // §4.1.4's rates: 4, 6, 8, 12, 16, 24, 32, 48 kHz. 64 Hz = 8000/125 (4000/62.5 and
+        // 6000/93.75 are not whole counters); 200 Hz = 4000/20; 128 Hz = 16000/125; 110 Hz is
+        // nowhere exact.
+        let c = choose_rate(64.0).unwrap();
+        assert_eq!((c.dm_hz, c.decimation, c.control, c.user_control), (8000, 125, 0xF3, 0xA8A0));
+        assert!(c.exact(64.0));
+        assert_eq!((choose_rate(200.0).unwrap().dm_hz, choose_rate(200.0).unwrap().decimation), (4000, 20));
+        assert_eq!(choose_rate(128.0).unwrap().decimation, 125);
+        let c = choose_rate(110.0).unwrap();
+        assert!(!c.exact(110.0));
+        // The best of all table rates: 12000/109 = 110.092 Hz, 24000/218 = 110.092 (same), so
+        // the lower DM rate.
+        let mut best = f64::MAX;
+        for dm in [4000.0, 6000.0, 8000.0, 12000.0, 16000.0, 24000.0, 32000.0, 48000.0f64] {
+            for n in 1..=4000 {
+                best = best.min((dm / n as f64 - 110.0).abs());
+            }
+        }
+        assert!(((c.fs_hz - 110.0).abs() - best).abs() < 1e-12, "{c:?} vs {best}");
+        assert!(choose_rate(0.0).is_err() && choose_rate(f64::NAN).is_err());
+        let src = "x = 0xB30000;\ny = 0xF30000;\nz = 0xA8E00000;\nfloat fs=200;\nif(counter == 20){}";
+        let out = set_rate(src, "K.C", &choose_rate(64.0).unwrap()).unwrap();
+        assert_eq!(out, "x = 0xB30000;\ny = 0xF30000;\nz = 0xA8A00000;\nfloat fs=64;\nif(counter == 125){}");
     }
 
     #[test]

@@ -86,9 +86,81 @@ fn f32_text(v: f32) -> String {
     format!("{v}")
 }
 
+/// §5.5's correction of one mode of the kernel's output, per stored point (C index): the
+/// frequency (rad/s) and damping by eq. 5.6–5.8 at the kernel's rate. `None` where the
+/// stored values have no underdamped pole pair (ω = 0, overflowed ζ, real poles).
+#[derive(Debug, Clone, PartialEq)]
+pub struct CorrectedSeries {
+    pub mode: u8,
+    pub omega: Vec<Option<f64>>,
+    pub zeta: Vec<Option<f64>>,
+}
+
+/// How [`corrected_series`] gets each point's section.
+pub fn correction_method(p: Program) -> &'static str {
+    match p {
+        Program::Pcsdof => {
+            "eq. 5.6-5.8 on the stored weights (a1 = -W2, a2 = -W3, eq. 2.15) at the kernel's rate"
+        }
+        _ => {
+            "eq. 2.8-2.9 inverted to (a1, a2) (eq. 2.5 of the stored omega and zeta), then eq. \
+             5.6-5.8, at the kernel's rate"
+        }
+    }
+}
+
+/// The corrected frequency and damping of every mode at every stored point (see
+/// [`correction_method`]): PCSDOF keeps the weights, so its section is read from them; the
+/// two-mode programs keep only ω and ζ, which eq. 2.5 turns back into the section the
+/// kernel's eq. 2.8–2.9 came from. The rate is [`TimeAxis::kernel_rate_hz`].
+pub fn corrected_series(r: &Received, axis: &TimeAxis) -> Vec<CorrectedSeries> {
+    use c40_peripherals::identify::{correct_bilinear_estimate, corrected_checked};
+    let spec = r.spec();
+    let fs = axis.kernel_rate_hz();
+    let n = r.arrays.iter().map(|a| a.len()).min().unwrap_or(0);
+    let find = |q: Quantity| spec.arrays.iter().position(|a| a.quantity == q);
+    (1..=r.program.modes())
+        .map(|m| {
+            let est: Vec<Option<c40_peripherals::identify::ModalEstimate>> = match (
+                r.program,
+                find(Quantity::Weight(2)),
+                find(Quantity::Weight(3)),
+            ) {
+                (Program::Pcsdof, Some(k2), Some(k3)) => (0..n)
+                    .map(|i| {
+                        let (a1, a2) = (-(r.arrays[k2][i] as f64), -(r.arrays[k3][i] as f64));
+                        corrected_checked(1.0, a1, a2, fs)
+                    })
+                    .collect(),
+                _ => {
+                    let (kw, kz) = (find(Quantity::Omega(m)), find(Quantity::Zeta(m)));
+                    (0..n)
+                        .map(|i| match (kw, kz) {
+                            (Some(kw), Some(kz)) => correct_bilinear_estimate(
+                                r.arrays[kw][i] as f64,
+                                r.arrays[kz][i] as f64,
+                                fs,
+                            ),
+                            _ => None,
+                        })
+                        .collect()
+                }
+            };
+            CorrectedSeries {
+                mode: m,
+                omega: est.iter().map(|e| e.map(|e| e.omega)).collect(),
+                zeta: est.iter().map(|e| e.map(|e| e.zeta)).collect(),
+            }
+        })
+        .collect()
+}
+
 /// The CSV: `i,t_s,` then one column per array in read order, plus `f{m}_hz = ω/2π` after
-/// each frequency; rows for i = 1 … BUF_SIZE−1 (the rows of the .dat files).
+/// each frequency, then §5.5's corrected values of each mode (`f{m}_corrected_hz`,
+/// `zeta{m}_corrected`, empty where there is none, see [`corrected_series`]); rows for
+/// i = 1 … BUF_SIZE−1 (the rows of the .dat files).
 pub fn format_csv(r: &Received, axis: &TimeAxis) -> String {
+    let corrected = corrected_series(r, axis);
     let spec = r.spec();
     let mut s = String::new();
     s.push_str("i,t_s");
@@ -97,6 +169,9 @@ pub fn format_csv(r: &Received, axis: &TimeAxis) -> String {
         if let Quantity::Omega(m) = a.quantity {
             let _ = write!(s, ",f{m}_hz");
         }
+    }
+    for c in &corrected {
+        let _ = write!(s, ",f{m}_corrected_hz,zeta{m}_corrected", m = c.mode);
     }
     s.push('\n');
     let n = r.arrays.iter().map(|a| a.len()).min().unwrap_or(0);
@@ -108,6 +183,15 @@ pub fn format_csv(r: &Received, axis: &TimeAxis) -> String {
             if let Quantity::Omega(_) = a.quantity {
                 let _ = write!(s, ",{}", v as f64 / std::f64::consts::TAU);
             }
+        }
+        let opt = |v: Option<f64>| v.map_or(String::new(), |v| v.to_string());
+        for c in &corrected {
+            let _ = write!(
+                s,
+                ",{},{}",
+                opt(c.omega[i].map(|w| w / std::f64::consts::TAU)),
+                opt(c.zeta[i])
+            );
         }
         s.push('\n');
     }
@@ -267,8 +351,38 @@ pub struct Summary {
     pub modes: Vec<ModeSummary>,
     /// PCSDOF only.
     pub weights: Option<WeightsSummary>,
+    /// §5.5's z-domain correction of every mode (eq. 5.6–5.8).
+    pub corrected: CorrectedSummary,
     pub read_failures: Vec<ReadFailureSummary>,
     pub run: RunFacts,
+}
+
+/// The `corrected` block of the JSON summary.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct CorrectedSummary {
+    /// How each point's section was obtained (see [`correction_method`]).
+    pub method: String,
+    /// The rate of eq. 5.7 (the kernel's fs).
+    pub fs_hz: f64,
+    pub modes: Vec<CorrectedMode>,
+}
+
+/// One mode's corrected values: at the last point and the mean over the average window
+/// (points without a value are left out; `points` says how many had one).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct CorrectedMode {
+    pub mode: u8,
+    #[serde(rename = "final")]
+    pub last: CorrectedValue,
+    pub average: CorrectedValue,
+    pub points_with_value: usize,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct CorrectedValue {
+    pub omega_rad_s: Option<f64>,
+    pub f_hz: Option<f64>,
+    pub zeta: Option<f64>,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
@@ -342,6 +456,43 @@ pub fn summary(
             .collect(),
         average: (1..=3).map(|k| pick(Quantity::Weight(k), &avg)).collect(),
     });
+    let mean_opt = |v: &[Option<f64>]| {
+        let xs: Vec<f64> = v
+            .get(from..=last)
+            .unwrap_or(&[])
+            .iter()
+            .flatten()
+            .copied()
+            .collect();
+        (!xs.is_empty()).then(|| xs.iter().sum::<f64>() / xs.len() as f64)
+    };
+    let value = |w: Option<f64>, z: Option<f64>| CorrectedValue {
+        omega_rad_s: w,
+        f_hz: w.map(|w| w / std::f64::consts::TAU),
+        zeta: z,
+    };
+    let corrected = CorrectedSummary {
+        method: correction_method(r.program).to_string(),
+        fs_hz: axis.kernel_rate_hz(),
+        modes: corrected_series(r, axis)
+            .iter()
+            .map(|c| CorrectedMode {
+                mode: c.mode,
+                last: value(
+                    c.omega.get(last).copied().flatten(),
+                    c.zeta.get(last).copied().flatten(),
+                ),
+                average: value(mean_opt(&c.omega), mean_opt(&c.zeta)),
+                points_with_value: c
+                    .omega
+                    .get(from..=last)
+                    .unwrap_or(&[])
+                    .iter()
+                    .filter(|v| v.is_some())
+                    .count(),
+            })
+            .collect(),
+    };
     let finite_points = if n == 0 {
         0
     } else {
@@ -353,7 +504,7 @@ pub fn summary(
         program: spec.name.to_string(),
         source: spec.source.to_string(),
         c40_file: spec.c40_file.to_string(),
-        buf_size: spec.buf_size,
+        buf_size: n,
         count_words: r.counts.to_vec(),
         dat_files: spec
             .files
@@ -387,6 +538,7 @@ pub fn summary(
         },
         modes,
         weights,
+        corrected,
         read_failures: r
             .read_failures
             .iter()

@@ -24,6 +24,29 @@ pub struct Panel {
     pub y_label: String,
     /// (t in s, value); non-finite values break the line.
     pub points: Vec<(f64, f64)>,
+    /// Further labelled lines on the same axes (e.g. §5.5's corrected values), in red,
+    /// green, …; the main line is then labelled `main_label`.
+    pub overlays: Vec<(String, Vec<(f64, f64)>)>,
+    pub main_label: String,
+    /// Labelled vertical marks (x, e.g. a mode's frequency on a spectrum).
+    pub marks: Vec<(String, f64)>,
+    /// The x axis label ("time (s)" for the host programs' figures).
+    pub x_label: String,
+}
+
+impl Panel {
+    /// A time-history panel with one line.
+    pub fn line(title: String, y_label: String, points: Vec<(f64, f64)>) -> Panel {
+        Panel {
+            title,
+            y_label,
+            points,
+            overlays: Vec::new(),
+            main_label: String::new(),
+            marks: Vec::new(),
+            x_label: "time (s)".into(),
+        }
+    }
 }
 
 /// One figure: the panels of one .dat file.
@@ -44,9 +67,11 @@ fn y_label(q: Quantity) -> String {
     }
 }
 
-/// The figures of a run, one per .dat file in write order.
+/// The figures of a run, one per .dat file in write order; the frequency and damping panels
+/// also show §5.5's corrected values (`output::corrected_series`).
 pub fn figures(r: &Received, axis: &TimeAxis) -> Vec<Figure> {
     let spec = r.spec();
+    let corrected = super::output::corrected_series(r, axis);
     spec.files
         .iter()
         .map(|f| {
@@ -57,14 +82,28 @@ pub fn figures(r: &Received, axis: &TimeAxis) -> Vec<Figure> {
                 .map(|&k| {
                     let a = &spec.arrays[k];
                     let data = &r.arrays[k];
-                    let points = (spec.first_plotted.min(data.len())..data.len())
+                    let from = spec.first_plotted.min(data.len());
+                    let points = (from..data.len())
                         .map(|i| (axis.t(i), data[i] as f64))
                         .collect();
-                    Panel {
-                        title: format!("{} ({})", a.title, a.host),
-                        y_label: y_label(a.quantity),
+                    let mut p = Panel::line(
+                        format!("{} ({})", a.title, a.host),
+                        y_label(a.quantity),
                         points,
+                    );
+                    let series = match a.quantity {
+                        Quantity::Omega(m) => corrected.iter().find(|c| c.mode == m).map(|c| &c.omega),
+                        Quantity::Zeta(m) => corrected.iter().find(|c| c.mode == m).map(|c| &c.zeta),
+                        _ => None,
+                    };
+                    if let Some(v) = series {
+                        let pts = (from..data.len().min(v.len()))
+                            .map(|i| (axis.t(i), v[i].unwrap_or(f64::NAN)))
+                            .collect();
+                        p.main_label = "kernel (eq. 2.8-2.9)".into();
+                        p.overlays.push(("corrected (eq. 5.6-5.8)".into(), pts));
                     }
+                    p
                 })
                 .collect();
             Figure {
@@ -133,8 +172,13 @@ where
     let root = root.titled(&fig.title, ("sans-serif", 22)).map_err(e)?;
     let areas = root.split_evenly((fig.panels.len().max(1), 1));
     for (area, p) in areas.iter().zip(&fig.panels) {
-        let (x0, x1) = range(&p.points, |q| q.0);
-        let (y0, y1) = range(&p.points, |q| q.1);
+        let mut all = p.points.clone();
+        for (_, o) in &p.overlays {
+            all.extend_from_slice(o);
+        }
+        all.extend(p.marks.iter().map(|m| (m.1, f64::NAN)));
+        let (x0, x1) = range(&all, |q| q.0);
+        let (y0, y1) = range(&all, |q| q.1);
         let mut chart = ChartBuilder::on(area)
             .caption(&p.title, ("sans-serif", 18))
             .margin(10)
@@ -144,7 +188,7 @@ where
             .map_err(e)?;
         chart
             .configure_mesh()
-            .x_desc("time (s)")
+            .x_desc(p.x_label.as_str())
             .y_desc(p.y_label.as_str())
             .label_style(("sans-serif", 13))
             .x_label_formatter(&|v| tick(*v, x0, x1))
@@ -152,21 +196,49 @@ where
             .axis_desc_style(("sans-serif", 15))
             .draw()
             .map_err(e)?;
-        // One line per run of finite values.
-        let mut seg: Vec<(f64, f64)> = Vec::new();
-        let mut segments = Vec::new();
-        for &(t, v) in &p.points {
-            if v.is_finite() && t.is_finite() {
-                seg.push((t, v));
-            } else if !seg.is_empty() {
-                segments.push(std::mem::take(&mut seg));
+        let colors = [BLUE, RED, GREEN, MAGENTA, CYAN];
+        let lines = std::iter::once((p.main_label.as_str(), &p.points))
+            .chain(p.overlays.iter().map(|(l, v)| (l.as_str(), v)));
+        for (k, (label, pts)) in lines.enumerate() {
+            let color = colors[k % colors.len()];
+            // One line per run of finite values; the first carries the legend entry.
+            let mut seg: Vec<(f64, f64)> = Vec::new();
+            let mut segments = Vec::new();
+            for &(t, v) in pts.iter() {
+                if v.is_finite() && t.is_finite() {
+                    seg.push((t, v));
+                } else if !seg.is_empty() {
+                    segments.push(std::mem::take(&mut seg));
+                }
+            }
+            if !seg.is_empty() {
+                segments.push(seg);
+            }
+            for (j, s) in segments.into_iter().enumerate() {
+                let drawn = chart.draw_series(LineSeries::new(s, &color)).map_err(e)?;
+                if j == 0 && !label.is_empty() {
+                    drawn
+                        .label(label)
+                        .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], color));
+                }
             }
         }
-        if !seg.is_empty() {
-            segments.push(seg);
+        for (k, (label, x)) in p.marks.iter().enumerate() {
+            let color = colors[(k + 1) % colors.len()];
+            chart
+                .draw_series(LineSeries::new(vec![(*x, y0), (*x, y1)], color.stroke_width(1)))
+                .map_err(e)?
+                .label(label.as_str())
+                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], color));
         }
-        for s in segments {
-            chart.draw_series(LineSeries::new(s, &BLUE)).map_err(e)?;
+        if !p.overlays.is_empty() || !p.marks.is_empty() {
+            chart
+                .configure_series_labels()
+                .background_style(WHITE.mix(0.8))
+                .border_style(BLACK)
+                .label_font(("sans-serif", 12))
+                .draw()
+                .map_err(e)?;
         }
     }
     root.present().map_err(e)?;

@@ -313,6 +313,9 @@ pub struct HostOptions {
     /// working directory.
     pub out_dir: PathBuf,
     pub read_policy: ReadPolicy,
+    /// Values per array (`buf_length`); `None`: the program's BUF_SIZE (3000). A kernel
+    /// built with another `BUF_SIZE` (`run --kernel-opt record_points=N`) needs its N.
+    pub buf_size: Option<usize>,
 }
 
 /// A failed read as [`ReadPolicy::AsPrinted`] records it.
@@ -452,7 +455,7 @@ pub fn run_program<T: Target>(
     // /* Wait for data to arrive and receive when ready */
     say(m.training.to_string());
     let mut counts = [0u32; 6];
-    let mut arrays = vec![vec![0f32; spec.buf_size]; 6]; // calloc
+    let mut arrays = vec![vec![0f32; opts.buf_size.unwrap_or(spec.buf_size)]; 6]; // calloc
     let mut read_failures = Vec::new();
     for (k, a) in spec.arrays.iter().enumerate() {
         let mut num = [0u32; 1];
