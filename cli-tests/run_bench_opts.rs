@@ -134,3 +134,159 @@ fn table_5_1_case_5_modal_constant_converges_at_100_hz() {
     let hz = mean_last_tenth(&dat_column(&d.join("o/SDModPar.dat"), 0)) / std::f64::consts::TAU;
     assert!((hz - 11.46).abs() < 0.05 * 11.46, "{hz}");
 }
+
+/// `c40emu identify …` in `d`: (exit code, stdout, stderr).
+fn identify_in(d: &Path, args: &[&str]) -> (Option<i32>, String, String) {
+    let o = Command::new(env!("CARGO_BIN_EXE_c40emu")).current_dir(d).arg("identify").args(args).output().unwrap();
+    (o.status.code(), String::from_utf8_lossy(&o.stdout).into(), String::from_utf8_lossy(&o.stderr).into())
+}
+
+fn f(v: &serde_json::Value) -> f64 {
+    v.as_f64().unwrap_or_else(|| panic!("not a number: {v}"))
+}
+
+/// Where eq. 2.8–2.9 put a continuous mode (f Hz, ζ) sampled at fs: the exact sampled pole
+/// z = exp(sT), s = −ζω + jω√(1−ζ²), is the section z² + a₁z + a₂ with a₁ = −2 Re z, a₂ = |z|²;
+/// then eq. 2.8 and 2.9 as the report prints them. (f_bilinear Hz, ζ_bilinear)
+fn bilinear_of_sampled_mode(f_hz: f64, zeta: f64, fs: f64) -> (f64, f64) {
+    let w = 2.0 * std::f64::consts::PI * f_hz;
+    let (re, im) = (-zeta * w / fs, w * (1.0 - zeta * zeta).sqrt() / fs);
+    let (a1, a2) = (-2.0 * re.exp() * im.cos(), (2.0 * re).exp());
+    let omega = 2.0 * fs * ((1.0 + a1 + a2) / (1.0 - a1 + a2)).sqrt();
+    (omega / std::f64::consts::TAU, 2.0 * fs * (1.0 - a2) / (omega * (1.0 - a1 + a2)))
+}
+
+/// The issue's acceptance command: §5.5's numerical example on the emulated lab. At 64 Hz
+/// the kernel's bilinear formulas put the 11 Hz / 0.01 system at ≈ 12.2 Hz / 0.012; the
+/// corrected values (eq. 5.6–5.8) are ≈ 11 Hz / 0.01.
+#[test]
+fn fs_64_sdof_prints_the_kernels_and_the_corrected_mode() {
+    let d = temp_dir("fs64");
+    let (code, so, se) = run_in(&d, "o", &["--kernel", "sdof", "--bench", "sdof", "--fs", "64", "--set", "alpha=0.1", "--no-progress"]);
+    assert_eq!(code, Some(0), "{so}\n{se}");
+    // 64 Hz = 8000 Hz / 125 (§4.1.4's 8 kHz set: AMELIA Control 0xF3, User Control 0xA8A0).
+    assert!(so.contains("--fs 64: DM at 8000 Hz (AMELIA Control 0xF3, User Control 0xA8A0), counter == 125: fs = 64.0000 Hz exactly"), "{so}");
+    let j = json(&d.join("o/PCSDOF.json"));
+    assert_eq!(j["time_axis"]["adc_rate_hz"], 8000.0);
+    assert_eq!(j["time_axis"]["decimation"], 125);
+    let (fb, zb) = bilinear_of_sampled_mode(11.0, 0.01, 64.0);
+    println!("eq. 2.8-2.9 of the sampled 11 Hz / 0.01 mode at 64 Hz: {fb:.4} Hz, ζ {zb:.5}\n{so}");
+    assert!((fb - 12.2).abs() < 0.05 && (zb - 0.012).abs() < 0.001, "{fb} {zb}");
+    let avg = &j["modes"][0]["average"];
+    let (kf, kz) = (f(&avg["f_hz"]), f(&avg["zeta"]));
+    assert!((kf - fb).abs() < 0.01 * fb, "kernel {kf} Hz vs {fb}");
+    assert!((kz - zb).abs() < 0.25 * zb, "kernel ζ {kz} vs {zb}");
+    let c = &j["corrected"]["modes"][0]["average"];
+    let (cf, cz) = (f(&c["f_hz"]), f(&c["zeta"]));
+    assert!((cf - 11.0).abs() < 0.01 * 11.0, "corrected {cf} Hz");
+    assert!((cz - 0.01).abs() < 0.25 * 0.01, "corrected ζ {cz}");
+    assert_eq!(j["corrected"]["fs_hz"], 64.0);
+    // Both on the console.
+    assert!(so.contains(&format!("f = {kf:.4} Hz")) && so.contains(&format!("mean of last 10 % f = {cf:.4} Hz")), "{so}");
+    // The CSV has the corrected columns; the budget period follows the DM rate.
+    let csv = std::fs::read_to_string(d.join("o/PCSDOF.csv")).unwrap();
+    assert!(csv.starts_with("i,t_s,omega1_rad_s,f1_hz,zeta1,modal_constant1,W1,W2,W3,f1_corrected_hz,zeta1_corrected\n"));
+    assert!(so.contains("of a 3125-cycle period"), "{so}");
+}
+
+/// The same correction computed on the DSP (C40SDOFZ.C, our compiler): its stored ω and ζ
+/// equal the host's eq. 5.6–5.8 of the stored weights to single precision, and the ISR fits
+/// its period with the log/atan it carries.
+#[test]
+fn sdof_z_kernel_computes_the_correction_in_the_isr() {
+    let d = temp_dir("sdofz");
+    let (code, so, se) = run_in(
+        &d,
+        "o",
+        &["--kernel", "sdof-z", "--bench", "sdof", "--fs", "64", "--set", "alpha=0.1", "--kernel-opt", "record_points=600", "--budget-report", "b.json", "--fail-over-budget", "--no-progress"],
+    );
+    assert_eq!(code, Some(0), "{so}\n{se}");
+    let csv = std::fs::read_to_string(d.join("o/PCSDOF.csv")).unwrap();
+    let mut compared = 0;
+    for row in csv.lines().skip(100) {
+        let c: Vec<&str> = row.split(',').collect();
+        let (dsp_f, dsp_z) = (c[3].parse::<f64>().unwrap(), c[4].parse::<f64>().unwrap());
+        // W2, W3 (columns 7, 8) → eq. 5.6–5.8 here, in f64, independently of the host code.
+        let (a1, a2) = (-c[7].parse::<f64>().unwrap(), -c[8].parse::<f64>().unwrap());
+        if a2 - a1 * a1 / 4.0 <= 0.0 {
+            continue;
+        }
+        let (lnr, th) = (0.5 * a2.ln(), (a2 - a1 * a1 / 4.0).sqrt().atan2(-a1 / 2.0));
+        let w = 64.0 * (lnr * lnr + th * th).sqrt();
+        let z = (64.0 * lnr).abs() / w;
+        assert!((dsp_f - w / std::f64::consts::TAU).abs() < 2e-5 * dsp_f, "{row}: {}", w / std::f64::consts::TAU);
+        assert!((dsp_z - z).abs() < 1e-3 * z + 1e-6, "{row}: {z}");
+        compared += 1;
+    }
+    assert!(compared > 400, "{compared}");
+    let b = json(&d.join("b.json"));
+    println!("{}", serde_json::to_string(&b["service"]).unwrap_or_default());
+    assert!(so.contains("within budget"), "{so}");
+}
+
+/// Acceptance of issue 18 item 2: a recording of §3.2's chain at 128 Hz with chapter 3's
+/// Tustin plant gives the report's seven off-line weights to 3 decimals.
+#[test]
+fn identify_a_tustin_recording_gives_the_printed_weights() {
+    let d = temp_dir("ident");
+    let (code, so, se) = run_in(
+        &d,
+        "o",
+        &["--kernel", "sdof", "--bench", "2dof", "--fs", "128", "--bench-set", "plant.discretization=tustin", "--bench-set", "sensors.noise_rms_v=[0,0]", "--kernel-opt", "record_points=600", "--record-adc", "rec.csv", "--no-progress"],
+    );
+    assert_eq!(code, Some(0), "{so}\n{se}");
+    let (code, so, se) = identify_in(&d, &["rec.csv", "--model", "2dof", "--fs", "128", "--json", "id.json"]);
+    assert_eq!(code, Some(0), "{so}\n{se}");
+    println!("{so}");
+    let j = json(&d.join("id.json"));
+    assert_eq!(j["decimation"], 125);
+    let printed = [1.2213, -1.1787, 1.1706, -0.9650, 0.0902, 0.1760, 0.0857];
+    for (i, p) in printed.iter().enumerate() {
+        let w = f(&j["weights"][i]);
+        assert!((w - p).abs() < 5e-4, "W{} = {w}, printed {p}", i + 1);
+    }
+    // §3.2's off-line modes: 74.1 rad/s ζ 0.004, 326 rad/s ζ 0.016.
+    let m = &j["modes"];
+    assert!((f(&m[0]["bilinear"]["omega_rad_s"]) - 74.1).abs() < 0.1 && (f(&m[0]["bilinear"]["zeta"]) - 0.004).abs() < 5e-4, "{m}");
+    assert!((f(&m[1]["bilinear"]["omega_rad_s"]) - 326.0).abs() < 0.5 && (f(&m[1]["bilinear"]["zeta"]) - 0.016).abs() < 5e-4, "{m}");
+    // Bad rates are named: 16 kHz is not a whole multiple of 100 Hz·… (160 is).
+    let (code, _, err) = identify_in(&d, &["rec.csv", "--model", "2dof", "--fs", "150"]);
+    assert_ne!(code, Some(0));
+    assert!(err.contains("not a whole multiple") && err.contains("16000"), "{err}");
+    let (code, _, err) = identify_in(&d, &["nope.csv", "--model", "sdof", "--fs", "100"]);
+    assert_ne!(code, Some(0));
+    assert!(err.contains("nope.csv"), "{err}");
+}
+
+/// `--kernel-opt` and `--fs`'s nearest rate: the host's reads and time axis follow what the
+/// built kernel does; ddoff's bilinear frequency is at its rate, not its stored-point rate.
+#[test]
+fn kernel_opts_nearest_rate_and_the_ddoff_bilinear_rate() {
+    let d = temp_dir("kopt");
+    let (code, so, se) = run_in(&d, "o", &["--kernel", "sdof", "--kernel-opt", "record_points=300", "--kernel-opt", "store_every=2", "--kernel-opt", "filter=off", "--no-progress"]);
+    assert_eq!(code, Some(0), "{so}\n{se}");
+    let j = json(&d.join("o/PCSDOF.json"));
+    assert_eq!(j["buf_size"], 300);
+    assert_eq!(j["time_axis"]["samples_per_point"], 24);
+    assert_eq!(j["time_axis"]["decimation"], 12);
+    let lines = std::fs::read_to_string(d.join("o/SDModPar.dat")).unwrap().lines().count();
+    assert_eq!(lines, 3 * 299);
+    // 300 points × 24 samples / 4 kHz after the first frame (the calibration second).
+    let t_last = f(&j["time_axis"]["t_last_s"]);
+    assert!((t_last - (f(&j["time_axis"]["first_sample_s"]) + 300.0 * 24.0 / 4000.0)).abs() < 1e-9, "{t_last}");
+    let (code, _, err) = run_in(&d, "o2", &["--kernel-opt", "depth=3"]);
+    assert_ne!(code, Some(0));
+    assert!(err.contains("unknown option `depth`"), "{err}");
+
+    // 110 Hz (§3.2 Case 1) is no table rate over a whole counter: the nearest is 12000/109.
+    let (code, so, se) = run_in(&d, "o3", &["--kernel", "sdof", "--fs", "110", "--kernel-opt", "record_points=100", "--no-progress"]);
+    assert_eq!(code, Some(0), "{so}\n{se}");
+    assert!(so.contains("DM at 12000 Hz") && so.contains("counter == 109") && so.contains("nearest to the 110 Hz asked"), "{so}");
+
+    // C40DDOFF.C identifies at fs = 4000/N and stores every 2nd result: its bilinear model
+    // is at fs. At N = 10 (400 Hz) the 50 Hz beam mode shows at (400/π)·tan(π·50/400).
+    let (code, so, se) = run_in(&d, "o4", &["--kernel", "ddoff", "--bench", "beam2", "--decimate", "10", "--kernel-opt", "record_points=100", "--no-progress"]);
+    assert_eq!(code, Some(0), "{so}\n{se}");
+    let want = 400.0 / std::f64::consts::PI * (std::f64::consts::PI * 50.0 / 400.0).tan();
+    assert!(so.contains(&format!("bilinear at 400.00 Hz: {want:.4} Hz")), "{want}\n{so}");
+}

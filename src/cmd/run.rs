@@ -62,8 +62,9 @@ const H1_HZ: f64 = 25.0e6;
 pub struct Args {
     /// A COFF executable to run instead of an embedded seed kernel.
     pub file: Option<PathBuf>,
-    /// The seed kernel: sdof (default), ddof, ddof-printed (C40DDOF.C with its printed
-    /// `+W4³` sign), ddoff. With FILE: which host program reads it (default: guessed from
+    /// The seed kernel: sdof (default), sdof-z (C40SDOF.C with §5.5's z-domain correction
+    /// computed in the ISR), ddof, ddof-printed (C40DDOF.C with its printed `+W4³` sign),
+    /// ddoff. With FILE: which host program reads it (default: guessed from
     /// the file name, else sdof).
     #[arg(long, value_name = "NAME")]
     pub kernel: Option<String>,
@@ -192,11 +193,18 @@ struct Seed {
     program: Program,
 }
 
-const SEEDS: [Seed; 4] = [
+const SEEDS: [Seed; 5] = [
     Seed {
         name: "sdof",
         file: "C40SDOF",
         src: include_str!("../../isr-kernel/kernels/C40SDOF.C"),
+        cmd: include_str!("../../isr-kernel/cmd/C40SDOF.CMD"),
+        program: Program::Pcsdof,
+    },
+    Seed {
+        name: "sdof-z",
+        file: "C40SDOFZ",
+        src: include_str!("../../isr-kernel/kernels/C40SDOFZ.C"),
         cmd: include_str!("../../isr-kernel/cmd/C40SDOF.CMD"),
         program: Program::Pcsdof,
     },
@@ -226,7 +234,7 @@ const SEEDS: [Seed; 4] = [
 fn seed_kernel(name: &str) -> Result<&'static Seed, super::Error> {
     let n = name.to_ascii_lowercase().replace('_', "-");
     SEEDS.iter().find(|s| s.name == n).ok_or_else(|| {
-        format!("run: unknown kernel `{name}` (sdof, ddof, ddof-printed, ddoff)").into()
+        format!("run: unknown kernel `{name}` (sdof, sdof-z, ddof, ddof-printed, ddoff)").into()
     })
 }
 

@@ -151,30 +151,32 @@ impl RateChoice {
 }
 
 /// `--fs HZ`: the lowest DM rate of the table (most ISR cycles per sample) with a decimation
-/// 1..=4000 giving `fs` exactly; if none does, the nearest achievable rate (ties: the lower DM
-/// rate). The seed kernels' own choice is 4 kHz.
+/// 1..=4000 giving `fs` exactly; if none does, the lowest DM rate that comes within 0.1 % of
+/// it (a lower DM rate leaves the ISR more cycles per sample), else the nearest achievable
+/// rate. The seed kernels' own choice is 4 kHz.
 pub fn choose_rate(fs: f64) -> Result<RateChoice, String> {
     use c40_peripherals::amelia::SEED_SETS;
     if !(fs.is_finite() && fs > 0.0) {
         return Err(format!("--fs {fs}: must be a positive rate in Hz"));
     }
-    let mut best: Option<(f64, RateChoice)> = None;
+    // The best counter for each DM rate, in table order (ascending rate).
+    let mut per_rate: Vec<(f64, RateChoice)> = Vec::new();
     for &(dm, control, user_control) in SEED_SETS.iter() {
-        let n = (f64::from(dm) / fs).round().clamp(1.0, 4000.0);
-        for n in [n - 1.0, n, n + 1.0] {
-            if !(1.0..=4000.0).contains(&n) {
-                continue;
-            }
-            let got = f64::from(dm) / n;
-            let err = (got - fs).abs() / fs;
-            let c = RateChoice { dm_hz: dm, control, user_control, decimation: n as u32, fs_hz: got };
-            // A relative tie (within 1e-12) keeps the lower DM rate (earlier in the table).
-            if best.is_none_or(|(e, _)| err < e - 1e-12) {
-                best = Some((err, c));
-            }
-        }
+        let n0 = (f64::from(dm) / fs).round().clamp(1.0, 4000.0);
+        let best = [n0 - 1.0, n0, n0 + 1.0]
+            .into_iter()
+            .filter(|n| (1.0..=4000.0).contains(n))
+            .map(|n| {
+                let got = f64::from(dm) / n;
+                ((got - fs).abs() / fs, RateChoice { dm_hz: dm, control, user_control, decimation: n as u32, fs_hz: got })
+            })
+            .min_by(|a, b| a.0.total_cmp(&b.0));
+        per_rate.extend(best);
     }
-    best.map(|b| b.1).ok_or_else(|| format!("--fs {fs}: no DM rate and decimation reach it"))
+    let exact = per_rate.iter().find(|(e, _)| *e <= 1e-12);
+    let close = per_rate.iter().find(|(e, _)| *e <= 1e-3);
+    let nearest = per_rate.iter().min_by(|a, b| a.0.total_cmp(&b.0));
+    exact.or(close).or(nearest).map(|b| b.1).ok_or_else(|| format!("--fs {fs}: no DM rate and decimation reach it"))
 }
 
 /// `--fs` on a seed kernel's C text: its AMELIA Control writes (`0xB30000`, `0xF30000`) and
@@ -263,21 +265,18 @@ mod tests {
         assert!(c.exact(64.0));
         assert_eq!((choose_rate(200.0).unwrap().dm_hz, choose_rate(200.0).unwrap().decimation), (4000, 20));
         assert_eq!(choose_rate(128.0).unwrap().decimation, 125);
+        // 110 Hz: the first table rate within 0.1 % is 12000/109 = 110.092 Hz (4000/36 =
+        // 111.1, 6000/55 = 109.09, 8000/73 = 109.59 are further); 32000/291 = 109.966 is nearer
+        // but would leave the ISR 781 cycles.
         let c = choose_rate(110.0).unwrap();
         assert!(!c.exact(110.0));
-        // The best of all table rates: 12000/109 = 110.092 Hz, 24000/218 = 110.092 (same), so
-        // the lower DM rate.
-        let mut best = f64::MAX;
-        for dm in [4000.0, 6000.0, 8000.0, 12000.0, 16000.0, 24000.0, 32000.0, 48000.0f64] {
-            for n in 1..=4000 {
-                best = best.min((dm / n as f64 - 110.0).abs());
-            }
-        }
-        assert!(((c.fs_hz - 110.0).abs() - best).abs() < 1e-12, "{c:?} vs {best}");
+        assert_eq!((c.dm_hz, c.decimation), (12000, 109));
+        // 0.9 Hz is below 4000/4000 = 1 Hz at every rate: the nearest, 1 Hz.
+        assert_eq!(choose_rate(0.9).unwrap().fs_hz, 1.0);
         assert!(choose_rate(0.0).is_err() && choose_rate(f64::NAN).is_err());
-        let src = "x = 0xB30000;\ny = 0xF30000;\nz = 0xA8E00000;\nfloat fs=200;\nif(counter == 20){}";
+        let src = "x = 0xB30000;\ny = 0xF30000;\nz = 0xA8E00000;\nfloat a=1, fs=200;\nif(counter == 20){}";
         let out = set_rate(src, "K.C", &choose_rate(64.0).unwrap()).unwrap();
-        assert_eq!(out, "x = 0xB30000;\ny = 0xF30000;\nz = 0xA8A00000;\nfloat fs=64;\nif(counter == 125){}");
+        assert_eq!(out, "x = 0xB30000;\ny = 0xF30000;\nz = 0xA8A00000;\nfloat a=1, fs=64;\nif(counter == 125){}");
     }
 
     #[test]
