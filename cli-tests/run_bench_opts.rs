@@ -290,3 +290,36 @@ fn kernel_opts_nearest_rate_and_the_ddoff_bilinear_rate() {
     let want = 400.0 / std::f64::consts::PI * (std::f64::consts::PI * 50.0 / 400.0).tan();
     assert!(so.contains(&format!("bilinear at 400.00 Hz: {want:.4} Hz")), "{want}\n{so}");
 }
+
+/// `--spectrum` on chapter 3's Tustin plant at 200 Hz (Fig. 3.10): the response's spectrum
+/// peaks at the first mode and at the second mode pulled down by eq. 5.1, (fs/π)·atan(πf/fs)
+/// ≈ 43.5 Hz for 51.86 Hz ("around 45 Hz instead of the expected 52 Hz").
+#[test]
+fn spectrum_of_the_tustin_plant_shows_figure_3_10s_warped_second_mode() {
+    let d = temp_dir("spec");
+    let (code, so, se) = run_in(&d, "o", &["--kernel", "sdof", "--bench", "2dof", "--decimate", "20", "--bench-set", "plant.discretization=tustin", "--spectrum", "--no-progress"]);
+    assert_eq!(code, Some(0), "{so}\n{se}");
+    let csv = std::fs::read_to_string(d.join("o/spectrum.csv")).unwrap();
+    let rows: Vec<(f64, f64)> = csv
+        .lines()
+        .skip(1)
+        .filter(|l| !l.starts_with('#'))
+        .map(|l| {
+            let c: Vec<f64> = l.split(',').map(|v| v.parse().unwrap()).collect();
+            (c[0], c[1])
+        })
+        .collect();
+    let peak_in = |lo: f64, hi: f64| rows.iter().filter(|r| (lo..hi).contains(&r.0)).max_by(|a, b| a.1.total_cmp(&b.1)).unwrap().0;
+    let pi = std::f64::consts::PI;
+    let (f1, f2) = (11.797, 51.859);
+    let (t1, t2) = (200.0 / pi * (pi * f1 / 200.0).atan(), 200.0 / pi * (pi * f2 / 200.0).atan());
+    let df = rows[1].0 - rows[0].0;
+    let (p1, p2) = (peak_in(5.0, 25.0), peak_in(30.0, 60.0));
+    println!("peaks {p1} {p2} Hz; eq. 5.1: {t1:.3} {t2:.3} Hz; bin {df}");
+    assert!((p1 - t1).abs() <= 1.5 * df && (p2 - t2).abs() <= 1.5 * df, "{p1} {p2}");
+    assert!((p2 - f2).abs() > 5.0);
+    assert!(csv.contains(&format!("mode 2 Tustin plant {t2:.2} Hz")), "{csv}");
+    // The temporary recording is gone; the files are listed.
+    assert!(std::fs::read_dir(d.join("o")).unwrap().all(|e| !e.unwrap().file_name().to_string_lossy().starts_with(".spectrum")));
+    assert!(so.contains("spectrum.csv"), "{so}");
+}

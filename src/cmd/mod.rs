@@ -14,6 +14,7 @@ pub mod objdump;
 pub mod observe;
 pub mod run;
 pub mod run_opts;
+pub mod spectrum;
 
 /// The error every subcommand returns: a message for the user.
 pub type Error = Box<dyn std::error::Error>;

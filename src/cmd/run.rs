@@ -138,9 +138,14 @@ pub struct Args {
     /// the beginning of the time history") or none (nothing until the first sample).
     #[arg(long, value_enum, default_value_t = LagFrames::Zero)]
     pub adc_lag_frames: LagFrames,
-    /// Record every DM conversion to FILE (.csv or .wav).
+    /// Record every DM conversion to FILE (.csv or .wav); also writes the spectra (see
+    /// --spectrum).
     #[arg(long, value_name = "FILE")]
     pub record_adc: Option<PathBuf>,
+    /// Write the spectra of the response and the excitation at the kernel's rate
+    /// (spectrum.csv, spectrum.png/.svg), the bench's true and warped modes marked.
+    #[arg(long)]
+    pub spectrum: bool,
     /// Step the main loop instead of fast-forwarding it (same results, slower).
     #[arg(long)]
     pub no_fast_forward: bool,
@@ -434,9 +439,15 @@ pub fn run(a: Args) -> Result<(), super::Error> {
         input_frames = Some(RecordingSource::check(&rec).map_err(|e| format!("run: --input {e}"))?);
         bench.input = Some(rec);
     }
-    if let Some(f) = &a.record_adc {
+    // The spectra are computed from a recording: --record-adc's, or a temporary one.
+    let spectrum_tmp = (a.spectrum && a.record_adc.is_none()).then(|| a.out.join(format!(".spectrum-adc-{}.csv", std::process::id())));
+    if let Some(f) = a.record_adc.as_ref().or(spectrum_tmp.as_ref()) {
+        if spectrum_tmp.is_some() {
+            std::fs::create_dir_all(&a.out).map_err(|e| format!("run: {}: {e}", a.out.display()))?;
+        }
         set_record_adc(&mut bench, f).map_err(|e| format!("run: {e}"))?;
     }
+    let tustin = bench.plant.discretization == Discretization::Tustin;
     let mut cfg = LabConfig {
         unmapped: match a.unmapped {
             Unmapped::Fault => UnmappedPolicy::Fault,
@@ -538,7 +549,14 @@ pub fn run(a: Args) -> Result<(), super::Error> {
     let buf = kopts.buf_size.unwrap_or(spec.buf_size);
     let average_from = buf - buf / 10;
     let oopts = OutputOptions { average_from: Some(average_from), plots: !a.no_plots };
-    let written = write_outputs(&a.out, &received, &axis, &facts, &oopts).map_err(|e| format!("run: {e}"))?;
+    let mut written = write_outputs(&a.out, &received, &axis, &facts, &oopts).map_err(|e| format!("run: {e}"))?;
+    if let Some(rec) = a.record_adc.as_ref().or(spectrum_tmp.as_ref()) {
+        let r = super::spectrum::write(&a.out, rec, &axis, bench_facts.as_ref(), tustin, !a.no_plots);
+        if let Some(t) = &spectrum_tmp {
+            let _ = std::fs::remove_file(t);
+        }
+        written.extend(r.map_err(|e| format!("run: {e}"))?);
+    }
 
     // Console report.
     let sum = summary(&received, &axis, &facts, Some(average_from));

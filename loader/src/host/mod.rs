@@ -6,11 +6,14 @@
 //! - [`output`]: the .dat text, the CSV with a time axis, the JSON summary
 //!   ([`write_outputs`]).
 //! - `plot` (feature `plot`): the figures, PNG and SVG.
+//! - [`spectrum`]: Welch spectra of the recorded response and excitation, with the modes
+//!   marked (`run --spectrum`).
 
 pub mod output;
 #[cfg(feature = "plot")]
 pub mod plot;
 pub mod program;
+pub mod spectrum;
 
 pub use output::{
     format_csv, format_dat, format_summary, summary, write_outputs, IsrCycles, OutputOptions,

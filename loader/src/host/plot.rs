@@ -223,8 +223,9 @@ where
                 }
             }
         }
+        let mark_colors = [RED, GREEN, MAGENTA, CYAN, BLACK, RGBColor(255, 140, 0), RGBColor(128, 0, 128)];
         for (k, (label, x)) in p.marks.iter().enumerate() {
-            let color = colors[(k + 1) % colors.len()];
+            let color = mark_colors[k % mark_colors.len()];
             chart
                 .draw_series(LineSeries::new(vec![(*x, y0), (*x, y1)], color.stroke_width(1)))
                 .map_err(e)?
