@@ -309,13 +309,25 @@ fn csv_and_json() {
     let mut lines = csv.lines();
     assert_eq!(
         lines.next().unwrap(),
-        "i,t_s,omega1_rad_s,f1_hz,zeta1,modal_constant1,W1,W2,W3"
+        "i,t_s,omega1_rad_s,f1_hz,zeta1,modal_constant1,W1,W2,W3,f1_corrected_hz,zeta1_corrected"
     );
     let rows: Vec<&str> = lines.collect();
     assert_eq!(rows.len(), N - 1);
     for (row, i) in rows.iter().zip(1..) {
         let c: Vec<&str> = row.split(',').collect();
-        assert_eq!(c.len(), 9);
+        assert_eq!(c.len(), 11);
+        // §5.5 on the stored weights (eq. 5.6–5.8), at 4000/12 Hz.
+        let (a1, a2) = (-(r.arrays[4][i] as f64), -(r.arrays[5][i] as f64));
+        if a1.is_finite() && a2.is_finite() && a2 - a1 * a1 / 4.0 > 0.0 {
+            let fs = 4000.0 / 12.0;
+            let (lnr, th) = (0.5 * a2.ln(), (a2 - a1 * a1 / 4.0).sqrt().atan2(-a1 / 2.0));
+            let w = fs * (lnr * lnr + th * th).sqrt();
+            let (cf, cz): (f64, f64) = (c[9].parse().unwrap_or_else(|_| panic!("{row}")), c[10].parse().unwrap());
+            assert!((cf - w / std::f64::consts::TAU).abs() <= 1e-9 * cf, "{row}");
+            assert!((cz - (fs * lnr).abs() / w).abs() <= 1e-9 * cz.max(1e-12), "{row}");
+        } else {
+            assert_eq!((c[9], c[10]), ("", ""), "{row}");
+        }
         assert_eq!(c[0].parse::<usize>().unwrap(), i);
         let t: f64 = c[1].parse().unwrap();
         assert!(
