@@ -264,3 +264,31 @@ fn tustin_plant_on_the_bench_reruns_section_3_2() {
         }
     }
 }
+
+#[test]
+fn presets_implied_by_the_reports_numbers() {
+    use c40_peripherals::bench::BenchConfig;
+    let pi = std::f64::consts::PI;
+    let warp = |f: f64, fs: f64| fs / pi * (pi * f / fs).tan();
+    let unwarp = |fw: f64, fs: f64| fs / pi * (pi * fw / fs).atan();
+    // Table 5.2: 74 Hz at 200 Hz (Case 1), 65–70 Hz at 250 Hz (Case 5), "even higher" at 160.
+    let (c1, c5lo, c5hi) = (unwarp(74.0, 200.0), unwarp(65.0, 250.0), unwarp(70.0, 250.0));
+    println!("Table 5.2 unwarped: {c1:.2} Hz, {c5lo:.2}..{c5hi:.2} Hz");
+    assert!((54.0..56.0).contains(&c1) && c5lo < 55.0 && c5hi > 55.0);
+    let m = BenchConfig::beam_two_modes_55().modal_parameters().unwrap();
+    assert_eq!(m[1].freq_hz, 55.0);
+    assert!((warp(m[1].freq_hz, 200.0) - 74.0).abs() < 1.0);
+    assert!((65.0..70.0).contains(&warp(m[1].freq_hz, 250.0)));
+    assert!(warp(m[1].freq_hz, 160.0) > 90.0);
+    // The report's own "around 50 Hz" would show at 63.7 Hz at 200 Hz, not 74.
+    assert!((warp(50.0, 200.0) - 74.0).abs() > 9.0);
+    // §5.4's lsim "actual" parameters: 11.8 / 52 Hz, ζ 0.003 / 0.013.
+    let m = BenchConfig::two_dof_lsim().modal_parameters().unwrap();
+    assert!((m[0].freq_hz - 11.8).abs() < 0.05 && (m[1].freq_hz - 52.0).abs() < 0.5);
+    assert!((m[0].zeta - 0.003).abs() < 0.0002 && (m[1].zeta - 0.013).abs() < 0.0002, "{m:?}");
+    // ζ = βω/2 for C = βK: the §3.2 preset's β = 1e-4 gives the printed 0.004 / 0.016.
+    let m0 = BenchConfig::two_dof().modal_parameters().unwrap();
+    for (a, b) in m0.iter().zip(&m) {
+        assert!((a.zeta / b.zeta - 1e-4 / 0.8e-4).abs() < 1e-9);
+    }
+}

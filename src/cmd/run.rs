@@ -69,7 +69,9 @@ pub struct Args {
     #[arg(long, value_name = "NAME")]
     pub kernel: Option<String>,
     /// The analog bench: beam (default: §5.4.1's cantilever, one mode), beam2 (two modes),
-    /// sdof (§3.1: 11 Hz, ζ 0.01, modal constant 1), 2dof (§3.2's chain, excite 1, respond 2).
+    /// sdof (§3.1: 11 Hz, ζ 0.01, modal constant 1), 2dof (§3.2's chain, excite 1, respond 2);
+    /// from what the report's numbers imply: beam2-55 (second beam mode at 55 Hz, Table 5.2),
+    /// 2dof-lsim (C = 0.8e-4·K: §5.4's "actual" ζ 0.003 / 0.013).
     #[arg(long, default_value = "beam")]
     pub bench: String,
     /// Play a recording into the DM instead of the simulated bench: a 2-channel 16-bit WAV
@@ -301,7 +303,9 @@ fn bench_of(name: &str) -> Result<BenchConfig, super::Error> {
         "beam2" | "beam-two-modes" => BenchConfig::beam_two_modes(),
         "sdof" => BenchConfig::sdof(),
         "2dof" | "two-dof" => BenchConfig::two_dof(),
-        _ => return Err(format!("run: unknown bench `{name}` (beam, beam2, sdof, 2dof)").into()),
+        "beam2-55" => BenchConfig::beam_two_modes_55(),
+        "2dof-lsim" => BenchConfig::two_dof_lsim(),
+        _ => return Err(format!("run: unknown bench `{name}` (beam, beam2, beam2-55, sdof, 2dof, 2dof-lsim)").into()),
     })
 }
 

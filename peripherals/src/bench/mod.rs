@@ -165,6 +165,32 @@ impl BenchConfig {
         }
     }
 
+    /// The two-mode beam run with the second mode where the report's own two-mode numbers put
+    /// it: ≈ 55 Hz, not the "around 50 Hz" read off its FFT (§5.4.1). Table 5.2's kernels
+    /// report the bilinear-warped value `(fs/π)·tan(πf/fs)` (§5.4.2); inverting that,
+    /// `f = (fs/π)·atan(π f_w/fs)`: Case 1's 74 Hz at 200 Hz → 54.8 Hz, Case 5's 65–70 Hz at
+    /// 250 Hz → 54.5–57.4 Hz; and 55 Hz at Case 2's 160 Hz shows at 95 Hz ("an even higher
+    /// frequency"). Everything else as [`beam_two_modes`](Self::beam_two_modes).
+    pub fn beam_two_modes_55() -> Self {
+        let mut b = Self::beam_two_modes();
+        if let StructureConfig::Beam(beam) = &mut b.structure {
+            beam.modes[1].freq_hz = 55.0;
+        }
+        b
+    }
+
+    /// §3.2's chain with the damping that §5.4's `lsim` run calls "actual": ζ₁ = 0.003,
+    /// ζ₂ = 0.013 (§3.2 prints 0.004 / 0.016 for C = 10⁻⁴·K). Stiffness-proportional damping
+    /// gives ζᵢ = β ωᵢ / 2, so ζ₂ = 0.013 at ω₂ = 326 rad/s means β = 2·0.013/326 = 0.80·10⁻⁴,
+    /// and then ζ₁ = 0.8·10⁻⁴·74.1/2 = 0.0030, as printed.
+    pub fn two_dof_lsim() -> Self {
+        let mut b = Self::two_dof();
+        if let StructureConfig::TwoDof(t) = &mut b.structure {
+            t.damping_beta = 0.8e-4;
+        }
+        b
+    }
+
     /// §3.1's single-DOF system (11 Hz, ζ 0.01, A = 1), collocated, 15 Hz drive.
     pub fn sdof() -> Self {
         BenchConfig {
