@@ -323,3 +323,38 @@ fn spectrum_of_the_tustin_plant_shows_figure_3_10s_warped_second_mode() {
     assert!(std::fs::read_dir(d.join("o")).unwrap().all(|e| !e.unwrap().file_name().to_string_lossy().starts_with(".spectrum")));
     assert!(so.contains("spectrum.csv"), "{so}");
 }
+
+/// `--probe`: globals watched through the trace path, without changing the kernel. The
+/// rows where `index` steps to i+1 hold the W1 the kernel stored in WW1[i] (SDWeight.dat),
+/// and every row satisfies the kernel's own `e = yk-yout` (both read from memory).
+#[test]
+fn probes_sample_globals_at_isr_exits() {
+    let d = temp_dir("probe");
+    let (code, so, se) = run_in(
+        &d,
+        "o",
+        &["--kernel", "sdof", "--bench", "sdof", "--adc-lag-frames", "none", "--kernel-opt", "record_points=200", "--probe", "index:i", "--probe", "W1", "--probe", "e", "--probe", "yk", "--probe", "yout", "--probe-on-change", "--no-progress"],
+    );
+    assert_eq!(code, Some(0), "{so}\n{se}");
+    let csv = std::fs::read_to_string(d.join("o/probes.csv")).unwrap();
+    let mut lines = csv.lines();
+    assert_eq!(lines.next(), Some("cycle,t_s,index,W1,e,yk,yout"));
+    let rows: Vec<Vec<f64>> = lines.map(|l| l.split(',').map(|v| v.parse().unwrap()).collect()).collect();
+    let ww1: Vec<f64> = std::fs::read_to_string(d.join("o/SDWeight.dat")).unwrap().lines().take(199).map(|l| l.trim().parse().unwrap()).collect();
+    let mut matched = 0;
+    for r in &rows {
+        assert!((r[1] - r[0] / 25.0e6).abs() < 1e-12);
+        assert!((r[4] - (r[5] - r[6])).abs() <= 1e-6 * r[5].abs().max(r[6].abs()).max(1e-9), "{r:?}");
+        let i = r[2] as usize;
+        if (2..200).contains(&i) {
+            // SDWeight.dat holds WW1[1..199] with 5 decimals.
+            assert!((r[3] - ww1[i - 2]).abs() <= 6e-6, "index {i}: {} vs {}", r[3], ww1[i - 2]);
+            matched += 1;
+        }
+    }
+    assert!(matched >= 190, "{matched}");
+    assert!(so.contains("probes      "), "{so}");
+    let (code, _, err) = run_in(&d, "o2", &["--probe", "nosuch"]);
+    assert_ne!(code, Some(0));
+    assert!(err.contains("no symbol `nosuch`"), "{err}");
+}

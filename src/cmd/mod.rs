@@ -12,6 +12,7 @@ pub mod lib;
 pub mod link;
 pub mod objdump;
 pub mod observe;
+pub mod probe;
 pub mod run;
 pub mod run_opts;
 pub mod spectrum;

@@ -165,6 +165,9 @@ pub struct Args {
     /// from run to run.
     #[arg(long)]
     pub json_wall_time: bool,
+    /// Probes: globals sampled at ISR exits into probes.csv (see `cmd::probe`).
+    #[command(flatten)]
+    pub probes: super::probe::ProbeArgs,
     /// Traces and the cycle-budget report (`--trace`, `--trace-filter`, `--budget-report`,
     /// `--fail-over-budget`; see `cmd::observe`).
     #[command(flatten)]
@@ -489,6 +492,11 @@ pub fn run(a: Args) -> Result<(), super::Error> {
     let mut observe = a.observe.clone();
     observe.dm_rate_hz = Some(axis.adc_rate_hz as u32);
     let (trace, observers) = super::observe::build(&observe, &coff, source).map_err(|e| format!("run: {e}"))?;
+    let probe = super::probe::build(&a.probes, &coff, &a.out).map_err(|e| format!("run: {e}"))?;
+    let trace = match &probe {
+        Some((sink, window)) => Some(super::probe::attach(trace, sink.clone(), window.clone())),
+        None => trace,
+    };
     if let Some(t) = trace {
         target.chip_mut().attach_trace(t);
     }
@@ -554,6 +562,9 @@ pub fn run(a: Args) -> Result<(), super::Error> {
     let average_from = buf - buf / 10;
     let oopts = OutputOptions { average_from: Some(average_from), plots: !a.no_plots };
     let mut written = write_outputs(&a.out, &received, &axis, &facts, &oopts).map_err(|e| format!("run: {e}"))?;
+    if let Some((sink, _)) = &probe {
+        written.extend(super::probe::finish(sink, &a.out, !a.no_plots).map_err(|e| format!("run: --probe: {e}"))?);
+    }
     if let Some(rec) = a.record_adc.as_ref().or(spectrum_tmp.as_ref()) {
         let r = super::spectrum::write(&a.out, rec, &axis, bench_facts.as_ref(), tustin, !a.no_plots);
         if let Some(t) = &spectrum_tmp {
@@ -654,6 +665,9 @@ pub fn run(a: Args) -> Result<(), super::Error> {
         ff.cycles_skipped,
         wall.elapsed().as_secs_f64()
     )?;
+    if let Some((sink, _)) = &probe {
+        writeln!(o, "probes      {} rows ({})", super::probe::rows(sink), a.probes.probe.join(", "))?;
+    }
     super::observe::verdict(budget.as_ref(), &observers, &mut o).map_err(|e| format!("run: {e}"))?;
     writeln!(o, "files       {}", received.dat_files.iter().chain(written.iter()).map(|p| p.display().to_string()).collect::<Vec<_>>().join(", "))?;
     Ok(())
