@@ -297,7 +297,7 @@ fn kernel_opts_nearest_rate_and_the_ddoff_bilinear_rate() {
 #[test]
 fn spectrum_of_the_tustin_plant_shows_figure_3_10s_warped_second_mode() {
     let d = temp_dir("spec");
-    let (code, so, se) = run_in(&d, "o", &["--kernel", "sdof", "--bench", "2dof", "--decimate", "20", "--bench-set", "plant.discretization=tustin", "--spectrum", "--no-progress"]);
+    let (code, so, se) = run_in(&d, "o", &["--kernel", "ddof", "--bench", "2dof", "--bench-set", "plant.discretization=tustin", "--bench-set", "sensors.noise_rms_v=[0,0]", "--spectrum", "--no-progress"]);
     assert_eq!(code, Some(0), "{so}\n{se}");
     let csv = std::fs::read_to_string(d.join("o/spectrum.csv")).unwrap();
     let rows: Vec<(f64, f64)> = csv
@@ -322,6 +322,16 @@ fn spectrum_of_the_tustin_plant_shows_figure_3_10s_warped_second_mode() {
     // The temporary recording is gone; the files are listed.
     assert!(std::fs::read_dir(d.join("o")).unwrap().all(|e| !e.unwrap().file_name().to_string_lossy().starts_with(".spectrum")));
     assert!(so.contains("spectrum.csv"), "{so}");
+    // The off-line column of the summary: the report's least squares on the same samples.
+    // On the Tustin plant eq. 2.8 gives the structure's own modes back (§5.5: the two
+    // bilinear transforms cancel), §3.2's 11.8 and 52 Hz. (With the default 1 mV sensor
+    // noise the equation-error fit is biased: 11.99 Hz, ζ 0.08.)
+    let j = json(&d.join("o/PCDDOF.json"));
+    let off = &j["run"]["offline"];
+    assert_eq!(off["decimation"], 20);
+    let fb = |i: usize| f(&off["modes"][i]["bilinear"]["f_hz"]);
+    assert!((fb(0) - f1).abs() < 0.005 * f1 && (fb(1) - f2).abs() < 0.005 * f2, "{off}");
+    assert!(so.contains("off-line 2  least squares"), "{so}");
 }
 
 /// `--probe`: globals watched through the trace path, without changing the kernel. The

@@ -290,6 +290,7 @@ fn csv_and_json() {
         wall_s: Some(1.25),
         unmapped: None,
         bench: None,
+        offline: None,
     };
     let files = host::write_outputs(
         &dir,

@@ -69,6 +69,27 @@ pub fn decimation(rate: f64, fs: f64) -> Result<u64, String> {
     Ok(n as u64)
 }
 
+/// The off-line fit of a run's recording `rec` at the kernel's rate (`run`'s `offline`
+/// block): decimation `n` from frame 0, all points.
+pub fn offline_of_recording(rec: &std::path::Path, model: Model, n: u64, fs: f64) -> Result<(serde_json::Value, Vec<c40_peripherals::identify::SectionFit>), String> {
+    let (kept, frames, _) = RecordingSource::read_decimated(&InputRecording::new(rec), n, 0, MAX_POINTS).map_err(|e| e.to_string())?;
+    let y: Vec<f64> = kept.iter().map(|v| v[0]).collect();
+    let u: Vec<f64> = kept.iter().map(|v| v[1]).collect();
+    let w = fit(model, &u, &y, Lead::Skip).map_err(|e| e.to_string())?;
+    let secs = sections(model, &w, fs).map_err(|e| e.to_string())?;
+    let j = serde_json::json!({
+        "method": "least squares W = pinv(P) Y (eq. 3.1) on the recorded DM samples, decimated to the kernel's rate",
+        "model": match model { Model::Sdof => "sdof", Model::TwoDof => "2dof" },
+        "frames": frames,
+        "decimation": n,
+        "fs_hz": fs,
+        "points": kept.len(),
+        "weights": w,
+        "modes": secs,
+    });
+    Ok((j, secs))
+}
+
 pub fn run(a: Args) -> Result<(), super::Error> {
     let shown = a.file.display().to_string();
     let model = match a.model {

@@ -556,7 +556,20 @@ pub fn run(a: Args) -> Result<(), super::Error> {
             writes: report.unmapped.writes,
         }),
         bench: bench_facts.clone(),
+        offline: None,
     };
+    let mut facts = facts;
+    let mut offline_modes = Vec::new();
+    if let Some(rec) = a.record_adc.as_ref().or(spectrum_tmp.as_ref()) {
+        let model = if program == Program::Pcsdof { c40_peripherals::identify::Model::Sdof } else { c40_peripherals::identify::Model::TwoDof };
+        match super::identify::offline_of_recording(rec, model, u64::from(axis.decimation.max(1)), axis.kernel_rate_hz()) {
+            Ok((j, secs)) => {
+                facts.offline = Some(j);
+                offline_modes = secs;
+            }
+            Err(e) => facts.offline = Some(serde_json::json!({ "error": e })),
+        }
+    }
     let spec = program.spec();
     let buf = kopts.buf_size.unwrap_or(spec.buf_size);
     let average_from = buf - buf / 10;
@@ -618,6 +631,13 @@ pub fn run(a: Args) -> Result<(), super::Error> {
             };
             writeln!(o, "            corrected (§5.5, eq. 5.6-5.8 at {:.2} Hz): final {}; mean of last 10 % {}", sum.corrected.fs_hz, g(&c.last), g(&c.average))?;
         }
+    }
+    let show = |m: &Option<c40_peripherals::identify::ModalEstimate>| match m {
+        Some(m) => format!("f = {:.4} Hz, ζ = {:.5}, modal constant {:.4}", m.omega / std::f64::consts::TAU, m.zeta, m.modal_constant),
+        None => "-".into(),
+    };
+    for (i, s) in offline_modes.iter().enumerate() {
+        writeln!(o, "off-line {}  least squares on the recording (eq. 3.1): bilinear {}; corrected {}", i + 1, show(&s.bilinear), show(&s.corrected))?;
     }
     if let Some(b) = &bench_facts {
         for (i, m) in b.modes.iter().enumerate() {

@@ -224,6 +224,11 @@ pub struct RunFacts {
     /// whose truth is unknown).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub bench: Option<BenchFacts>,
+    /// The report's off-line least squares (eq. 3.1) on the run's recorded DM samples at the
+    /// kernel's rate, next to the kernel's on-line result (`c40emu identify`'s JSON; only
+    /// when the run recorded: `--record-adc`, `--spectrum`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub offline: Option<serde_json::Value>,
 }
 
 /// The simulated bench's own modal parameters, to compare the identified ones with.
