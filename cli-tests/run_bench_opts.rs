@@ -368,3 +368,23 @@ fn probes_sample_globals_at_isr_exits() {
     assert_ne!(code, Some(0));
     assert!(err.contains("no symbol `nosuch`"), "{err}");
 }
+
+/// A hand-built kernel's time axis follows what it really does: built from C40SDOF.C with
+/// the 8 kHz register set (§4.1.4: AMELIA Control 0xF3, User Control 0xA8A0) and counter 24,
+/// the DM's programmed rate replaces the assumed 4 kHz, and the ISR calls per stored point
+/// (24, not PCSDOF's 12) are reported.
+#[test]
+fn a_hand_built_kernels_time_axis_follows_the_dm_it_programmed() {
+    let d = temp_dir("file");
+    let src = include_str!("../isr-kernel/kernels/C40SDOF.C").replace("= 0xA8E00000;", "= 0xA8A00000;").replace("if(counter == 12)", "if(counter == 24)");
+    std::fs::write(d.join("K8.C"), src).unwrap();
+    std::fs::write(d.join("K8.CMD"), include_str!("../isr-kernel/cmd/C40SDOF.CMD")).unwrap();
+    let o = Command::new(env!("CARGO_BIN_EXE_c40emu")).current_dir(&d).args(["build", "K8.C", "--cmd", "K8.CMD", "-o", "K8.OUT"]).output().unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let (code, so, se) = run_in(&d, "o", &["K8.OUT", "--kernel", "sdof", "--no-progress"]);
+    assert_eq!(code, Some(0), "{so}\n{se}");
+    assert!(so.contains("the kernel programmed the DM for 8000 Hz, not the 4000 Hz assumed"), "{so}");
+    assert!(so.contains("≈ 24 per point"), "{so}");
+    let j = json(&d.join("o/PCSDOF.json"));
+    assert_eq!(j["time_axis"]["adc_rate_hz"], 8000.0);
+}

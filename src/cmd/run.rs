@@ -532,6 +532,26 @@ pub fn run(a: Args) -> Result<(), super::Error> {
     let board_counters = report.dm.map(|d| c40_traces::BoardCounters { samples: d.produced, late: d.unacknowledged, lost: d.lost });
     let budget = super::observe::finish(target.chip_mut(), &observers, board_counters).map_err(|e| format!("run: {e}"))?;
     let dm = target.chip().board().dm();
+    // The time axis follows what the kernel really did: the DM rate it programmed (a FILE
+    // kernel may set another than the seed's 4 kHz), and a check of the ISR calls per stored
+    // point against the assumed decimation × keep.
+    let mut axis_notes = Vec::new();
+    if let Some(r) = dm.and_then(|d| d.sample_rate()) {
+        if (r.hz() - axis.adc_rate_hz).abs() > 1e-6 * r.hz() {
+            axis_notes.push(format!("the kernel programmed the DM for {} Hz, not the {} Hz assumed: the time axis uses {} Hz", r.hz(), axis.adc_rate_hz, r.hz()));
+            axis.adc_rate_hz = r.hz();
+        }
+    }
+    if let (Some(d), true) = (report.dm, a.file.is_some()) {
+        let buf = kopts.buf_size.unwrap_or(program.spec().buf_size) as f64;
+        let measured = (d.interrupts as f64 / buf).round();
+        if measured >= 1.0 && measured as u32 != axis.samples_per_point {
+            axis_notes.push(format!(
+                "the kernel took {} ISR calls for {buf} stored points (≈ {measured} per point), the time axis assumes {} (the {} program's decimation × keep): check the kernel's counters",
+                d.interrupts, axis.samples_per_point, program.spec().name
+            ));
+        }
+    }
     // The kernel's first ISR call is the DM's first frame (a calibration frame, or sample 0).
     if let Some(first) = dm.and_then(|d| d.first_frame_cycle()) {
         axis.first_sample_s = first as f64 / H1_HZ - 1.0 / axis.adc_rate_hz;
@@ -653,6 +673,9 @@ pub fn run(a: Args) -> Result<(), super::Error> {
                 m.modal_constant_v_per_v
             )?;
         }
+    }
+    for n in &axis_notes {
+        writeln!(o, "time axis   {n}")?;
     }
     if let Some(d) = report.dm {
         writeln!(
