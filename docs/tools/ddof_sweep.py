@@ -1,11 +1,22 @@
 # The emulator sweep of docs/two_mode_convergence.md: C40DDOF.C (`run --kernel ddof`) on
 # bench variants; prints each run's mean of the last 10 % per mode (sorted by frequency).
-# /tmp/inv/two.json is the beam without its third mode (see the doc).
-import json, subprocess, sys, os
-B='/work/wt-exp/target/release/c40emu'
-two_modes = {"structure":{"kind":"beam","modes":None}}
+# Run from the repository root after `cargo build --release` (or set C40EMU); outputs go to
+# $SWEEP_DIR (default /tmp/ddof-sweep). two.json there is the beam without its third mode.
+import json, math, subprocess, sys, os
+B = os.environ.get('C40EMU', 'target/release/c40emu')
+D = os.environ.get('SWEEP_DIR', '/tmp/ddof-sweep')
+os.makedirs(D, exist_ok=True)
+def beam_shape(n, xi):
+    b = [1.875104, 4.694091, 7.854757][n - 1]
+    s = (math.cosh(b) + math.cos(b)) / (math.sinh(b) + math.sin(b)); x = b * xi
+    return math.cosh(x) - math.cos(x) - s * (math.sinh(x) - math.sin(x))
+nm = 1 / math.sqrt(0.098 * 0.75 * 40 * 0.45359237)  # 1/sqrt(rho A L), kg (structure.rs)
+json.dump({"structure": {"kind": "beam", "modes": [
+    {"freq_hz": 11.0, "zeta": 0.010, "shape": [beam_shape(1, 0.5) * nm, beam_shape(1, 1) * nm]},
+    {"freq_hz": 50.0, "zeta": 0.021, "shape": [beam_shape(2, 0.5) * nm, beam_shape(2, 1) * nm]}]}},
+    open(f'{D}/two.json', 'w'))
 def run(tag, args):
-    out=f'/tmp/inv/{tag}'
+    out=f'{D}/{tag}'
     r=subprocess.run([B,'run','--kernel','ddof','--no-plots','--no-progress','--out',out]+args,capture_output=True,text=True)
     if r.returncode!=0:
         print(tag,'FAILED',r.stderr[-300:]); return
@@ -25,8 +36,8 @@ cases = [
  ('seed2', ['--bench','beam2','--seed','2']),
  ('noise0', ['--bench','beam2','--bench-set','sensors.noise_rms_v=[0,0]']),
  ('noise0_a0.01', ['--bench','beam2','--bench-set','sensors.noise_rms_v=[0,0]','--set','alpha=0.01']),
- ('no3rd', ['--bench','beam2','--bench-config','/tmp/inv/two.json']),
- ('no3rd_noise0', ['--bench','beam2','--bench-config','/tmp/inv/two.json','--bench-set','sensors.noise_rms_v=[0,0]']),
+ ('no3rd', ['--bench','beam2','--bench-config',f'{D}/two.json']),
+ ('no3rd_noise0', ['--bench','beam2','--bench-config',f'{D}/two.json','--bench-set','sensors.noise_rms_v=[0,0]']),
  ('drive_unfilt', ['--bench','beam2','--bench-set','excitation.cutoff_hz=null']),
  ('drive20', ['--bench','beam2','--bench-set','excitation.cutoff_hz=20']),
  ('force0.1', ['--bench','beam2','--bench-set','sensors.force_v_per_n=0.1']),
