@@ -275,3 +275,65 @@ fn sweep_errors_are_one_clear_message_and_a_failed_run_is_a_fault_row() {
     let text = std::fs::read_to_string(d.join("f/sweep.csv")).unwrap();
     assert!(text.lines().nth(1).unwrap().contains("Read_LIA"), "{text}");
 }
+
+/// Where eq. 2.8 puts a continuous mode (f Hz, ζ) sampled at fs: the exact sampled pole
+/// z = exp(sT) is the section z² + a₁z + a₂ with a₁ = −2 Re z, a₂ = |z|²; then eq. 2.8.
+fn bilinear_hz_of_sampled_mode(f_hz: f64, zeta: f64, fs: f64) -> f64 {
+    let w = 2.0 * std::f64::consts::PI * f_hz;
+    let (re, im) = (-zeta * w / fs, w * (1.0 - zeta * zeta).sqrt() / fs);
+    let (a1, a2) = (-2.0 * re.exp() * im.cos(), (2.0 * re).exp());
+    2.0 * fs * ((1.0 + a1 + a2) / (1.0 - a1 + a2)).sqrt() / std::f64::consts::TAU
+}
+
+/// Issue 18's run options are run-description fields: `--dump-config` writes them,
+/// `--config` repeats the run (probes and spectrum included), and a sweep varies `fs` and
+/// `kernel_opt.filter` with §5.5's corrected columns and the off-line fit in its rows.
+#[test]
+fn issue_18_options_are_description_fields_a_sweep_can_vary() {
+    let d = dir("exp-fields");
+    let flags = [
+        "--kernel", "sdof", "--bench", "sdof", "--fs", "64", "--set", "alpha=0.1", "--kernel-opt", "record_points=150", "--kernel-opt",
+        "filter=off", "--adc-lag", "0.1", "--probe", "e", "--probe-on-change", "--spectrum", "--no-plots", "--no-progress",
+    ];
+    let mut a: Vec<&str> = vec!["run", "--out", "a"];
+    a.extend(flags);
+    ok(&d, &a);
+    let mut dump: Vec<&str> = vec!["run", "--dump-config", "run.json"];
+    dump.extend(flags);
+    ok(&d, &dump);
+    let j: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(d.join("run.json")).unwrap()).unwrap();
+    assert_eq!(j["fs"].as_f64(), Some(64.0), "{j}");
+    assert_eq!((j["kernel_opt"]["filter"].as_str(), j["kernel_opt"]["record_points"].as_u64()), (Some("off"), Some(150)), "{j}");
+    assert_eq!((j["probe"]["symbols"][0].as_str(), j["probe"]["on_change"].as_bool(), j["spectrum"].as_bool()), (Some("e"), Some(true), Some(true)), "{j}");
+    ok(&d, &["run", "--config", "run.json", "--out", "b", "--no-plots", "--no-progress"]);
+    same_files(&d.join("a"), &d.join("b"), &["SDModPar.dat", "SDWeight.dat", "PCSDOF.csv", "PCSDOF.json", "probes.csv", "spectrum.csv"]);
+
+    std::fs::write(d.join("base.json"), r#"{"kernel": "sdof", "bench": "sdof", "points": 150, "adc_lag": 0.1, "set": {"alpha": 0.1}, "offline": true}"#).unwrap();
+    ok(&d, &["sweep", "--base", "base.json", "--axis", "fs=64,128", "--axis", "kernel_opt.filter=on,off", "--no-plots", "--no-progress", "--out", "sw"]);
+    let rows = csv_rows(&d.join("sw/sweep.csv"));
+    let h = &rows[0];
+    let col = |name: &str| h.iter().position(|c| c == name).unwrap_or_else(|| panic!("no column {name} in {h:?}"));
+    let sj: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(d.join("sw/sweep.json")).unwrap()).unwrap();
+    let pi = std::f64::consts::PI;
+    for (k, row) in rows[1..].iter().enumerate() {
+        let fs: f64 = row[col("fs")].parse().unwrap();
+        assert_eq!((fs, row[col("kernel_opt.filter")].as_str()), ([64.0, 128.0][k / 2], ["on", "off"][k % 2]), "{row:?}");
+        // The bench's 11 Hz mode where the bilinear model puts it at the kernel's rate.
+        let warped: f64 = row[col("f1_warped_hz")].parse().unwrap();
+        assert!((warped - fs / pi * (pi * 11.0 / fs).tan()).abs() < 1e-9, "{row:?}");
+        assert!(row[col("f1_corrected_mean_hz")].parse::<f64>().is_ok() && row[col("zeta1_corrected_mean")].parse::<f64>().is_ok(), "{row:?}");
+        // The off-line fit on the run's samples: eq. 2.8 of the sampled pole, and §5.5 undoing
+        // the warping back to the bench's 11 Hz.
+        let off = &sj["rows"][k]["figures"]["offline"][0];
+        let (fb, fc) = (off["f_bilinear_hz"].as_f64().unwrap(), off["f_corrected_hz"].as_f64().unwrap());
+        let want = bilinear_hz_of_sampled_mode(11.0, 0.01, fs);
+        assert!((fb - want).abs() < 0.01 * want && (fc - 11.0).abs() < 0.01 * 11.0, "fs {fs}: {off}, eq. 2.8 {want}");
+    }
+    // Row 1 (64 Hz, filter off) is run `a`'s description (the probes do not change the run).
+    let ja: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(d.join("a/PCSDOF.json")).unwrap()).unwrap();
+    let f_run = ja["corrected"]["modes"][0]["average"]["f_hz"].as_f64().unwrap();
+    assert_eq!(rows[2][col("f1_corrected_mean_hz")].parse::<f64>().unwrap(), f_run);
+    // Per-run data is refused in a sweep's points.
+    let (code, _, se) = c40emu(&d, &["sweep", "--base", "base.json", "--axis", "spectrum=true,false", "--no-progress", "--out", "x"]);
+    assert!(code != Some(0) && se.contains("per-run data"), "{se}");
+}

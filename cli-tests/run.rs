@@ -77,6 +77,10 @@ fn errors_name_their_cause() {
     let (code, _, err) = c40emu(&d, &["run", "junk.out", "--out", "o"]);
     assert_ne!(code, Some(0));
     assert!(err.contains("junk.out"), "{err}");
+    // A recording into a directory that does not exist is refused before the run starts.
+    let (code, so, err) = c40emu(&d, &["run", "--record-adc", "nodir/rec.csv", "--out", "o"]);
+    assert_ne!(code, Some(0));
+    assert!(err.contains("--record-adc nodir/rec.csv") && err.contains("does not exist") && !so.contains("Loading"), "{so}\n{err}");
 }
 
 // ---------------------------------------------------------------------------------------
@@ -164,9 +168,9 @@ fn replay_from_own_recording_gives_identical_kernel_output() {
     // Same lag: the replay's own recording is the original, cycle column included.
     assert!(same_file(&d.join("rec.csv"), &d.join("again.csv")));
 
-    // WAV, same lag.
-    ok(run_in(&d, "c", &[&opts[..], &["--record-adc", "rec.wav"]].concat()));
-    ok(run_in(&d, "w", &["--set", "alpha=0.1", "--input", "rec.wav"]));
+    // WAV, same lag; a recording inside the (not yet existing) output directory.
+    ok(run_in(&d, "c", &[&opts[..], &["--record-adc", "c/rec.wav"]].concat()));
+    ok(run_in(&d, "w", &["--set", "alpha=0.1", "--input", "c/rec.wav"]));
     for f in ["SDModPar.dat", "SDWeight.dat"] {
         assert!(same_file(&d.join("a").join(f), &d.join("c").join(f)), "{f}: recording to WAV changed the run");
         assert!(same_file(&d.join("c").join(f), &d.join("w").join(f)), "{f} differs after the WAV replay");

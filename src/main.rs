@@ -40,6 +40,8 @@ enum Cmd {
     /// parallel, resumable and shardable (Slurm job arrays, Kubernetes Indexed Jobs); `merge`
     /// joins shards.
     Sweep(cmd::sweep::Args),
+    /// Off-line least-squares identification of a recording (§3.1-3.2), with §5.5's correction.
+    Identify(cmd::identify::Args),
 }
 
 fn main() -> ExitCode {
@@ -56,6 +58,7 @@ fn main() -> ExitCode {
         Cmd::Exec(a) => cmd::exec::run(a),
         Cmd::Run(a) => cmd::run::run(a),
         Cmd::Sweep(a) => cmd::sweep::run(a),
+        Cmd::Identify(a) => cmd::identify::run(a),
     };
     match r {
         Ok(()) => ExitCode::SUCCESS,

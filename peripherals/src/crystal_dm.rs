@@ -105,6 +105,11 @@ impl DmInputs {
         Ok([bus_word(c[0]), bus_word(c[1])])
     }
 
+    /// The recorder's in-memory capture, if it keeps one (taken).
+    pub fn take_capture(&mut self) -> Option<crate::bench::Capture> {
+        self.recorder.as_mut().and_then(Recorder::take_capture)
+    }
+
     /// Ends the run: renames the recording into place.
     pub fn finish(mut self) -> Result<(), BenchError> {
         match self.recorder.take() {

@@ -6,10 +6,13 @@ pub mod cc;
 pub mod dis;
 pub mod exec;
 pub mod float;
+pub mod identify;
 pub mod lib;
 pub mod link;
 pub mod objdump;
+pub mod probe;
 pub mod run;
+pub mod spectrum;
 pub mod sweep;
 pub mod trace_args;
 

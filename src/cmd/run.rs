@@ -1,14 +1,18 @@
-//! `c40emu run [KERNEL.out] [--kernel sdof|ddof|ddof-printed|ddoff] [--bench beam|beam2|sdof|2dof]
-//! [--input FILE.wav|FILE.csv [--input-any-rate]] [--seed N] [--seconds S] [--out DIR] [--set SYMBOL=VALUE]…
-//! [--adc-lag S] [--record-adc FILE] [--netapi-cfg|--board FILE] [--unmapped fault|warn] [--no-fast-forward] [--no-plots]
+//! `c40emu run [KERNEL.out] [--kernel sdof|sdof-z|ddof|ddof-printed|ddoff]
+//! [--bench beam|beam2|beam2-55|sdof|2dof|2dof-lsim] [--input FILE.wav|FILE.csv [--input-any-rate]] [--seed N]
+//! [--seconds S] [--out DIR] [--set SYMBOL=VALUE]… [--decimate N|--fs HZ] [--kernel-opt KEY=VALUE]…
+//! [--adc-lag S] [--record-adc FILE] [--spectrum] [--probe SYMBOL[:fmt]… [--probe-at PC|SYMBOL] [--probe-on-change]]
+//! [--netapi-cfg|--board FILE] [--unmapped fault|warn] [--no-fast-forward] [--no-plots]
 //! [--no-progress] [--json-wall-time] [--points N|--record-s S] [--config F.json] [--dump-config F.json]`:
 //! the whole chain of one lab run.
 //!
 //! The switches (and `--config`) make a [`RunDescription`]; [`c40emu::lab`] runs it (the
 //! kernel through the NetAPI mirror onto the emulated lab, the kernel's host program reading
-//! its six arrays); this command writes the .dat files, the CSV, the JSON summary and the
-//! plots into `--out` and prints the summary. See `c40emu::lab::kernel` for `--set`, and
-//! the README for the rest.
+//! its six arrays) and returns everything as data; this command writes the .dat files, the
+//! CSV, the JSON summary and the plots into `--out` — and the probes (`probes.csv`,
+//! [`super::probe`]) and spectra (`spectrum.csv`, [`super::spectrum`]) when the run has them —
+//! and prints the summary. See `c40emu::lab::kernel` for `--set`, `--decimate` and `--fs`,
+//! `c40emu::lab::kernel_opts` for `--kernel-opt`, and the README for the rest.
 //!
 //! `--input FILE` plays a recording into the DM instead of the simulated bench (formats:
 //! [`c40_peripherals::bench::recording`]): frame 0 of the file is the DM's **first conversion
@@ -37,13 +41,16 @@ use c40emu::lab::{self, desc::BenchPatch, InputSpec, Outcome, Prepared, RunDescr
 pub struct Args {
     /// A COFF executable to run instead of an embedded seed kernel.
     pub file: Option<PathBuf>,
-    /// The seed kernel: sdof (default), ddof, ddof-printed (C40DDOF.C with its printed
-    /// `+W4³` sign), ddoff. With FILE: which host program reads it (default: guessed from
+    /// The seed kernel: sdof (default), sdof-z (C40SDOF.C with §5.5's z-domain correction
+    /// computed in the ISR), ddof, ddof-printed (C40DDOF.C with its printed `+W4³` sign),
+    /// ddoff. With FILE: which host program reads it (default: guessed from
     /// the file name, else sdof).
     #[arg(long, value_name = "NAME")]
     pub kernel: Option<String>,
     /// The analog bench: beam (default: §5.4.1's cantilever, one mode), beam2 (two modes),
-    /// sdof (§3.1: 11 Hz, ζ 0.01, modal constant 1), 2dof (§3.2's chain, excite 1, respond 2).
+    /// sdof (§3.1: 11 Hz, ζ 0.01, modal constant 1), 2dof (§3.2's chain, excite 1, respond 2);
+    /// from what the report's numbers imply: beam2-55 (second beam mode at 55 Hz, Table 5.2),
+    /// 2dof-lsim (C = 0.8e-4·K: §5.4's "actual" ζ 0.003 / 0.013).
     #[arg(long)]
     pub bench: Option<String>,
     /// Play a recording into the DM instead of the simulated bench: a 2-channel 16-bit WAV
@@ -79,6 +86,18 @@ pub struct Args {
     /// (100, 200, 400 Hz: N = 40, 20, 10). Only for the embedded kernels.
     #[arg(long, value_name = "N", conflicts_with = "file")]
     pub decimate: Option<u32>,
+    /// The kernel's identification rate (Hz): picks a DM rate from §4.1.4's table (4, 6, 8,
+    /// 12, 16, 24, 32, 48 kHz; the lowest that gives HZ exactly) and the decimation counter,
+    /// patching the seed kernel's AMELIA/User Control writes, `counter ==` and `fs`; if no
+    /// combination is exact, the nearest achievable rate, with a message. Only for the
+    /// embedded kernels.
+    #[arg(long, value_name = "HZ", conflicts_with_all = ["file", "decimate"])]
+    pub fs: Option<f64>,
+    /// A build option of the embedded kernel (repeatable): `filter=off` (no Butterworth
+    /// pre-filter: Table 5.1 Cases 2, 4), `record_points=N` (BUF_SIZE), `store_every=N`
+    /// (keep every N-th result). The host's reads and time axis follow.
+    #[arg(long = "kernel-opt", value_name = "KEY=VALUE", conflicts_with = "file")]
+    pub kernel_opt: Vec<String>,
     /// The system configuration file NetAPI reads (default: the seed's, App. B). The host
     /// programs open its processor CPU_A. `--board` is the same switch (the issue's name).
     #[arg(long, visible_alias = "board", value_name = "FILE")]
@@ -100,9 +119,14 @@ pub struct Args {
     /// the beginning of the time history") or none (nothing until the first sample).
     #[arg(long, value_enum)]
     pub adc_lag_frames: Option<LagFrames>,
-    /// Record every DM conversion to FILE (.csv or .wav).
+    /// Record every DM conversion to FILE (.csv or .wav; its directory must exist, or be
+    /// --out, which is then made first); also writes the spectra (see --spectrum).
     #[arg(long, value_name = "FILE")]
     pub record_adc: Option<PathBuf>,
+    /// Write the spectra of the response and the excitation at the kernel's rate
+    /// (spectrum.csv, spectrum.png/.svg), the bench's true and warped modes marked.
+    #[arg(long)]
+    pub spectrum: bool,
     /// Step the main loop instead of fast-forwarding it (same results, slower).
     #[arg(long)]
     pub no_fast_forward: bool,
@@ -135,6 +159,9 @@ pub struct Args {
     /// stdout) and exit without running.
     #[arg(long, value_name = "FILE.json")]
     pub dump_config: Option<PathBuf>,
+    /// Probes: globals sampled at ISR exits into probes.csv (see `cmd::probe`).
+    #[command(flatten)]
+    pub probes: super::probe::ProbeArgs,
     /// Traces and the cycle-budget report (`--trace`, `--trace-filter`, `--budget-report`,
     /// `--fail-over-budget`; see `cmd::trace_args`).
     #[command(flatten)]
@@ -182,7 +209,16 @@ impl Args {
             d.bench_config = Some(BenchPatch::File(p.clone()));
         }
         d.bench_set.extend(self.bench_set.iter().cloned());
-        d.decimate = self.decimate.or(d.decimate);
+        // --decimate and --fs exclude each other: either switch replaces the file's rate.
+        if self.decimate.is_some() || self.fs.is_some() {
+            d.decimate = self.decimate;
+            d.fs = self.fs;
+        }
+        for o in &self.kernel_opt {
+            d.kernel_opt.set(o).map_err(|e| format!("run: {e}"))?;
+        }
+        d.spectrum |= self.spectrum;
+        self.probes.apply(&mut d.probe);
         d.points = self.points.or(d.points);
         d.record_s = self.record_s.or(d.record_s);
         some(&self.netapi_cfg, &mut d.netapi_cfg);
@@ -206,6 +242,13 @@ pub fn run(a: Args) -> Result<(), super::Error> {
     let d = a.description()?;
     if let Some(p) = &a.dump_config {
         return dump(&d, p);
+    }
+    if let Some(r) = &d.record_adc {
+        // A recording into the output directory (`--record-adc OUT/rec.csv`): the directory
+        // must exist when the DM starts, before the outputs are written.
+        if r.parent().is_some_and(|p| !p.as_os_str().is_empty() && p.starts_with(&a.out)) {
+            std::fs::create_dir_all(&a.out).map_err(|e| format!("run: --out {}: {e}", a.out.display()))?;
+        }
     }
     let prep = lab::prepare(&d).map_err(|e| format!("run: {e}"))?;
     let bar = progress_bar(&a, &prep);
@@ -235,7 +278,14 @@ pub fn run(a: Args) -> Result<(), super::Error> {
     let wopts = lab::WriteOptions { plots: !a.no_plots, json_wall_time: a.json_wall_time };
     let mut out = out;
     out.wall_s = wall.elapsed().as_secs_f64();
-    let written = out.write_files(&a.out, &wopts).map_err(|e| format!("run: {e}"))?;
+    let mut written = out.write_files(&a.out, &wopts).map_err(|e| format!("run: {e}"))?;
+    if let Some(p) = &out.probes {
+        written.extend(super::probe::write(p, &a.out, !a.no_plots).map_err(|e| format!("run: --probe: {e}"))?);
+    }
+    if let Some(s) = &out.spectra {
+        let s = s.as_ref().map_err(|e| format!("run: --spectrum: {e}"))?;
+        written.extend(super::spectrum::write(&a.out, s, !a.no_plots).map_err(|e| format!("run: {e}"))?);
+    }
     report(&prep, &out, &written, wall)
 }
 
@@ -266,6 +316,17 @@ fn report(prep: &Prepared, out: &Outcome, written: &[PathBuf], wall: std::time::
     let sum = c40_loader::host::summary(&out.received, &out.axis, &out.facts, Some(out.average_from));
     let mut o = std::io::stdout().lock();
     writeln!(o)?;
+    if let (lab::KernelRate::Fs(c), Some(f)) = (prep.rate, d.fs) {
+        let how = if c.exact(f) { "exactly".to_string() } else { format!("nearest to the {f} Hz asked (no table rate and counter give it exactly)") };
+        writeln!(
+            o,
+            "rate        --fs {f}: DM at {} Hz (AMELIA Control 0x{:02X}, User Control 0x{:04X}), counter == {}: fs = {:.4} Hz {how}",
+            c.dm_hz, c.control, c.user_control, c.decimation, c.fs_hz
+        )?;
+        if c.dm_hz != 4000 {
+            writeln!(o, "            (the kernel's Butterworth prefilters were designed for 4 kHz: at {} Hz their cutoffs are {}x higher)", c.dm_hz, c.dm_hz / 4000)?;
+        }
+    }
     match (&d.input, out.input_frames) {
         (Some(i), Some(n)) => writeln!(o, "kernel      {} ({}), input {} ({n} frames)", prep.kernel_label, spec.name, i.file.display())?,
         _ => writeln!(o, "kernel      {} ({}), bench {}", prep.kernel_label, spec.name, d.bench)?,
@@ -277,6 +338,21 @@ fn report(prep: &Prepared, out: &Outcome, written: &[PathBuf], wall: std::time::
         let a_last = m.last.modal_constant.map_or("-".into(), |v| format!("{v:.4}"));
         let a_avg = m.average.modal_constant.map_or("-".into(), |v| format!("{v:.4}"));
         writeln!(o, "            modal constant: final {a_last}, mean of last 10 % {a_avg} (V/V)")?;
+        if let Some(c) = sum.corrected.modes.iter().find(|c| c.mode == m.mode) {
+            let g = |v: &c40_loader::host::output::CorrectedValue| {
+                format!("f = {} Hz, ζ = {}", v.f_hz.map_or("-".into(), |v| format!("{v:.4}")), v.zeta.map_or("-".into(), |v| format!("{v:.5}")))
+            };
+            writeln!(o, "            corrected (§5.5, eq. 5.6-5.8 at {:.2} Hz): final {}; mean of last 10 % {}", sum.corrected.fs_hz, g(&c.last), g(&c.average))?;
+        }
+    }
+    let show = |m: &Option<c40_peripherals::identify::ModalEstimate>| match m {
+        Some(m) => format!("f = {:.4} Hz, ζ = {:.5}, modal constant {:.4}", m.omega / std::f64::consts::TAU, m.zeta, m.modal_constant),
+        None => "-".into(),
+    };
+    if let Some(Ok(off)) = &out.offline {
+        for (i, s) in off.modes.iter().enumerate() {
+            writeln!(o, "off-line {}  least squares on the recording (eq. 3.1): bilinear {}; corrected {}", i + 1, show(&s.bilinear), show(&s.corrected))?;
+        }
     }
     if let Some(b) = &prep.bench_facts {
         for (i, m) in b.modes.iter().enumerate() {
@@ -285,13 +361,16 @@ fn report(prep: &Prepared, out: &Outcome, written: &[PathBuf], wall: std::time::
                 "bench {}     f = {:.4} Hz (bilinear at {:.2} Hz: {}), ζ = {:.5}, modal constant {:.4} 1/kg = {:.4} V/V",
                 i + 1,
                 m.f_hz,
-                out.axis.point_rate_hz(),
+                out.axis.kernel_rate_hz(),
                 m.f_warped_hz.map_or("above Nyquist, aliased".to_string(), |w| format!("{w:.4} Hz")),
                 m.zeta,
                 m.modal_constant_per_kg,
                 m.modal_constant_v_per_v
             )?;
         }
+    }
+    for n in &out.axis_notes {
+        writeln!(o, "time axis   {n}")?;
     }
     let r = &out.board;
     if let Some(dm) = r.dm {
@@ -321,6 +400,12 @@ fn report(prep: &Prepared, out: &Outcome, written: &[PathBuf], wall: std::time::
         out.ff_skipped,
         wall.elapsed().as_secs_f64()
     )?;
+    if let Some(p) = &out.probes {
+        writeln!(o, "probes      {} rows ({})", p.rows(), d.probe.symbols.join(", "))?;
+        if p.dropped > 0 {
+            writeln!(o, "warning     --probe: {} more rows were not kept (at most {} probed words per run)", p.dropped, lab::probe::MAX_WORDS)?;
+        }
+    }
     lab::observe::verdict(out.budget.as_ref(), &d.observe, &mut o).map_err(|e| format!("run: {e}"))?;
     let files: Vec<String> = written.iter().map(|p| p.display().to_string()).collect();
     writeln!(o, "files       {}", files.join(", "))?;
