@@ -27,8 +27,8 @@ pub enum Port {
     /// On-chip RAM block 1, 0x2FFC00–0x2FFFFF: dual-access.
     Ram1,
     /// On-chip boot-loader ROM (0x000000–0x000FFF while ROMEN = 1): internal, single
-    /// cycle, not cached. [`port_of`] never returns it (it assumes ROMEN = 0); a board
-    /// that maps the ROM says so from its `access_timing`.
+    /// cycle, not cached. [`port_of`] never returns it (it assumes ROMEN = 0); the chip
+    /// answers it while its ROMEN pin is high (`chip::System::set_romen`, `chip::bootrom`).
     Rom,
     /// The on-chip peripheral bus, 0x100000–0x2FF7FF (memory-interface, timer, comm-port,
     /// DMA registers; the rest reserved).
@@ -101,7 +101,8 @@ pub const fn ram_block(addr: u32) -> Option<Port> {
 /// timing §5.1), STRB0 for every external address (the memory-interface control
 /// registers' STRB ACTIVE field, which can hand part of each bus's range to STRB1, is the
 /// chip's: `chip` overrides [`Bus::access_timing`]). Boot ROM is taken as disabled
-/// (ROMEN = 0: the boot loader is host-side), so 0x000000–0x0FFFFF is local memory.
+/// (ROMEN = 0; the chip maps `chip::bootrom` itself when ROMEN is high), so
+/// 0x000000–0x0FFFFF is local memory.
 ///
 /// | range | port |
 /// |---|---|
@@ -178,6 +179,24 @@ pub trait Bus {
     #[inline(always)]
     fn set_now(&mut self, cycle: u64) {
         let _ = cycle;
+    }
+    /// Cycle-bounded runs ([`crate::cpu::Cpu::run_until`], `cpu::hooks`): the cycle at
+    /// which the next step starts. Default: ignored.
+    #[inline(always)]
+    fn set_cycle(&mut self, cycle: u64) {
+        let _ = cycle;
+    }
+    /// Cycle-bounded runs: no step may start at or after this cycle (re-read before every
+    /// step). Default: never.
+    #[inline(always)]
+    fn deadline(&self) -> u64 {
+        u64::MAX
+    }
+    /// Cycle-bounded runs: extra cycles the last step spent waiting on the bus (READY),
+    /// reset by reading. Default: none.
+    #[inline(always)]
+    fn take_stall(&mut self) -> u64 {
+        0
     }
 }
 

@@ -13,7 +13,7 @@
 //!   (interrupts disabled by the program) are reported, not failed.
 
 use std::ops::Range;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 use c40_emulator::chip::{Board, ChipTrace, C40};
 use c40_loader::coff::Coff;
@@ -62,23 +62,35 @@ pub fn coff_functions(coff: &Coff) -> Vec<(String, u32, u32)> {
     out
 }
 
-/// Line table of a COFF executable (`(addr, file, line)`), from the sections' line-number
-/// entries (empty when the executable has none, as the embedded compiler's output).
+/// Line table of a COFF executable (`(addr, file, line)`): the C lines of TI-compiled code
+/// from the sections' line-number entries (`c40_loader::coff::line_table`); empty when the
+/// executable has none, as the embedded compiler's output.
 pub fn coff_lines(coff: &Coff) -> Vec<(u32, String, u32)> {
-    let mut out = Vec::new();
-    for sec in &coff.sections {
-        let mut func: Option<(String, u32)> = None;
-        for l in &sec.lines {
-            if l.line == 0 {
-                func = coff.symbols.get(l.addr as usize).map(|s| (s.name.clone(), s.value));
-                continue;
-            }
-            let Some((name, _)) = &func else { continue };
-            out.push((l.addr, name.clone(), l.line as u32));
+    c40_loader::coff::line_table(coff).into_iter().map(|l| (l.addr, l.file, l.line)).collect()
+}
+
+/// Where an output path will be written, as one key for two spellings of one file
+/// (`t.txt`, `./t.txt`, `dir/../t.txt`): the canonical parent directory and the name.
+fn output_key(p: &Path) -> PathBuf {
+    let name = p.file_name().map(PathBuf::from).unwrap_or_default();
+    let parent = match p.parent() {
+        Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
+        _ => PathBuf::from("."),
+    };
+    std::fs::canonicalize(&parent).unwrap_or(parent).join(name)
+}
+
+/// Two `--trace`/`--budget-report` options naming one file: an error before the run (issue
+/// #20: the second writer's rename found the first one's file gone).
+fn same_output_twice(traces: &[PathBuf], reports: &[PathBuf]) -> Result<(), String> {
+    let mut seen: std::collections::HashMap<PathBuf, String> = std::collections::HashMap::new();
+    for (opt, p) in traces.iter().map(|p| ("--trace", p)).chain(reports.iter().map(|p| ("--budget-report", p))) {
+        let here = format!("{opt} {}", p.display());
+        if let Some(first) = seen.insert(output_key(p), here.clone()) {
+            return Err(format!("{here}: the same file as {first}; give each output its own file"));
         }
     }
-    out.sort();
-    out
+    Ok(())
 }
 
 fn parse_num(s: &str) -> Result<u64, String> {
@@ -173,6 +185,21 @@ pub fn budget_config(funcs: &[(String, u32, u32)], lines: Vec<(u32, String, u32)
     (cfg, rule)
 }
 
+/// The report's own ISR figure for the 2-DOF kernel (§5.4.3), with how it compares with the
+/// emulator's (the text of the budget report; STATUS.md has the numbers of the seed run).
+pub fn clk_figure() -> c40_traces::ReferenceFigure {
+    c40_traces::ReferenceFigure {
+        what: "report §5.4.3: the DB40 debugger's ?clk gave the 2-DOF ISR \"approximately 3683 clock cycles\"".into(),
+        cycles: 3683,
+        notes: vec![
+            "units: the report's budget of 12500 \"clock cycles\" is 250 us of 20 ns CLKIN periods (50 MHz); this report counts H1 cycles (CLKIN/2, 40 ns), so the same budget is 6250 here".into(),
+            "?clk counts CPU cycles between the two halts of a debugger run [U: DB40's manual not found; TI's C4x debugger's CLK counts instruction cycles]: read as H1, 3683 is 59% of the period, not the 29% of 12500 the report set it against; read as CLKIN periods it would be 1842 H1 cycles, which no identification invocation here comes near".into(),
+            "what one ?clk run could not see: it times one invocation with that moment's data; 19 of 20 invocations only filter and decimate (the filter-only path above); in the 20th the Newton loop always makes 11 passes (for(i=0; i<=10; i++) has no exit), DIV_F40's and _sqrt's cycles depend on the operands; the interrupt entry before the ISR's first instruction (latency above) is outside a breakpoint-to-breakpoint count".into(),
+            "this model's own footing: the code timed is this project's compiler's (TI cl30 -v40 conventions, no optimisation), not the lab's cl30 output; 0 wait states on the SRAM follow from the inferred [I] GMCR/LMCR decode (facts below); most pipeline rules are modelling decisions (confirmed = no)".into(),
+        ],
+    }
+}
+
 /// The pipeline model's rule table (`cpu::timing::RULES`) for the report: a rule counts as
 /// confirmed only when the C4x guide itself states it.
 fn pipeline_rules() -> Vec<c40_traces::RuleInfo> {
@@ -194,9 +221,14 @@ pub fn open_trace_sinks(paths: &[PathBuf], coff: &Coff) -> Result<Vec<Box<dyn Si
     let funcs = coff_functions(coff);
     let names: std::collections::BTreeMap<u32, String> = funcs.iter().map(|(n, s, _)| (*s, n.clone())).collect();
     let names = std::rc::Rc::new(names);
+    // The C line an instruction starts (TI-compiled code with `.line` information).
+    let clines: std::collections::BTreeMap<u32, String> =
+        coff_lines(coff).into_iter().map(|(addr, f, l)| (addr, format!("{f}:{l}"))).collect();
+    let clines = std::rc::Rc::new(clines);
     let mut out = Vec::new();
     for p in paths {
         let names = names.clone();
+        let clines = clines.clone();
         // The disassembly, with `<name>` after a branch or call to a function's start.
         let d: sinks::Disasm = Box::new(move |word, pc, out: &mut String| {
             let text = c40_emulator::disasm::disasm_word(word, pc);
@@ -206,6 +238,10 @@ pub fn open_trace_sinks(paths: &[PathBuf], coff: &Coff) -> Result<Vec<Box<dyn Si
                 out.push_str(" <");
                 out.push_str(n);
                 out.push('>');
+            }
+            if let Some(l) = clines.get(&pc) {
+                out.push_str("  ; ");
+                out.push_str(l);
             }
         });
         out.push(sinks::open(p, Some(d), 40).map_err(|e| format!("--trace {}: {e}", p.display()))?);
@@ -218,6 +254,7 @@ pub fn check(a: &ObserveSpec) -> Result<(), String> {
     if a.trace.is_empty() && a.budget_report.is_empty() && !a.fail_over_budget && a.trace_filter.is_some() {
         return Err("--trace-filter needs --trace FILE".into());
     }
+    same_output_twice(&a.trace, &a.budget_report)?;
     for p in &a.budget_report {
         let ext = p.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase);
         if !matches!(ext.as_deref(), Some("json" | "txt" | "text" | "svg")) {
@@ -267,6 +304,9 @@ pub fn build(
             named.extend(newton_loop(src, file, &lines));
         }
         let (mut cfg, rule) = budget_config(&funcs, lines, dm_hz);
+        if source.is_some_and(|(_, f)| f.starts_with("C40DDOF") && !f.starts_with("C40DDOFF")) {
+            cfg.reference = Some(clk_figure());
+        }
         for (n, r) in named {
             carve(&mut cfg.functions, &n, r);
             cfg.named.push(n);
@@ -343,7 +383,16 @@ pub fn finish<B: Board>(chip: &mut C40<B>, obs: &Observers, board: Option<BoardC
     if let Some(mut t) = chip.detach_trace() {
         t.tracer.finish().map_err(|e| format!("trace: {e}"))?;
     }
-    Ok(obs.budget.as_ref().map(|b| b.0.borrow().report(board)))
+    let Some(b) = &obs.budget else {
+        return Ok(None);
+    };
+    let mut r = b.0.borrow().report(board);
+    let reg = |a: u32| chip.peek(a).unwrap_or(0);
+    r.facts = c40_emulator::chip::memif::facts(reg(0x10_0000), reg(0x10_0004))
+        .into_iter()
+        .map(|(label, text)| c40_traces::Fact { label: label.to_string(), text })
+        .collect();
+    Ok(Some(r))
 }
 
 /// Write `r` to each `--budget-report` file (format by extension). The caller's.
