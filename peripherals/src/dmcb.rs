@@ -824,6 +824,12 @@ impl Dmcb {
         Ok(())
     }
 
+    /// The DM inputs' in-memory capture (`BenchConfig::capture`), taken; `None` when the
+    /// bench asked for none or the DM never started.
+    pub fn take_capture(&mut self) -> Option<crate::bench::Capture> {
+        self.inputs.as_mut().and_then(|(_, i)| i.take_capture())
+    }
+
     /// Ends the run: puts the ADC recording in place.
     pub fn finish(&mut self) -> Result<(), BenchError> {
         match self.inputs.take() {

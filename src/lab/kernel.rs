@@ -1,5 +1,6 @@
-//! The kernel of a run: a seed kernel compiled from the embedded C (with `--decimate` and
-//! `--points` applied to its text), or a COFF file; then `--set` patches on its `.cinit`.
+//! The kernel of a run: a seed kernel compiled from the embedded C (with `--decimate` or
+//! `--fs`, `--points` and `--kernel-opt` applied to its text), or a COFF file; then `--set`
+//! patches on its `.cinit`.
 //!
 //! `--set SYMBOL=VALUE` patches an initialized global before the load: the symbol (with or
 //! without its leading `_`) is looked up in the COFF symbol table, and the word of the
@@ -14,6 +15,8 @@ use std::path::Path;
 use c40_loader::coff::Coff;
 use c40_loader::host::Program;
 
+use super::kernel_opts::KernelOpts;
+
 /// One of the seed's kernels, embedded.
 pub struct Seed {
     pub name: &'static str,
@@ -23,11 +26,19 @@ pub struct Seed {
     pub program: Program,
 }
 
-pub const SEEDS: [Seed; 4] = [
+pub const SEEDS: [Seed; 5] = [
     Seed {
         name: "sdof",
         file: "C40SDOF",
         src: include_str!("../../isr-kernel/kernels/C40SDOF.C"),
+        cmd: include_str!("../../isr-kernel/cmd/C40SDOF.CMD"),
+        program: Program::Pcsdof,
+    },
+    // C40SDOF.C with §5.5's z-domain correction computed in the ISR (issue 18 item 3).
+    Seed {
+        name: "sdof-z",
+        file: "C40SDOFZ",
+        src: include_str!("../../isr-kernel/kernels/C40SDOFZ.C"),
         cmd: include_str!("../../isr-kernel/cmd/C40SDOF.CMD"),
         program: Program::Pcsdof,
     },
@@ -59,20 +70,46 @@ pub fn seed_kernel(name: &str) -> Result<&'static Seed, String> {
     SEEDS
         .iter()
         .find(|s| s.name == n)
-        .ok_or_else(|| format!("unknown kernel `{name}` (sdof, ddof, ddof-printed, ddoff)"))
+        .ok_or_else(|| format!("unknown kernel `{name}` (sdof, sdof-z, ddof, ddof-printed, ddoff)"))
 }
 
-/// The seed kernel's C text with `--decimate` and `--points` applied.
-pub fn kernel_source(s: &Seed, decimate: Option<u32>, points: Option<u32>) -> Result<String, String> {
+/// How the kernel's rate is set: as printed, `--decimate N` at 4 kHz, or `--fs`'s choice.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum KernelRate {
+    Printed,
+    Decimate(u32),
+    Fs(RateChoice),
+}
+
+impl KernelRate {
+    /// From `decimate` and `fs` (which exclude each other).
+    pub fn of(decimate: Option<u32>, fs: Option<f64>) -> Result<KernelRate, String> {
+        Ok(match (decimate, fs) {
+            (Some(_), Some(_)) => return Err("decimate and fs (--decimate, --fs) exclude each other".into()),
+            (Some(n), None) => KernelRate::Decimate(n),
+            (None, Some(f)) => KernelRate::Fs(choose_rate(f)?),
+            (None, None) => KernelRate::Printed,
+        })
+    }
+
+    pub fn is_printed(&self) -> bool {
+        *self == KernelRate::Printed
+    }
+}
+
+/// The seed kernel's C text with `--decimate` or `--fs`, `--points` and `--kernel-opt`
+/// applied.
+pub fn kernel_source(s: &Seed, rate: KernelRate, points: Option<u32>, opts: &KernelOpts) -> Result<String, String> {
     let file = format!("{}.C", s.file);
-    let mut src = match decimate {
-        None => s.src.to_string(),
-        Some(n) => self::decimate(s.src, &file, n, s.program.spec().adc_rate_hz)?,
+    let mut src = match rate {
+        KernelRate::Printed => s.src.to_string(),
+        KernelRate::Decimate(n) => self::decimate(s.src, &file, n, s.program.spec().adc_rate_hz)?,
+        KernelRate::Fs(c) => set_rate(s.src, &file, &c)?,
     };
     if let Some(n) = points {
         src = buf_size(&src, &file, n)?;
     }
-    Ok(src)
+    super::kernel_opts::apply(&src, &file, opts)
 }
 
 /// Largest `--points`: six float arrays of 10000 words fit the 64K words of ERAM0 that
@@ -128,6 +165,73 @@ pub fn decimate(src: &str, file: &str, n: u32, adc_rate_hz: f64) -> Result<Strin
     out.push_str(&second.2);
     out.push_str(&src[second.1..]);
     Ok(out)
+}
+
+/// What `--fs HZ` chose: a DM rate of the AMELIA/DM table (§4.1.4's eight register sets)
+/// and the decimation counter that give `fs` (or the nearest rate they can give).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RateChoice {
+    pub dm_hz: u32,
+    /// AMELIA Control with CM6 = 1 (the second write; the first is the same with CM6 = 0).
+    pub control: u8,
+    pub user_control: u16,
+    pub decimation: u32,
+    /// The rate the kernel really gets: `dm_hz / decimation`.
+    pub fs_hz: f64,
+}
+
+impl RateChoice {
+    pub fn exact(&self, asked: f64) -> bool {
+        (self.fs_hz - asked).abs() <= 1e-9 * asked
+    }
+}
+
+/// `--fs HZ`: the lowest DM rate of the table (most ISR cycles per sample) with a decimation
+/// 1..=4000 giving `fs` exactly; if none does, the lowest DM rate that comes within 0.1 % of
+/// it (a lower DM rate leaves the ISR more cycles per sample), else the nearest achievable
+/// rate. The seed kernels' own choice is 4 kHz.
+pub fn choose_rate(fs: f64) -> Result<RateChoice, String> {
+    use c40_peripherals::amelia::SEED_SETS;
+    if !(fs.is_finite() && fs > 0.0) {
+        return Err(format!("--fs {fs}: must be a positive rate in Hz"));
+    }
+    // The best counter for each DM rate, in table order (ascending rate).
+    let mut per_rate: Vec<(f64, RateChoice)> = Vec::new();
+    for &(dm, control, user_control) in SEED_SETS.iter() {
+        let n0 = (f64::from(dm) / fs).round().clamp(1.0, 4000.0);
+        let best = [n0 - 1.0, n0, n0 + 1.0]
+            .into_iter()
+            .filter(|n| (1.0..=4000.0).contains(n))
+            .map(|n| {
+                let got = f64::from(dm) / n;
+                ((got - fs).abs() / fs, RateChoice { dm_hz: dm, control, user_control, decimation: n as u32, fs_hz: got })
+            })
+            .min_by(|a, b| a.0.total_cmp(&b.0));
+        per_rate.extend(best);
+    }
+    let exact = per_rate.iter().find(|(e, _)| *e <= 1e-12);
+    let close = per_rate.iter().find(|(e, _)| *e <= 1e-3);
+    let nearest = per_rate.iter().min_by(|a, b| a.0.total_cmp(&b.0));
+    exact.or(close).or(nearest).map(|b| b.1).ok_or_else(|| format!("--fs {fs}: no DM rate and decimation reach it"))
+}
+
+/// `--fs` on a seed kernel's C text: its AMELIA Control writes (`0xB30000`, `0xF30000`) and
+/// its User Control write (`0xA8E00000`) get the chosen register set, then [`decimate`] sets
+/// the counter and `fs`. Each pattern must occur exactly once.
+pub fn set_rate(src: &str, file: &str, c: &RateChoice) -> Result<String, String> {
+    let mut out = src.to_string();
+    for (from, to) in [
+        ("= 0xB30000;", format!("= 0x{:02X}0000;", c.control & !c40_peripherals::amelia::CM6)),
+        ("= 0xF30000;", format!("= 0x{:02X}0000;", c.control)),
+        ("= 0xA8E00000;", format!("= 0x{:04X}0000;", c.user_control)),
+    ] {
+        let hits = out.matches(from).count();
+        if hits != 1 {
+            return Err(format!("--fs: {file} has {hits} `{from}` (expected the seed's one DM register write)"));
+        }
+        out = out.replacen(from, &to, 1);
+    }
+    decimate(&out, file, c.decimation, f64::from(c.dm_hz))
 }
 
 /// The printed kernels write fs with two decimals (333.33) or none (200).
@@ -228,13 +332,37 @@ mod tests {
     }
 
     #[test]
+    fn fs_picks_the_lowest_dm_rate_that_gives_it() {
+        // §4.1.4's rates: 4, 6, 8, 12, 16, 24, 32, 48 kHz. 64 Hz = 8000/125 (4000/62.5 and
+        // 6000/93.75 are not whole counters); 200 Hz = 4000/20; 128 Hz = 16000/125; 110 Hz is
+        // nowhere exact.
+        let c = choose_rate(64.0).unwrap();
+        assert_eq!((c.dm_hz, c.decimation, c.control, c.user_control), (8000, 125, 0xF3, 0xA8A0));
+        assert!(c.exact(64.0));
+        assert_eq!((choose_rate(200.0).unwrap().dm_hz, choose_rate(200.0).unwrap().decimation), (4000, 20));
+        assert_eq!(choose_rate(128.0).unwrap().decimation, 125);
+        // 110 Hz: the first table rate within 0.1 % is 12000/109 = 110.092 Hz (4000/36 =
+        // 111.1, 6000/55 = 109.09, 8000/73 = 109.59 are further); 32000/291 = 109.966 is nearer
+        // but would leave the ISR 781 cycles.
+        let c = choose_rate(110.0).unwrap();
+        assert!(!c.exact(110.0));
+        assert_eq!((c.dm_hz, c.decimation), (12000, 109));
+        // 0.9 Hz is below 4000/4000 = 1 Hz at every rate: the nearest, 1 Hz.
+        assert_eq!(choose_rate(0.9).unwrap().fs_hz, 1.0);
+        assert!(choose_rate(0.0).is_err() && choose_rate(f64::NAN).is_err());
+        let src = "x = 0xB30000;\ny = 0xF30000;\nz = 0xA8E00000;\nfloat a=1, fs=200;\nif(counter == 20){}";
+        let out = set_rate(src, "K.C", &choose_rate(64.0).unwrap()).unwrap();
+        assert_eq!(out, "x = 0xB30000;\ny = 0xF30000;\nz = 0xA8A00000;\nfloat a=1, fs=64;\nif(counter == 125){}");
+    }
+
+    #[test]
     fn points_patches_buf_size_once() {
         let src = "#define BUF_SIZE 3000      /* size */\nfloat a[BUF_SIZE];\n";
         assert_eq!(buf_size(src, "K.C", 500).unwrap(), "#define BUF_SIZE 500      /* size */\nfloat a[BUF_SIZE];\n");
         assert!(buf_size(src, "K.C", 1).is_err());
         assert!(buf_size("int x;", "K.C", 10).unwrap_err().contains("0 `#define BUF_SIZE `"));
         for s in &SEEDS {
-            assert!(kernel_source(s, None, Some(100)).unwrap().contains("#define BUF_SIZE 100 "), "{}", s.name);
+            assert!(kernel_source(s, KernelRate::Printed, Some(100), &KernelOpts::default()).unwrap().contains("#define BUF_SIZE 100 "), "{}", s.name);
         }
     }
 }

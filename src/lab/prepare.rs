@@ -8,12 +8,14 @@ use c40_loader::coff::Coff;
 use c40_loader::host::output::BenchFacts;
 use c40_loader::host::{Program, TimeAxis};
 use c40_loader::netapi::cfg::NetConfig;
-use c40_peripherals::bench::{BenchConfig, EndOfRecording, InputRecording, RecordingSource};
+use c40_peripherals::bench::{BenchConfig, Discretization, EndOfRecording, InputRecording, RecordingSource};
 use c40_peripherals::lab_board::{set_record_adc, LabConfig};
 use c40_peripherals::warnings::UnmappedPolicy;
 
-use super::desc::{InputEnd, LagFrames, RunDescription, Unmapped};
-use super::{bench_opts, checks, kernel, observe};
+use super::desc::{InputEnd, KernelOpts, LagFrames, RunDescription, Unmapped};
+use super::kernel::KernelRate;
+use super::probe::ProbePlan;
+use super::{analysis, bench_opts, checks, kernel, observe, probe};
 
 /// A checked description with its kernel built: ready to run (any number of times; each
 /// run starts from the same state).
@@ -32,8 +34,15 @@ pub struct Prepared {
     pub(crate) bench: BenchConfig,
     /// The bench's own modes (none for a recording).
     pub bench_facts: Option<BenchFacts>,
-    /// The time axis before the run (the first sample's time comes from the run).
+    /// The time axis before the run (the first sample's time comes from the run, and a FILE
+    /// kernel's DM rate from what it programmed).
     pub axis: TimeAxis,
+    /// How the kernel's rate was set (`--fs`: the DM rate and counter chosen).
+    pub rate: KernelRate,
+    /// The bench's plant is chapter 3's Tustin one.
+    pub tustin: bool,
+    /// The probes, resolved on the executable.
+    pub probes: Option<ProbePlan>,
     /// Points per array (the kernel's BUF_SIZE).
     pub points: u32,
     /// With an input recording: its frame count.
@@ -70,24 +79,35 @@ fn bench_of(name: &str) -> Result<BenchConfig, String> {
         "beam2" | "beam-two-modes" => BenchConfig::beam_two_modes(),
         "sdof" => BenchConfig::sdof(),
         "2dof" | "two-dof" => BenchConfig::two_dof(),
-        _ => return Err(format!("unknown bench `{name}` (beam, beam2, sdof, 2dof)")),
+        // What the report's numbers imply (issue 18 item 8; the arithmetic in the presets' docs).
+        "beam2-55" => BenchConfig::beam_two_modes_55(),
+        "2dof-lsim" => BenchConfig::two_dof_lsim(),
+        _ => return Err(format!("unknown bench `{name}` (beam, beam2, beam2-55, sdof, 2dof, 2dof-lsim)")),
     })
 }
 
-/// The host's time axis: the program's, with `--decimate`'s counter.
-fn time_axis(program: Program, decimate: Option<u32>) -> TimeAxis {
+/// The host's time axis: the program's, with `--decimate`'s counter or `--fs`'s DM rate and
+/// counter, and `store_every`'s keep.
+fn time_axis(program: Program, rate: KernelRate, opts: &KernelOpts) -> TimeAxis {
     let mut axis = TimeAxis::for_program(program);
-    if let Some(n) = decimate {
-        axis.samples_per_point = n * program.spec().keep_every;
-    }
+    let n = match rate {
+        KernelRate::Printed => program.spec().decimation,
+        KernelRate::Decimate(n) => n,
+        KernelRate::Fs(c) => {
+            axis.adc_rate_hz = f64::from(c.dm_hz);
+            c.decimation
+        }
+    };
+    axis.samples_per_point = n * opts.store_every.unwrap_or(program.spec().keep_every);
+    axis.decimation = n;
     axis
 }
 
-/// `points` or `record_s` → the record length.
+/// `points`, `record_s` or `kernel_opt.record_points` → the record length.
 fn points_of(d: &RunDescription, axis: &TimeAxis) -> Result<Option<u32>, String> {
-    match (d.points, d.record_s) {
-        (Some(_), Some(_)) => Err("points and record_s (--points, --record-s) exclude each other".into()),
-        (p, None) => Ok(p),
+    let p = match (d.points, d.record_s) {
+        (Some(_), Some(_)) => return Err("points and record_s (--points, --record-s) exclude each other".into()),
+        (p, None) => p,
         (None, Some(s)) => {
             let n = (s * axis.point_rate_hz()).ceil();
             let max_s = f64::from(kernel::MAX_POINTS) / axis.point_rate_hz();
@@ -95,8 +115,14 @@ fn points_of(d: &RunDescription, axis: &TimeAxis) -> Result<Option<u32>, String>
             if n > f64::from(kernel::MAX_POINTS) {
                 return Err(format!("--record-s {s}: gives {n} points, more than {}", kernel::MAX_POINTS));
             }
-            Ok(Some((n as u32).max(2)))
+            Some((n as u32).max(2))
         }
+    };
+    match (p, d.kernel_opt.record_points) {
+        (Some(a), Some(b)) if a != b => Err(format!(
+            "kernel_opt.record_points {b} and the record length {a} (--kernel-opt record_points, --points, --record-s) disagree"
+        )),
+        (p, r) => Ok(p.or(r)),
     }
 }
 
@@ -109,10 +135,13 @@ struct Kernel {
     source: Option<(String, String)>,
 }
 
-fn build_kernel(d: &RunDescription, points: Option<u32>) -> Result<Kernel, String> {
+fn build_kernel(d: &RunDescription, rate: KernelRate, points: Option<u32>) -> Result<Kernel, String> {
     if let Some(p) = &d.file {
-        if d.decimate.is_some() || points.is_some() {
+        if d.decimate.is_some() || d.points.is_some() || d.record_s.is_some() {
             return Err("--decimate, --points and --record-s need an embedded kernel, not a FILE".into());
+        }
+        if d.fs.is_some() || !d.kernel_opt.is_default() {
+            return Err("--fs and --kernel-opt need an embedded kernel, not a FILE".into());
         }
         let bytes = std::fs::read(p).map_err(|e| format!("{}: {e}", p.display()))?;
         let coff = c40_loader::coff::parse(&bytes).map_err(|e| format!("{}: {e}", p.display()))?;
@@ -127,7 +156,7 @@ fn build_kernel(d: &RunDescription, points: Option<u32>) -> Result<Kernel, Strin
         return Ok(Kernel { coff, name: n.clone(), program, label: n, source: None });
     }
     let s = kernel::seed_kernel(d.kernel.as_deref().unwrap_or("sdof"))?;
-    let src = kernel::kernel_source(s, d.decimate, points)?;
+    let src = kernel::kernel_source(s, rate, points, &d.kernel_opt)?;
     let file = format!("{}.C", s.file);
     let out = cc::build(&src, &file, s.cmd, &format!("{}.CMD", s.file), &BuildOptions::default())
         .map_err(|e| format!("building the embedded {} kernel: {e}", s.file))?;
@@ -141,19 +170,25 @@ fn build_kernel(d: &RunDescription, points: Option<u32>) -> Result<Kernel, Strin
 }
 
 /// Kernels built for earlier descriptions (a sweep builds each distinct kernel — file or
-/// seed kernel with its decimation and record length — once; `--set` is applied per run).
+/// seed kernel with its rate, record length and build options — once; `--set` is applied
+/// per run).
 #[derive(Default)]
 pub struct KernelCache(Mutex<HashMap<KernelKey, Result<Kernel, String>>>);
 
-type KernelKey = (Option<std::path::PathBuf>, Option<String>, Option<u32>, Option<u32>);
+/// The rate as its decimation, or `--fs`'s choice as (DM rate, counter).
+type KernelKey = (Option<std::path::PathBuf>, Option<String>, Option<u32>, Option<(u32, u32)>, Option<u32>, KernelOpts);
 
 impl KernelCache {
-    fn get(&self, d: &RunDescription, points: Option<u32>) -> Result<Kernel, String> {
-        let key = (d.file.clone(), d.kernel.clone(), d.decimate, points);
+    fn get(&self, d: &RunDescription, rate: KernelRate, points: Option<u32>) -> Result<Kernel, String> {
+        let fs = match rate {
+            KernelRate::Fs(c) => Some((c.dm_hz, c.decimation)),
+            _ => None,
+        };
+        let key = (d.file.clone(), d.kernel.clone(), d.decimate, fs, points, d.kernel_opt);
         if let Some(k) = self.0.lock().map_err(|_| "kernel cache poisoned")?.get(&key) {
             return k.clone();
         }
-        let k = build_kernel(d, points);
+        let k = build_kernel(d, rate, points);
         self.0.lock().map_err(|_| "kernel cache poisoned")?.insert(key, k.clone());
         k
     }
@@ -174,24 +209,34 @@ pub fn prepare_with(d: &RunDescription, cache: &KernelCache) -> Result<Prepared,
         },
         None => kernel::seed_kernel(d.kernel.as_deref().unwrap_or("sdof"))?.program,
     };
-    let axis = time_axis(program, d.decimate);
+    let rate = KernelRate::of(d.decimate, d.fs)?;
+    d.kernel_opt.check()?;
+    let axis = time_axis(program, rate, &d.kernel_opt);
     let points = points_of(d, &axis)?;
-    let mut k = cache.get(d, points)?;
+    let mut k = cache.get(d, rate, points)?;
     for (sym, v) in d.set.iter() {
         kernel::apply_set(&mut k.coff, &format!("{sym}={}", v.text()))?;
     }
     let bytes = c40_loader::coff::to_bytes(&k.coff).map_err(|e| format!("{}: {e}", k.name))?;
+    let probes = probe::plan(&d.probe, &k.coff)?;
     let mut bench = bench_of(&d.bench)?;
     if let Some(s) = d.seed {
         bench.seed = s;
     }
     let mut bench = bench_opts::configure_bench(bench, d.bench_config.as_ref(), &d.bench_set)?;
+    if bench.plant.discretization == Discretization::Tustin && bench.plant.rate_hz.is_none() {
+        // Chapter 3's plant is stepped at the identification rate: the kernel's.
+        bench.plant.rate_hz = Some(axis.kernel_rate_hz());
+    }
+    let tustin = bench.plant.discretization == Discretization::Tustin;
     if d.input.is_none() {
         bench.validate(axis.adc_rate_hz).map_err(|e| format!("bench `{}`: {e}", d.bench))?;
     }
     let bench_facts = match &d.input {
         Some(_) => None,
-        None => Some(bench_opts::bench_facts(&bench, &d.bench, axis.point_rate_hz())?),
+        // The bilinear model's rate is the kernel's (fs), not the stored-point rate: C40DDOFF.C
+        // identifies at fs and keeps every 2nd result.
+        None => Some(bench_opts::bench_facts(&bench, &d.bench, axis.kernel_rate_hz())?),
     };
     let mut input_frames = None;
     if let Some(i) = &d.input {
@@ -216,12 +261,22 @@ pub fn prepare_with(d: &RunDescription, cache: &KernelCache) -> Result<Prepared,
     if let Some(f) = &d.record_adc {
         set_record_adc(&mut bench, f).map_err(|e| e.to_string())?;
         checks::probe_file("--record-adc", f)?;
+        // The recorder opens its file when the DM starts: a missing directory would stop
+        // the run mid-way, so it is refused here.
+        let dir = f.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(std::path::Path::new("."));
+        if !dir.is_dir() {
+            return Err(format!("--record-adc {}: the directory {} does not exist", f.display(), dir.display()));
+        }
     }
     for p in &d.observe.budget_report {
         checks::probe_file("--budget-report", p)?;
     }
     for p in &d.observe.trace {
         checks::probe_file("--trace", p)?;
+    }
+    if d.wants_spectrum() || d.wants_offline() {
+        // The kernel's samples (every decimation-th conversion), for the analyses.
+        bench.capture = Some((u64::from(axis.decimation.max(1)), analysis::MAX_FRAMES));
     }
     let (lab, silent_lag_s) = lab_config(d)?;
     observe::check(&d.observe)?;
@@ -269,6 +324,9 @@ pub fn prepare_with(d: &RunDescription, cache: &KernelCache) -> Result<Prepared,
         bench,
         bench_facts,
         axis,
+        rate,
+        tustin,
+        probes,
         points: points_n,
         input_frames,
         record_s,

@@ -18,7 +18,8 @@
 //! `adc_lag`, `bench`, `kernel`, …), a dotted path into one (`observe.budget`,
 //! `input.file`), `set.SYMBOL` or a bare name that is no field (a kernel symbol, as
 //! `--set SYMBOL=VALUE`: `alpha`), or `bench_set.KEY` (a bench field, as
-//! `--bench-set KEY=VALUE`: `bench_set.sensors.force_v_per_n`).
+//! `--bench-set KEY=VALUE`: `bench_set.sensors.force_v_per_n`). `fs` is the description's
+//! identification rate (`--fs`); the seed kernels' own `fs` global is `set.fs`.
 
 use serde::{Deserialize, Deserializer, Serialize};
 use serde_json::Value;
@@ -269,6 +270,22 @@ mod tests {
         assert_eq!(p.set.iter().next().unwrap().1, SetValue::Float(0.005));
         let q = s.point(119).unwrap();
         assert_eq!(q.set.iter().next().unwrap().1.text(), "0.1");
+    }
+
+    #[test]
+    fn issue_18_fields_are_axes() {
+        use crate::lab::Filter;
+        let d = apply(RunDescription::default(), "fs", &Value::from(64)).unwrap();
+        assert_eq!((d.fs, d.set.iter().count()), (Some(64.0), 0));
+        let d = apply(d, "kernel_opt.filter", &Value::from("off")).unwrap();
+        let d = apply(d, "kernel_opt.store_every", &Value::from(2)).unwrap();
+        assert_eq!((d.kernel_opt.filter, d.kernel_opt.store_every), (Filter::Off, Some(2)));
+        let d = apply(d, "offline", &Value::from(true)).unwrap();
+        assert_eq!(d.offline, Some(true));
+        // The kernel's global of the same name.
+        let d = apply(d, "set.fs", &Value::from(100.0)).unwrap();
+        assert_eq!(d.set.iter().next().unwrap(), &("fs".to_string(), SetValue::Float(100.0)));
+        assert!(apply(d, "kernel_opt.filtr", &Value::from("off")).unwrap_err().contains("`filtr` is not a run-description field"));
     }
 
     #[test]
