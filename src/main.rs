@@ -42,6 +42,9 @@ enum Cmd {
     Sweep(cmd::sweep::Args),
     /// Off-line least-squares identification of a recording (§3.1-3.2), with §5.5's correction.
     Identify(cmd::identify::Args),
+    /// The report's tables, figures and numbers rerun on the emulated lab, side by side with
+    /// the report's values (REPRODUCTION.md, CSV, JSON, plots); shardable, `merge` joins shards.
+    Reproduce(cmd::reproduce::Args),
 }
 
 fn main() -> ExitCode {
@@ -59,6 +62,7 @@ fn main() -> ExitCode {
         Cmd::Run(a) => cmd::run::run(a),
         Cmd::Sweep(a) => cmd::sweep::run(a),
         Cmd::Identify(a) => cmd::identify::run(a),
+        Cmd::Reproduce(a) => cmd::reproduce::run(a),
     };
     match r {
         Ok(()) => ExitCode::SUCCESS,

@@ -11,6 +11,7 @@ pub mod lib;
 pub mod link;
 pub mod objdump;
 pub mod probe;
+pub mod reproduce;
 pub mod run;
 pub mod spectrum;
 pub mod sweep;
