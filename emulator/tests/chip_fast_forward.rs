@@ -142,17 +142,45 @@ fn fast_forward_agrees_with_wait_states() {
 /// period and the board's 4 kHz IIOF1 source, both with ISRs of their own.
 #[test]
 fn random_programs_give_the_same_run_in_any_slicing() {
-    use c40_emulator::bus::Bus;
-    use c40_emulator::isa::{Cond, Ind, Instr, PSrc, Target};
-    struct Rng(u64);
-    impl Rng {
-        fn below(&mut self, n: u64) -> u64 {
-            self.0 ^= self.0 << 13;
-            self.0 ^= self.0 >> 7;
-            self.0 ^= self.0 << 17;
-            self.0 % n
-        }
+    for seed in 1..=40u64 {
+        let mut r = Rng::new(seed);
+        let m = random_machine(&mut r);
+        let run = |cap: Option<u64>, ff: bool| {
+            let mut c = m.chip(ff, cap);
+            let stop = c.run_until(400_000);
+            end_state(&c, stop)
+        };
+        let long = run(None, true);
+        assert!(long.7 .0.taken > 10 && long.7 .1.taken > 10, "seed {seed}: {:?}", long.7);
+        assert_eq!(run(Some(1), true), long, "seed {seed}: one step per slice");
+        assert_eq!(run(Some(2 + r.below(40)), true), long, "seed {seed}: short slices");
+        assert_eq!(run(None, false), long, "seed {seed}: fast-forward off");
     }
+}
+
+struct Rng(u64);
+impl Rng {
+    fn new(seed: u64) -> Rng {
+        Rng(seed.wrapping_mul(0x9E37_79B9_7F4A_7C15) | 1)
+    }
+    fn below(&mut self, n: u64) -> u64 {
+        self.0 ^= self.0 << 13;
+        self.0 ^= self.0 >> 7;
+        self.0 ^= self.0 << 17;
+        self.0 % n
+    }
+}
+
+/// A random program of [`random_programs_give_the_same_run_in_any_slicing`].
+struct Machine {
+    prog: Vec<c40_emulator::isa::Instr>,
+    period: u32,
+}
+
+const BASE: u32 = 0x8000_0000;
+
+fn random_machine(r: &mut Rng) -> Machine {
+    use c40_emulator::isa::{Cond, Ind, Instr, PSrc, Target};
     let ind = |mode: u8, ar: u8| Ind { mode, ar, disp: if matches!(mode, 0 | 4 | 5) { 1 } else { 0 } };
     let body = |r: &mut Rng| -> Vec<Instr> {
         let ar = r.below(3) as u8;
@@ -180,50 +208,225 @@ fn random_programs_give_the_same_run_in_any_slicing() {
             _ => vec![gen(Op::CMPI, Src::Imm(r.below(3) as u32), d)],
         }
     };
-    let base = 0x8000_0000u32;
-    for seed in 1..=40u64 {
-        let mut r = Rng(seed.wrapping_mul(0x9E37_79B9_7F4A_7C15) | 1);
-        let mut prog = vec![ldi(0x10, DP)];
-        for (ar, p) in [(AR0, 0x2FF900u32), (9, 0x0030_0200), (10, 0x8000_4000)] {
-            prog.push(gen(Op::LDHI, Src::Imm(p & 0xFFFF_0000), ar));
-            prog.push(or(p & 0xFFFF, ar));
-        }
-        prog.push(ldi(2 + r.below(30) as u32, 15));
-        let head = base + prog.len() as u32;
-        for _ in 0..1 + r.below(8) {
-            prog.extend(body(&mut r));
-        }
-        prog.push(Instr::DecBranch { op: Op::DBcond, cond: Cond::U, ar: 7, target: Target::Abs(head) });
-        prog.push(br(base));
-        let period = 50 + r.below(2000) as u32;
-        let run = |cap: Option<u64>, ff: bool| {
-            let mut board = TestBoard::new();
-            board.periodic = Some((Rate::new(25_000_000, 4000, 0), 1, 1));
-            let mut c = chip(board, base);
-            load(&mut c, base, &prog);
-            load(&mut c, isr(2), &[addi(1, R6), gen(Op::PUSH, Src::Reg(R6), R6), gen(Op::POP, Src::Reg(R5), R5), reti()]);
-            let at_ack = Src::Ind(Ind { mode: 0x18, ar: 3, disp: 0 });
-            load(&mut c, isr(4), &[gen(Op::LDI, at_ack, 7), addi(1, 6), reti()]);
-            c.cpu.r[11] = ACK_ADDR; // AR3
-            c.cpu.r[ST as usize] = GIE;
-            c.cpu.r[IIE as usize] = 1;
-            c.cpu.r[IIF as usize] = 0xB0;
-            c.sys.write(0x100028, period).unwrap();
-            c.sys.write(0x100020, 0x2C1).unwrap();
-            c.fast_forward = ff;
-            c.set_slice_cap(cap);
-            let stop = c.run_until(400_000);
-            let mut h = 0xcbf2_9ce4_8422_2325u64;
-            for a in (0x2FF800..0x30_0000).chain(0x30_0000..0x30_0800).chain(0x8000_3C00..0x8000_4800) {
-                h = (h ^ c.peek(a).unwrap_or(0) as u64).wrapping_mul(0x100_0000_01b3);
+    let mut prog = vec![ldi(0x10, DP)];
+    for (ar, p) in [(AR0, 0x2FF900u32), (9, 0x0030_0200), (10, 0x8000_4000)] {
+        prog.push(gen(Op::LDHI, Src::Imm(p & 0xFFFF_0000), ar));
+        prog.push(or(p & 0xFFFF, ar));
+    }
+    prog.push(ldi(2 + r.below(30) as u32, 15));
+    let head = BASE + prog.len() as u32;
+    for _ in 0..1 + r.below(8) {
+        prog.extend(body(r));
+    }
+    prog.push(Instr::DecBranch { op: Op::DBcond, cond: Cond::U, ar: 7, target: Target::Abs(head) });
+    prog.push(br(BASE));
+    Machine { prog, period: 50 + r.below(2000) as u32 }
+}
+
+impl Machine {
+    fn chip(&self, ff: bool, cap: Option<u64>) -> C40<TestBoard> {
+        use c40_emulator::bus::Bus;
+        use c40_emulator::isa::Ind;
+        let mut board = TestBoard::new();
+        board.periodic = Some((Rate::new(25_000_000, 4000, 0), 1, 1));
+        let mut c = chip(board, BASE);
+        load(&mut c, BASE, &self.prog);
+        load(&mut c, isr(2), &[addi(1, R6), gen(Op::PUSH, Src::Reg(R6), R6), gen(Op::POP, Src::Reg(R5), R5), reti()]);
+        let at_ack = Src::Ind(Ind { mode: 0x18, ar: 3, disp: 0 });
+        load(&mut c, isr(4), &[gen(Op::LDI, at_ack, 7), addi(1, 6), reti()]);
+        c.cpu.r[11] = ACK_ADDR; // AR3
+        c.cpu.r[ST as usize] = GIE;
+        c.cpu.r[IIE as usize] = 1;
+        c.cpu.r[IIF as usize] = 0xB0;
+        c.sys.write(0x100028, self.period).unwrap();
+        c.sys.write(0x100020, 0x2C1).unwrap();
+        c.fast_forward = ff;
+        c.set_slice_cap(cap);
+        c
+    }
+}
+
+type EndState = (String, u64, u64, [u32; 32], [i8; 32], u32, u64, (c40_emulator::chip::IsrStats, c40_emulator::chip::IsrStats), u64);
+
+fn end_state(c: &C40<TestBoard>, stop: Stop) -> EndState {
+    let mut h = 0xcbf2_9ce4_8422_2325u64;
+    for a in (0x2FF800..0x30_0000).chain(0x30_0000..0x30_0800).chain(0x8000_3C00..0x8000_4800) {
+        h = (h ^ c.peek(a).unwrap_or(0) as u64).wrapping_mul(0x100_0000_01b3);
+    }
+    let isrs = (*c.isr_stats(2), *c.isr_stats(4));
+    (format!("{stop:?}"), c.cycles(), c.cpu.instructions, c.cpu.r, c.cpu.exp, c.cpu.pc, h, isrs, c.board().acks)
+}
+
+/// The debugger's stops (`chip::debug`): breakpoints, watchpoints, interrupt and overrun
+/// breaks stop on the cycle a stepped run reaches them, with fast-forward on or off, and a
+/// run continued from each stop ends as the run that never stopped.
+mod debug_stops {
+    use super::*;
+    use c40_emulator::chip::WatchKind;
+
+    type Seen = Vec<(String, u32, u64)>;
+
+    /// Run to `end` on `c`, continuing from every debugger stop (after `max` stops, with
+    /// them all removed): the stops (kind, PC, cycle) and `state` of the end.
+    fn run_stops<S>(mut c: C40<TestBoard>, end: u64, max: usize, state: impl Fn(&C40<TestBoard>, Stop) -> S) -> (Seen, S) {
+        let mut seen = Vec::new();
+        loop {
+            let s = c.run_until(end);
+            let what = match s {
+                Stop::Break { pc } => ("break".to_string(), pc),
+                Stop::Watch { hit, pc } => (format!("watch {:08x} {} {}", hit.addr, hit.write, hit.value), pc),
+                Stop::Interrupt { vector, pc } => (format!("interrupt {vector}"), pc),
+                Stop::Overrun { vector, asserted, pc } => (format!("overrun {vector} {asserted}"), pc),
+                other => return (seen, state(&c, other)),
+            };
+            assert_eq!(what.1, c.cpu.pc, "{s:?}: the PC the stop names is the next instruction's");
+            seen.push((what.0, what.1, c.cycles()));
+            if seen.len() == max {
+                for a in c.breakpoints().to_vec() {
+                    c.remove_breakpoint(a);
+                }
+                for (a, _) in c.watchpoints().to_vec() {
+                    c.remove_watchpoint(a);
+                }
+                for v in 0..64 {
+                    c.set_break_on_interrupt(v, false);
+                }
+                c.set_break_on_overrun(None);
             }
-            let isrs = (*c.isr_stats(2), *c.isr_stats(4));
-            (format!("{stop:?}"), c.cycles(), c.cpu.instructions, c.cpu.r, c.cpu.exp, c.cpu.pc, h, isrs, c.board().acks)
+        }
+    }
+
+    /// The idle-loop machine of this file with `setup` applied, fast-forward on and off,
+    /// over 30 ms: the same stops, and the end state of the run without any.
+    fn both(setup: impl Fn(&mut C40<TestBoard>), max: usize) -> Seen {
+        let end = 750_000;
+        let plain = {
+            let mut c = machine_with_waits(0);
+            let s = c.run_until(end);
+            end_state_idle(&c, s)
         };
-        let long = run(None, true);
-        assert!(long.7 .0.taken > 10 && long.7 .1.taken > 10, "seed {seed}: {:?}", long.7);
-        assert_eq!(run(Some(1), true), long, "seed {seed}: one step per slice");
-        assert_eq!(run(Some(2 + r.below(40)), true), long, "seed {seed}: short slices");
-        assert_eq!(run(None, false), long, "seed {seed}: fast-forward off");
+        let mut out = Vec::new();
+        for ff in [true, false] {
+            let mut c = machine_with_waits(0);
+            c.fast_forward = ff;
+            setup(&mut c);
+            let (seen, state) = run_stops(c, end, max, end_state_idle);
+            assert_eq!(state, plain, "ff {ff}: continued from every stop, the run ends as the one without stops");
+            out.push(seen);
+        }
+        assert_eq!(out[0], out[1], "fast-forward on and off stop on the same cycles");
+        out.remove(0)
+    }
+
+    type IdleState = (String, u64, u64, [u32; 32], u32, u32, u64);
+
+    fn end_state_idle(c: &C40<TestBoard>, s: Stop) -> IdleState {
+        (format!("{s:?}"), c.cycles(), c.cpu.instructions, c.cpu.r, c.cpu.pc, c.peek(0x300100).unwrap(), c.board().acks)
+    }
+
+    const PERIOD: u64 = 25_000_000 / 4000;
+
+    #[test]
+    fn a_breakpoint_in_the_isr_is_hit_once_per_interrupt_across_fast_forwarded_idling() {
+        let seen = both(|c| c.add_breakpoint(isr(4)), 40);
+        assert_eq!(seen.len(), 40);
+        assert!(seen.iter().all(|(k, pc, _)| k == "break" && *pc == isr(4)));
+        // one sample period apart, up to the latency's jitter (the request lands anywhere
+        // in the idle loop's pass, whose length bounds the jitter)
+        for w in seen.windows(2) {
+            let d = w[1].2 as i64 - w[0].2 as i64;
+            assert!((d - PERIOD as i64).abs() <= 12, "{d}");
+        }
+        // the ISR breakpoint does not keep the idle loop from being fast-forwarded
+        let mut c = machine_with_waits(0);
+        c.add_breakpoint(isr(4));
+        for _ in 0..40 {
+            assert!(matches!(c.run_until(750_000), Stop::Break { .. }));
+        }
+        assert!(c.ff_stats.cycles_skipped > 40 * PERIOD / 2, "{:?}", c.ff_stats);
+    }
+
+    #[test]
+    fn a_breakpoint_at_any_address_of_the_idle_loop_stops_every_pass_on_the_stepped_cycle() {
+        // the idle pass of `machine_with_waits`: L = MAIN + 3 (load index), compare,
+        // `BLE L`; MAIN + 6 runs only once index passes 3000
+        for a in MAIN + 3..=MAIN + 5 {
+            let seen = both(|c| c.add_breakpoint(a), 60);
+            assert_eq!(seen.len(), 60, "0x{a:08x}");
+            assert!(seen.iter().all(|(_, pc, _)| *pc == a));
+            assert!(seen.windows(2).all(|w| w[1].2 > w[0].2), "time goes on between two hits");
+        }
+        assert!(both(|c| c.add_breakpoint(MAIN + 6), 60).is_empty(), "never reached: never stops");
+    }
+
+    #[test]
+    fn watchpoints_stop_after_the_access() {
+        // the ISR writes index (+1); the idle loop reads it every pass
+        let seen = both(|c| c.add_watchpoint(0x300100, WatchKind::Write), 30);
+        assert_eq!(seen.len(), 30);
+        for (k, (what, pc, _)) in seen.iter().enumerate() {
+            // write k+1 (the main loop wrote 0 first)
+            let want = if k == 0 { "watch 00300100 true 0".to_string() } else { format!("watch 00300100 true {k}") };
+            assert_eq!(what, &want);
+            assert!(*pc == MAIN + 3 || *pc == isr(4) + 5, "stopped right after the store: {pc:08x}");
+        }
+        let reads = both(|c| c.add_watchpoint(0x300100, WatchKind::Read), 50);
+        assert!(reads.iter().all(|(w, ..)| w.starts_with("watch 00300100 false")));
+        assert_eq!(reads.len(), 50);
+    }
+
+    #[test]
+    fn interrupt_and_overrun_breaks() {
+        let seen = both(|c| c.set_break_on_interrupt(4, true), 1000);
+        // 4 kHz over 30 ms: 120 requests, the one at exactly 30 ms not taken
+        assert_eq!(seen.len(), 119);
+        assert!(seen.iter().all(|(k, pc, _)| k == "interrupt 4" && *pc == isr(4)));
+        // the ISR's response (request to RETI) is > 5 cycles: every invocation overruns 5
+        let seen = both(|c| c.set_break_on_overrun(Some(5)), 1000);
+        assert_eq!(seen.len(), 119);
+        for (k, _, cycle) in &seen {
+            let asserted: u64 = k.rsplit(' ').next().unwrap().parse().unwrap();
+            assert!(k.starts_with("overrun 4 "));
+            assert!(*cycle + 3 >= asserted + 5 && *cycle < asserted + 5 + 8, "{k} at {cycle}");
+        }
+        // nothing overruns a full period
+        assert!(both(|c| c.set_break_on_overrun(Some(PERIOD)), 1000).is_empty());
+    }
+
+    /// Random programs (timer and IIOF1 interrupts, RPTS, delayed branches, comm-port
+    /// reads): with breakpoints at random addresses, a watchpoint and an interrupt break,
+    /// each continued, the run ends as the unstopped one — in long slices and one step per
+    /// slice, fast-forward on and off, with the same stops.
+    #[test]
+    fn random_programs_continued_from_every_stop_end_as_unstopped_runs() {
+        let mut kinds = std::collections::BTreeSet::new();
+        for seed in 1..=24u64 {
+            let mut r = Rng::new(seed);
+            let m = random_machine(&mut r);
+            let unstopped = {
+                let mut c = m.chip(true, None);
+                let s = c.run_until(400_000);
+                end_state(&c, s)
+            };
+            let bps: Vec<u32> = (0..3).map(|_| BASE + r.below(m.prog.len() as u64) as u32).chain([isr(2) + 1]).collect();
+            let watch = 0x2FF900 + r.below(8) as u32;
+            let mut runs = Vec::new();
+            for (ff, cap) in [(true, None), (false, None), (true, Some(1))] {
+                let mut c = m.chip(ff, cap);
+                for &a in &bps {
+                    c.add_breakpoint(a);
+                }
+                c.add_watchpoint(watch, WatchKind::ReadWrite);
+                c.set_break_on_interrupt(4, true);
+                let (seen, state) = run_stops(c, 400_000, 400, end_state);
+                assert_eq!(state, unstopped, "seed {seed} ff {ff} cap {cap:?}");
+                runs.push(seen);
+            }
+            assert!(!runs[0].is_empty(), "seed {seed}: some stop");
+            kinds.extend(runs[0].iter().map(|(k, ..)| k.split(' ').next().unwrap().to_string()));
+            assert_eq!(runs[0], runs[1], "seed {seed}: fast-forward off");
+            assert_eq!(runs[0], runs[2], "seed {seed}: one step per slice");
+        }
+        assert_eq!(kinds.into_iter().collect::<Vec<_>>(), ["break", "interrupt", "watch"], "every kind of stop was met");
     }
 }

@@ -136,6 +136,10 @@ impl ExecReport {
             Stop::Blocked { pc, why } => {
                 format!("blocked on a comm port ({why:?}) at PC 0x{pc:08x}")
             }
+            // exec sets no debugger stops; a chip that had some says where it stopped
+            Stop::Break { pc } | Stop::Watch { pc, .. } | Stop::Interrupt { pc, .. } | Stop::Overrun { pc, .. } => {
+                format!("stopped by a debugger stop ({:?}) at PC 0x{pc:08x}", self.stop)
+            }
             Stop::Fault(f) => {
                 use c40_emulator::cpu::Fault;
                 match f {

@@ -13,7 +13,9 @@
 //! - `run_until_words` runs the chip in slices of [`LabTarget::slice`] cycles until the LIA
 //!   buffer of the port holds the words, the deadline passes, or the chip stops (halt, idle
 //!   with nothing to wake it, SWI, fault, a comm-port access that can never complete, a board
-//!   fault): then [`RunStop::Stuck`] with a message naming the PC (and address).
+//!   fault): then [`RunStop::Stuck`] with a message naming the PC (and address);
+//! - a [`Supervisor`] (the debugger) may run each slice in place of `C40::run_until`,
+//!   stopping and stepping inside it; the slices stay where they would be without it.
 
 use c40_emulator::bus::Bus;
 use c40_emulator::chip::{Stop, C40};
@@ -26,6 +28,16 @@ use crate::netapi::{BootDone, BootFailure, DspState, DspStatus, RunStop, Target,
 /// Word addresses of the memory-interface control registers.
 const GMCR_ADDR: u32 = 0x0010_0000;
 const LMCR_ADDR: u32 = 0x0010_0004;
+
+/// Runs the chip's slices for the lab in place of [`C40::run_until`]: a debugger, which
+/// may stop at breakpoints, step and wait for its user inside a slice.
+pub trait Supervisor {
+    /// Run `chip` up to `limit` as `chip.run_until(limit)` would and return its stop
+    /// ([`Stop::Limit`] once the slice is done, or the chip's own end), pausing and
+    /// stepping on the way as it likes: the lab starts its next slice from where this one
+    /// ended, as without a supervisor. `Err`: end the run, the message saying why.
+    fn run_until(&mut self, chip: &mut C40<SeedBoard>, limit: u64) -> Result<Stop, String>;
+}
 
 /// The emulated lab behind the seed's CPU_A.
 pub struct LabTarget {
@@ -40,13 +52,35 @@ pub struct LabTarget {
     fast_forward: bool,
     /// Called with the cycle count after every slice (a progress display).
     progress: Option<Box<dyn FnMut(u64) + Send>>,
+    supervisor: Option<Box<dyn Supervisor>>,
 }
 
 impl LabTarget {
     pub fn new(cfg: LabConfig, bench: BenchConfig) -> LabTarget {
         let (mut chip, lia) = seed_chip(&cfg, bench.clone());
         chip.sys.set_romen(true);
-        LabTarget { cfg, bench, chip, lia, status: DspStatus::Reset, slice: 250_000, fast_forward: true, progress: None }
+        LabTarget {
+            cfg,
+            bench,
+            chip,
+            lia,
+            status: DspStatus::Reset,
+            slice: 250_000,
+            fast_forward: true,
+            progress: None,
+            supervisor: None,
+        }
+    }
+
+    /// Runs every slice after the load through `s` (see [`Supervisor`]); kept across
+    /// reboots.
+    pub fn set_supervisor(&mut self, s: Box<dyn Supervisor>) {
+        self.supervisor = Some(s);
+    }
+
+    /// Takes the supervisor back.
+    pub fn take_supervisor(&mut self) -> Option<Box<dyn Supervisor>> {
+        self.supervisor.take()
     }
 
     /// The chip's main-loop fast-forward (on by default); kept across reboots.
@@ -81,7 +115,8 @@ impl LabTarget {
     fn stopped(&mut self, stop: Stop) {
         let pc = self.chip.cpu.pc;
         self.status = match stop {
-            Stop::Limit => return,
+            // a debugger's stops are its own (the `Supervisor` continues from them)
+            Stop::Limit | Stop::Break { .. } | Stop::Watch { .. } | Stop::Interrupt { .. } | Stop::Overrun { .. } => return,
             Stop::Halt { pc } => DspStatus::Halted(format!("halt loop (B $) at PC 0x{pc:08X}")),
             Stop::Idle { .. } => DspStatus::Idle { can_wake: false },
             Stop::Swi { pc } => DspStatus::Halted(format!("SWI at PC 0x{pc:08X}")),
@@ -211,7 +246,17 @@ impl Target for LabTarget {
             if now >= deadline {
                 return RunStop::Deadline;
             }
-            let stop = self.chip.run_until(deadline.min(now.saturating_add(self.slice.max(1))));
+            let limit = deadline.min(now.saturating_add(self.slice.max(1)));
+            let stop = match self.supervisor.as_mut() {
+                None => self.chip.run_until(limit),
+                Some(s) => match s.run_until(&mut self.chip, limit) {
+                    Ok(stop) => stop,
+                    Err(why) => {
+                        self.status = DspStatus::Halted(why);
+                        continue;
+                    }
+                },
+            };
             if let Some(p) = self.progress.as_mut() {
                 p(self.chip.cycles());
             }

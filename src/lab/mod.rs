@@ -31,7 +31,7 @@ use std::path::PathBuf;
 use std::time::Instant;
 
 use c40_loader::host::{run_program, Executable, HostOptions, ReadPolicy, Received, RunFacts, TimeAxis, UnmappedAccesses};
-use c40_loader::lab_target::LabTarget;
+use c40_loader::lab_target::{LabTarget, Supervisor};
 use c40_loader::netapi::NetApi;
 use c40_peripherals::lab_board::BoardReport;
 use c40_traces::{BudgetReport, Sink};
@@ -94,12 +94,26 @@ impl Prepared {
     /// Runs the lab: see the module doc. An error is the run's failure (a DSP fault, a host
     /// read that failed or timed out, a recording that ran out), named.
     pub fn run(&self, hooks: Hooks<'_>) -> Result<Outcome, String> {
+        self.run_with(hooks, None).map(|(o, _)| o)
+    }
+
+    /// [`Prepared::run`] with `sup` running the chip's slices after the load (the
+    /// debugger, `c40emu debug`: see [`Supervisor`]); also returns the lab as the run left
+    /// it (the chip stopped where the host program had all its data).
+    pub fn run_supervised(&self, hooks: Hooks<'_>, sup: Box<dyn Supervisor>) -> Result<(Outcome, LabTarget), String> {
+        self.run_with(hooks, Some(sup))
+    }
+
+    fn run_with(&self, hooks: Hooks<'_>, sup: Option<Box<dyn Supervisor>>) -> Result<(Outcome, LabTarget), String> {
         let wall = Instant::now();
         let Hooks { progress, console, trace_sinks } = hooks;
         let mut target = LabTarget::new(self.lab.clone(), self.bench.clone());
         target.set_fast_forward(self.desc.fast_forward);
         if let Some(p) = progress {
             target.set_progress(p);
+        }
+        if let Some(s) = sup {
+            target.set_supervisor(s);
         }
         let source = self.source.as_ref().map(|(s, f)| (s.as_str(), f.as_str()));
         let (trace, observers) = observe::build(&self.desc.observe, &self.coff, source, trace_sinks)?;
@@ -130,7 +144,8 @@ impl Prepared {
         let board = target.report();
         let counters = board.dm.map(|d| c40_traces::BoardCounters { samples: d.produced, late: d.unacknowledged, lost: d.lost });
         let budget = observe::finish(target.chip_mut(), &observers, counters)?;
-        Ok(self.outcome(&target, received, board, budget, wall))
+        let out = self.outcome(&target, received, board, budget, wall);
+        Ok((out, target))
     }
 
     fn outcome(&self, target: &LabTarget, received: Received, board: BoardReport, budget: Option<BudgetReport>, wall: Instant) -> Outcome {

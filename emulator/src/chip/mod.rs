@@ -56,6 +56,7 @@
 pub mod board;
 pub mod bootrom;
 pub mod comm;
+pub mod debug;
 pub mod dma;
 pub mod irq;
 pub mod memif;
@@ -67,6 +68,7 @@ pub mod system;
 pub mod timer;
 
 pub use board::{AccessKind, Board, CommLink, ExtAccess, ExtBus, PlainBank, Reply};
+pub use debug::{OpenIsr, WatchHit, WatchKind};
 pub use observe::{ChipTrace, CycleStats, IsrStats};
 pub use system::{Blocked, System};
 
@@ -96,6 +98,30 @@ pub enum Stop {
     Blocked {
         pc: u32,
         why: Blocked,
+    },
+    /// A breakpoint ([`C40::add_breakpoint`]): the instruction at `pc` is next. The run
+    /// after this one executes it.
+    Break {
+        pc: u32,
+    },
+    /// A watched CPU data access ([`C40::add_watchpoint`]) by the instruction that just
+    /// completed; `pc` is the next one's.
+    Watch {
+        hit: WatchHit,
+        pc: u32,
+    },
+    /// The CPU took interrupt `vector` ([`C40::set_break_on_interrupt`]); the ISR's first
+    /// instruction, at `pc`, is next.
+    Interrupt {
+        vector: u8,
+        pc: u32,
+    },
+    /// The innermost open ISR (of `vector`, requested at cycle `asserted`) has run up to
+    /// the response threshold of [`C40::set_break_on_overrun`]; `pc` is next.
+    Overrun {
+        vector: u8,
+        asserted: u64,
+        pc: u32,
     },
 }
 
@@ -168,6 +194,8 @@ pub struct C40<B: Board> {
     trace: Option<Box<ChipTrace>>,
     /// Cycle the last interrupt entry began (set by the stepping loop).
     entry_cycle: u64,
+    /// Debugger stops (see [`debug`]).
+    dbg: debug::DebugStops,
 }
 
 impl<B: Board> C40<B> {
@@ -185,6 +213,7 @@ impl<B: Board> C40<B> {
             isr: observe::IsrWatch::default(),
             trace: None,
             entry_cycle: 0,
+            dbg: debug::DebugStops::default(),
         }
     }
 
@@ -307,6 +336,9 @@ impl<B: Board> C40<B> {
     /// Run until `limit` (an absolute cycle) or a stop condition.
     pub fn run_until(&mut self, limit: u64) -> Stop {
         self.sys.limit = limit;
+        if let Some(s) = self.dbg.pending.take() {
+            return s;
+        }
         loop {
             self.sync();
             if let Some(why) = self.sys.blocked.take() {
@@ -336,12 +368,20 @@ impl<B: Board> C40<B> {
             if f >= limit {
                 return Stop::Limit;
             }
+            if self.dbg.any {
+                if let Some(s) = self.debug_stop_before(f) {
+                    return s;
+                }
+            }
             // An event at cycle t is handled before any step fetched after t.
             let next = self.sys.next_event_time().map_or(limit, |t| t.saturating_add(1).min(limit));
             let ff = self.ff_allowed();
             self.sys.deadline = if ff { self.ff_deadline(f, next) } else { next };
             if let Some(d) = self.slice_cap {
                 self.sys.deadline = self.sys.deadline.min(f + d);
+            }
+            if self.dbg.any {
+                self.sys.deadline = self.debug_deadline(self.sys.deadline);
             }
             let r = self.run_slice();
             match r {
@@ -354,6 +394,9 @@ impl<B: Board> C40<B> {
                     };
                     if self.observe_isrs || self.trace.is_some() {
                         self.isr_enter(v, entry);
+                    }
+                    if self.dbg.vectors >> (v & 63) & 1 != 0 {
+                        self.dbg.pending = Some(Stop::Interrupt { vector: v, pc: self.cpu.pc });
                     }
                 }
                 RunStop::Reti { pc, target, delayed } => self.isr_reti(pc, target, delayed),
@@ -404,6 +447,11 @@ impl<B: Board> C40<B> {
             }
             if ff {
                 self.probe_end(r, next);
+            }
+            if self.dbg.any || self.sys.watch.on {
+                if let Some(s) = self.debug_stop_after() {
+                    return s;
+                }
             }
         }
     }
@@ -472,7 +520,14 @@ impl<B: Board> C40<B> {
     /// Forget an active probe (the run stops).
     fn end_probe(&mut self) {
         if let Some(p) = self.probe.take() {
-            self.cpu.remove_breakpoint(p.start.pc);
+            self.remove_probe_break(p.start.pc);
+        }
+    }
+
+    /// The probe's breakpoint goes, unless it is also a user's.
+    fn remove_probe_break(&mut self, pc: u32) {
+        if !self.dbg.is_break(pc) {
+            self.cpu.remove_breakpoint(pc);
         }
     }
 
@@ -490,8 +545,9 @@ impl<B: Board> C40<B> {
             self.probe_soon();
         }
         let Some(p) = self.probe.take() else { return };
-        self.cpu.remove_breakpoint(p.start.pc);
-        let back = matches!(r, RunStop::Break { pc } | RunStop::Halt { pc } if pc == p.start.pc);
+        self.remove_probe_break(p.start.pc);
+        // A user's breakpoint at the start stops every pass: no pass may be skipped.
+        let back = matches!(r, RunStop::Break { pc } | RunStop::Halt { pc } if pc == p.start.pc) && !self.dbg.is_break(p.start.pc);
         let same = back
             && !self.sys.volatile
             && self.sys.blocked.is_none()

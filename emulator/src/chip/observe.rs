@@ -148,6 +148,13 @@ impl IsrWatch {
         }
     }
 
+    /// The innermost open invocation: (vector, asserted, first instruction's cycle or
+    /// `u64::MAX`).
+    pub(crate) fn top(&self) -> Option<(u8, u64, u64)> {
+        let o = self.open[..self.depth].last()?;
+        Some((o.vector, o.asserted, o.first))
+    }
+
     /// Forget open invocations (reset).
     pub(crate) fn close_all(&mut self) {
         self.depth = 0;
@@ -306,6 +313,9 @@ impl<B: Board> C40<B> {
             }
             if self.cpu.next_fetch_cycle() >= self.sys.deadline() {
                 return RunStop::Deadline;
+            }
+            if self.dbg.any && self.user_break_here() {
+                return RunStop::Break { pc: self.cpu.pc };
             }
             let c0 = self.cpu.cycles;
             self.sys.set_cycle(c0);

@@ -110,6 +110,8 @@ pub struct System<B: Board> {
     pub(crate) dma_active: u8,
     /// The ROMEN pin: the boot-loader ROM ([`super::bootrom`]) answers 0x0–0xFFF.
     romen: bool,
+    /// Watchpoints ([`super::debug`]).
+    pub(crate) watch: super::debug::Watches,
 }
 
 /// Pin changes logged between two flushes (one CPU step or one event batch); more are
@@ -206,6 +208,7 @@ impl<B: Board> System<B> {
             word_log: Vec::new(),
             dma_active: 0,
             romen: false,
+            watch: Default::default(),
         }
     }
 
@@ -1070,11 +1073,18 @@ impl<B: Board> Bus for System<B> {
 
     #[inline]
     fn read(&mut self, addr: u32) -> Result<u32, BusError> {
-        self.cpu_read(addr, AccessKind::Read)
+        let r = self.cpu_read(addr, AccessKind::Read);
+        if self.watch.on {
+            self.watch_access(addr, false, *r.as_ref().unwrap_or(&0));
+        }
+        r
     }
 
     #[inline]
     fn write(&mut self, addr: u32, value: u32) -> Result<(), BusError> {
+        if self.watch.on {
+            self.watch_access(addr, true, value);
+        }
         self.volatile = true;
         if in_ram(addr) {
             self.ram[(addr - RAM_BASE) as usize] = value;

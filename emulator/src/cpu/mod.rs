@@ -591,6 +591,11 @@ impl Cpu {
         !matches!(self.rpts, Rpts::Off)
     }
 
+    /// True while an RPTS repeats its held instruction: the next step fetches nothing.
+    pub fn holds_repeat(&self) -> bool {
+        matches!(self.rpts, Rpts::Active { .. })
+    }
+
     /// Forget all pre-decoded instructions (never needed for correctness: entries are
     /// validated against the fetched word).
     pub fn flush_decode_cache(&mut self) {
