@@ -2,13 +2,17 @@
 //! reviewed insta snapshots (the text trace of the first decimated ISR invocation, the
 //! budget report of a run, each kernel's objdump and its ISR's disassembly) and checks
 //! whose expected values come from elsewhere than the code under test (the kernels'
-//! C source, the linked file, the trace's own cycle stamps).
+//! C source, the linked file, the trace's own cycle stamps). Module `debug`: `c40emu
+//! debug` checked against these traces, reports and disassemblies.
 //!
 //! Cycle numbers in the snapshots come from the emulator (1 cycle per instruction until
 //! the pipeline model lands; then re-review the snapshots: `cargo insta review`).
 
 use std::path::PathBuf;
 use std::process::{Command, Output};
+
+#[path = "debug.rs"]
+mod debug;
 
 /// (`--kernel` name, file stem, decimation factor).
 const KERNELS: [(&str, &str, u64); 3] = [("sdof", "C40SDOF", 12), ("ddof", "C40DDOF", 20), ("ddoff", "C40DDOFF", 16)];

@@ -5,6 +5,9 @@
 //!   printing and no output files inside.
 //! - [`sweep`]: grids of run descriptions (axes over any field), run in parallel, in grid
 //!   order, shardable; the engine behind `c40emu sweep`.
+//! - [`debug`]: the DB40-style debugger behind `c40emu debug` (the lab's run under a
+//!   supervisor that stops, steps and reads commands).
 
 pub mod lab;
 pub mod sweep;
+pub mod debug;

@@ -40,6 +40,10 @@ enum Cmd {
     /// parallel, resumable and shardable (Slurm job arrays, Kubernetes Indexed Jobs); `merge`
     /// joins shards.
     Sweep(cmd::sweep::Args),
+    /// The lab of `run` under a DB40-style debugger: breakpoints (address, symbol,
+    /// FILE:LINE), watchpoints, stepping by instruction and C line, watch window, memory,
+    /// registers, disassembly, the `?clk` cycle counter; `--script FILE [--batch]`.
+    Debug(cmd::debug::Args),
 }
 
 fn main() -> ExitCode {
@@ -56,6 +60,7 @@ fn main() -> ExitCode {
         Cmd::Exec(a) => cmd::exec::run(a),
         Cmd::Run(a) => cmd::run::run(a),
         Cmd::Sweep(a) => cmd::sweep::run(a),
+        Cmd::Debug(a) => cmd::debug::run(a),
     };
     match r {
         Ok(()) => ExitCode::SUCCESS,

@@ -3,6 +3,7 @@
 pub mod asm;
 pub mod build;
 pub mod cc;
+pub mod debug;
 pub mod dis;
 pub mod exec;
 pub mod float;

@@ -257,7 +257,7 @@ pub fn run(a: Args) -> Result<(), super::Error> {
 }
 
 /// `--dump-config FILE`: the description as JSON (`-`: stdout).
-fn dump(d: &RunDescription, p: &std::path::Path) -> Result<(), super::Error> {
+pub(super) fn dump(d: &RunDescription, p: &std::path::Path) -> Result<(), super::Error> {
     let text = d.to_json();
     if p.as_os_str() == "-" {
         std::io::stdout().write_all(text.as_bytes())?;
@@ -277,7 +277,7 @@ fn mode_text(p: &c40_loader::host::output::ModalParameters) -> String {
 }
 
 /// The console summary.
-fn report(prep: &Prepared, out: &Outcome, written: &[PathBuf], wall: std::time::Instant) -> Result<(), super::Error> {
+pub(super) fn report(prep: &Prepared, out: &Outcome, written: &[PathBuf], wall: std::time::Instant) -> Result<(), super::Error> {
     let d = &prep.desc;
     let spec = prep.program.spec();
     let sum = c40_loader::host::summary(&out.received, &out.axis, &out.facts, Some(out.average_from));

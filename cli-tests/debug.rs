@@ -1,0 +1,364 @@
+//! `c40emu debug` (issue #15) on the SDOF kernel, scripted (`--script FILE --batch`):
+//! expected values come from elsewhere than the debugger — the seed's 4 kHz sample rate
+//! and 25 MHz H1 clock, the text trace and the budget report of a `c40emu run` of the
+//! same lab, the host program's .dat files, `objdump -d` of the linked kernel — and the
+//! transcripts are reviewed insta snapshots.
+
+use super::*;
+use std::io::Write;
+
+/// H1 cycles per sample at the seed's 4 kHz (§4.1.4) on the 50 MHz C40 (25 MHz H1).
+const PERIOD: u64 = 25_000_000 / 4000;
+
+/// The short SDOF lab of these tests: 30 stored points, no calibration frames (the first
+/// ISR runs on the first real sample), no figures.
+fn lab(out: &Path) -> Vec<String> {
+    ["--kernel", "sdof", "--points", "30", "--adc-lag-frames", "none", "--no-plots", "--out"]
+        .iter()
+        .map(|s| s.to_string())
+        .chain([out.display().to_string()])
+        .collect()
+}
+
+use std::path::Path;
+
+/// `c40emu debug ARGS --script (lines) --batch`: the transcript.
+fn debug(d: &Path, name: &str, args: &[String], script: &str) -> String {
+    let s = d.join(format!("{name}.script"));
+    std::fs::write(&s, script).unwrap();
+    let mut a: Vec<String> = vec!["debug".into()];
+    a.extend(args.iter().cloned());
+    a.extend(["--script".into(), s.display().to_string(), "--batch".into()]);
+    let refs: Vec<&str> = a.iter().map(String::as_str).collect();
+    ok(&c40emu(&refs))
+}
+
+/// The transcript without what depends on the host (wall time, speed) or on the
+/// fast-forward's own bookkeeping.
+fn stable(t: &str) -> String {
+    t.lines()
+        .filter(|l| !l.starts_with("speed ") && !l.starts_with("files "))
+        .map(|l| match l.find("; fast-forward skipped") {
+            Some(i) if l.starts_with("time ") => format!("{}) [wall time]", &l[..i]),
+            _ => l.to_string(),
+        })
+        .collect::<Vec<_>>()
+        .join("\n")
+}
+
+/// Every `CLK = N` of `?clk`.
+fn clks(t: &str) -> Vec<u64> {
+    t.lines().filter_map(|l| l.strip_prefix("CLK = ")).map(|r| r.split_whitespace().next().unwrap().parse().unwrap()).collect()
+}
+
+fn same_files(a: &Path, b: &Path) {
+    for f in ["SDModPar.dat", "SDWeight.dat", "PCSDOF.csv", "PCSDOF.json"] {
+        assert_eq!(std::fs::read(a.join(f)).unwrap(), std::fs::read(b.join(f)).unwrap(), "{f}");
+    }
+}
+
+fn run_lab(d: &Path, name: &str, extra: &[&str]) -> String {
+    let mut a: Vec<String> = vec!["run".into()];
+    a.extend(lab(&d.join(name)));
+    a.extend(extra.iter().map(|s| s.to_string()));
+    let refs: Vec<&str> = a.iter().map(String::as_str).collect();
+    ok(&c40emu(&refs))
+}
+
+/// Acceptance: a breakpoint on the ISR's first C line; `?clk` at one hit and the next
+/// differ by the sample period plus the change in interrupt latency, and each CLK is the
+/// cycle the run's text trace gives that instruction.
+#[test]
+fn isr_breakpoint_clk_is_the_period_plus_the_latency_jitter() {
+    let d = dir("debug-clk");
+    let t = debug(&d, "clk", &lab(&d.join("dbg")), "ba C40SDOF.C:163\nrun\n?clk\nrun\n?clk\nrun\n?clk\nrun\n?clk\nbd *\nrun\n");
+    let c = clks(&t);
+    assert_eq!(c.len(), 4, "{t}");
+    // the same lab, traced: invocations 0..4
+    run_lab(&d, "run", &["--trace", &d.join("t.txt").display().to_string(), "--trace-filter", "isrs=0..4", "--budget-report", &d.join("b.json").display().to_string()]);
+    same_files(&d.join("dbg"), &d.join("run"));
+    let trace = std::fs::read_to_string(d.join("t.txt")).unwrap();
+    let lines = parse(&trace);
+    let inv = invocations(&lines);
+    assert_eq!(inv.len(), 4);
+    let mut first = Vec::new();
+    for i in &inv {
+        let Line::Event { text, .. } = &i[0] else { panic!() };
+        let w: Vec<&str> = text.split_whitespace().collect();
+        let isr = u32::from_str_radix(w[5], 16).unwrap();
+        let asserted: u64 = w[9].parse().unwrap();
+        let Line::Instr { cycle, pc, .. } = &i[1] else { panic!() };
+        assert_eq!(*pc, isr);
+        first.push((isr, asserted, *cycle));
+    }
+    // the breakpoint is the ISR's first instruction: C40SDOF.C:163 is `void c_int04(void)`
+    let src = std::fs::read_to_string(root().join("isr-kernel/kernels/C40SDOF.C")).unwrap();
+    assert_eq!(src.lines().nth(162).unwrap().trim(), "void c_int04(void)");
+    assert!(t.contains(&format!("breakpoint 1 at {:08x} <_c_int04>", first[0].0)), "{t}");
+    let j: serde_json::Value = serde_json::from_slice(&std::fs::read(d.join("b.json")).unwrap()).unwrap();
+    let jitter = j["latency"]["max"].as_u64().unwrap() - j["latency"]["min"].as_u64().unwrap();
+    for k in 0..4 {
+        let (_, asserted, cycle) = first[k];
+        assert_eq!(c[k], cycle, "CLK at hit {k} is the trace's cycle of the ISR's first instruction");
+        assert!(t.contains(&format!("latency {}", cycle - asserted)), "the latency ?clk gives at hit {k}");
+        if k > 0 {
+            let (_, a0, c0) = first[k - 1];
+            assert_eq!(asserted - a0, PERIOD, "requests one sample period apart");
+            let lat = |a: u64, c: u64| c as i64 - a as i64;
+            let diff = c[k] as i64 - c[k - 1] as i64;
+            assert_eq!(diff, PERIOD as i64 + lat(asserted, cycle) - lat(a0, c0));
+            assert!((diff - PERIOD as i64).unsigned_abs() <= jitter, "within the budget report's latency spread {jitter}");
+        }
+    }
+    insta::assert_snapshot!("debug_clk", stable(&t));
+    let _ = std::fs::remove_dir_all(&d);
+}
+
+/// Acceptance: after N hits of a breakpoint on the line that stores the weights, `disp`
+/// shows W1, W2, W3 and WW1 as the host program writes them into SDWeight.dat for point N.
+#[test]
+fn disp_of_the_weights_equals_what_the_host_writes() {
+    let d = dir("debug-disp");
+    let n = 7usize;
+    let script = format!("ba C40SDOF.C:238\n{}disp W1 1 f\ndisp W2 1 f\ndisp W3 1 f\ndisp WW1 {n} f\nbd *\nrun\n", "run\n".repeat(n));
+    let t = debug(&d, "disp", &lab(&d.join("dbg")), &script);
+    let src = std::fs::read_to_string(root().join("isr-kernel/kernels/C40SDOF.C")).unwrap();
+    assert_eq!(src.lines().nth(237).unwrap().trim(), "index += 1;", "the line after the stores");
+    // the host's file: W1, W2, W3 blocks of points 1..29 (index 0 is not written)
+    let dat = std::fs::read_to_string(d.join("dbg/SDWeight.dat")).unwrap();
+    let rows: Vec<&str> = dat.lines().collect();
+    let block = 29;
+    assert_eq!(rows.len(), 3 * block);
+    // the hits' values: `[k] v` entries after each `disp` header
+    let entries = |sym: &str| -> Vec<f32> {
+        let i = t.find(&format!("{sym} at ")).unwrap_or_else(|| panic!("{t}"));
+        let body = &t[i..];
+        let next = body[1..].find("\nc40> ").map_or(body.len(), |k| k + 1);
+        body[..next]
+            .split('[')
+            .skip(1)
+            .map(|e| e.split_once(']').unwrap().1.split_whitespace().next().unwrap().parse().unwrap())
+            .collect()
+    };
+    let idx = n - 1; // the 7th stored point is index 6 (line 5 of each block)
+    for (b, sym) in ["W1", "W2", "W3"].iter().enumerate() {
+        let v = entries(sym);
+        assert_eq!(v.len(), 1);
+        assert_eq!(format!("{:.5}", v[0] as f64), rows[b * block + idx - 1], "{sym} at point {idx}");
+    }
+    let ww1 = entries("WW1");
+    assert_eq!(ww1.len(), n);
+    for k in 1..n {
+        assert_eq!(format!("{:.5}", ww1[k] as f64), rows[k - 1], "WW1[{k}]");
+    }
+    assert!(ww1[1..].iter().any(|v| *v != 0.0), "real data");
+    run_lab(&d, "run", &[]);
+    same_files(&d.join("dbg"), &d.join("run"));
+    insta::assert_snapshot!("debug_disp", stable(&t));
+    let _ = std::fs::remove_dir_all(&d);
+}
+
+/// Acceptance: single-stepping through DIV_F40 shows the instructions objdump -d prints
+/// at those addresses (the kernel built with `c40emu build`, debugged as a file).
+#[test]
+fn single_steps_through_div_f40_are_objdumps_instructions() {
+    let d = dir("debug-step");
+    let out = d.join("K.OUT");
+    let (src, cmd) = (root().join("isr-kernel/kernels/C40SDOF.C"), root().join("isr-kernel/cmd/C40SDOF.CMD"));
+    ok(&c40emu(&["build", &src.display().to_string(), "--cmd", &cmd.display().to_string(), "-o", &out.display().to_string()]));
+    let dis = ok(&c40emu(&["objdump", "-d", &out.display().to_string()]));
+    let by_addr: std::collections::HashMap<u32, &str> =
+        dis.lines().filter(|l| l.len() > 10 && &l[8..11] == ":  ").map(|l| (u32::from_str_radix(&l[..8], 16).unwrap(), l)).collect();
+    let syms = ok(&c40emu(&["objdump", "-t", &out.display().to_string()]));
+    let div = syms.lines().find(|l| l.ends_with(" DIV_F40")).unwrap();
+    let div = u32::from_str_radix(div.split_whitespace().rev().nth(1).unwrap().trim_start_matches("0x"), 16).unwrap();
+    let args: Vec<String> = [out.display().to_string(), "--kernel".into(), "sdof".into(), "--no-plots".into(), "--out".into(), d.join("o").display().to_string()].into();
+    let t = debug(&d, "step", &args, "ba DIV_F40\nrun\nbd 1\nstep 60\nquit\n");
+    assert!(t.contains(&format!("breakpoint 1 at {div:08x} <DIV_F40>")), "{t}");
+    let steps: Vec<&str> = t
+        .lines()
+        .skip_while(|l| *l != "c40> step 60")
+        .skip(1)
+        .take_while(|l| !l.starts_with("stepped"))
+        .collect();
+    assert_eq!(steps.len(), 60, "{t}");
+    assert!(steps[0].starts_with(&format!("{div:08x}:")));
+    for s in &steps {
+        let a = u32::from_str_radix(&s[..8], 16).unwrap();
+        assert_eq!(Some(s), by_addr.get(&a), "objdump's line for {a:08x}");
+    }
+    // the path through DIV_F40: each step is the next word or where a branch took it
+    let addrs: Vec<u32> = steps.iter().map(|s| u32::from_str_radix(&s[..8], 16).unwrap()).collect();
+    assert!(addrs.windows(2).filter(|w| w[1] != w[0] + 1).count() >= 1, "some branch was taken");
+    assert!(t.ends_with("the run was abandoned: no output files written\n"), "{t}");
+    assert!(!d.join("o").exists());
+    let _ = std::fs::remove_dir_all(&d);
+}
+
+/// Stopping, stepping, watching and resuming change nothing: the session below (steps,
+/// `next`, watchpoints, interrupt and overrun breaks, `go`, `runb`) gives the files and
+/// cycle count of `c40emu run`; its stops come on the same cycles with fast-forward off.
+#[test]
+fn stopping_stepping_and_watching_change_no_result() {
+    let d = dir("debug-same");
+    let script = "step 300\nba DIV_F40\nrun\nstep 120\nbd *\nba C40SDOF.C:222\nrun\nnext 12\nwp W2 rw\nrun\nrun\nbd *\n\
+bi IIOF1\nrun\nrun\nstep 40\nbd *\nbo 400\nrun\nrun\nbo off\nba C40SDOF.C:140\nrun\nrun\nnext\nbd *\ngo c_int04\nrunb\n?clk\nbr\nrun\n";
+    let on = debug(&d, "on", &lab(&d.join("on")), script);
+    let mut off_args = lab(&d.join("off"));
+    off_args.push("--no-fast-forward".into());
+    let off = debug(&d, "off", &off_args, script);
+    let r = run_lab(&d, "run", &[]);
+    same_files(&d.join("on"), &d.join("run"));
+    same_files(&d.join("off"), &d.join("run"));
+    let time = |t: &str| t.lines().find(|l| l.starts_with("time ")).unwrap().split(';').next().unwrap().to_string();
+    assert_eq!(time(&on), time(&r), "the same emulated cycles");
+    assert_eq!(stable(&on), stable(&off), "the same stops with fast-forward off");
+    for stop in ["breakpoint 1 (hit 1)", "watchpoint", "interrupt IIOF1 (vector 0x04) taken", "ISR overrun: IIOF1", "runb: "] {
+        assert!(on.contains(stop), "{stop}: {on}");
+    }
+    let _ = std::fs::remove_dir_all(&d);
+}
+
+/// Acceptance: bad commands, unknown symbols and addresses out of the map give one-line
+/// errors, and the session goes on (the last command still answers).
+#[test]
+fn bad_commands_give_one_line_errors_and_the_session_goes_on() {
+    let d = dir("debug-bad");
+    let bad = [
+        "frobnicate",
+        "? nosuch",
+        "ba nosuch",
+        "ba NOFILE.C:10",
+        "ba C40SDOF.C:9999",
+        "mem 0x12345678",
+        "dasm 0x12345678",
+        "wp 0x12345678",
+        "set 0x12345678 = 1",
+        "fill 0x00000000 2 0",
+        "disp WW1 0 f",
+        "mem W1 4 q",
+        "step -1",
+        "? 800000c4",
+        "? 1/0",
+        "? (W1",
+        "? IE",
+        "set IF = 0",
+        "bi IIOF9",
+        "bd 42",
+        "wd 3",
+        "next",
+        "run now",
+        "? 0.5 + W1",
+        "set CLK = 0.5",
+    ];
+    let mut script: String = bad.iter().map(|l| format!("{l}\n")).collect();
+    script.push_str("? PC x\nquit\n");
+    let t = debug(&d, "bad", &lab(&d.join("o")), &script);
+    let lines: Vec<&str> = t.lines().collect();
+    for b in bad {
+        let i = lines.iter().position(|l| *l == format!("c40> {b}")).unwrap_or_else(|| panic!("{b}: {t}"));
+        let answer = &lines[i + 1..];
+        let n = answer.iter().take_while(|l| !l.starts_with("c40> ")).count();
+        // `ba` on a line past the end and `fill` of the boot ROM are refused as well
+        assert_eq!(n, 1, "{b}: one line: {answer:?}");
+        assert!(answer[0].starts_with("error: "), "{b}: {}", answer[0]);
+    }
+    assert!(t.contains("c40> ? PC x\nPC = 0x80000217\n"), "{t}");
+    insta::assert_snapshot!("debug_bad_commands", stable(&t));
+    let _ = std::fs::remove_dir_all(&d);
+}
+
+/// Ctrl-C (SIGINT) while the lab runs halts the C40 at an instruction boundary with the
+/// session at its prompt; continuing from there gives the files of `c40emu run`.
+#[test]
+fn ctrl_c_halts_the_run_and_the_state_is_intact() {
+    use std::process::{Command, Stdio};
+    let d = dir("debug-halt");
+    let s = d.join("halt.script");
+    std::fs::write(&s, "run\n").unwrap();
+    // the whole default record (9 emulated seconds), stepped: long enough to interrupt
+    let mut a = lab(&d.join("dbg"));
+    a.retain(|x| x != "--points" && x != "30");
+    a.push("--no-fast-forward".into());
+    let mut child = Command::new(env!("CARGO_BIN_EXE_c40emu"))
+        .arg("debug")
+        .args(&a)
+        .args(["--script", &s.display().to_string()])
+        .stdin(Stdio::piped())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    // the commands after the halt wait in standard input
+    child.stdin.take().unwrap().write_all(b"?clk\nreg\nrun\n").unwrap();
+    // once the script's `run` is under way, Ctrl-C
+    let mut out = std::io::BufReader::new(child.stdout.take().unwrap());
+    let mut t = String::new();
+    loop {
+        let mut l = String::new();
+        assert!(std::io::BufRead::read_line(&mut out, &mut l).unwrap() > 0, "{t}");
+        t.push_str(&l);
+        if l == "c40> run\n" {
+            break;
+        }
+    }
+    std::thread::sleep(std::time::Duration::from_millis(300));
+    // SAFETY: a plain signal to the child this test started.
+    assert_eq!(unsafe { libc::kill(child.id() as libc::pid_t, libc::SIGINT) }, 0);
+    std::io::Read::read_to_string(&mut out, &mut t).unwrap();
+    let o = child.wait_with_output().unwrap();
+    assert!(o.status.success(), "{t}\n{}", String::from_utf8_lossy(&o.stderr));
+    assert!(t.contains("halted (Ctrl-C): "), "{t}");
+    let halt = t.find("halted (Ctrl-C)").unwrap();
+    assert!(t[halt..].contains("c40> ?clk\nCLK = "), "{t}");
+    let mut r: Vec<String> = vec!["run".into()];
+    let mut la = lab(&d.join("run"));
+    la.retain(|x| x != "--points" && x != "30");
+    r.extend(la);
+    let refs: Vec<&str> = r.iter().map(String::as_str).collect();
+    ok(&c40emu(&refs));
+    same_files(&d.join("dbg"), &d.join("run"));
+    let _ = std::fs::remove_dir_all(&d);
+}
+
+/// A session through the commands (the transcript is the reviewed snapshot): registers at
+/// the entry point, a breakpoint on a C line, the watch window, `next`, `dasm` with the C
+/// lines, memory in float, `runb`, `bl`.
+#[test]
+fn sdof_session_transcript() {
+    let d = dir("debug-tour");
+    let script = "\
+# a tour of the commands
+reg
+ba C40SDOF.C:222
+run
+wa W1 f
+wa e f
+? alpha f
+? &W1 x
+next
+next 2
+dasm PC 6
+mem WW1 8 f
+disp TempW 4 f
+? *AR3 x
+set W1 = 0.25
+? W1 f
+set W1 = 0.0
+runb
+bl
+bd 1
+ba DIV_F40
+run
+step 4
+reg
+?clk
+clk = 0
+br
+run
+? index d
+";
+    let t = debug(&d, "tour", &lab(&d.join("o")), script);
+    insta::assert_snapshot!("debug_tour", stable(&t));
+    let _ = std::fs::remove_dir_all(&d);
+}

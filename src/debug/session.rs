@@ -1,0 +1,880 @@
+//! The debugging session: the stops it set, the watch window, the cycle counter, and the
+//! loop that runs the lab's slices ([`Supervisor`]) and reads commands where it stops.
+
+use std::cell::RefCell;
+use std::io::Write;
+use std::rc::Rc;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
+
+use c40_emulator::chip::{Stop, WatchHit, WatchKind, C40};
+use c40_emulator::regs::{num, REG_NAMES};
+use c40_loader::lab_target::Supervisor;
+use c40_peripherals::lab_board::SeedBoard;
+
+use super::command::{self, Cmd};
+use super::expr::{self, Env, Val};
+use super::show::{self, Fmt};
+use super::symbols::{Line, Program};
+
+type Chip = C40<SeedBoard>;
+
+/// Where commands come from.
+pub trait Lines {
+    /// The next command line, and whether to echo it after the prompt (a script's lines
+    /// are echoed so the transcript shows them); `None`: the input has ended.
+    fn next_line(&mut self) -> Option<(String, bool)>;
+}
+
+/// The session's settings.
+pub struct Options {
+    /// The sample period (H1 cycles): the ISR budget `?clk` and `bo` measure against.
+    pub period: u64,
+    /// H1 cycles per second.
+    pub h1_hz: f64,
+    /// The prompt echoed before a script's lines.
+    pub prompt: String,
+}
+
+/// The debugger: give [`Debugger::supervisor`] to the lab, run, then [`Debugger::finish`].
+pub struct Debugger(Rc<RefCell<Session>>);
+
+struct Handle(Rc<RefCell<Session>>);
+
+impl Supervisor for Handle {
+    fn run_until(&mut self, chip: &mut Chip, limit: u64) -> Result<Stop, String> {
+        self.0.borrow_mut().slice(chip, limit)
+    }
+}
+
+/// Longest `next`: instructions without reaching a new C line.
+const NEXT_LIMIT: u64 = 20_000_000;
+
+#[derive(Clone, Debug)]
+enum Kind {
+    Break(u32),
+    Watch(u32, WatchKind),
+    Interrupt(u8),
+    Overrun(u64),
+}
+
+struct Entry {
+    id: u32,
+    kind: Kind,
+    hits: u64,
+}
+
+#[derive(Clone, Copy, Debug)]
+enum Mode {
+    Run,
+    Step { left: u64 },
+    /// `next`: lines left, the SP a call or interrupt entry was made from while its code
+    /// is being stepped over, instructions so far.
+    Next { left: u64, over: Option<u32>, steps: u64 },
+}
+
+#[derive(Clone, Debug)]
+enum Why {
+    Entry,
+    Break(u32),
+    Watch(WatchHit),
+    Interrupt(u8),
+    Overrun(u8, u64),
+    Halt,
+    Step,
+    NextGaveUp(u64),
+    /// The chip stopped for good (halt loop, IDLE, SWI, fault, a comm port never ready).
+    Ended(Stop),
+    Finished(String),
+}
+
+struct Session {
+    prog: Program,
+    opts: Options,
+    input: Box<dyn Lines>,
+    out: Box<dyn Write>,
+    halt: Arc<AtomicBool>,
+    stops: Vec<Entry>,
+    next_id: u32,
+    watch: Vec<(String, Option<Fmt>)>,
+    clk_base: u64,
+    mode: Mode,
+    pause: Option<Why>,
+    /// `go ADDR`'s breakpoint, when it is not one of the user's.
+    temp: Option<u32>,
+    runb: bool,
+    quit: bool,
+    started: bool,
+    /// The host program has all its data.
+    over: bool,
+}
+
+macro_rules! say {
+    ($s:expr, $($a:tt)*) => {{ let _ = writeln!($s.out, $($a)*); }};
+}
+
+enum After {
+    Stay,
+    Resume,
+    Quit,
+}
+
+impl Debugger {
+    pub fn new(prog: Program, opts: Options, input: Box<dyn Lines>, out: Box<dyn Write>, halt: Arc<AtomicBool>) -> Debugger {
+        Debugger(Rc::new(RefCell::new(Session {
+            prog,
+            opts,
+            input,
+            out,
+            halt,
+            stops: Vec::new(),
+            next_id: 1,
+            watch: Vec::new(),
+            clk_base: 0,
+            mode: Mode::Run,
+            pause: None,
+            temp: None,
+            runb: false,
+            quit: false,
+            started: false,
+            over: false,
+        })))
+    }
+
+    /// The lab's supervisor: runs the slices, stops and reads commands.
+    pub fn supervisor(&self) -> Box<dyn Supervisor> {
+        Box::new(Handle(self.0.clone()))
+    }
+
+    /// The user quit (or the input ended) before the run was over.
+    pub fn quit(&self) -> bool {
+        self.0.borrow().quit
+    }
+
+    /// Print a line into the transcript.
+    pub fn say(&self, text: &str) {
+        let mut s = self.0.borrow_mut();
+        say!(s, "{text}");
+        let _ = s.out.flush();
+    }
+
+    /// The run is over (`summary` says how): a last stop where the chip can still be
+    /// looked at, until `quit` or the end of the input.
+    pub fn finish(&self, chip: &mut Chip, summary: &str) {
+        let mut s = self.0.borrow_mut();
+        s.over = true;
+        let _ = s.command_loop(chip, Why::Finished(summary.to_string()));
+        let _ = s.out.flush();
+    }
+}
+
+/// The expression environment over the stopped chip.
+struct View<'a> {
+    chip: &'a Chip,
+    prog: &'a Program,
+    clk: u64,
+}
+
+impl Env for View<'_> {
+    fn reg(&self, name: &str) -> Option<Result<Val, String>> {
+        let u = name.to_ascii_uppercase();
+        let c = &self.chip.cpu;
+        let w = |v: u32| Some(Ok(Val::word(v)));
+        match u.as_str() {
+            "PC" => return w(c.pc),
+            "IVTP" => return w(c.ivtp),
+            "TVTP" => return w(c.tvtp),
+            "CLK" => return w(self.clk as u32),
+            "IE" | "IF" | "IOF" => {
+                return Some(Err(c3x_name(name)))
+            }
+            _ => {}
+        }
+        let n = REG_NAMES.iter().position(|r| *r == u)? as u8;
+        let ext = c40_emulator::regs::is_ext(n).then(|| c.ext(n));
+        Some(Ok(Val::Word { bits: c.r[n as usize], ext }))
+    }
+
+    fn sym(&self, name: &str) -> Option<(u32, bool)> {
+        self.prog.lookup(name).map(|s| (s.addr, s.code))
+    }
+
+    fn mem(&self, addr: u32) -> Result<u32, String> {
+        self.chip.peek(addr).ok_or_else(|| no_memory(addr))
+    }
+}
+
+/// The C3x's IE/IF/IOF are other registers on the C40 (C4x guide ch. 3: DIE, IIE, IIF).
+fn c3x_name(n: &str) -> String {
+    format!("`{n}` is a C3x register name: on the C40 the interrupt enables are DIE and IIE, the flags (and the IIOF pins) IIF")
+}
+
+fn no_memory(addr: u32) -> String {
+    format!("0x{addr:08X}: no memory there (outside the board's map)")
+}
+
+/// Why `chip.poke(addr)` failed.
+fn not_writable(chip: &Chip, addr: u32) -> String {
+    match chip.peek(addr) {
+        Some(_) => format!("0x{addr:08X}: not writable (the boot ROM, or a device register)"),
+        None => no_memory(addr),
+    }
+}
+
+/// The word a value stores into memory: a float literal as a C40 single.
+fn word_of(v: Val) -> Result<u32, String> {
+    match v {
+        Val::Word { bits, .. } => Ok(bits),
+        Val::Float(x) => c40_emulator::float::single_from_f64(x).ok_or_else(|| format!("{x} has no C40 single-precision value")),
+    }
+}
+
+fn is_call(word: u32, pc: u32) -> bool {
+    let t = c40_emulator::disasm::disasm_word(word, pc);
+    ["CALL", "LAJ", "TRAP", "LAT"].iter().any(|p| t.starts_with(p))
+}
+
+impl Session {
+    fn view<'a>(&'a self, chip: &'a Chip) -> View<'a> {
+        View { chip, prog: &self.prog, clk: chip.cycles().wrapping_sub(self.clk_base) }
+    }
+
+    /// The supervisor's slice (see [`Supervisor::run_until`]).
+    fn slice(&mut self, chip: &mut Chip, limit: u64) -> Result<Stop, String> {
+        if !self.started {
+            self.started = true;
+            self.pause = Some(Why::Entry);
+        }
+        loop {
+            if let Some(why) = self.pause.take() {
+                let ended = match why {
+                    Why::Ended(s) => Some(s),
+                    _ => None,
+                };
+                self.command_loop(chip, why)?;
+                if let Some(s) = ended {
+                    return Ok(s);
+                }
+                chip.resume_here();
+                self.halt.store(false, Ordering::SeqCst);
+            }
+            if self.halt.swap(false, Ordering::SeqCst) {
+                self.pause = Some(Why::Halt);
+                continue;
+            }
+            if let Mode::Run = self.mode {
+                let stop = chip.run_until(limit);
+                match self.stopped(chip, stop) {
+                    Some(why) => self.pause = Some(why),
+                    None => return Ok(stop),
+                }
+                continue;
+            }
+            let f = chip.cpu.next_fetch_cycle();
+            if f >= limit {
+                return Ok(Stop::Limit);
+            }
+            self.one_step(chip, f);
+        }
+    }
+
+    /// A run stopped: why to pause (`None`: the slice is done).
+    fn stopped(&mut self, chip: &mut Chip, stop: Stop) -> Option<Why> {
+        if stop == Stop::Limit {
+            return None;
+        }
+        if let Some(t) = self.temp.take() {
+            chip.remove_breakpoint(t);
+        }
+        let hit = |s: &mut Self, f: &dyn Fn(&Kind) -> bool| {
+            for e in s.stops.iter_mut().filter(|e| f(&e.kind)) {
+                e.hits += 1;
+            }
+        };
+        Some(match stop {
+            Stop::Break { pc } => {
+                hit(self, &|k| matches!(k, Kind::Break(a) if *a == pc));
+                Why::Break(pc)
+            }
+            Stop::Watch { hit: h, .. } => {
+                hit(self, &|k| matches!(k, Kind::Watch(a, _) if *a == h.addr));
+                Why::Watch(h)
+            }
+            Stop::Interrupt { vector, .. } => {
+                hit(self, &|k| matches!(k, Kind::Interrupt(v) if *v == vector));
+                Why::Interrupt(vector)
+            }
+            Stop::Overrun { vector, asserted, .. } => {
+                hit(self, &|k| matches!(k, Kind::Overrun(_)));
+                Why::Overrun(vector, asserted)
+            }
+            other => Why::Ended(other),
+        })
+    }
+
+    /// One step of `step`/`next` (the next fetch slot `f` is inside the slice).
+    fn one_step(&mut self, chip: &mut Chip, f: u64) {
+        let pc0 = chip.cpu.pc;
+        let word = chip.peek(pc0).unwrap_or(0);
+        let sp0 = chip.cpu.r[num::SP as usize];
+        let (i0, ack0) = (chip.cpu.instructions, chip.cpu.last_interrupt_ack());
+        let stop = chip.run_until(f + 1);
+        let instr = chip.cpu.instructions != i0;
+        let entry = !instr && chip.cpu.last_interrupt_ack() != ack0;
+        let stepped = instr || entry;
+        if let Mode::Step { .. } = self.mode {
+            if instr {
+                say!(self, "{}", show::dis_line(pc0, word));
+            } else if entry {
+                let v = chip.open_isr().map(|o| o.vector).unwrap_or(0);
+                let at = self.place(chip.cpu.pc);
+                say!(self, "-- interrupt {} (vector 0x{v:02X}) taken: the ISR starts at {at}", show::vector_name(v));
+            }
+        }
+        match &mut self.mode {
+            Mode::Step { left } => {
+                if stepped {
+                    *left -= 1;
+                    if *left == 0 {
+                        self.pause = Some(Why::Step);
+                    }
+                }
+            }
+            Mode::Next { left, over, steps } => {
+                *steps += stepped as u64;
+                let sp = chip.cpu.r[num::SP as usize];
+                if (entry || (instr && is_call(word, pc0))) && over.is_none() {
+                    *over = Some(sp0);
+                } else if over.is_some_and(|o| sp <= o) {
+                    *over = None;
+                }
+                let pc = chip.cpu.pc;
+                if over.is_none() && stepped && self.prog.line_starting(pc).is_some() {
+                    *left -= 1;
+                    if *left == 0 {
+                        self.pause = Some(Why::Step);
+                    }
+                } else if *steps >= NEXT_LIMIT {
+                    self.pause = Some(Why::NextGaveUp(*steps));
+                }
+            }
+            Mode::Run => {}
+        }
+        if let Some(why) = self.stopped(chip, stop) {
+            self.pause = Some(why);
+        }
+    }
+
+    /// `<label>` of an address with its hex.
+    fn place(&self, addr: u32) -> String {
+        match self.prog.describe(addr) {
+            Some(d) => format!("{addr:08x} {d}"),
+            None => format!("{addr:08x}"),
+        }
+    }
+
+    /// The C line of an address, `FILE:N  text`.
+    fn c_line(&self, addr: u32) -> Option<String> {
+        self.prog.line_of(addr).map(|l| self.prog.line_text(l))
+    }
+
+    fn entry_of(&self, k: &dyn Fn(&Kind) -> bool) -> Option<u32> {
+        self.stops.iter().find(|e| k(&e.kind)).map(|e| e.id)
+    }
+
+    fn reason(&self, chip: &Chip, why: &Why) -> String {
+        match why {
+            Why::Entry if chip.cpu.pc == self.prog.entry => "stopped at the entry point".into(),
+            Why::Entry => "stopped".into(),
+            Why::Break(pc) => match self.entry_of(&|k| matches!(k, Kind::Break(a) if a == pc)) {
+                Some(id) => {
+                    let hits = self.stops.iter().find(|e| e.id == id).map_or(0, |e| e.hits);
+                    format!("breakpoint {id} (hit {hits})")
+                }
+                None => "reached".into(),
+            },
+            Why::Watch(h) => {
+                let id = self.entry_of(&|k| matches!(k, Kind::Watch(a, _) if *a == h.addr)).unwrap_or(0);
+                format!(
+                    "watchpoint {id}: {} 0x{:08X} ({}) at {} by the instruction that started at cycle {}",
+                    if h.write { "write of" } else { "read of" },
+                    h.value,
+                    show::single(h.value),
+                    self.place(h.addr),
+                    h.cycle
+                )
+            }
+            Why::Interrupt(v) => {
+                let o = chip.open_isr();
+                let at = o.map_or(String::new(), |o| format!(": requested at cycle {}, entry at cycle {}", o.asserted, o.entry));
+                format!("interrupt {} (vector 0x{v:02X}) taken{at}", show::vector_name(*v))
+            }
+            Why::Overrun(v, asserted) => format!(
+                "ISR overrun: {} (vector 0x{v:02X}) still running {} cycles after its request at cycle {asserted} (threshold {})",
+                show::vector_name(*v),
+                chip.cpu.next_fetch_cycle().saturating_sub(*asserted),
+                chip.break_on_overrun().unwrap_or(0)
+            ),
+            Why::Halt => "halted (Ctrl-C)".into(),
+            Why::Step => "stepped".into(),
+            Why::NextGaveUp(n) => format!("next: no new C line after {n} instructions; stopped"),
+            Why::Ended(s) => format!("the DSP stopped for good: {}", ended(s)),
+            Why::Finished(s) => s.clone(),
+        }
+    }
+
+    /// What a stop shows: why, where (label, C line, the next instruction), when, the
+    /// watch window.
+    fn show_stop(&mut self, chip: &Chip, why: &Why) {
+        if let Why::Entry | Why::Halt = why {
+            // after the host program's console line (`Training ..... `), or the `^C`
+            say!(self, "");
+        }
+        let r = self.reason(chip, why);
+        let pc = chip.cpu.pc;
+        say!(self, "{r}: {}", self.place(pc));
+        if let Some(l) = self.c_line(pc) {
+            say!(self, "{l}");
+        }
+        match chip.peek(pc) {
+            Some(w) => say!(self, "{}", show::dis_line(pc, w)),
+            None => say!(self, "{pc:08x}:  (no memory)"),
+        }
+        let c = chip.cycles();
+        say!(self, "cycle {c} ({:.9} s emulated), CLK {}", c as f64 / self.opts.h1_hz, c.wrapping_sub(self.clk_base));
+        if std::mem::take(&mut self.runb) {
+            say!(self, "runb: {} cycles", c.wrapping_sub(self.clk_base));
+        }
+        self.show_watch(chip);
+    }
+
+    fn show_watch(&mut self, chip: &Chip) {
+        let lines: Vec<String> = self
+            .watch
+            .iter()
+            .enumerate()
+            .map(|(i, (e, f))| match expr::eval(e, &self.view(chip)) {
+                Ok(v) => format!("  [{}] {e} = {}", i + 1, show::value(v, f.unwrap_or(self.fmt_of(e)))),
+                Err(m) => format!("  [{}] {e}: {m}", i + 1),
+            })
+            .collect();
+        for l in lines {
+            say!(self, "{l}");
+        }
+    }
+
+    /// The default format of an expression: its symbol's type when it is one symbol.
+    fn fmt_of(&self, e: &str) -> Fmt {
+        let e = e.trim().trim_start_matches('&');
+        self.prog.lookup(e).filter(|s| !s.code).map_or(Fmt::All, |s| Fmt::for_type(s.basic_type))
+    }
+
+    fn command_loop(&mut self, chip: &mut Chip, why: Why) -> Result<(), String> {
+        self.show_stop(chip, &why);
+        loop {
+            let _ = self.out.flush();
+            let Some((line, echo)) = self.input.next_line() else {
+                say!(self, "end of input: the session ends");
+                if !self.over {
+                    self.quit = true;
+                }
+                return Err("quit from the debugger".into());
+            };
+            if echo {
+                say!(self, "{}{line}", self.opts.prompt);
+            }
+            match command::parse(&line).and_then(|c| self.exec(chip, c, &why)) {
+                Ok(After::Stay) => {}
+                Ok(After::Resume) => return Ok(()),
+                Ok(After::Quit) => {
+                    if !self.over {
+                        self.quit = true;
+                    }
+                    return Err("quit from the debugger".into());
+                }
+                Err(e) => say!(self, "error: {e}"),
+            }
+        }
+    }
+
+    /// May the chip run on from this stop?
+    fn can_run(&self, why: &Why, what: &str) -> Result<(), String> {
+        if self.over {
+            return Err(format!("{what}: the run is over (the host program has all its data); quit ends the session"));
+        }
+        if matches!(why, Why::Ended(_)) && what != "run" {
+            return Err(format!("{what}: the DSP has stopped for good; run lets the lab end the run, quit abandons it"));
+        }
+        Ok(())
+    }
+
+    fn exec(&mut self, chip: &mut Chip, cmd: Cmd, why: &Why) -> Result<After, String> {
+        match cmd {
+            Cmd::Nothing => {}
+            Cmd::Run => {
+                self.can_run(why, "run")?;
+                self.mode = Mode::Run;
+                return Ok(After::Resume);
+            }
+            Cmd::Go(loc) => {
+                self.can_run(why, "go")?;
+                let (addr, _) = self.location(chip, &loc)?;
+                chip.peek(addr).ok_or_else(|| no_memory(addr))?;
+                if !chip.breakpoints().contains(&addr) {
+                    chip.add_breakpoint(addr);
+                    self.temp = Some(addr);
+                }
+                self.mode = Mode::Run;
+                return Ok(After::Resume);
+            }
+            Cmd::Runb => {
+                self.can_run(why, "runb")?;
+                self.clk_base = chip.cycles();
+                self.runb = true;
+                self.mode = Mode::Run;
+                return Ok(After::Resume);
+            }
+            Cmd::Step(n) => {
+                self.can_run(why, "step")?;
+                self.mode = Mode::Step { left: n };
+                return Ok(After::Resume);
+            }
+            Cmd::Next(n) => {
+                self.can_run(why, "next")?;
+                if self.prog.line_of(chip.cpu.pc).is_none() {
+                    return Err(format!("next: no C line information at PC 0x{:08X}; use step", chip.cpu.pc));
+                }
+                self.mode = Mode::Next { left: n, over: None, steps: 0 };
+                return Ok(After::Resume);
+            }
+            Cmd::Halt => say!(self, "the run is stopped (Ctrl-C halts a running session)"),
+            Cmd::Ba(loc) => self.ba(chip, &loc)?,
+            Cmd::Bd(what) => self.bd(chip, &what)?,
+            Cmd::Bl => self.bl(),
+            Cmd::Br => {
+                let all: Vec<u32> = self.stops.iter().map(|e| e.id).collect();
+                for id in all {
+                    self.delete(chip, id);
+                }
+                say!(self, "all stops deleted");
+            }
+            Cmd::Wp(a, kind) => {
+                let addr = expr::eval_addr(&a, &self.view(chip))?;
+                chip.peek(addr).ok_or_else(|| no_memory(addr))?;
+                chip.add_watchpoint(addr, kind);
+                self.stops.retain(|e| !matches!(e.kind, Kind::Watch(x, _) if x == addr));
+                let id = self.add(Kind::Watch(addr, kind));
+                say!(self, "watchpoint {id}: {} {}", kind_name(kind), self.place(addr));
+            }
+            Cmd::Bi(v) => {
+                let v = show::parse_vector(&v)?;
+                chip.set_break_on_interrupt(v, true);
+                if self.entry_of(&|k| matches!(k, Kind::Interrupt(x) if *x == v)).is_none() {
+                    self.add(Kind::Interrupt(v));
+                }
+                say!(self, "stop after the entry of {} (vector 0x{v:02X})", show::vector_name(v));
+            }
+            Cmd::Bo(arg) => {
+                self.stops.retain(|e| !matches!(e.kind, Kind::Overrun(_)));
+                match arg.unwrap_or(Some(self.opts.period)) {
+                    None => {
+                        chip.set_break_on_overrun(None);
+                        say!(self, "no overrun stop");
+                    }
+                    Some(c) => {
+                        chip.set_break_on_overrun(Some(c));
+                        self.add(Kind::Overrun(c));
+                        say!(self, "stop when an ISR's response (from its request) reaches {c} cycles");
+                    }
+                }
+            }
+            Cmd::Wa(e, f) => {
+                let v = expr::eval(&e, &self.view(chip))?;
+                let fm = f.unwrap_or(self.fmt_of(&e));
+                say!(self, "  [{}] {e} = {}", self.watch.len() + 1, show::value(v, fm));
+                self.watch.push((e, f));
+            }
+            Cmd::Wd(n) => {
+                if n == 0 || n > self.watch.len() {
+                    return Err(format!("wd: no watch-window entry {n} ({} entries)", self.watch.len()));
+                }
+                self.watch.remove(n - 1);
+            }
+            Cmd::Wr => self.watch.clear(),
+            Cmd::Disp(sym, n, f) => self.disp(chip, &sym, n, f)?,
+            Cmd::Eval(e, f) => {
+                let v = expr::eval(&e, &self.view(chip))?;
+                say!(self, "{e} = {}", show::value(v, f.unwrap_or(self.fmt_of(&e))));
+            }
+            Cmd::Clk => self.clk(chip),
+            Cmd::Mem(a, n, f) => {
+                let addr = expr::eval_addr(&a, &self.view(chip))?;
+                self.rows(chip, addr, n, f, false)?;
+            }
+            Cmd::Dasm(a, n) => {
+                let addr = match a {
+                    Some(a) => self.location(chip, &a)?.0,
+                    None => chip.cpu.pc,
+                };
+                let text = show::dasm(chip, &self.prog, addr, n)?;
+                let _ = self.out.write_all(text.as_bytes());
+            }
+            Cmd::Reg => {
+                let text = show::registers(chip);
+                let _ = self.out.write_all(text.as_bytes());
+            }
+            Cmd::Fill(a, n, v) => {
+                let addr = expr::eval_addr(&a, &self.view(chip))?;
+                let w = word_of(expr::eval(&v, &self.view(chip))?)?;
+                for k in 0..n {
+                    let at = addr.wrapping_add(k);
+                    if !chip.poke(at, w) {
+                        return Err(format!("fill: stopped after {k} words: {}", not_writable(chip, at)));
+                    }
+                }
+                say!(self, "filled {n} words from {} with 0x{w:08X}", self.place(addr));
+            }
+            Cmd::Set(t, v) => self.set(chip, &t, &v)?,
+            Cmd::Help => say!(self, "{}", command::HELP),
+            Cmd::Quit => return Ok(After::Quit),
+        }
+        Ok(After::Stay)
+    }
+
+    /// `FILE:LINE`, or an address expression (symbols are addresses). Returns the address
+    /// and, for a line, the line it was put on.
+    fn location(&mut self, chip: &Chip, loc: &str) -> Result<(u32, Option<Line>), String> {
+        if let Some((file, line)) = loc.rsplit_once(':') {
+            if let Ok(n) = line.trim().parse::<u32>() {
+                let (addr, at) = self.prog.line_address(file.trim(), n)?;
+                if at != n {
+                    say!(self, "{}:{n} has no code: using line {at}", file.trim());
+                }
+                return Ok((addr, Some(Line { addr, file: file.trim().to_string(), line: at })));
+            }
+        }
+        Ok((expr::eval_addr(loc, &self.view(chip))?, None))
+    }
+
+    fn add(&mut self, kind: Kind) -> u32 {
+        let id = self.next_id;
+        self.next_id += 1;
+        self.stops.push(Entry { id, kind, hits: 0 });
+        id
+    }
+
+    fn ba(&mut self, chip: &mut Chip, loc: &str) -> Result<(), String> {
+        let (addr, _) = self.location(chip, loc)?;
+        chip.peek(addr).ok_or_else(|| no_memory(addr))?;
+        if let Some(id) = self.entry_of(&|k| matches!(k, Kind::Break(a) if *a == addr)) {
+            say!(self, "breakpoint {id} is already at {}", self.place(addr));
+            return Ok(());
+        }
+        if self.temp == Some(addr) {
+            self.temp = None;
+        }
+        chip.add_breakpoint(addr);
+        let id = self.add(Kind::Break(addr));
+        let line = self.c_line(addr).map_or(String::new(), |l| format!("  {l}"));
+        say!(self, "breakpoint {id} at {}{line}", self.place(addr));
+        if !self.prog.is_code(addr) {
+            say!(self, "note: 0x{addr:08X} is not in a code section: only an instruction fetched from there stops");
+        }
+        Ok(())
+    }
+
+    fn delete(&mut self, chip: &mut Chip, id: u32) {
+        let Some(i) = self.stops.iter().position(|e| e.id == id) else { return };
+        let e = self.stops.remove(i);
+        match e.kind {
+            Kind::Break(a) => {
+                chip.remove_breakpoint(a);
+            }
+            Kind::Watch(a, _) => {
+                chip.remove_watchpoint(a);
+            }
+            Kind::Interrupt(v) => chip.set_break_on_interrupt(v, false),
+            Kind::Overrun(_) => chip.set_break_on_overrun(None),
+        }
+    }
+
+    fn bd(&mut self, chip: &mut Chip, what: &str) -> Result<(), String> {
+        let ids: Vec<u32> = if what.trim() == "*" {
+            self.stops.iter().map(|e| e.id).collect()
+        } else if let Ok(id) = what.trim().parse::<u32>() {
+            if !self.stops.iter().any(|e| e.id == id) {
+                return Err(format!("bd: no stop {id} (bl lists them)"));
+            }
+            vec![id]
+        } else if let Some(v) = (1..64u8).find(|&v| show::vector_name(v).eq_ignore_ascii_case(what.trim())) {
+            self.stops.iter().filter(|e| matches!(e.kind, Kind::Interrupt(x) if x == v)).map(|e| e.id).collect()
+        } else {
+            let (addr, _) = self.location(chip, what)?;
+            let ids: Vec<u32> =
+                self.stops.iter().filter(|e| matches!(e.kind, Kind::Break(a) | Kind::Watch(a, _) if a == addr)).map(|e| e.id).collect();
+            if ids.is_empty() {
+                return Err(format!("bd: no breakpoint or watchpoint at {}", self.place(addr)));
+            }
+            ids
+        };
+        for id in &ids {
+            self.delete(chip, *id);
+        }
+        say!(self, "deleted {}", if ids.is_empty() { "nothing".to_string() } else { ids.iter().map(|i| i.to_string()).collect::<Vec<_>>().join(", ") });
+        Ok(())
+    }
+
+    fn bl(&mut self) {
+        if self.stops.is_empty() {
+            say!(self, "no stops set");
+            return;
+        }
+        let rows: Vec<String> = self
+            .stops
+            .iter()
+            .map(|e| {
+                let what = match e.kind {
+                    Kind::Break(a) => {
+                        let l = self.c_line(a).map_or(String::new(), |l| format!("  {l}"));
+                        format!("break      {}{l}", self.place(a))
+                    }
+                    Kind::Watch(a, k) => format!("watch {:<4} {}", kind_name(k), self.place(a)),
+                    Kind::Interrupt(v) => format!("interrupt  {} (vector 0x{v:02X})", show::vector_name(v)),
+                    Kind::Overrun(c) => format!("overrun    ISR response >= {c} cycles"),
+                };
+                format!("{:>3}  {what}  (hits {})", e.id, e.hits)
+            })
+            .collect();
+        for r in rows {
+            say!(self, "{r}");
+        }
+    }
+
+    fn disp(&mut self, chip: &Chip, sym: &str, n: u32, f: Option<Fmt>) -> Result<(), String> {
+        let addr = expr::eval_addr(sym, &self.view(chip))?;
+        let f = f.unwrap_or(self.fmt_of(sym));
+        say!(self, "{sym} at {}, {n} word{}, {}:", self.place(addr), if n == 1 { "" } else { "s" }, f.name());
+        self.rows(chip, addr, n, f, true)
+    }
+
+    /// Memory rows of 4 words: `ADDR:  w w w w` (`indexed`: `[k] w` entries).
+    fn rows(&mut self, chip: &Chip, addr: u32, n: u32, f: Fmt, indexed: bool) -> Result<(), String> {
+        chip.peek(addr).ok_or_else(|| no_memory(addr))?;
+        let per = if f == Fmt::All && indexed { 1 } else { 4 };
+        let mut k = 0;
+        while k < n {
+            let mut cells = Vec::new();
+            for j in k..(k + per).min(n) {
+                let at = addr.wrapping_add(j);
+                let Some(w) = chip.peek(at) else {
+                    for c in cells {
+                        say!(self, "{c}");
+                    }
+                    return Err(no_memory(at));
+                };
+                let v = if indexed { show::value(Val::word(w), f) } else { show::cell(w, f) };
+                cells.push(if indexed { format!("[{j}] {v:<14}") } else { format!("{v:>12}") });
+            }
+            let row = if indexed { format!("  {}", cells.join("  ")) } else { format!("{:08x}:  {}", addr.wrapping_add(k), cells.join(" ")) };
+            say!(self, "{}", row.trim_end());
+            k += per;
+        }
+        Ok(())
+    }
+
+    fn clk(&mut self, chip: &Chip) {
+        let c = chip.cycles();
+        say!(self, "CLK = {} H1 cycles (since cycle {})", c.wrapping_sub(self.clk_base), self.clk_base);
+        say!(self, "cycle {c} = {:.9} s emulated", c as f64 / self.opts.h1_hz);
+        let period = self.opts.period;
+        match (chip.open_isr(), chip.last_isr_entry()) {
+            (Some(o), _) => {
+                let lat = match o.first {
+                    Some(f) => (f - o.asserted).to_string(),
+                    None => format!("{} (the ISR's first instruction is next)", c.saturating_sub(o.asserted)),
+                };
+                let used = c.saturating_sub(o.asserted);
+                say!(
+                    self,
+                    "in ISR {} (vector 0x{:02X}): requested at cycle {}, entry at cycle {} ({} cycles ago), latency {lat}",
+                    show::vector_name(o.vector),
+                    o.vector,
+                    o.asserted,
+                    o.entry,
+                    c.saturating_sub(o.entry)
+                );
+                say!(self, "  response so far {used} cycles: headroom {} of the {period}-cycle period", period as i64 - used as i64);
+            }
+            (None, Some((v, e))) => {
+                say!(self, "not in an ISR; the last interrupt entry ({}, vector 0x{v:02X}) began {} cycles ago", show::vector_name(v), c.saturating_sub(e))
+            }
+            (None, None) => say!(self, "no interrupt taken yet"),
+        }
+    }
+
+    fn set(&mut self, chip: &mut Chip, t: &str, v: &str) -> Result<(), String> {
+        let val = expr::eval(v, &self.view(chip))?;
+        let name = t.trim().to_ascii_uppercase();
+        let reg = REG_NAMES.iter().position(|r| *r == name).map(|n| n as u8);
+        match (name.as_str(), reg) {
+            ("CLK", _) => {
+                let w = match val {
+                    Val::Word { bits, .. } => bits as u64,
+                    Val::Float(_) => return Err("CLK takes an integer".into()),
+                };
+                self.clk_base = chip.cycles().wrapping_sub(w);
+                say!(self, "CLK = {w}");
+                return Ok(());
+            }
+            ("PC", _) => chip.cpu.pc = word_of(val)?,
+            ("IVTP", _) => chip.cpu.ivtp = word_of(val)?,
+            ("TVTP", _) => chip.cpu.tvtp = word_of(val)?,
+            ("IE" | "IF" | "IOF", _) => return Err(c3x_name(t.trim())),
+            (_, Some(n)) => {
+                let ext = c40_emulator::regs::is_ext(n);
+                match val {
+                    Val::Float(x) if ext => {
+                        let e = c40_emulator::float::extended_from_f64(x).ok_or_else(|| format!("{x} has no C40 extended value"))?;
+                        chip.cpu.set_ext(n, e);
+                    }
+                    Val::Word { ext: Some(e), .. } if ext => chip.cpu.set_ext(n, e),
+                    // ST raw (a debugger sets what it is told; set_reg would apply RM's rule)
+                    v if n == num::ST => chip.cpu.r[num::ST as usize] = word_of(v)?,
+                    v => chip.cpu.set_reg(n, word_of(v)?),
+                }
+            }
+            (_, None) => {
+                let addr = expr::eval_addr(t, &self.view(chip))?;
+                let w = word_of(val)?;
+                if !chip.poke(addr, w) {
+                    return Err(not_writable(chip, addr));
+                }
+                say!(self, "{} = 0x{w:08X} ({})", self.place(addr), show::single(w));
+                return Ok(());
+            }
+        }
+        let shown = expr::eval(t, &self.view(chip)).map(|v| show::value(v, Fmt::All)).unwrap_or_default();
+        say!(self, "{} = {shown}", t.trim());
+        Ok(())
+    }
+}
+
+fn kind_name(k: WatchKind) -> &'static str {
+    match k {
+        WatchKind::Read => "r",
+        WatchKind::Write => "w",
+        WatchKind::ReadWrite => "rw",
+    }
+}
+
+/// A final chip stop in words.
+fn ended(s: &Stop) -> String {
+    match s {
+        Stop::Halt { pc } => format!("halt loop (B $) at PC 0x{pc:08X} with no interrupt able to leave it"),
+        Stop::Idle { pc } => format!("IDLE with nothing able to wake it, PC 0x{pc:08X}"),
+        Stop::Swi { pc } => format!("SWI at PC 0x{pc:08X}"),
+        Stop::Fault(f) => format!("{f}"),
+        Stop::Blocked { pc, why } => format!("a comm-port access at PC 0x{pc:08X} that can never complete ({why:?})"),
+        other => format!("{other:?}"),
+    }
+}
