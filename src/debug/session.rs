@@ -342,10 +342,13 @@ impl Session {
             }
             Mode::Next { left, over, steps } => {
                 *steps += stepped as u64;
+                // a call or an interrupt entry pushes: its code is stepped over until the
+                // stack is back (a call not taken pushes nothing)
                 let sp = chip.cpu.r[num::SP as usize];
-                if (entry || (instr && is_call(word, pc0))) && over.is_none() {
+                if over.is_none() && (entry || (instr && is_call(word, pc0))) {
                     *over = Some(sp0);
-                } else if over.is_some_and(|o| sp <= o) {
+                }
+                if over.is_some_and(|o| sp <= o) {
                     *over = None;
                 }
                 let pc = chip.cpu.pc;
@@ -520,6 +523,9 @@ impl Session {
                 self.can_run(why, "go")?;
                 let (addr, _) = self.location(chip, &loc)?;
                 chip.peek(addr).ok_or_else(|| no_memory(addr))?;
+                if !self.prog.is_code(addr) {
+                    say!(self, "note: 0x{addr:08X} is not in a code section: only an instruction fetched from there stops");
+                }
                 if !chip.breakpoints().contains(&addr) {
                     chip.add_breakpoint(addr);
                     self.temp = Some(addr);

@@ -90,8 +90,11 @@ impl Program {
             .filter(|f| !p.sources.contains_key(&f.to_ascii_uppercase()))
             .filter_map(|f| {
                 let path = dir.map_or_else(|| std::path::PathBuf::from(f), |d| d.join(f));
-                let text = std::fs::read(&path).ok()?;
-                (text.len() < 16 << 20).then(|| (f.to_ascii_uppercase(), String::from_utf8_lossy(&text).lines().map(str::to_string).collect()))
+                // a plain file of at most 16 MiB (the COFF names it: never a device)
+                let meta = std::fs::metadata(&path).ok().filter(|m| m.is_file() && m.len() <= 16 << 20)?;
+                let mut text = Vec::with_capacity(meta.len() as usize);
+                std::io::Read::read_to_end(&mut std::io::Read::take(std::fs::File::open(&path).ok()?, 16 << 20), &mut text).ok()?;
+                Some((f.to_ascii_uppercase(), String::from_utf8_lossy(&text).lines().map(str::to_string).collect()))
             })
             .collect();
         p.sources.extend(found);
