@@ -45,6 +45,10 @@ enum Cmd {
     /// The report's tables, figures and numbers rerun on the emulated lab, side by side with
     /// the report's values (REPRODUCTION.md, CSV, JSON, plots); shardable, `merge` joins shards.
     Reproduce(cmd::reproduce::Args),
+    /// The lab of `run` under a DB40-style debugger: breakpoints (address, symbol,
+    /// FILE:LINE), watchpoints, stepping by instruction and C line, watch window, memory,
+    /// registers, disassembly, the `?clk` cycle counter; `--script FILE [--batch]`.
+    Debug(cmd::debug::Args),
 }
 
 fn main() -> ExitCode {
@@ -63,6 +67,7 @@ fn main() -> ExitCode {
         Cmd::Sweep(a) => cmd::sweep::run(a),
         Cmd::Identify(a) => cmd::identify::run(a),
         Cmd::Reproduce(a) => cmd::reproduce::run(a),
+        Cmd::Debug(a) => cmd::debug::run(a),
     };
     match r {
         Ok(()) => ExitCode::SUCCESS,

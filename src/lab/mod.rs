@@ -38,7 +38,7 @@ use std::path::PathBuf;
 use std::time::Instant;
 
 use c40_loader::host::{run_program, Executable, HostOptions, ReadPolicy, Received, RunFacts, TimeAxis, UnmappedAccesses};
-use c40_loader::lab_target::LabTarget;
+use c40_loader::lab_target::{LabTarget, Supervisor};
 use c40_loader::netapi::NetApi;
 use c40_peripherals::bench::Capture;
 use c40_peripherals::identify::Model;
@@ -117,6 +117,17 @@ impl Prepared {
     /// Runs the lab: see the module doc. An error is the run's failure (a DSP fault, a host
     /// read that failed or timed out, a recording that ran out), named.
     pub fn run(&self, hooks: Hooks<'_>) -> Result<Outcome, String> {
+        self.run_with(hooks, None).map(|(o, _)| o)
+    }
+
+    /// [`Prepared::run`] with `sup` running the chip's slices after the load (the
+    /// debugger, `c40emu debug`: see [`Supervisor`]); also returns the lab as the run left
+    /// it (the chip stopped where the host program had all its data).
+    pub fn run_supervised(&self, hooks: Hooks<'_>, sup: Box<dyn Supervisor>) -> Result<(Outcome, LabTarget), String> {
+        self.run_with(hooks, Some(sup))
+    }
+
+    fn run_with(&self, hooks: Hooks<'_>, sup: Option<Box<dyn Supervisor>>) -> Result<(Outcome, LabTarget), String> {
         let wall = Instant::now();
         let Hooks { progress, console, trace_sinks, waiting } = hooks;
         let mut target = LabTarget::new(self.lab.clone(), self.bench.clone());
@@ -126,6 +137,9 @@ impl Prepared {
         }
         if let Some(mut w) = waiting {
             target.set_wait_notice(move |x| w(x.what, (x.now - x.since) as f64 / H1_HZ, (x.deadline - x.since) as f64 / H1_HZ));
+        }
+        if let Some(s) = sup {
+            target.set_supervisor(s);
         }
         let source = self.source.as_ref().map(|(s, f)| (s.as_str(), f.as_str()));
         let (trace, observers) = observe::build(&self.desc.observe, &self.coff, source, trace_sinks, self.axis.adc_rate_hz as u32)?;
@@ -161,7 +175,8 @@ impl Prepared {
         let counters = board.dm.map(|d| c40_traces::BoardCounters { samples: d.produced, late: d.unacknowledged, lost: d.lost });
         let budget = observe::finish(target.chip_mut(), &observers, counters)?;
         let probes = probe_sink.as_ref().map(probe::take);
-        Ok(self.outcome(&target, Ran { received, board, budget, capture, probes }, wall))
+        let out = self.outcome(&target, Ran { received, board, budget, capture, probes }, wall);
+        Ok((out, target))
     }
 
     /// The time axis as the run showed it: the first sample's time; for a FILE kernel the DM
