@@ -130,7 +130,7 @@ pub fn run(a: Args) -> Result<(), super::Error> {
     let dbg = Debugger::new(prog, opts, Box::new(Input { script, rest }), Box::new(std::io::stdout()), halt);
     let sinks = lab::observe::open_trace_sinks(&d.observe.trace, &prep.coff).map_err(|e| format!("debug: {e}"))?;
     let mut console = std::io::stdout();
-    let hooks = lab::Hooks { progress: None, console: Some(&mut console), trace_sinks: sinks };
+    let hooks = lab::Hooks { progress: None, console: Some(&mut console), trace_sinks: sinks, waiting: None };
     let (mut out, mut target) = match prep.run_supervised(hooks, dbg.supervisor()) {
         Ok(r) => r,
         Err(_) if dbg.quit() => {
