@@ -53,6 +53,20 @@ pub struct LabTarget {
     /// Called with the cycle count after every slice (a progress display).
     progress: Option<Box<dyn FnMut(u64) + Send>>,
     supervisor: Option<Box<dyn Supervisor>>,
+    /// Called after every slice of a wait for the host: what it waits for, and the cycles
+    /// when the wait began, now, and when it gives up.
+    wait_notice: Option<Box<dyn FnMut(&Wait<'_>) + Send>>,
+    waiting_for: String,
+}
+
+/// A wait of the host for words from the DSP, as [`LabTarget::set_wait_notice`] reports it.
+#[derive(Debug, Clone, Copy)]
+pub struct Wait<'a> {
+    /// `Read_LIA_Words_32 of w (TempW): 1 word on comm port 1`.
+    pub what: &'a str,
+    pub since: u64,
+    pub now: u64,
+    pub deadline: u64,
 }
 
 impl LabTarget {
@@ -69,6 +83,8 @@ impl LabTarget {
             fast_forward: true,
             progress: None,
             supervisor: None,
+            wait_notice: None,
+            waiting_for: String::new(),
         }
     }
 
@@ -93,6 +109,12 @@ impl LabTarget {
     /// across reboots.
     pub fn set_progress(&mut self, f: impl FnMut(u64) + Send + 'static) {
         self.progress = Some(Box::new(f));
+    }
+
+    /// Calls `f` after every emulation slice the host spends waiting for words (see
+    /// [`Wait`]); kept across reboots.
+    pub fn set_wait_notice(&mut self, f: impl FnMut(&Wait<'_>) + Send + 'static) {
+        self.wait_notice = Some(Box::new(f));
     }
 
     pub fn chip(&self) -> &C40<SeedBoard> {
@@ -235,6 +257,7 @@ impl Target for LabTarget {
                 cycle: self.now(),
             });
         };
+        let since = self.now();
         loop {
             if host.available() >= n {
                 return RunStop::Ready;
@@ -259,6 +282,9 @@ impl Target for LabTarget {
             };
             if let Some(p) = self.progress.as_mut() {
                 p(self.chip.cycles());
+            }
+            if let Some(w) = self.wait_notice.as_mut() {
+                w(&Wait { what: &self.waiting_for, since, now: self.chip.cycles(), deadline });
             }
             if let Some(f) = self.chip.board().fault() {
                 self.status = DspStatus::Faulted(format!("board: {f} (PC 0x{:08X})", self.chip.cpu.pc));
@@ -288,5 +314,9 @@ impl Target for LabTarget {
 
     fn state(&self) -> DspState {
         DspState { status: self.status.clone(), pc: self.chip.cpu.pc, cycle: self.now() }
+    }
+
+    fn waiting_for(&mut self, what: &str) {
+        what.clone_into(&mut self.waiting_for);
     }
 }

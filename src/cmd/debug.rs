@@ -116,6 +116,7 @@ pub fn run(a: Args) -> Result<(), super::Error> {
         None => VecDeque::new(),
     };
     let prep = lab::prepare(&d).map_err(|e| format!("debug: {e}"))?;
+    lab::checks::probe_dir("--out", &a.run.out).map_err(|e| format!("debug: {e}"))?;
     let dir = d.file.as_ref().and_then(|f| f.parent()).map(PathBuf::from);
     let source = prep.source.as_ref().map(|(s, f)| (s.as_str(), f.as_str()));
     let prog = Program::new(&prep.coff, source, dir.as_deref());
@@ -130,7 +131,8 @@ pub fn run(a: Args) -> Result<(), super::Error> {
     let dbg = Debugger::new(prog, opts, Box::new(Input { script, rest }), Box::new(std::io::stdout()), halt);
     let sinks = lab::observe::open_trace_sinks(&d.observe.trace, &prep.coff).map_err(|e| format!("debug: {e}"))?;
     let mut console = std::io::stdout();
-    let hooks = lab::Hooks { progress: None, console: Some(&mut console), trace_sinks: sinks };
+    let waiting = Some(super::run::wait_notice(&prep, None));
+    let hooks = lab::Hooks { progress: None, console: Some(&mut console), trace_sinks: sinks, waiting };
     let (mut out, mut target) = match prep.run_supervised(hooks, dbg.supervisor()) {
         Ok(r) => r,
         Err(_) if dbg.quit() => {
@@ -139,12 +141,13 @@ pub fn run(a: Args) -> Result<(), super::Error> {
         }
         Err(e) => return Err(format!("debug: {e}").into()),
     };
+    let wopts = lab::WriteOptions { plots: !a.run.no_plots, json_wall_time: a.run.json_wall_time };
+    out.wall_s = wall.elapsed().as_secs_f64();
+    // as `run`: all of --out or none of it, then the budget reports
+    let written = lab::checks::write_staged(&a.run.out, |dir| out.write_files(dir, &wopts)).map_err(|e| format!("debug: {e}"))?;
     if let Some(r) = &out.budget {
         lab::observe::write_budget_reports(r, &d.observe.budget_report).map_err(|e| format!("debug: {e}"))?;
     }
-    let wopts = lab::WriteOptions { plots: !a.run.no_plots, json_wall_time: a.run.json_wall_time };
-    out.wall_s = wall.elapsed().as_secs_f64();
-    let written = out.write_files(&a.run.out, &wopts).map_err(|e| format!("debug: {e}"))?;
     super::run::report(&prep, &out, &written, wall)?;
     let summary = format!(
         "the host program has all its data ({} points); the run is over at cycle {}",
