@@ -52,11 +52,11 @@ pub struct LabTarget {
     fast_forward: bool,
     /// Called with the cycle count after every slice (a progress display).
     progress: Option<Box<dyn FnMut(u64) + Send>>,
-    supervisor: Option<Box<dyn Supervisor>>,
     /// Called after every slice of a wait for the host: what it waits for, and the cycles
     /// when the wait began, now, and when it gives up.
     wait_notice: Option<Box<dyn FnMut(&Wait<'_>) + Send>>,
     waiting_for: String,
+    supervisor: Option<Box<dyn Supervisor>>,
 }
 
 /// A wait of the host for words from the DSP, as [`LabTarget::set_wait_notice`] reports it.

@@ -131,8 +131,7 @@ pub fn run(a: Args) -> Result<(), super::Error> {
     let dbg = Debugger::new(prog, opts, Box::new(Input { script, rest }), Box::new(std::io::stdout()), halt);
     let sinks = lab::observe::open_trace_sinks(&d.observe.trace, &prep.coff).map_err(|e| format!("debug: {e}"))?;
     let mut console = std::io::stdout();
-    let waiting = Some(super::run::wait_notice(&prep, None));
-    let hooks = lab::Hooks { progress: None, console: Some(&mut console), trace_sinks: sinks, waiting };
+    let hooks = lab::Hooks { progress: None, console: Some(&mut console), trace_sinks: sinks, waiting: None };
     let (mut out, mut target) = match prep.run_supervised(hooks, dbg.supervisor()) {
         Ok(r) => r,
         Err(_) if dbg.quit() => {
@@ -144,7 +143,19 @@ pub fn run(a: Args) -> Result<(), super::Error> {
     let wopts = lab::WriteOptions { plots: !a.run.no_plots, json_wall_time: a.run.json_wall_time };
     out.wall_s = wall.elapsed().as_secs_f64();
     // as `run`: all of --out or none of it, then the budget reports
-    let written = lab::checks::write_staged(&a.run.out, |dir| out.write_files(dir, &wopts)).map_err(|e| format!("debug: {e}"))?;
+    let no_plots = a.run.no_plots;
+    let written = lab::checks::write_staged(&a.run.out, |dir| {
+        let mut w = out.write_files(dir, &wopts)?;
+        if let Some(p) = &out.probes {
+            w.extend(super::probe::write(p, dir, !no_plots).map_err(|e| format!("--probe: {e}"))?);
+        }
+        if let Some(s) = &out.spectra {
+            let s = s.as_ref().map_err(|e| format!("--spectrum: {e}"))?;
+            w.extend(super::spectrum::write(dir, s, !no_plots)?);
+        }
+        Ok(w)
+    })
+    .map_err(|e| format!("debug: {e}"))?;
     if let Some(r) = &out.budget {
         lab::observe::write_budget_reports(r, &d.observe.budget_report).map_err(|e| format!("debug: {e}"))?;
     }

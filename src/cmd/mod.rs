@@ -7,10 +7,14 @@ pub mod debug;
 pub mod dis;
 pub mod exec;
 pub mod float;
+pub mod identify;
 pub mod lib;
 pub mod link;
 pub mod objdump;
+pub mod probe;
+pub mod reproduce;
 pub mod run;
+pub mod spectrum;
 pub mod sweep;
 pub mod trace_args;
 

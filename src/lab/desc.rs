@@ -8,7 +8,9 @@
 //!
 //! The keys are the `run` switches with `-` written `_` (`--adc-lag` → `adc_lag`,
 //! `--bench-set` → `bench_set`); the three `--input…` switches are one `input` object, the
-//! four trace switches the `observe` object, and `--no-fast-forward` is `fast_forward = false`.
+//! four trace switches the `observe` object, `--kernel-opt KEY=VALUE` the `kernel_opt` object
+//! (`filter`, `record_points`, `store_every`), the three `--probe…` switches the `probe` object
+//! (`symbols`, `at`, `on_change`), and `--no-fast-forward` is `fast_forward = false`.
 //! Output switches (`--out`, `--no-plots`, `--no-progress`, `--json-wall-time`) are not part
 //! of the run.
 
@@ -30,6 +32,11 @@ pub struct RunDescription {
     pub set: Symbols,
     /// The seed kernel's decimation counter (`--decimate N`).
     pub decimate: Option<u32>,
+    /// The kernel's identification rate, Hz (`--fs HZ`): a DM rate of §4.1.4's table and a
+    /// decimation counter ([`super::kernel::choose_rate`]). Exclusive with `decimate`.
+    pub fs: Option<f64>,
+    /// Build options of the embedded kernel (`--kernel-opt KEY=VALUE`).
+    pub kernel_opt: KernelOpts,
     /// Points the kernel stores before it sends its arrays (its `BUF_SIZE`, and what the
     /// host program reads): `--points N`. Default: the seed's 3000.
     pub points: Option<u32>,
@@ -62,6 +69,15 @@ pub struct RunDescription {
     pub fast_forward: bool,
     /// Traces and the cycle-budget report.
     pub observe: ObserveSpec,
+    /// Spectra of the DM's response and excitation samples at the kernel's rate into the
+    /// outcome (`--spectrum`; `record_adc` implies it, as on the `run` command line).
+    pub spectrum: bool,
+    /// The off-line least squares (eq. 3.1) on the DM's samples at the kernel's rate into the
+    /// outcome: `true`, `false`, or `null` (default): whenever the run records (`record_adc`,
+    /// `spectrum`).
+    pub offline: Option<bool>,
+    /// Globals sampled at ISR exits (`--probe`, `--probe-at`, `--probe-on-change`).
+    pub probe: ProbeSpec,
 }
 
 impl Default for RunDescription {
@@ -71,6 +87,8 @@ impl Default for RunDescription {
             kernel: None,
             set: Symbols::default(),
             decimate: None,
+            fs: None,
+            kernel_opt: KernelOpts::default(),
             points: None,
             record_s: None,
             bench: "beam".into(),
@@ -87,8 +105,39 @@ impl Default for RunDescription {
             unmapped: Unmapped::Fault,
             fast_forward: true,
             observe: ObserveSpec::default(),
+            spectrum: false,
+            offline: None,
+            probe: ProbeSpec::default(),
         }
     }
+}
+
+impl RunDescription {
+    /// Whether the run computes the spectra (`spectrum`, or a `record_adc` recording).
+    pub fn wants_spectrum(&self) -> bool {
+        self.spectrum || self.record_adc.is_some()
+    }
+
+    /// Whether the run computes the off-line fit (see [`RunDescription::offline`]).
+    pub fn wants_offline(&self) -> bool {
+        self.offline.unwrap_or_else(|| self.wants_spectrum())
+    }
+}
+
+pub use super::kernel_opts::{Filter, KernelOpts};
+
+/// `--probe SYMBOL[:fmt]…`, `--probe-at PC|SYMBOL`, `--probe-on-change` (see
+/// [`super::probe`]).
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct ProbeSpec {
+    /// `SYMBOL`, `SYMBOL[K]`, each with an optional `:f`, `:i`, `:u` or `:x`.
+    pub symbols: Vec<String>,
+    /// Sample after each execution of the instruction at this address (`0x…`) or function
+    /// symbol instead of at ISR exits.
+    pub at: Option<String>,
+    /// A row only when a probed value changed since the last row.
+    pub on_change: bool,
 }
 
 /// `--bench-config`: a file, or the partial bench object inline (in a run or sweep file).
@@ -149,9 +198,11 @@ pub enum Unmapped {
     Warn,
 }
 
-/// Observers: `--trace`, `--trace-filter`, `--budget-report`, `--fail-over-budget`, and
+/// Observers: `--trace`, `--trace-filter`, `--budget-report`, `--fail-over-budget`,
 /// `budget` (measure the ISR budget — p99, overruns, samples lost while an ISR ran — into
-/// the outcome without writing a report; a sweep turns it on).
+/// the outcome without writing a report; a sweep turns it on) and `budget_paths` (the full
+/// budget report into the outcome without writing it: per path — identification, filter
+/// only — and the profile; what `c40emu reproduce isr-budget` reads).
 #[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct ObserveSpec {
@@ -160,12 +211,13 @@ pub struct ObserveSpec {
     pub budget_report: Vec<PathBuf>,
     pub fail_over_budget: bool,
     pub budget: bool,
+    pub budget_paths: bool,
 }
 
 impl ObserveSpec {
     /// Whether a budget collector listens (a report, the verdict, or `budget`).
     pub fn wants_budget(&self) -> bool {
-        self.budget || self.fail_over_budget || !self.budget_report.is_empty()
+        self.budget || self.budget_paths || self.fail_over_budget || !self.budget_report.is_empty()
     }
 }
 

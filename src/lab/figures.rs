@@ -6,6 +6,12 @@
 //!   them; the bench mode it is matched to (the nearest in frequency to the mean, against
 //!   the bench's warped frequency where the point rate can represent the mode, else its true
 //!   one); errors of the mean frequency against the true and the warped frequency, in %.
+//! - corrected (§5.5, eq. 5.6–5.8): the JSON summary's `corrected` values of the mode —
+//!   final, and mean over the last 10 % of the points that have one — and the error of the
+//!   corrected mean against the true frequency, in % (the correction undoes the warping, so
+//!   this is the one to compare with the true mode).
+//! - off-line (when the run computed it): per section of the least-squares fit on the run's
+//!   samples, frequency and damping by eq. 2.8–2.9 and by eq. 5.6–5.8.
 //! - convergence time: the time of the first stored point from which every later point's
 //!   frequency stays within [`CONVERGED_WITHIN`] (5 %) of the matched mode's warped
 //!   frequency (true frequency when not representable); `None`: the last point is outside.
@@ -14,8 +20,8 @@
 //!   gives inf beyond); for the two-mode programs, which send no weights, a frequency array
 //!   in the averaging window does.
 //! - overrun: with a budget collector, its verdict (an invocation's response above the
-//!   6250-cycle period, or samples late/lost while an ISR ran); without, the worst
-//!   response above the period.
+//!   DM's sample period — 6250 cycles at 4 kHz —, or samples late/lost while an ISR ran);
+//!   without, the worst response above the period.
 //! - status: `diverged` before `overrun` before `ok` (a failed run is `fault`, see the sweep).
 
 use c40_emulator::chip::IsrStats;
@@ -28,7 +34,7 @@ use serde::{Deserialize, Serialize};
 pub const CONVERGED_WITHIN: f64 = 0.05;
 /// A weight of at least this magnitude has overflowed.
 pub const OVERFLOW: f64 = 1e30;
-/// The ISR's period at the DM's 4 kHz, H1 cycles.
+/// The ISR's period at the DM's 4 kHz, H1 cycles (another DM rate, `--fs`: 25 MHz / rate).
 pub const PERIOD_CYCLES: u64 = 6250;
 
 /// The verdict on one run.
@@ -71,6 +77,27 @@ pub struct ModeFigures {
     pub err_true_pct: Option<f64>,
     pub err_warped_pct: Option<f64>,
     pub convergence_s: Option<f64>,
+    /// §5.5's corrected frequency and damping (final, mean of the last 10 %).
+    #[serde(default)]
+    pub f_corrected_final_hz: Option<f64>,
+    #[serde(default)]
+    pub f_corrected_mean_hz: Option<f64>,
+    #[serde(default)]
+    pub zeta_corrected_final: Option<f64>,
+    #[serde(default)]
+    pub zeta_corrected_mean: Option<f64>,
+    /// (corrected mean − true)/true, %.
+    #[serde(default)]
+    pub err_corrected_true_pct: Option<f64>,
+}
+
+/// One section of the off-line fit.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct OfflineFigures {
+    pub f_bilinear_hz: Option<f64>,
+    pub zeta_bilinear: Option<f64>,
+    pub f_corrected_hz: Option<f64>,
+    pub zeta_corrected: Option<f64>,
 }
 
 /// Cycles per ISR (H1) of the busiest vector.
@@ -105,6 +132,9 @@ pub struct Figures {
     pub warnings: Vec<String>,
     pub emulated_cycles: u64,
     pub emulated_s: f64,
+    /// The off-line fit's sections, when the run computed it (`offline`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub offline: Option<Vec<OfflineFigures>>,
 }
 
 /// What [`compute`] reads.
@@ -118,6 +148,7 @@ pub struct Inputs<'a> {
     pub board: &'a BoardReport,
     /// Samples played as 0 V after an `--input` ended.
     pub input_zero: Option<u64>,
+    pub offline: Option<&'a super::analysis::Offline>,
 }
 
 fn finite(v: f32) -> Option<f64> {
@@ -131,7 +162,10 @@ pub fn compute(i: &Inputs<'_>) -> Figures {
     let modes = summary
         .modes
         .iter()
-        .map(|m| mode_figures(i, m, array(Quantity::Omega(m.mode)).map(Vec::as_slice)))
+        .map(|m| {
+            let c = summary.corrected.modes.iter().find(|c| c.mode == m.mode);
+            mode_figures(i, m, array(Quantity::Omega(m.mode)).map(Vec::as_slice), c)
+        })
         .collect();
     let weights: Vec<&Vec<f32>> = (1..=3).filter_map(|k| array(Quantity::Weight(k))).collect();
     let weights_final = weights.iter().map(|w| w.last().copied().and_then(finite)).collect();
@@ -151,6 +185,17 @@ pub fn compute(i: &Inputs<'_>) -> Figures {
         warnings,
         emulated_cycles: i.facts.emulated_cycles.unwrap_or(0),
         emulated_s: i.facts.emulated_s.unwrap_or(0.0),
+        offline: i.offline.map(|o| {
+            o.modes
+                .iter()
+                .map(|s| OfflineFigures {
+                    f_bilinear_hz: s.bilinear.map(|m| m.omega / std::f64::consts::TAU),
+                    zeta_bilinear: s.bilinear.map(|m| m.zeta),
+                    f_corrected_hz: s.corrected.map(|m| m.omega / std::f64::consts::TAU),
+                    zeta_corrected: s.corrected.map(|m| m.zeta),
+                })
+                .collect()
+        }),
     };
     if let Some(m) = divergence(i, &weights) {
         f.status = Status::Diverged;
@@ -162,7 +207,12 @@ pub fn compute(i: &Inputs<'_>) -> Figures {
     f
 }
 
-fn mode_figures(i: &Inputs<'_>, m: &c40_loader::host::output::ModeSummary, omega: Option<&[f32]>) -> ModeFigures {
+fn mode_figures(
+    i: &Inputs<'_>,
+    m: &c40_loader::host::output::ModeSummary,
+    omega: Option<&[f32]>,
+    corrected: Option<&c40_loader::host::output::CorrectedMode>,
+) -> ModeFigures {
     let bench = i.facts.bench.as_ref().map(|b| b.modes.as_slice()).unwrap_or(&[]);
     let reference = |b: &c40_loader::host::output::ExpectedMode| b.f_warped_hz.unwrap_or(b.f_hz);
     let matched = m.average.f_hz.and_then(|f| {
@@ -191,6 +241,11 @@ fn mode_figures(i: &Inputs<'_>, m: &c40_loader::host::output::ModeSummary, omega
         err_true_pct: pct(m.average.f_hz, b.map(|b| b.f_hz)),
         err_warped_pct: pct(m.average.f_hz, b.and_then(|b| b.f_warped_hz)),
         convergence_s,
+        f_corrected_final_hz: corrected.and_then(|c| c.last.f_hz),
+        f_corrected_mean_hz: corrected.and_then(|c| c.average.f_hz),
+        zeta_corrected_final: corrected.and_then(|c| c.last.zeta),
+        zeta_corrected_mean: corrected.and_then(|c| c.average.zeta),
+        err_corrected_true_pct: pct(corrected.and_then(|c| c.average.f_hz), b.map(|b| b.f_hz)),
     }
 }
 
@@ -237,31 +292,44 @@ fn divergence(i: &Inputs<'_>, weights: &[&Vec<f32>]) -> Option<String> {
     None
 }
 
-fn overrun(i: &Inputs<'_>) -> Option<String> {
-    overrun_reason(i.budget, i.isr.map(|s| s.response.max))
+/// The ISR period of the run (H1 cycles): the DM's sample period.
+fn period(i: &Inputs<'_>) -> u64 {
+    i.facts.cycles_per_isr.and_then(|c| c.period).unwrap_or(PERIOD_CYCLES)
 }
 
-/// The budget's verdict, or without one the worst response (H1 cycles) against the period.
+fn overrun(i: &Inputs<'_>) -> Option<String> {
+    overrun_reason_at(i.budget, i.isr.map(|s| s.response.max), period(i))
+}
+
+/// The budget's verdict, or without one the worst response (H1 cycles) against the 4 kHz
+/// period.
+#[cfg(test)]
 fn overrun_reason(budget: Option<&BudgetReport>, worst_response: Option<u64>) -> Option<String> {
+    overrun_reason_at(budget, worst_response, PERIOD_CYCLES)
+}
+
+/// [`overrun_reason`] against `period` cycles.
+fn overrun_reason_at(budget: Option<&BudgetReport>, worst_response: Option<u64>, period: u64) -> Option<String> {
     if let Some(b) = budget {
         let r = b.over_budget_reasons();
         return (!r.is_empty()).then(|| r.join("; "));
     }
     let w = worst_response?;
-    (w > PERIOD_CYCLES).then(|| format!("worst ISR response {w} cycles exceeds the {PERIOD_CYCLES}-cycle period"))
+    (w > period).then(|| format!("worst ISR response {w} cycles exceeds the {period}-cycle period"))
 }
 
 fn isr_figures(i: &Inputs<'_>) -> Option<IsrFigures> {
     let c = i.facts.cycles_per_isr?;
     let worst = i.isr.map_or(c.max, |s| s.response.max);
+    let period = period(i);
     Some(IsrFigures {
         calls: c.calls,
         min: c.min,
         mean: c.mean,
         p99: i.budget.map(|b| b.service.p99),
         max: c.max,
-        period: PERIOD_CYCLES,
-        headroom_cycles: PERIOD_CYCLES as i64 - worst as i64,
+        period,
+        headroom_cycles: period as i64 - worst as i64,
         overruns: i.budget.map(|b| b.overruns),
     })
 }
@@ -281,7 +349,7 @@ mod tests {
 
     #[test]
     fn convergence_is_the_first_point_of_the_last_run_inside_the_band() {
-        let axis = TimeAxis { first_sample_s: 0.0, adc_rate_hz: 4000.0, samples_per_point: 40 };
+        let axis = TimeAxis { first_sample_s: 0.0, adc_rate_hz: 4000.0, samples_per_point: 40, decimation: 40 };
         let w = |hz: f64| (hz * std::f64::consts::TAU) as f32;
         // 10 Hz expected: points 1..=3 outside, 4 inside, 5 outside (6 %), 6.. inside (4 %).
         let om = [w(0.0), w(20.0), w(5.0), w(8.0), w(10.2), w(10.6), w(10.4), w(9.7), w(10.0)];

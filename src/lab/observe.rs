@@ -163,13 +163,14 @@ pub struct Observers {
 /// COFF functions and lines, the division and square-root routines named, and the
 /// identification path = invocations that call `_sqrt` (the modal-parameter step every
 /// seed kernel runs only on decimated samples).
-pub fn budget_config(funcs: &[(String, u32, u32)], lines: Vec<(u32, String, u32)>) -> (BudgetConfig, PathRule) {
+/// At another DM rate (`run --fs`) the period is `25 MHz / dm_hz` H1 cycles.
+pub fn budget_config(funcs: &[(String, u32, u32)], lines: Vec<(u32, String, u32)>, dm_hz: u32) -> (BudgetConfig, PathRule) {
     let mut named: Vec<String> = ["DIV_F40", "_sqrt"].iter().map(|s| s.to_string()).collect();
     if let Some((n, ..)) = funcs.iter().find(|(n, ..)| n == "NEWTON" || n == "_newton") {
         named.push(n.clone());
     }
     let cfg = BudgetConfig {
-        period_cycles: BudgetConfig::period_for(25_000_000, 4000),
+        period_cycles: BudgetConfig::period_for(25_000_000, u64::from(dm_hz.max(1))),
         functions: funcs.to_vec(),
         lines,
         named,
@@ -268,11 +269,14 @@ pub fn check(a: &ObserveSpec) -> Result<(), String> {
 /// `source`: the C source and its file name, for a kernel the embedded compiler built
 /// (line table, Newton loop). `a.budget` alone gets a lean collector (no profile: ISR
 /// statistics, overruns and samples only), which costs little on top of a bare run.
+/// `dm_hz`: the DM's sample rate, whose period the budget measures against (`--fs` may
+/// choose another than the seed's 4 kHz).
 pub fn build(
     a: &ObserveSpec,
     coff: &Coff,
     source: Option<(&str, &str)>,
     sinks: Vec<Box<dyn Sink>>,
+    dm_hz: u32,
 ) -> Result<(Option<ChipTrace>, Observers), String> {
     check(a)?;
     let funcs = coff_functions(coff);
@@ -289,7 +293,7 @@ pub fn build(
         tracer.add_filtered(s, filter.clone());
         obs.traced = true;
     }
-    let full = a.fail_over_budget || !a.budget_report.is_empty();
+    let full = a.fail_over_budget || a.budget_paths || !a.budget_report.is_empty();
     let (cfg, rule) = if full {
         let mut lines = coff_lines(coff);
         let mut named = Vec::new();
@@ -299,7 +303,7 @@ pub fn build(
             }
             named.extend(newton_loop(src, file, &lines));
         }
-        let (mut cfg, rule) = budget_config(&funcs, lines);
+        let (mut cfg, rule) = budget_config(&funcs, lines, dm_hz);
         if source.is_some_and(|(_, f)| f.starts_with("C40DDOF") && !f.starts_with("C40DDOFF")) {
             cfg.reference = Some(clk_figure());
         }
@@ -309,7 +313,7 @@ pub fn build(
         }
         (cfg, rule)
     } else {
-        let cfg = BudgetConfig { period_cycles: BudgetConfig::period_for(25_000_000, 4000), ..BudgetConfig::default() };
+        let cfg = BudgetConfig { period_cycles: BudgetConfig::period_for(25_000_000, u64::from(dm_hz.max(1))), ..BudgetConfig::default() };
         (cfg, PathRule::None)
     };
     let b = Shared::new(BudgetCollector::new(cfg, rule));
@@ -323,8 +327,13 @@ pub fn build(
     Ok((Some(t), obs))
 }
 
-/// The cycles-per-ISR numbers of the run's busiest vector.
+/// The cycles-per-ISR numbers of the run's busiest vector, at the seed's 4 kHz period.
 pub fn isr_cycles<B: Board>(chip: &C40<B>) -> Option<(u8, IsrCycles)> {
+    isr_cycles_at(chip, 4000)
+}
+
+/// The cycles-per-ISR numbers of the run's busiest vector, with the period of a DM at `dm_hz`.
+pub fn isr_cycles_at<B: Board>(chip: &C40<B>, dm_hz: u32) -> Option<(u8, IsrCycles)> {
     let v = chip.isr_vectors().max_by_key(|&v| (chip.isr_stats(v).taken, std::cmp::Reverse(v)))?;
     let s = chip.isr_stats(v);
     if s.service.n == 0 {
@@ -337,14 +346,19 @@ pub fn isr_cycles<B: Board>(chip: &C40<B>) -> Option<(u8, IsrCycles)> {
             mean: s.service.mean(),
             max: s.service.max,
             calls: s.service.n,
-            period: Some(6250),
+            period: Some(25_000_000 / u64::from(dm_hz.max(1))),
         },
     ))
 }
 
 /// The console line: `cycles per ISR (vector 0x04, 2400 calls): min … mean … max …, latency …`.
 pub fn isr_line<B: Board>(chip: &C40<B>) -> String {
-    match isr_cycles(chip) {
+    isr_line_at(chip, 4000)
+}
+
+/// [`isr_line`] with the period of a DM at `dm_hz`.
+pub fn isr_line_at<B: Board>(chip: &C40<B>, dm_hz: u32) -> String {
+    match isr_cycles_at(chip, dm_hz) {
         None => "cycles per ISR: no ISR returned".to_string(),
         Some((v, c)) => {
             let s = chip.isr_stats(v);

@@ -3,7 +3,8 @@
 //! - `sweep.csv`: a header, then one row per point in grid order: `index`, the axis values,
 //!   `status`, per mode m `f{m}_mean_hz, f{m}_final_hz, f{m}_true_hz, f{m}_warped_hz,
 //!   f{m}_err_true_pct, f{m}_err_warped_pct, zeta{m}_mean, modal_constant{m}_mean,
-//!   convergence{m}_s`, then `isr_min, isr_mean, isr_p99, isr_max, headroom_cycles,
+//!   convergence{m}_s, f{m}_corrected_mean_hz, f{m}_corrected_err_true_pct,
+//!   zeta{m}_corrected_mean` (the last three: §5.5's correction, eq. 5.6–5.8), then `isr_min, isr_mean, isr_p99, isr_max, headroom_cycles,
 //!   overruns, samples_lost, lost_in_isr, emulated_s, message` (empty: no value). While the
 //!   sweep runs the file grows by whole rows as the points before them finish.
 //! - `sweep.json`: `{"sweep": {points, modes, shard, spec: {base, axes, plot}}, "rows": [...]}` with
@@ -74,7 +75,20 @@ pub fn csv_header(spec: &SweepSpec, modes: u8) -> String {
     }
     s.push_str(",status");
     for m in 1..=modes {
-        for c in ["f{}_mean_hz", "f{}_final_hz", "f{}_true_hz", "f{}_warped_hz", "f{}_err_true_pct", "f{}_err_warped_pct", "zeta{}_mean", "modal_constant{}_mean", "convergence{}_s"] {
+        for c in [
+            "f{}_mean_hz",
+            "f{}_final_hz",
+            "f{}_true_hz",
+            "f{}_warped_hz",
+            "f{}_err_true_pct",
+            "f{}_err_warped_pct",
+            "zeta{}_mean",
+            "modal_constant{}_mean",
+            "convergence{}_s",
+            "f{}_corrected_mean_hz",
+            "f{}_corrected_err_true_pct",
+            "zeta{}_corrected_mean",
+        ] {
             let _ = write!(s, ",{}", c.replace("{}", &m.to_string()));
         }
     }
@@ -102,6 +116,9 @@ pub fn csv_row(r: &Row, modes: u8) -> String {
             mf.and_then(|x| x.zeta_mean),
             mf.and_then(|x| x.modal_constant_mean),
             mf.and_then(|x| x.convergence_s),
+            mf.and_then(|x| x.f_corrected_mean_hz),
+            mf.and_then(|x| x.err_corrected_true_pct),
+            mf.and_then(|x| x.zeta_corrected_mean),
         ];
         for c in cols {
             let _ = write!(s, ",{}", opt(c));

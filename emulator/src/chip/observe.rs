@@ -315,15 +315,15 @@ impl<B: Board> C40<B> {
             if self.cpu.next_fetch_cycle() >= self.sys.deadline() {
                 return RunStop::Deadline;
             }
-            if self.dbg.any && self.user_break_here() {
-                return RunStop::Break { pc: self.cpu.pc };
-            }
             // As `Cpu::run_until`: stop before a breakpoint's instruction, never at the
             // step the slice starts with (the fast-forward's probes end this way).
             if !first && self.cpu.breakpoints().contains(&self.cpu.pc) {
                 return RunStop::Break { pc: self.cpu.pc };
             }
             first = false;
+            if self.dbg.any && self.user_break_here() {
+                return RunStop::Break { pc: self.cpu.pc };
+            }
             let c0 = self.cpu.cycles;
             self.sys.set_cycle(c0);
             let iif = self.cpu.r[num::IIF as usize];
