@@ -116,6 +116,7 @@ pub fn run(a: Args) -> Result<(), super::Error> {
         None => VecDeque::new(),
     };
     let prep = lab::prepare(&d).map_err(|e| format!("debug: {e}"))?;
+    lab::checks::probe_dir("--out", &a.run.out).map_err(|e| format!("debug: {e}"))?;
     let dir = d.file.as_ref().and_then(|f| f.parent()).map(PathBuf::from);
     let source = prep.source.as_ref().map(|(s, f)| (s.as_str(), f.as_str()));
     let prog = Program::new(&prep.coff, source, dir.as_deref());
@@ -139,12 +140,25 @@ pub fn run(a: Args) -> Result<(), super::Error> {
         }
         Err(e) => return Err(format!("debug: {e}").into()),
     };
+    let wopts = lab::WriteOptions { plots: !a.run.no_plots, json_wall_time: a.run.json_wall_time };
+    out.wall_s = wall.elapsed().as_secs_f64();
+    // as `run`: all of --out or none of it, then the budget reports
+    let no_plots = a.run.no_plots;
+    let written = lab::checks::write_staged(&a.run.out, |dir| {
+        let mut w = out.write_files(dir, &wopts)?;
+        if let Some(p) = &out.probes {
+            w.extend(super::probe::write(p, dir, !no_plots).map_err(|e| format!("--probe: {e}"))?);
+        }
+        if let Some(s) = &out.spectra {
+            let s = s.as_ref().map_err(|e| format!("--spectrum: {e}"))?;
+            w.extend(super::spectrum::write(dir, s, !no_plots)?);
+        }
+        Ok(w)
+    })
+    .map_err(|e| format!("debug: {e}"))?;
     if let Some(r) = &out.budget {
         lab::observe::write_budget_reports(r, &d.observe.budget_report).map_err(|e| format!("debug: {e}"))?;
     }
-    let wopts = lab::WriteOptions { plots: !a.run.no_plots, json_wall_time: a.run.json_wall_time };
-    out.wall_s = wall.elapsed().as_secs_f64();
-    let written = out.write_files(&a.run.out, &wopts).map_err(|e| format!("debug: {e}"))?;
     super::run::report(&prep, &out, &written, wall)?;
     let summary = format!(
         "the host program has all its data ({} points); the run is over at cycle {}",
