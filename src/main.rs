@@ -40,9 +40,15 @@ enum Cmd {
     /// parallel, resumable and shardable (Slurm job arrays, Kubernetes Indexed Jobs); `merge`
     /// joins shards.
     Sweep(cmd::sweep::Args),
+    /// Off-line least-squares identification of a recording (§3.1-3.2), with §5.5's correction.
+    Identify(cmd::identify::Args),
     /// The report's tables, figures and numbers rerun on the emulated lab, side by side with
     /// the report's values (REPRODUCTION.md, CSV, JSON, plots); shardable, `merge` joins shards.
     Reproduce(cmd::reproduce::Args),
+    /// The lab of `run` under a DB40-style debugger: breakpoints (address, symbol,
+    /// FILE:LINE), watchpoints, stepping by instruction and C line, watch window, memory,
+    /// registers, disassembly, the `?clk` cycle counter; `--script FILE [--batch]`.
+    Debug(cmd::debug::Args),
 }
 
 fn main() -> ExitCode {
@@ -59,7 +65,9 @@ fn main() -> ExitCode {
         Cmd::Exec(a) => cmd::exec::run(a),
         Cmd::Run(a) => cmd::run::run(a),
         Cmd::Sweep(a) => cmd::sweep::run(a),
+        Cmd::Identify(a) => cmd::identify::run(a),
         Cmd::Reproduce(a) => cmd::reproduce::run(a),
+        Cmd::Debug(a) => cmd::debug::run(a),
     };
     match r {
         Ok(()) => ExitCode::SUCCESS,

@@ -41,7 +41,7 @@ pub fn run(a: Args) -> Result<(), super::Error> {
         observe::parse_filter(f, &observe::coff_functions(&coff)).map_err(|e| format!("exec: {e}"))?;
     }
     let sinks = observe::open_trace_sinks(&spec.trace, &coff).map_err(|e| format!("exec: {e}"))?;
-    let (trace, observers) = observe::build(&spec, &coff, None, sinks).map_err(|e| format!("exec: {e}"))?;
+    let (trace, observers) = observe::build(&spec, &coff, None, sinks, 4000).map_err(|e| format!("exec: {e}"))?;
     let wall = std::time::Instant::now();
     let mut r = exec_coff_traced(&coff, &opts, trace).map_err(|e| format!("exec: {shown}: {e}"))?;
     let wall_s = wall.elapsed().as_secs_f64();

@@ -6,8 +6,10 @@
 //! line and column, the option or the key. [`Prepared::run`] then runs the chain — NetAPI
 //! load onto the emulated lab, the board and bench (or the recording), comm port 1, the LIA,
 //! the kernel's host program — and returns the host program's arrays, the time axis and the
-//! figures of the run ([`Figures`]: identified and true modes, errors, convergence time,
-//! cycles per ISR, lost samples, warnings, cycles, wall time) as data.
+//! figures of the run ([`Figures`]: identified and true modes, §5.5's corrected modes,
+//! errors, convergence time, cycles per ISR, lost samples, warnings, cycles, wall time) as
+//! data, and what the description asked for on top: the off-line least squares and the
+//! spectra of the run's own DM samples ([`analysis`]), the probed globals ([`probe`]).
 //!
 //! A run prints nothing and writes no output file: the caller writes the .dat/CSV/JSON and
 //! plots from the outcome ([`Outcome::write_files`]) and says what it wants to say. The only
@@ -19,26 +21,32 @@
 //! libraries, built once and read-only after), so runs may go on in parallel threads and
 //! an outcome depends on its description alone.
 
+pub mod analysis;
 pub mod bench_opts;
 pub mod checks;
 pub mod desc;
 pub mod figures;
 pub mod kernel;
+pub mod kernel_opts;
 pub mod observe;
 pub mod verdict;
 mod prepare;
+pub mod probe;
 
 use std::io::Write;
 use std::path::PathBuf;
 use std::time::Instant;
 
 use c40_loader::host::{run_program, Executable, HostOptions, ReadPolicy, Received, RunFacts, TimeAxis, UnmappedAccesses};
-use c40_loader::lab_target::LabTarget;
+use c40_loader::lab_target::{LabTarget, Supervisor};
 use c40_loader::netapi::NetApi;
+use c40_peripherals::bench::Capture;
+use c40_peripherals::identify::Model;
 use c40_peripherals::lab_board::BoardReport;
 use c40_traces::{BudgetReport, Sink};
 
-pub use desc::{InputEnd, InputSpec, LagFrames, Load, ObserveSpec, RunDescription, SetValue, Symbols, Unmapped};
+pub use desc::{Filter, InputEnd, InputSpec, KernelOpts, LagFrames, Load, ObserveSpec, ProbeSpec, RunDescription, SetValue, Symbols, Unmapped};
+pub use kernel::{KernelRate, RateChoice};
 pub use figures::{Figures, Status};
 pub use prepare::{default_read_timeout, prepare, prepare_with, KernelCache, Prepared, MAX_ADC_LAG_S, MAX_SECONDS};
 
@@ -88,6 +96,16 @@ pub struct Outcome {
     pub figures: Figures,
     /// Host wall time of the run (prepare excluded), seconds.
     pub wall_s: f64,
+    /// What the time axis learned from the run (a FILE kernel's DM rate, its ISR calls per
+    /// stored point), one sentence each.
+    pub axis_notes: Vec<String>,
+    /// The off-line least squares on the run's samples (when the description asked: see
+    /// [`RunDescription::offline`]); also in `facts.offline`.
+    pub offline: Option<Result<analysis::Offline, String>>,
+    /// The spectra of the run's samples (`spectrum`, `record_adc`).
+    pub spectra: Option<Result<analysis::Spectra, String>>,
+    /// The probed globals (`probe`).
+    pub probes: Option<probe::ProbeSamples>,
 }
 
 /// Prepares and runs `d` with `hooks`: [`prepare`] then [`Prepared::run`].
@@ -99,6 +117,17 @@ impl Prepared {
     /// Runs the lab: see the module doc. An error is the run's failure (a DSP fault, a host
     /// read that failed or timed out, a recording that ran out), named.
     pub fn run(&self, hooks: Hooks<'_>) -> Result<Outcome, String> {
+        self.run_with(hooks, None).map(|(o, _)| o)
+    }
+
+    /// [`Prepared::run`] with `sup` running the chip's slices after the load (the
+    /// debugger, `c40emu debug`: see [`Supervisor`]); also returns the lab as the run left
+    /// it (the chip stopped where the host program had all its data).
+    pub fn run_supervised(&self, hooks: Hooks<'_>, sup: Box<dyn Supervisor>) -> Result<(Outcome, LabTarget), String> {
+        self.run_with(hooks, Some(sup))
+    }
+
+    fn run_with(&self, hooks: Hooks<'_>, sup: Option<Box<dyn Supervisor>>) -> Result<(Outcome, LabTarget), String> {
         let wall = Instant::now();
         let Hooks { progress, console, trace_sinks, waiting } = hooks;
         let mut target = LabTarget::new(self.lab.clone(), self.bench.clone());
@@ -109,8 +138,16 @@ impl Prepared {
         if let Some(mut w) = waiting {
             target.set_wait_notice(move |x| w(x.what, (x.now - x.since) as f64 / H1_HZ, (x.deadline - x.since) as f64 / H1_HZ));
         }
+        if let Some(s) = sup {
+            target.set_supervisor(s);
+        }
         let source = self.source.as_ref().map(|(s, f)| (s.as_str(), f.as_str()));
-        let (trace, observers) = observe::build(&self.desc.observe, &self.coff, source, trace_sinks)?;
+        let (trace, observers) = observe::build(&self.desc.observe, &self.coff, source, trace_sinks, self.axis.adc_rate_hz as u32)?;
+        let probe_sink = self.probes.as_ref().map(probe::sink);
+        let trace = match (&self.probes, &probe_sink) {
+            (Some(p), Some(sink)) => Some(probe::attach(trace, sink.clone(), p.window.clone())),
+            _ => trace,
+        };
         if let Some(t) = trace {
             target.chip_mut().attach_trace(t);
         }
@@ -132,21 +169,67 @@ impl Prepared {
         let exe = Executable::Bytes { name: &self.name, bytes: &self.bytes };
         let received = run_program(&mut api, self.program, exe, &opts, console).map_err(|e| format!("{}: {e}", self.name))?;
         let mut target = api.into_target();
+        let capture = target.chip_mut().board_mut().dm_mut().and_then(|d| d.take_capture());
         target.finish()?;
         let board = target.report();
         let counters = board.dm.map(|d| c40_traces::BoardCounters { samples: d.produced, late: d.unacknowledged, lost: d.lost });
         let budget = observe::finish(target.chip_mut(), &observers, counters)?;
-        Ok(self.outcome(&target, received, board, budget, wall))
+        let probes = probe_sink.as_ref().map(probe::take);
+        let out = self.outcome(&target, Ran { received, board, budget, capture, probes }, wall);
+        Ok((out, target))
     }
 
-    fn outcome(&self, target: &LabTarget, received: Received, board: BoardReport, budget: Option<BudgetReport>, wall: Instant) -> Outcome {
-        let cycles = c40_loader::netapi::Target::now(target);
+    /// The time axis as the run showed it: the first sample's time; for a FILE kernel the DM
+    /// rate it really programmed, and a note when its ISR calls per stored point are not the
+    /// host program's decimation × keep.
+    fn axis_of_run(&self, target: &LabTarget, board: &BoardReport) -> (TimeAxis, Vec<String>) {
         let mut axis = self.axis;
+        let mut notes = Vec::new();
+        let dm = target.chip().board().dm();
+        if let Some(r) = dm.and_then(|d| d.sample_rate()) {
+            if (r.hz() - axis.adc_rate_hz).abs() > 1e-6 * r.hz() {
+                notes.push(format!("the kernel programmed the DM for {} Hz, not the {} Hz assumed: the time axis uses {} Hz", r.hz(), axis.adc_rate_hz, r.hz()));
+                axis.adc_rate_hz = r.hz();
+            }
+        }
+        if let (Some(d), true) = (board.dm, self.desc.file.is_some()) {
+            let buf = f64::from(self.points);
+            let measured = (d.interrupts as f64 / buf).round();
+            if measured >= 1.0 && measured as u32 != axis.samples_per_point {
+                notes.push(format!(
+                    "the kernel took {} ISR calls for {buf} stored points (≈ {measured} per point), the time axis assumes {} (the {} program's decimation × keep): check the kernel's counters",
+                    d.interrupts, axis.samples_per_point, self.program.spec().name
+                ));
+            }
+        }
         // The kernel's first ISR call is the DM's first frame (a calibration frame, or sample 0).
-        if let Some(first) = target.chip().board().dm().and_then(|d| d.first_frame_cycle()) {
+        if let Some(first) = dm.and_then(|d| d.first_frame_cycle()) {
             axis.first_sample_s = first as f64 / H1_HZ - 1.0 / axis.adc_rate_hz;
         }
-        let isr = observe::isr_cycles(target.chip()).map(|(_, c)| c);
+        (axis, notes)
+    }
+
+    /// The off-line fit and the spectra of the captured samples at rate `fs`, as the
+    /// description asks.
+    #[allow(clippy::type_complexity)]
+    fn analyse(&self, capture: Option<&Capture>, fs: f64) -> (Option<Result<analysis::Offline, String>>, Option<Result<analysis::Spectra, String>>) {
+        let missing = "the DM made no conversion after its calibration delay";
+        let offline = self.desc.wants_offline().then(|| {
+            let model = if self.program == c40_loader::host::Program::Pcsdof { Model::Sdof } else { Model::TwoDof };
+            capture.map_or_else(|| Err(missing.to_string()), |c| analysis::offline(c, model, fs))
+        });
+        let spectra = self.desc.wants_spectrum().then(|| {
+            capture.map_or_else(|| Err(missing.to_string()), |c| analysis::spectra(c, fs, self.bench_facts.as_ref(), self.tustin))
+        });
+        (offline, spectra)
+    }
+
+    fn outcome(&self, target: &LabTarget, ran: Ran, wall: Instant) -> Outcome {
+        let Ran { received, board, budget, capture, probes } = ran;
+        let cycles = c40_loader::netapi::Target::now(target);
+        let (axis, axis_notes) = self.axis_of_run(target, &board);
+        let dm_hz = axis.adc_rate_hz as u32;
+        let isr = observe::isr_cycles_at(target.chip(), dm_hz).map(|(_, c)| c);
         let facts = RunFacts {
             kernel: Some(self.kernel_label.clone()),
             cycle_unit: Some("H1 (CLKIN/2, 40 ns)".to_string()),
@@ -166,7 +249,14 @@ impl Prepared {
                 writes: board.unmapped.writes,
             }),
             bench: self.bench_facts.clone(),
+            offline: None,
         };
+        let (offline, spectra) = self.analyse(capture.as_ref(), axis.kernel_rate_hz());
+        let mut facts = facts;
+        facts.offline = offline.as_ref().map(|r| match r {
+            Ok(o) => o.json(),
+            Err(e) => serde_json::json!({ "error": e }),
+        });
         let average_from = self.points as usize - self.points as usize / 10;
         let input_zero = match (self.input_frames, board.dm) {
             (Some(n), Some(d)) if d.produced > n as u64 => Some(d.produced - n as u64),
@@ -182,9 +272,10 @@ impl Prepared {
             budget: budget.as_ref(),
             board: &board,
             input_zero,
+            offline: offline.as_ref().and_then(|r| r.as_ref().ok()),
         });
         Outcome {
-            isr_line: observe::isr_line(target.chip()),
+            isr_line: observe::isr_line_at(target.chip(), dm_hz),
             ff_skipped: target.chip().ff_stats.cycles_skipped,
             instructions_executed: target.chip().instructions_executed(),
             isr_cycles: target.chip().isr_cycles(),
@@ -197,8 +288,21 @@ impl Prepared {
             average_from,
             figures,
             wall_s: wall.elapsed().as_secs_f64(),
+            axis_notes,
+            offline,
+            spectra,
+            probes,
         }
     }
+}
+
+/// What a run leaves for its outcome.
+struct Ran {
+    received: Received,
+    board: BoardReport,
+    budget: Option<BudgetReport>,
+    capture: Option<Capture>,
+    probes: Option<probe::ProbeSamples>,
 }
 
 impl Outcome {

@@ -314,7 +314,8 @@ pub struct HostOptions {
     /// [`Received`] and may write them later with [`write_dat_files`]).
     pub out_dir: Option<PathBuf>,
     pub read_policy: ReadPolicy,
-    /// Elements read per array (the kernel's `BUF_SIZE`); `None`: the program's 3000.
+    /// Values per array (`buf_length`: the kernel's `BUF_SIZE`, `run --points N` or
+    /// `--kernel-opt record_points=N`); `None`: the program's 3000.
     pub buf_size: Option<usize>,
 }
 

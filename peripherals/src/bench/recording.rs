@@ -109,6 +109,7 @@ enum Frames {
         volts: bool,
         prev_sample: Option<i64>,
         prev_cycle: Option<u64>,
+        first_cycle: Option<u64>,
         t0: Option<f64>,
         prev_t: Option<f64>,
     },
@@ -319,6 +320,7 @@ impl RecordingSource {
                         volts,
                         prev_sample: None,
                         prev_cycle: None,
+                        first_cycle: None,
                         t0: None,
                         prev_t: None,
                     },
@@ -388,6 +390,75 @@ impl RecordingSource {
         self.file_rate
     }
 
+    /// The recording's sample rate as far as the frames read so far show it: the WAV
+    /// header's; for a codes CSV, `(n−1)·f_H1 / (last cycle − first cycle)` (the `cycle`
+    /// column is the C40's H1 cycle of each conversion, ⌊k·f_H1/f_s⌋, so this is exact to
+    /// ~1 cycle over the whole file); for a volts CSV, `(n−1)/(t_last − t_first)`.
+    fn rate_so_far(&self) -> Option<f64> {
+        if self.file_rate.is_some() {
+            return self.file_rate;
+        }
+        let n = self.next_frame;
+        match &self.frames {
+            Frames::Csv { volts: false, first_cycle: Some(a), prev_cycle: Some(b), .. } if b > a => {
+                Some((n - 1) as f64 * crate::dmcb::F_H1_HZ as f64 / (b - a) as f64)
+            }
+            Frames::Csv { volts: true, t0: Some(a), prev_t: Some(b), .. } if b > a => {
+                Some((n - 1) as f64 / (b - a))
+            }
+            _ => None,
+        }
+    }
+
+    /// Reads a whole recording for off-line analysis (`c40emu identify`), keeping every
+    /// `every`-th frame starting at frame `phase` (at most `max_kept` of them: more is an
+    /// error, memory stays bounded). Returns the kept frames (volts at the DM inputs,
+    /// `[ch0 response, ch1 excitation]`), the number of frames in the file, and its rate
+    /// ([`Self::file_rate`] or what the `cycle`/`t` column shows; `None` for a one-frame
+    /// CSV).
+    pub fn read_decimated(
+        rec: &InputRecording,
+        every: u64,
+        phase: u64,
+        max_kept: usize,
+    ) -> Result<(Vec<[f64; 2]>, u64, Option<f64>), BenchError> {
+        if every == 0 || phase >= every {
+            return Err(BenchError::Config(format!(
+                "decimation {every} with phase {phase}: need every ≥ 1 and phase < every"
+            )));
+        }
+        let mut r = rec.clone();
+        r.allow_rate_mismatch = true;
+        let mut src = RecordingSource::open(&r, 4000.0)?;
+        let mut kept = Vec::new();
+        let mut n = 0u64;
+        while let Some(v) = src.frame()? {
+            if n % every == phase {
+                if kept.len() >= max_kept {
+                    return Err(BenchError::Config(format!(
+                        "{}: more than {max_kept} frames to keep; decimate more",
+                        rec.path.display()
+                    )));
+                }
+                kept.push(v);
+            }
+            n += 1;
+        }
+        Ok((kept, n, src.rate_so_far()))
+    }
+
+    /// The rate and length of a recording without keeping its frames (one streaming pass).
+    pub fn rate_and_len(rec: &InputRecording) -> Result<(u64, Option<f64>), BenchError> {
+        let mut r = rec.clone();
+        r.allow_rate_mismatch = true;
+        let mut src = RecordingSource::open(&r, 4000.0)?;
+        let mut n = 0u64;
+        while src.frame()?.is_some() {
+            n += 1;
+        }
+        Ok((n, src.rate_so_far()))
+    }
+
     /// With [`EndOfRecording::HoldZero`]: the first sample index that got 0 V instead of
     /// recorded data (`None` while the recording lasts).
     pub fn exhausted_at(&self) -> Option<u64> {
@@ -436,6 +507,7 @@ impl RecordingSource {
                 volts,
                 prev_sample,
                 prev_cycle,
+                first_cycle,
                 t0,
                 prev_t,
             } => {
@@ -535,6 +607,7 @@ impl RecordingSource {
                     }
                     *prev_sample = Some(sample);
                     *prev_cycle = Some(cycle as u64);
+                    first_cycle.get_or_insert(cycle as u64);
                     [crystal_dm::code_to_volts(c0), crystal_dm::code_to_volts(c1)]
                 }
             }
@@ -658,13 +731,72 @@ struct WavSink {
     pending: Pending,
 }
 
+/// What a [`Recorder`] keeps in memory: every `every`-th conversion from the first (frame 0,
+/// `every`, `2·every`, …: a kernel's decimated samples), for analyses of the run's own
+/// samples without a file (the off-line fit, the spectra of `c40emu run`). At most `max`
+/// frames are kept; beyond, [`Capture::overflowed`] says so (memory stays bounded).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Capture {
+    every: u64,
+    max: usize,
+    kept: Vec<[i16; 2]>,
+    frames: u64,
+    overflowed: bool,
+}
+
+impl Capture {
+    /// Keeps every `every`-th frame (≥ 1), at most `max` of them.
+    pub fn new(every: u64, max: usize) -> Capture {
+        Capture { every: every.max(1), max, kept: Vec::new(), frames: 0, overflowed: false }
+    }
+
+    fn push(&mut self, codes: [i16; 2]) {
+        if self.frames % self.every == 0 {
+            if self.kept.len() < self.max {
+                self.kept.push(codes);
+            } else {
+                self.overflowed = true;
+            }
+        }
+        self.frames += 1;
+    }
+
+    /// The kept frames as volts at the DM inputs (`[ch0 response, ch1 excitation]`), as
+    /// [`RecordingSource::read_decimated`] reads them back from a codes recording.
+    pub fn volts(&self) -> Vec<[f64; 2]> {
+        self.kept
+            .iter()
+            .map(|c| [crystal_dm::code_to_volts(c[0]), crystal_dm::code_to_volts(c[1])])
+            .collect()
+    }
+
+    /// Frames converted (kept or not).
+    pub fn frames(&self) -> u64 {
+        self.frames
+    }
+
+    pub fn every(&self) -> u64 {
+        self.every
+    }
+
+    /// More frames were due than `max`: the kept ones are the first `max`.
+    pub fn overflowed(&self) -> bool {
+        self.overflowed
+    }
+
+    pub fn max(&self) -> usize {
+        self.max
+    }
+}
+
 /// Records the DM's conversions to the `sample,cycle,ch0,ch1` CSV and/or a 2-channel 16-bit
-/// WAV. Both are written under a temporary name in the destination directory and renamed
-/// into place by [`Recorder::finish`] (atomic: a reader never sees half a file); dropping an
-/// unfinished recorder removes the temporaries.
+/// WAV, and/or into memory ([`Capture`]). The files are written under a temporary name in
+/// the destination directory and renamed into place by [`Recorder::finish`] (atomic: a
+/// reader never sees half a file); dropping an unfinished recorder removes the temporaries.
 pub struct Recorder {
     csv: Option<CsvSink>,
     wav: Option<WavSink>,
+    capture: Option<Capture>,
     last_k: Option<u64>,
     count: u64,
 }
@@ -713,9 +845,21 @@ impl Recorder {
         Ok(Recorder {
             csv,
             wav,
+            capture: None,
             last_k: None,
             count: 0,
         })
+    }
+
+    /// Also keeps the conversions `c` asks for in memory.
+    pub fn with_capture(mut self, c: Capture) -> Self {
+        self.capture = Some(c);
+        self
+    }
+
+    /// The in-memory capture so far (taken: later conversions are not kept).
+    pub fn take_capture(&mut self) -> Option<Capture> {
+        self.capture.take()
     }
 
     /// Appends DM sample `k`, converted at CPU cycle `cycle`, codes `[ch0, ch1]`.
@@ -739,6 +883,9 @@ impl Recorder {
                         .map_err(|e| wav_err(&w.pending.tmp, e.to_string()))?;
                 }
             }
+        }
+        if let Some(c) = &mut self.capture {
+            c.push(codes);
         }
         self.last_k = Some(k);
         self.count += 1;
@@ -770,5 +917,29 @@ impl Recorder {
             w.pending.commit()?;
         }
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_capture_keeps_every_nth_conversion_up_to_its_bound() {
+        let mut r = Recorder::create(None, None, 4000.0).unwrap().with_capture(Capture::new(3, 2));
+        for k in 0..10u64 {
+            r.record(k, 100 * k, [k as i16, -(k as i16)]).unwrap();
+        }
+        let c = r.take_capture().unwrap();
+        // Frames 0, 3 kept; 6 and 9 were due beyond the bound of 2.
+        assert_eq!((c.frames(), c.every(), c.overflowed()), (10, 3, true));
+        assert_eq!(c.volts(), vec![[0.0, 0.0], [crystal_dm::code_to_volts(3), crystal_dm::code_to_volts(-3)]]);
+        let mut r = Recorder::create(None, None, 4000.0).unwrap().with_capture(Capture::new(3, 4));
+        for k in 0..10u64 {
+            r.record(k, 0, [1, 2]).unwrap();
+        }
+        let c = r.take_capture().unwrap();
+        assert!(!c.overflowed() && c.volts().len() == 4);
+        assert!(r.take_capture().is_none());
     }
 }
