@@ -101,10 +101,10 @@ fn sec_5_5() -> &'static Path {
 fn sec_5_5_rows_follow_the_reports_equations() {
     let out = sec_5_5();
     let rows = rows(out);
-    assert_eq!(rows.len(), 4, "{rows:?}");
+    assert_eq!(rows.len(), 6, "{rows:?}");
     // §5.5's setting: §3.1's system (11 Hz, ζ 0.01), the continuous plant, the kernel at
-    // 4000/62 Hz (the cases file's stand-in for "≈ 64 Hz").
-    let fs = 4000.0 / 62.0;
+    // 64 Hz (`fs = 64`: the DM at 8 kHz over 125).
+    let fs = 64.0;
     let (a1, a2) = sampled_pole(11.0, 0.01, fs);
     let (fb, zb) = bilinear(a1, a2, fs);
     let (fz, zz) = z_domain(a1, a2, fs);
@@ -119,6 +119,9 @@ fn sec_5_5_rows_follow_the_reports_equations() {
         ("ζ, old", zb, 0.05, 0.012, 0.15),
         ("f, new", fz, 0.01, 11.0, 0.02),
         ("ζ, new", zz, 0.05, 0.01, 0.2),
+        // C40SDOFZ.C: eq. 5.6–5.8 on the C40 itself.
+        ("f, computed in the ISR", fz, 0.01, 11.0, 0.02),
+        ("ζ, computed in the ISR", zz, 0.05, 0.01, 0.2),
     ] {
         let r = row(&rows, item);
         let m = f(&r["median"]);
@@ -134,8 +137,9 @@ fn sec_5_5_rows_follow_the_reports_equations() {
     let md = std::fs::read_to_string(out.join("REPRODUCTION.md")).unwrap();
     assert!(md.contains("| f, old approach (eq. 2.8) | 12.2 Hz |") && md.contains("| ✓ |"), "{md}");
     let csv = std::fs::read_to_string(out.join("reproduction.csv")).unwrap();
-    assert_eq!(csv.lines().count(), 5, "{csv}");
+    assert_eq!(csv.lines().count(), 7, "{csv}");
     assert!(out.join("plots/fig-s55.png").is_file() && out.join("summary.md").is_file());
+    assert_eq!(f(&row(&rows, "f, old")["fs_hz"]), fs, "the kernel's rate");
 }
 
 /// A cases file of short runs on §3.1's bench (150 stored points after a 0.1 s lag): α 0.1

@@ -106,6 +106,9 @@ pub struct Outcome {
     pub spectra: Option<Result<analysis::Spectra, String>>,
     /// The probed globals (`probe`).
     pub probes: Option<probe::ProbeSamples>,
+    /// The bench's plant is chapter 3's Tustin one (the kernel's bilinear model then gives
+    /// the structure's own frequencies back, not the warped ones).
+    pub tustin: bool,
 }
 
 /// Prepares and runs `d` with `hooks`: [`prepare`] then [`Prepared::run`].
@@ -292,6 +295,7 @@ impl Prepared {
             offline,
             spectra,
             probes,
+            tustin: self.tustin,
         }
     }
 }

@@ -3,7 +3,8 @@
 //!
 //! Per kernel mode m (1, 2; the kernel's own numbering, its arrays `TempW`/`freq1`/…) and
 //! per bench mode k (1–3). Each kernel mode is matched to the bench mode whose frequency,
-//! warped to the kernel's own rate ((fs/π)·tan(π·f/fs)), is nearest to its `f{m}_med_hz`
+//! warped to the kernel's own rate ((fs/π)·tan(π·f/fs); on a Tustin plant its own, see
+//! below), is nearest to its `f{m}_med_hz`
 //! (relatively); a bench mode's metrics are those of the nearest kernel mode matched to it.
 //! A metric is absent when the run has no value for it; an absent time (`conv_…`,
 //! `settle…`, `reach_…`) means "never" (∞). Settling and reaching times look at the points
@@ -35,12 +36,17 @@
 //! | `flo_err` | \|`flo_med_hz` − bench mode 1's warped frequency\| over the latter: how far the lower mode still is from the first mode at the end |
 //! | `f1_corr_med_hz`, `zeta1_corr_med` | §5.5 (eq. 5.6–5.8) on PCSDOF's stored weights, median over the last 10 % |
 //! | `flat_points`, `flat_s` | the first stored points (from index 1) whose ω equals the first one: the flat region of §5.4.1 |
-//! | `fs_hz`, `point_rate_hz` | the kernel's identification rate and the stored-point rate |
+//! | `fs_hz`, `point_rate_hz` | the kernel's identification rate (DM rate / decimation) and the stored-point rate |
 //! | `isr_min`, `isr_mean`, `isr_max`, `isr_p99`, `calls` | service cycles per ISR (H1; p99 with a budget collector) |
 //! | `isr_period`, `response_max`, `headroom` | the sample period, the worst response and period − worst response (H1) |
 //! | `id_{min,mean,p99,max,count}`, `filter_{…}` | service per path (with `observe.budget_paths`): invocations that call `_sqrt` (identification) and the others |
 //! | `overruns`, `lost_in_isr`, `samples_lost` | the budget's overruns, samples lost while an ISR ran, all lost samples |
 //! | `diverged`, `emulated_s` | 1 when the run's status is `diverged` (else 0); emulated seconds |
+//!
+//! The bench modes' frequencies the kernel should report are the tan law's on the continuous
+//! bench and the modes' own on chapter 3's Tustin plant (`plant.discretization = tustin`),
+//! whose pulse transfer function is the bilinear one. The off-line fit, spectrum and probe
+//! metrics are in [`super::analyses`].
 
 use std::collections::BTreeMap;
 
@@ -199,7 +205,7 @@ pub fn known(name: &str) -> bool {
     }
     let per_mode = (1..=2).any(|m| MODE_METRICS.iter().any(|p| p.replace("{}", &m.to_string()) == name));
     let per_bench = (1..=3).any(|k| BENCH_METRICS.iter().any(|p| p.replace("{}", &k.to_string()) == name));
-    per_mode || per_bench
+    per_mode || per_bench || super::analyses::known(name)
 }
 
 /// Metrics whose absence means "never" (∞) in a comparison: the times (`conv_…`,
@@ -336,195 +342,241 @@ struct ModeVals {
 /// (for its damping, modal constant and times: `zetab…`, `ab…`, `settleb…`, `roughb…`).
 pub const SAME_MODE: f64 = 0.10;
 
+/// The metrics of one run as they are measured (non-finite values are left out).
+#[derive(Default)]
+pub(crate) struct Metrics(pub(crate) BTreeMap<String, f64>);
+
+impl Metrics {
+    pub(crate) fn put(&mut self, name: impl Into<String>, v: Option<f64>) {
+        if let Some(x) = v.filter(|x| x.is_finite()) {
+            self.0.insert(name.into(), x);
+        }
+    }
+}
+
+/// What the per-mode measurements share: the stored points' time axis, where the averages
+/// start, where the real samples start, and the bench's modes as the kernel should see them.
+struct Frame<'a> {
+    outcome: &'a Outcome,
+    from: usize,
+    start: usize,
+    /// Per bench mode: the frequency the kernel's bilinear model should report at its rate
+    /// (the tan law on the continuous bench; the mode's own on chapter 3's Tustin plant) and
+    /// the modal constant in V/V.
+    bench: Vec<(f64, f64)>,
+}
+
+impl Frame<'_> {
+    fn t(&self, k: usize) -> f64 {
+        self.outcome.axis.t(k)
+    }
+}
+
+fn f64s(a: &[f32], scale: f64) -> Vec<f64> {
+    a.iter().map(|&v| v as f64 * scale).collect()
+}
+
 /// Measures one run; `series`: keep the time series (a case draws the report figure's
 /// counterpart).
 pub fn measure(run: usize, seed: u64, outcome: &Outcome, series: bool) -> RunRecord {
-    let mut m = BTreeMap::new();
-    let mut put = |name: String, v: Option<f64>| {
-        if let Some(x) = v.filter(|x| x.is_finite()) {
-            m.insert(name, x);
-        }
-    };
+    let mut m = Metrics::default();
     let r = &outcome.received;
     let f = &outcome.figures;
-    let axis = &outcome.axis;
-    let spec = r.spec();
-    let point_rate = axis.point_rate_hz();
-    let fs = point_rate * spec.keep_every as f64;
-    put("fs_hz".into(), Some(fs));
-    put("point_rate_hz".into(), Some(point_rate));
-    put("diverged".into(), Some(if f.status == Status::Diverged { 1.0 } else { 0.0 }));
-    put("emulated_s".into(), Some(f.emulated_s));
-    put("samples_lost".into(), f.samples_lost.map(|x| x as f64));
-    put("lost_in_isr".into(), f.lost_in_isr.map(|x| x as f64));
-    let from = outcome.average_from;
-    let t = |k: usize| axis.t(k);
-    // The bench's modes where the kernel's bilinear model puts them at its own rate.
+    let point_rate = outcome.axis.point_rate_hz();
+    // The identification rate (eq. 2.8's fs): the DM rate over the kernel's decimation, not
+    // the stored-point rate (C40DDOFF.C and `kernel_opt.store_every` store every n-th result).
+    let fs = outcome.axis.kernel_rate_hz();
+    m.put("fs_hz", Some(fs));
+    m.put("point_rate_hz", Some(point_rate));
+    m.put("diverged", Some(if f.status == Status::Diverged { 1.0 } else { 0.0 }));
+    m.put("emulated_s", Some(f.emulated_s));
+    m.put("samples_lost", f.samples_lost.map(|x| x as f64));
+    m.put("lost_in_isr", f.lost_in_isr.map(|x| x as f64));
     let bench: Vec<(f64, f64)> = outcome
         .facts
         .bench
         .as_ref()
-        .map(|b| b.modes.iter().map(|bm| (super::cases::tan_law(bm.f_hz, fs).unwrap_or(bm.f_hz), bm.modal_constant_v_per_v)).collect())
+        .map(|b| {
+            let seen = |f_hz: f64| if outcome.tustin { f_hz } else { super::cases::tan_law(f_hz, fs).unwrap_or(f_hz) };
+            b.modes.iter().map(|bm| (seen(bm.f_hz), bm.modal_constant_v_per_v)).collect()
+        })
         .unwrap_or_default();
-    let flat = array(r, Quantity::Omega(1)).map_or(0, |om| if om.len() > 1 { om[1..].iter().take_while(|&&w| w == om[1]).count() } else { 0 });
-    if array(r, Quantity::Omega(1)).is_some_and(|om| om.len() > 1) {
-        put("flat_points".into(), Some(flat as f64));
-        put("flat_s".into(), Some(flat as f64 / point_rate));
+    let omega1 = array(r, Quantity::Omega(1));
+    let flat = omega1.map_or(0, |om| if om.len() > 1 { om[1..].iter().take_while(|&&w| w == om[1]).count() } else { 0 });
+    if omega1.is_some_and(|om| om.len() > 1) {
+        m.put("flat_points", Some(flat as f64));
+        m.put("flat_s", Some(flat as f64 / point_rate));
     }
-    let start = flat + 1;
-    let f64s = |a: &[f32], scale: f64| a.iter().map(|&v| v as f64 * scale).collect::<Vec<f64>>();
-    let tail = |a: &[f64]| median(a[from.min(a.len())..].to_vec());
-    let mut modes: Vec<ModeVals> = Vec::new();
-    for mf in &f.modes {
-        let q = mf.mode;
-        let s = |p: &str| p.replace("{}", &q.to_string());
-        put(s("f{}_mean_hz"), mf.f_mean_hz);
-        put(s("zeta{}_mean"), mf.zeta_mean);
-        put(s("a{}_mean"), mf.modal_constant_mean);
-        put(s("f{}_final_hz"), mf.f_final_hz);
-        put(s("zeta{}_final"), mf.zeta_final);
-        put(s("a{}_final"), mf.modal_constant_final);
-        put(s("conv_f{}_s"), mf.convergence_s);
-        let omega = array(r, Quantity::Omega(q)).unwrap_or(&[]);
-        let freq = f64s(omega, 1.0 / std::f64::consts::TAU);
-        let zeta = f64s(array(r, Quantity::Zeta(q)).unwrap_or(&[]), 1.0);
-        let modal = f64s(array(r, Quantity::ModalConstant(q)).unwrap_or(&[]), 1.0);
-        let f_med = tail(&freq);
-        let bench_mode = f_med.and_then(|fm| {
-            (0..bench.len()).map(|k| (k + 1, (fm - bench[k].0).abs() / bench[k].0)).min_by(|a, b| a.1.total_cmp(&b.1))
-        });
-        let tf = track(&freq, start, from);
-        let v = ModeVals {
-            bench_mode,
-            f_med,
-            zeta_med: tail(&zeta),
-            a_med: tail(&modal),
-            settle_f: tf.as_ref().and_then(|x| x.settle(0.05, &t)),
-            reach_f: tf.as_ref().and_then(|x| x.reach(0.05, &t)),
-            rough: roughness(&omega[omega.len() / 2..]),
-            freq,
-        };
-        put(s("f{}_med_hz"), v.f_med);
-        put(s("zeta{}_med"), v.zeta_med);
-        put(s("a{}_med"), v.a_med);
-        let sz = track(&zeta, start, from).and_then(|x| x.settle(0.30, &t));
-        let sa = track(&modal, start, from).and_then(|x| x.settle(0.20, &t));
-        put(s("settle_f{}_s"), v.settle_f);
-        put(s("reach_f{}_s"), v.reach_f);
-        put(s("settle_zeta{}_s"), sz);
-        put(s("settle_a{}_s"), sa);
-        if let (Some(a), Some(b)) = (v.settle_f, sz) {
-            put(s("settle_fz{}_s"), Some(a.max(b)));
-        }
-        put(s("rough_f{}"), v.rough);
-        if let Some(want) = v.bench_mode.map(|(k, _)| bench[k - 1].1) {
-            let modal32: Vec<f32> = modal.iter().map(|&x| x as f32).collect();
-            put(s("conv_a{}_s"), settle(&modal32, want, MODAL_CONSTANT_WITHIN, &t));
-            put(s("a{}_toward"), toward(&modal, from, want));
-            if want != 0.0 {
-                put(s("a{}_err"), v.a_med.map(|a| (a - want).abs() / want.abs()));
-            }
-        }
-        let spikes: Vec<usize> = (1..zeta.len()).filter(|&i| zeta[i].abs() >= SPIKE).collect();
-        put(s("zeta{}_spikes"), Some(spikes.len() as f64));
-        put(s("zeta{}_spikes_off_zero"), Some(spikes.iter().filter(|&&i| omega.get(i).is_some_and(|&w| w != 0.0)).count() as f64));
-        put(s("zeta{}_absmax"), zeta.iter().skip(1).map(|z| z.abs()).filter(|z| z.is_finite()).reduce(f64::max));
-        put(s("omega{}_zeros"), Some(omega.iter().skip(1).filter(|&&w| w == 0.0).count() as f64));
-        modes.push(v);
-    }
+    let fr = Frame { outcome, from: outcome.average_from, start: flat + 1, bench };
+    let modes: Vec<ModeVals> = f.modes.iter().map(|mf| mode_metrics(&fr, mf, &mut m)).collect();
     for k in 1..=3u8 {
         if let Some(w) = array(r, Quantity::Weight(k)) {
-            put(format!("settle_w{k}_s"), track(&f64s(w, 1.0), start, from).and_then(|x| x.settle(0.10, &t)));
+            m.put(format!("settle_w{k}_s"), track(&f64s(w, 1.0), fr.start, fr.from).and_then(|x| x.settle(0.10, &|k| fr.t(k))));
         }
     }
+    bench_metrics(&fr, &modes, &mut m);
+    if let (Some(w2), Some(w3)) = (array(r, Quantity::Weight(2)), array(r, Quantity::Weight(3))) {
+        let n = w2.len().min(w3.len());
+        let pts: Vec<(f64, f64)> = (fr.from.min(n)..n).filter_map(|i| corrected(-(w2[i] as f64), -(w3[i] as f64), fs)).collect();
+        m.put("f1_corr_med_hz", median(pts.iter().map(|p| p.0).collect()));
+        m.put("zeta1_corr_med", median(pts.iter().map(|p| p.1).collect()));
+    }
+    super::analyses::measure(outcome, &mut m);
+    let budget = budget_paths(outcome);
+    cycle_metrics(outcome, budget.as_ref(), &mut m);
+    let series = series.then(|| series_of(outcome));
+    RunRecord { run, seed, status: f.status, message: f.message.clone(), metrics: m.0, series, budget }
+}
+
+/// The metrics of kernel mode `mf.mode` (its arrays, matched to the nearest bench mode).
+fn mode_metrics(fr: &Frame, mf: &crate::lab::figures::ModeFigures, m: &mut Metrics) -> ModeVals {
+    let (r, from, start) = (&fr.outcome.received, fr.from, fr.start);
+    let t = |k: usize| fr.t(k);
+    let s = |p: &str| p.replace("{}", &mf.mode.to_string());
+    m.put(s("f{}_mean_hz"), mf.f_mean_hz);
+    m.put(s("zeta{}_mean"), mf.zeta_mean);
+    m.put(s("a{}_mean"), mf.modal_constant_mean);
+    m.put(s("f{}_final_hz"), mf.f_final_hz);
+    m.put(s("zeta{}_final"), mf.zeta_final);
+    m.put(s("a{}_final"), mf.modal_constant_final);
+    m.put(s("conv_f{}_s"), mf.convergence_s);
+    let omega = array(r, Quantity::Omega(mf.mode)).unwrap_or(&[]);
+    let freq = f64s(omega, 1.0 / std::f64::consts::TAU);
+    let zeta = f64s(array(r, Quantity::Zeta(mf.mode)).unwrap_or(&[]), 1.0);
+    let modal = f64s(array(r, Quantity::ModalConstant(mf.mode)).unwrap_or(&[]), 1.0);
+    let tail = |a: &[f64]| median(a[from.min(a.len())..].to_vec());
+    let f_med = tail(&freq);
+    let bench = &fr.bench;
+    let bench_mode = f_med.and_then(|fm| (0..bench.len()).map(|k| (k + 1, (fm - bench[k].0).abs() / bench[k].0)).min_by(|a, b| a.1.total_cmp(&b.1)));
+    let tf = track(&freq, start, from);
+    let v = ModeVals {
+        bench_mode,
+        f_med,
+        zeta_med: tail(&zeta),
+        a_med: tail(&modal),
+        settle_f: tf.as_ref().and_then(|x| x.settle(0.05, &t)),
+        reach_f: tf.as_ref().and_then(|x| x.reach(0.05, &t)),
+        rough: roughness(&omega[omega.len() / 2..]),
+        freq,
+    };
+    m.put(s("f{}_med_hz"), v.f_med);
+    m.put(s("zeta{}_med"), v.zeta_med);
+    m.put(s("a{}_med"), v.a_med);
+    let sz = track(&zeta, start, from).and_then(|x| x.settle(0.30, &t));
+    m.put(s("settle_f{}_s"), v.settle_f);
+    m.put(s("reach_f{}_s"), v.reach_f);
+    m.put(s("settle_zeta{}_s"), sz);
+    m.put(s("settle_a{}_s"), track(&modal, start, from).and_then(|x| x.settle(0.20, &t)));
+    if let (Some(a), Some(b)) = (v.settle_f, sz) {
+        m.put(s("settle_fz{}_s"), Some(a.max(b)));
+    }
+    m.put(s("rough_f{}"), v.rough);
+    if let Some(want) = v.bench_mode.map(|(k, _)| bench[k - 1].1) {
+        let modal32: Vec<f32> = modal.iter().map(|&x| x as f32).collect();
+        m.put(s("conv_a{}_s"), settle(&modal32, want, MODAL_CONSTANT_WITHIN, &t));
+        m.put(s("a{}_toward"), toward(&modal, from, want));
+        if want != 0.0 {
+            m.put(s("a{}_err"), v.a_med.map(|a| (a - want).abs() / want.abs()));
+        }
+    }
+    let spikes: Vec<usize> = (1..zeta.len()).filter(|&i| zeta[i].abs() >= SPIKE).collect();
+    m.put(s("zeta{}_spikes"), Some(spikes.len() as f64));
+    m.put(s("zeta{}_spikes_off_zero"), Some(spikes.iter().filter(|&&i| omega.get(i).is_some_and(|&w| w != 0.0)).count() as f64));
+    m.put(s("zeta{}_absmax"), zeta.iter().skip(1).map(|z| z.abs()).filter(|z| z.is_finite()).reduce(f64::max));
+    m.put(s("omega{}_zeros"), Some(omega.iter().skip(1).filter(|&&w| w == 0.0).count() as f64));
+    v
+}
+
+/// The bench modes' metrics (`fb…`, `foundb…`, `modes_found`) and the lower/higher kernel
+/// mode's (`flo…`, `fhi…`).
+fn bench_metrics(fr: &Frame, modes: &[ModeVals], m: &mut Metrics) {
+    let bench = &fr.bench;
     let mut found_modes = 0;
     for k in 1..=bench.len().min(3) {
-        let of_k: Vec<&ModeVals> = modes.iter().filter(|v| v.bench_mode.is_some_and(|b| b.0 == k)).collect();
-        let best = of_k.iter().min_by(|a, b| a.bench_mode.map_or(f64::INFINITY, |x| x.1).total_cmp(&b.bench_mode.map_or(f64::INFINITY, |x| x.1)));
-        put(format!("fb{k}_med_hz"), best.and_then(|b| b.f_med));
+        let best = modes
+            .iter()
+            .filter(|v| v.bench_mode.is_some_and(|b| b.0 == k))
+            .min_by(|a, b| a.bench_mode.map_or(f64::INFINITY, |x| x.1).total_cmp(&b.bench_mode.map_or(f64::INFINITY, |x| x.1)));
+        m.put(format!("fb{k}_med_hz"), best.and_then(|b| b.f_med));
         if let Some(b) = best.filter(|b| b.bench_mode.is_some_and(|x| x.1 <= SAME_MODE)) {
-            put(format!("zetab{k}_med"), b.zeta_med);
-            put(format!("ab{k}_med"), b.a_med);
-            put(format!("settleb{k}_s"), b.settle_f);
-            put(format!("roughb{k}"), b.rough);
+            m.put(format!("zetab{k}_med"), b.zeta_med);
+            m.put(format!("ab{k}_med"), b.a_med);
+            m.put(format!("settleb{k}_s"), b.settle_f);
+            m.put(format!("roughb{k}"), b.rough);
         }
         let found = modes.iter().any(|v| v.f_med.is_some_and(|fm| (fm - bench[k - 1].0).abs() <= crate::lab::figures::CONVERGED_WITHIN * bench[k - 1].0));
-        put(format!("foundb{k}"), Some(if found { 1.0 } else { 0.0 }));
+        m.put(format!("foundb{k}"), Some(if found { 1.0 } else { 0.0 }));
         if found && k <= modes.len() {
             found_modes += 1;
         }
     }
     if !bench.is_empty() {
-        put("modes_found".into(), Some(found_modes as f64));
+        m.put("modes_found", Some(found_modes as f64));
     }
-    if let [a, b] = modes.as_slice() {
-        if let (Some(fa), Some(fb)) = (a.f_med, b.f_med) {
-            let (lo, hi) = if fa <= fb { (a, b) } else { (b, a) };
-            put("flo_med_hz".into(), lo.f_med);
-            put("fhi_med_hz".into(), hi.f_med);
-            put("zetalo_med".into(), lo.zeta_med);
-            put("zetahi_med".into(), hi.zeta_med);
-            put("settle_flo_s".into(), lo.settle_f);
-            put("settle_fhi_s".into(), hi.settle_f);
-            put("reach_flo_s".into(), lo.reach_f);
-            if let Some(&(w1, _)) = bench.first() {
-                put("flo_toward".into(), toward(&lo.freq, from, w1));
-                put("flo_err".into(), lo.f_med.map(|f| (f - w1).abs() / w1));
-            }
-        }
+    let [a, b] = modes else { return };
+    let (Some(fa), Some(fb)) = (a.f_med, b.f_med) else { return };
+    let (lo, hi) = if fa <= fb { (a, b) } else { (b, a) };
+    m.put("flo_med_hz", lo.f_med);
+    m.put("fhi_med_hz", hi.f_med);
+    m.put("zetalo_med", lo.zeta_med);
+    m.put("zetahi_med", hi.zeta_med);
+    m.put("settle_flo_s", lo.settle_f);
+    m.put("settle_fhi_s", hi.settle_f);
+    m.put("reach_flo_s", lo.reach_f);
+    if let Some(&(w1, _)) = bench.first() {
+        m.put("flo_toward", toward(&lo.freq, fr.from, w1));
+        m.put("flo_err", lo.f_med.map(|f| (f - w1).abs() / w1));
     }
-    if let (Some(w2), Some(w3)) = (array(r, Quantity::Weight(2)), array(r, Quantity::Weight(3))) {
-        let n = w2.len().min(w3.len());
-        let pts: Vec<(f64, f64)> = (from.min(n)..n).filter_map(|i| corrected(-(w2[i] as f64), -(w3[i] as f64), fs)).collect();
-        put("f1_corr_med_hz".into(), median(pts.iter().map(|p| p.0).collect()));
-        put("zeta1_corr_med".into(), median(pts.iter().map(|p| p.1).collect()));
-    }
-    if let Some(i) = &f.isr {
-        put("isr_min".into(), Some(i.min as f64));
-        put("isr_mean".into(), Some(i.mean));
-        put("isr_max".into(), Some(i.max as f64));
-        put("isr_p99".into(), i.p99.map(|x| x as f64));
-        put("isr_period".into(), Some(i.period as f64));
-        put("headroom".into(), Some(i.headroom_cycles as f64));
-        put("response_max".into(), Some((i.period as i64 - i.headroom_cycles) as f64));
-        put("overruns".into(), i.overruns.map(|x| x as f64));
-        put("calls".into(), Some(i.calls as f64));
-    }
-    let budget = outcome.budget.as_ref().filter(|b| !b.paths.is_empty()).map(|b| {
-        let stats = |name: &str, n: u64, s: &c40_traces::budget::Stats, resp: &c40_traces::budget::Stats, over: u64| PathStats {
-            name: name.to_string(),
-            invocations: n,
-            min: s.min,
-            mean: s.mean,
-            p99: s.p99,
-            max: s.max,
-            response_max: resp.max,
-            overruns: over,
-        };
-        let mut rows = vec![stats("all invocations", b.invocations, &b.service, &b.response, b.overruns)];
-        rows.extend(b.paths.iter().map(|p| stats(&p.name, p.invocations, &p.service, &p.response, p.overruns)));
-        let reference = b.reference.as_ref().map(|r| BudgetReference {
-            what: r.figure.what.clone(),
-            cycles: r.figure.cycles,
-            path: r.path.clone(),
-            path_at_or_below: r.path_at_or_below,
-            notes: r.figure.notes.clone(),
-        });
-        BudgetPaths { clock: b.clock.clone(), period_cycles: b.period_cycles, rows, reference }
+}
+
+/// The budget report's per-path rows and reference figure (with `observe.budget_paths`).
+fn budget_paths(outcome: &Outcome) -> Option<BudgetPaths> {
+    let b = outcome.budget.as_ref().filter(|b| !b.paths.is_empty())?;
+    let stats = |name: &str, n: u64, s: &c40_traces::budget::Stats, resp: &c40_traces::budget::Stats, over: u64| PathStats {
+        name: name.to_string(),
+        invocations: n,
+        min: s.min,
+        mean: s.mean,
+        p99: s.p99,
+        max: s.max,
+        response_max: resp.max,
+        overruns: over,
+    };
+    let mut rows = vec![stats("all invocations", b.invocations, &b.service, &b.response, b.overruns)];
+    rows.extend(b.paths.iter().map(|p| stats(&p.name, p.invocations, &p.service, &p.response, p.overruns)));
+    let reference = b.reference.as_ref().map(|r| BudgetReference {
+        what: r.figure.what.clone(),
+        cycles: r.figure.cycles,
+        path: r.path.clone(),
+        path_at_or_below: r.path_at_or_below,
+        notes: r.figure.notes.clone(),
     });
-    if let Some(b) = &budget {
-        for (prefix, row) in ["id", "filter"].iter().zip(b.rows.iter().skip(1)) {
-            if row.invocations > 0 {
-                put(format!("{prefix}_min"), Some(row.min as f64));
-                put(format!("{prefix}_mean"), Some(row.mean));
-                put(format!("{prefix}_p99"), Some(row.p99 as f64));
-                put(format!("{prefix}_max"), Some(row.max as f64));
-            }
-            put(format!("{prefix}_count"), Some(row.invocations as f64));
-        }
+    Some(BudgetPaths { clock: b.clock.clone(), period_cycles: b.period_cycles, rows, reference })
+}
+
+/// Cycles per ISR (`isr_…`, `headroom`, …) and per path (`id_…`, `filter_…`).
+fn cycle_metrics(outcome: &Outcome, budget: Option<&BudgetPaths>, m: &mut Metrics) {
+    if let Some(i) = &outcome.figures.isr {
+        m.put("isr_min", Some(i.min as f64));
+        m.put("isr_mean", Some(i.mean));
+        m.put("isr_max", Some(i.max as f64));
+        m.put("isr_p99", i.p99.map(|x| x as f64));
+        m.put("isr_period", Some(i.period as f64));
+        m.put("headroom", Some(i.headroom_cycles as f64));
+        m.put("response_max", Some((i.period as i64 - i.headroom_cycles) as f64));
+        m.put("overruns", i.overruns.map(|x| x as f64));
+        m.put("calls", Some(i.calls as f64));
     }
-    let series = series.then(|| series_of(outcome));
-    RunRecord { run, seed, status: f.status, message: f.message.clone(), metrics: m, series, budget }
+    let Some(b) = budget else { return };
+    for (prefix, row) in ["id", "filter"].iter().zip(b.rows.iter().skip(1)) {
+        if row.invocations > 0 {
+            m.put(format!("{prefix}_min"), Some(row.min as f64));
+            m.put(format!("{prefix}_mean"), Some(row.mean));
+            m.put(format!("{prefix}_p99"), Some(row.p99 as f64));
+            m.put(format!("{prefix}_max"), Some(row.max as f64));
+        }
+        m.put(format!("{prefix}_count"), Some(row.invocations as f64));
+    }
 }
 
 /// RMS of successive differences over the median (finite, non-zero points only).

@@ -21,6 +21,7 @@
 //! which depend only on their run descriptions: the bytes do not depend on `--jobs`, on
 //! scheduling or on sharding.
 
+pub mod analyses;
 pub mod cases;
 pub mod metrics;
 pub mod output;
