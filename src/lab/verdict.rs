@@ -96,8 +96,7 @@ pub fn judge_modes(received: &Received, figures: &super::Figures, bench: &[Expec
         .filter_map(|m| {
             let b = &bench[m.bench_mode? - 1];
             let f_want = b.f_warped_hz?;
-            let theta = std::f64::consts::PI * b.f_hz / fs;
-            let zeta_want = b.zeta * 2.0 * theta / (2.0 * theta).sin();
+            let zeta_want = b.zeta_warped(fs)?;
             let params = vec![
                 judge("f", " Hz", array(Quantity::Omega(m.mode)), 1.0 / std::f64::consts::TAU, from, f_want, F_TOL),
                 judge("ζ", "", array(Quantity::Zeta(m.mode)), 1.0, from, zeta_want, ZETA_TOL),

@@ -308,6 +308,16 @@ pub struct ExpectedMode {
     pub f_warped_hz: Option<f64>,
 }
 
+impl ExpectedMode {
+    /// The damping the kernel's eq. 2.8–2.9 report for this mode at rate `fs_hz`: the
+    /// bilinear model inflates a lightly damped mode's ζ by 2θ/sin 2θ, θ = π f/fs (§5.4);
+    /// `None` where the rate cannot represent the mode (f ≥ fs/2).
+    pub fn zeta_warped(&self, fs_hz: f64) -> Option<f64> {
+        let theta = std::f64::consts::PI * self.f_hz / fs_hz;
+        (self.f_hz < fs_hz / 2.0).then(|| if theta == 0.0 { self.zeta } else { self.zeta * 2.0 * theta / (2.0 * theta).sin() })
+    }
+}
+
 /// Accesses to addresses where nothing is mapped, under `c40emu run --unmapped`.
 #[derive(Debug, Clone, Default, PartialEq, Serialize)]
 pub struct UnmappedAccesses {
@@ -654,7 +664,7 @@ pub fn write_outputs(
     out.push(p);
     #[cfg(feature = "plot")]
     if opts.plots {
-        for fig in super::plot::figures(r, axis) {
+        for fig in super::plot::figures(r, axis, facts, opts.average_from) {
             let png = super::plot::render_png(&fig).map_err(|e| super::HostError::Io {
                 path: dir.join(&fig.stem),
                 error: std::io::Error::other(e),

@@ -8,7 +8,11 @@
 //! crate, so no system library or font is needed. Rendering is deterministic: the same
 //! data gives byte-identical files.
 
-use super::output::TimeAxis;
+pub mod axis;
+
+pub use axis::AxisRange;
+
+use super::output::{ExpectedMode, RunFacts, TimeAxis};
 use super::program::{Quantity, Received};
 use plotters::coord::Shift;
 use plotters::prelude::*;
@@ -30,6 +34,12 @@ pub struct Panel {
     pub main_label: String,
     /// Labelled vertical marks (x, e.g. a mode's frequency on a spectrum).
     pub marks: Vec<(String, f64)>,
+    /// Labelled horizontal reference lines (y, e.g. the bench's true and warped values);
+    /// always inside the y range.
+    pub refs: Vec<(String, f64)>,
+    /// The y range from the data's percentile core ([`axis::y_range`]): far outliers are
+    /// drawn as markers on the axis edge and counted in the title.
+    pub robust: bool,
     /// The x axis label ("time (s)" for the host programs' figures).
     pub x_label: String,
 }
@@ -44,8 +54,20 @@ impl Panel {
             overlays: Vec::new(),
             main_label: String::new(),
             marks: Vec::new(),
+            refs: Vec::new(),
+            robust: false,
             x_label: "time (s)".into(),
         }
+    }
+
+    /// The panel's y range: every line's values, the reference lines inside.
+    pub fn y_range(&self) -> AxisRange {
+        let mut v: Vec<f64> = self.points.iter().map(|p| p.1).collect();
+        for (_, o) in &self.overlays {
+            v.extend(o.iter().map(|p| p.1));
+        }
+        let refs: Vec<f64> = self.refs.iter().map(|r| r.1).collect();
+        axis::y_range(&v, &refs, self.robust)
     }
 }
 
@@ -58,20 +80,82 @@ pub struct Figure {
     pub panels: Vec<Panel>,
 }
 
+/// The axis label of a quantity, with its unit. The modal constant is the kernel's
+/// `ms = 4*b/(1-a1+a2)` (C40SDOF.C) with b = W1, the weight on the excitation channel's
+/// second difference and a1, a2 on the response's past values: response volts per
+/// excitation volt (the bench's 1/kg times the accelerometer's V per m/s² over the force
+/// gauge's V per N). W1 is likewise V/V; W2 and W3 weigh the response's own past values and
+/// have no unit.
 fn y_label(q: Quantity) -> String {
     match q {
-        Quantity::Omega(_) => "ω (rad/s)".into(),
-        Quantity::Zeta(_) => "ζ".into(),
-        Quantity::ModalConstant(_) => "modal constant".into(),
-        Quantity::Weight(k) => format!("W{k}"),
+        Quantity::Omega(_) => "f = ω/2π (Hz)".into(),
+        Quantity::Zeta(_) => "ζ (–)".into(),
+        Quantity::ModalConstant(_) => "modal constant (V/V)".into(),
+        Quantity::Weight(1) => "W1 (V/V)".into(),
+        Quantity::Weight(k) => format!("W{k} (–)"),
     }
 }
 
+/// How a quantity's stored value becomes the plotted one: ω (rad/s) is drawn in Hz.
+fn scale(q: Quantity) -> f64 {
+    match q {
+        Quantity::Omega(_) => 1.0 / std::f64::consts::TAU,
+        _ => 1.0,
+    }
+}
+
+/// The bench mode each identified mode is compared with: the nearest in frequency to its
+/// mean, against the warped frequency where the rate represents the mode, else the true
+/// one (the rule of `c40emu::lab::figures`).
+fn matched_modes(r: &Received, axis: &TimeAxis, facts: &RunFacts, average_from: Option<usize>) -> Vec<(u8, ExpectedMode)> {
+    let Some(bench) = facts.bench.as_ref().filter(|b| !b.modes.is_empty()) else {
+        return Vec::new();
+    };
+    let reference = |b: &ExpectedMode| b.f_warped_hz.unwrap_or(b.f_hz);
+    super::output::summary(r, axis, facts, average_from)
+        .modes
+        .iter()
+        .filter_map(|m| {
+            let f = m.average.f_hz?;
+            let b = bench.modes.iter().min_by(|a, b| (reference(a) - f).abs().total_cmp(&(reference(b) - f).abs()))?;
+            Some((m.mode, *b))
+        })
+        .collect()
+}
+
+/// The reference lines of a quantity's panel for bench mode `b` at the kernel's rate `fs`.
+fn references(q: Quantity, b: &ExpectedMode, fs: f64) -> Vec<(String, f64)> {
+    let mut refs = Vec::new();
+    match q {
+        Quantity::Omega(_) => {
+            refs.push((format!("bench f = {:.3} Hz", b.f_hz), b.f_hz));
+            if let Some(w) = b.f_warped_hz {
+                refs.push((format!("warped at fs = {fs:.4} Hz: {w:.3} Hz"), w));
+            }
+        }
+        Quantity::Zeta(_) => {
+            refs.push((format!("bench ζ = {:.4}", b.zeta), b.zeta));
+            if let Some(z) = b.zeta_warped(fs) {
+                refs.push((format!("warped ζ·2θ/sin 2θ = {z:.4}"), z));
+            }
+        }
+        Quantity::ModalConstant(_) => {
+            refs.push((format!("bench = {:.4} V/V", b.modal_constant_v_per_v), b.modal_constant_v_per_v));
+        }
+        Quantity::Weight(_) => {}
+    }
+    refs
+}
+
 /// The figures of a run, one per .dat file in write order; the frequency and damping panels
-/// also show §5.5's corrected values (`output::corrected_series`).
-pub fn figures(r: &Received, axis: &TimeAxis) -> Vec<Figure> {
+/// also show §5.5's corrected values (`output::corrected_series`), and with the bench known
+/// (`facts.bench`) every modal panel shows its true and warped values as reference lines.
+/// `average_from` is the summary's (it decides which bench mode a kernel mode is matched to).
+pub fn figures(r: &Received, axis: &TimeAxis, facts: &RunFacts, average_from: Option<usize>) -> Vec<Figure> {
     let spec = r.spec();
     let corrected = super::output::corrected_series(r, axis);
+    let matched = matched_modes(r, axis, facts, average_from);
+    let fs = axis.kernel_rate_hz();
     spec.files
         .iter()
         .map(|f| {
@@ -83,25 +167,29 @@ pub fn figures(r: &Received, axis: &TimeAxis) -> Vec<Figure> {
                     let a = &spec.arrays[k];
                     let data = &r.arrays[k];
                     let from = spec.first_plotted.min(data.len());
-                    let points = (from..data.len())
-                        .map(|i| (axis.t(i), data[i] as f64))
-                        .collect();
-                    let mut p = Panel::line(
-                        format!("{} ({})", a.title, a.host),
-                        y_label(a.quantity),
-                        points,
-                    );
-                    let series = match a.quantity {
-                        Quantity::Omega(m) => corrected.iter().find(|c| c.mode == m).map(|c| &c.omega),
-                        Quantity::Zeta(m) => corrected.iter().find(|c| c.mode == m).map(|c| &c.zeta),
-                        _ => None,
+                    let s = scale(a.quantity);
+                    let points = (from..data.len()).map(|i| (axis.t(i), data[i] as f64 * s)).collect();
+                    let mut p = Panel::line(format!("{} ({})", a.title, a.host), y_label(a.quantity), points);
+                    p.robust = true;
+                    let (series, s) = match a.quantity {
+                        Quantity::Omega(m) => (corrected.iter().find(|c| c.mode == m).map(|c| &c.omega), s),
+                        Quantity::Zeta(m) => (corrected.iter().find(|c| c.mode == m).map(|c| &c.zeta), 1.0),
+                        _ => (None, 1.0),
                     };
                     if let Some(v) = series {
-                        let pts = (from..data.len().min(v.len()))
-                            .map(|i| (axis.t(i), v[i].unwrap_or(f64::NAN)))
-                            .collect();
+                        let pts = (from..data.len().min(v.len())).map(|i| (axis.t(i), v[i].map_or(f64::NAN, |v| v * s))).collect();
                         p.main_label = "kernel (eq. 2.8-2.9)".into();
                         p.overlays.push(("corrected (eq. 5.6-5.8)".into(), pts));
+                    }
+                    let mode = match a.quantity {
+                        Quantity::Omega(m) | Quantity::Zeta(m) | Quantity::ModalConstant(m) => Some(m),
+                        Quantity::Weight(_) => None,
+                    };
+                    if let Some((_, b)) = mode.and_then(|m| matched.iter().find(|(k, _)| *k == m)) {
+                        p.refs = references(a.quantity, b, fs);
+                        if p.main_label.is_empty() {
+                            p.main_label = "kernel".into();
+                        }
                     }
                     p
                 })
@@ -163,6 +251,124 @@ fn tick(v: f64, lo: f64, hi: f64) -> String {
     s.trim_end_matches('0').trim_end_matches('.').to_string()
 }
 
+/// The caption of a panel: its title, and how many values the y range leaves out.
+fn caption(p: &Panel, r: &AxisRange) -> String {
+    if r.off_scale() == 0 {
+        return p.title.clone();
+    }
+    let mut v: Vec<f64> = p.points.iter().map(|q| q.1).collect();
+    v.extend(p.overlays.iter().flat_map(|(_, o)| o.iter().map(|q| q.1)));
+    let far = v.iter().copied().filter(|v| !r.contains(*v) && !v.is_nan()).max_by(|a, b| a.abs().total_cmp(&b.abs()));
+    let n = r.off_scale();
+    let s = if n == 1 { "" } else { "s" };
+    match far {
+        Some(f) => format!("{} — {n} point{s} off scale (▲▼ at the edge; up to {f:.4e})", p.title),
+        None => format!("{} — {n} point{s} off scale", p.title),
+    }
+}
+
+fn draw_panel<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, p: &Panel) -> Result<(), String>
+where
+    DB::ErrorType: 'static,
+{
+    let e = |e: DrawingAreaErrorKind<DB::ErrorType>| e.to_string();
+    let mut all = p.points.clone();
+    for (_, o) in &p.overlays {
+        all.extend_from_slice(o);
+    }
+    all.extend(p.marks.iter().map(|m| (m.1, f64::NAN)));
+    let (x0, x1) = range(&all, |q| q.0);
+    let yr = p.y_range();
+    let (y0, y1) = (yr.lo, yr.hi);
+    let mut chart = ChartBuilder::on(area)
+        .caption(caption(p, &yr), ("sans-serif", 18))
+        .margin(10)
+        .x_label_area_size(40)
+        .y_label_area_size(80)
+        .build_cartesian_2d(x0..x1, y0..y1)
+        .map_err(e)?;
+    chart
+        .configure_mesh()
+        .x_desc(p.x_label.as_str())
+        .y_desc(p.y_label.as_str())
+        .label_style(("sans-serif", 13))
+        .x_label_formatter(&|v| tick(*v, x0, x1))
+        .y_label_formatter(&|v| tick(*v, y0, y1))
+        .axis_desc_style(("sans-serif", 15))
+        .draw()
+        .map_err(e)?;
+    let colors = [BLUE, RED, GREEN, MAGENTA, CYAN];
+    let lines = std::iter::once((p.main_label.as_str(), &p.points)).chain(p.overlays.iter().map(|(l, v)| (l.as_str(), v)));
+    for (k, (label, pts)) in lines.enumerate() {
+        let color = colors[k % colors.len()];
+        // One line per run of values in range; the first carries the legend entry. Values
+        // off scale become markers on the edge they passed.
+        let mut seg: Vec<(f64, f64)> = Vec::new();
+        let mut segments = Vec::new();
+        let (mut up, mut down) = (Vec::new(), Vec::new());
+        for &(t, v) in pts.iter() {
+            if t.is_finite() && yr.contains(v) {
+                seg.push((t, v));
+                continue;
+            }
+            if !seg.is_empty() {
+                segments.push(std::mem::take(&mut seg));
+            }
+            if t.is_finite() && v > y1 {
+                up.push((t, y1));
+            } else if t.is_finite() && v < y0 {
+                down.push((t, y0));
+            }
+        }
+        if !seg.is_empty() {
+            segments.push(seg);
+        }
+        let mut labelled = label.is_empty();
+        for s in segments {
+            let drawn = chart.draw_series(LineSeries::new(s, &color)).map_err(e)?;
+            if !labelled {
+                labelled = true;
+                drawn.label(label).legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], color));
+            }
+        }
+        chart.draw_series(up.into_iter().map(|q| TriangleMarker::new(q, 5, color.filled()))).map_err(e)?;
+        // A triangle pointing down: the marker mirrored about its centre.
+        chart
+            .draw_series(down.into_iter().map(|q| {
+                EmptyElement::at(q) + Polygon::new(vec![(-5, -4), (5, -4), (0, 5)], color.filled())
+            }))
+            .map_err(e)?;
+    }
+    let mark_colors = [RED, GREEN, MAGENTA, CYAN, BLACK, RGBColor(255, 140, 0), RGBColor(128, 0, 128)];
+    for (k, (label, x)) in p.marks.iter().enumerate() {
+        let color = mark_colors[k % mark_colors.len()];
+        chart
+            .draw_series(LineSeries::new(vec![(*x, y0), (*x, y1)], color.stroke_width(1)))
+            .map_err(e)?
+            .label(label.as_str())
+            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], color));
+    }
+    let ref_colors = [BLACK, RGBColor(255, 140, 0), RGBColor(128, 0, 128)];
+    for (k, (label, y)) in p.refs.iter().enumerate() {
+        let color = ref_colors[k % ref_colors.len()];
+        chart
+            .draw_series(DashedLineSeries::new(vec![(x0, *y), (x1, *y)], 8, 5, color.stroke_width(1)))
+            .map_err(e)?
+            .label(label.as_str())
+            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], color));
+    }
+    if !p.overlays.is_empty() || !p.marks.is_empty() || !p.refs.is_empty() {
+        chart
+            .configure_series_labels()
+            .background_style(WHITE.mix(0.8))
+            .border_style(BLACK)
+            .label_font(("sans-serif", 12))
+            .draw()
+            .map_err(e)?;
+    }
+    Ok(())
+}
+
 fn draw<DB: DrawingBackend>(root: DrawingArea<DB, Shift>, fig: &Figure) -> Result<(), String>
 where
     DB::ErrorType: 'static,
@@ -172,75 +378,7 @@ where
     let root = root.titled(&fig.title, ("sans-serif", 22)).map_err(e)?;
     let areas = root.split_evenly((fig.panels.len().max(1), 1));
     for (area, p) in areas.iter().zip(&fig.panels) {
-        let mut all = p.points.clone();
-        for (_, o) in &p.overlays {
-            all.extend_from_slice(o);
-        }
-        all.extend(p.marks.iter().map(|m| (m.1, f64::NAN)));
-        let (x0, x1) = range(&all, |q| q.0);
-        let (y0, y1) = range(&all, |q| q.1);
-        let mut chart = ChartBuilder::on(area)
-            .caption(&p.title, ("sans-serif", 18))
-            .margin(10)
-            .x_label_area_size(40)
-            .y_label_area_size(80)
-            .build_cartesian_2d(x0..x1, y0..y1)
-            .map_err(e)?;
-        chart
-            .configure_mesh()
-            .x_desc(p.x_label.as_str())
-            .y_desc(p.y_label.as_str())
-            .label_style(("sans-serif", 13))
-            .x_label_formatter(&|v| tick(*v, x0, x1))
-            .y_label_formatter(&|v| tick(*v, y0, y1))
-            .axis_desc_style(("sans-serif", 15))
-            .draw()
-            .map_err(e)?;
-        let colors = [BLUE, RED, GREEN, MAGENTA, CYAN];
-        let lines = std::iter::once((p.main_label.as_str(), &p.points))
-            .chain(p.overlays.iter().map(|(l, v)| (l.as_str(), v)));
-        for (k, (label, pts)) in lines.enumerate() {
-            let color = colors[k % colors.len()];
-            // One line per run of finite values; the first carries the legend entry.
-            let mut seg: Vec<(f64, f64)> = Vec::new();
-            let mut segments = Vec::new();
-            for &(t, v) in pts.iter() {
-                if v.is_finite() && t.is_finite() {
-                    seg.push((t, v));
-                } else if !seg.is_empty() {
-                    segments.push(std::mem::take(&mut seg));
-                }
-            }
-            if !seg.is_empty() {
-                segments.push(seg);
-            }
-            for (j, s) in segments.into_iter().enumerate() {
-                let drawn = chart.draw_series(LineSeries::new(s, &color)).map_err(e)?;
-                if j == 0 && !label.is_empty() {
-                    drawn
-                        .label(label)
-                        .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], color));
-                }
-            }
-        }
-        let mark_colors = [RED, GREEN, MAGENTA, CYAN, BLACK, RGBColor(255, 140, 0), RGBColor(128, 0, 128)];
-        for (k, (label, x)) in p.marks.iter().enumerate() {
-            let color = mark_colors[k % mark_colors.len()];
-            chart
-                .draw_series(LineSeries::new(vec![(*x, y0), (*x, y1)], color.stroke_width(1)))
-                .map_err(e)?
-                .label(label.as_str())
-                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], color));
-        }
-        if !p.overlays.is_empty() || !p.marks.is_empty() {
-            chart
-                .configure_series_labels()
-                .background_style(WHITE.mix(0.8))
-                .border_style(BLACK)
-                .label_font(("sans-serif", 12))
-                .draw()
-                .map_err(e)?;
-        }
+        draw_panel(area, p)?;
     }
     root.present().map_err(e)?;
     Ok(())
