@@ -331,6 +331,40 @@ fn defect5_bad_bench_values_recordings_and_record_paths_fail_before_the_run() {
     rejected_up_front(&run(&d, &["--record-adc", "/proc/rec.wav"]), "--record-adc /proc/rec.wav: cannot create files in /proc", "record in /proc");
 }
 
+/// A recording shorter than the seed kernel's record is refused before the run, naming
+/// `--input`, both durations and a `--points` that fits; one exactly as long as the record
+/// runs to the end (what the DM converts while the host reads, with the kernel's interrupts
+/// off, is never read).
+#[test]
+fn defect5_a_recording_shorter_than_the_record_is_refused_before_the_run() {
+    let d = dir("d5-short");
+    // C40SDOF.C as `--input` runs it: BUF_SIZE 3000 points, one per `counter == 12` samples
+    // at the 4 kHz DM; the DM's default 1 s calibration delay delivers zero frames at the
+    // sample rate, the ones 1, 2, … periods before sample 0 that fall after the start:
+    // ⌈1 s · 4000 Hz⌉ − 1 of them, before the recording's frame 0.
+    let (points, spp, rate) = (3000u64, 12u64, 4000u64);
+    let calibration = rate - 1;
+    let need = points * spp - calibration;
+    std::fs::write(d.join("short.wav"), wav(rate as u32, 8000)).unwrap();
+    let o = run(&d, &["--input", "short.wav"]);
+    let fit = (8000 + calibration) / spp;
+    rejected_up_front(&o, "--input short.wav: the recording is 8000 frames (2.000 s at the DM's 4000 Hz)", "8000 frames");
+    let want = format!("record of 3000 points needs {need} ({:.3} s: 3000 points × 12 samples, less the {calibration} zero frames", need as f64 / rate as f64);
+    assert!(o.stderr.contains(&want), "{want}\n{}", o.stderr);
+    assert!(o.stderr.contains(&format!("give --points {fit} or fewer")) && o.stderr.contains("--input-end zero"), "{}", o.stderr);
+    // One frame short of the record: refused; without calibration frames all 36000 count.
+    std::fs::write(d.join("one-short.wav"), wav(rate as u32, need as u32 - 1)).unwrap();
+    rejected_up_front(&run(&d, &["--input", "one-short.wav"]), &format!("needs {need} "), "one frame short");
+    std::fs::write(d.join("exact.wav"), wav(rate as u32, need as u32)).unwrap();
+    let o = run(&d, &["--input", "exact.wav", "--adc-lag-frames", "none"]);
+    rejected_up_front(&o, &format!("needs {} ({:.3} s: 3000 points × 12 samples)", points * spp, (points * spp) as f64 / rate as f64), "no calibration frames");
+    // Exactly the record: the run completes, and says the kernel read none of the 0 V tail.
+    let o = run(&d, &["--input", "exact.wav", "--out", "exact"]);
+    assert_eq!(o.code, Some(0), "{}\n{}", o.stdout, o.stderr);
+    assert!(o.stdout.contains("Data has been successfully received"), "{}", o.stdout);
+    assert!(o.stdout.contains(", 0 of them read by the kernel"), "{}", o.stdout);
+}
+
 #[test]
 fn defect6_output_paths_are_checked_first_and_a_failed_run_leaves_nothing() {
     let d = dir("d6");

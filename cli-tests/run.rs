@@ -584,8 +584,8 @@ fn json_wall_time_only_on_request() {
     assert_eq!(a, b);
 }
 
-/// A recording shorter than the run: by default the run stops naming the sample it ran
-/// out at; `--input-end zero` plays 0 V from there and says how many samples were zero.
+/// A recording shorter than the run: by default refused before the run, with the record's
+/// need; `--input-end zero` plays 0 V from its end and says how many samples were zero.
 #[test]
 fn short_recording_stops_or_plays_zero() {
     let d = temp_dir("short");
@@ -594,13 +594,17 @@ fn short_recording_stops_or_plays_zero() {
     let rec = std::fs::read_to_string(d.join("rec.csv")).unwrap();
     let short: String = rec.lines().take(30_001).map(|l| format!("{l}\n")).collect();
     std::fs::write(d.join("short.csv"), short).unwrap();
+    // C40SDOF.C's record: 3000 points × 12 samples, the first 3999 the DM's calibration
+    // frames (cli-tests/robust.rs has the arithmetic): 32001 recording frames.
     let (code, _, se) = run_in(&d, "b", &["--input", "short.csv"]);
     assert_ne!(code, Some(0));
-    assert!(se.contains("short.csv: the recording ends after 30000 samples, but the run asked for sample 30000"), "{se}");
+    assert!(se.contains("short.csv: the recording is 30000 frames (7.500 s at the DM's 4000 Hz), but the sdof kernel's record of 3000 points needs 32001"), "{se}");
     let (code, so, se) = run_in(&d, "c", &["--input", "short.csv", "--input-end", "zero"]);
     assert_eq!(code, Some(0), "{so}\n{se}");
     let produced = rec.lines().count() as u64 - 1;
-    assert!(so.contains(&format!("--input ended after 30000 frames: the last {} samples were 0 V", produced - 30_000)), "{so}");
+    // The kernel read 2001 of the zeros (32001 − 30000); the rest came while the host read.
+    let want = format!("--input ended: the DM's last {} conversions were 0 V, 2001 of them read by the kernel (the recording has 30000 frames)", produced - 30_000);
+    assert!(so.contains(&want), "{want}\n{so}");
     let (code, _, se) = run_in(&d, "e", &["--input-end", "zero"]);
     assert_ne!(code, Some(0));
     assert!(se.contains("--input"), "{se}");

@@ -112,6 +112,22 @@ impl Default for DmConfig {
 }
 
 impl DmConfig {
+    /// The zero frames delivered before sample 0 at a rate of `mclk_per_sample` MCLK1
+    /// periods per sample: those one, two, … periods before sample 0 that still fall after
+    /// the start (0 when [`calibration_frames`](Self::calibration_frames) is off).
+    pub fn calibration_frames_at(&self, mclk_per_sample: u64) -> u64 {
+        if !self.calibration_frames {
+            return 0;
+        }
+        // offset(n) < lag  ⇔  n·f_H1·P < lag·MCLK1 (exact integers).
+        let per = u128::from(self.f_h1_hz) * u128::from(mclk_per_sample);
+        let lim = u128::from(self.lag_cycles) * u128::from(MCLK1_HZ);
+        if per == 0 || lim == 0 {
+            return 0;
+        }
+        ((lim - 1) / per).min(u128::from(u64::MAX)) as u64
+    }
+
     /// The calibration delay given in seconds (rounded to the nearest H1 cycle).
     pub fn with_lag_seconds(mut self, seconds: f64) -> Result<Self, BenchError> {
         if !(seconds.is_finite() && (0.0..1.0e6).contains(&seconds)) {
@@ -319,16 +335,7 @@ impl Dmcb {
     /// Calibration frames of a start: those one, two, … periods before sample 0 that
     /// still fall after the start (none when `calibration_frames` is off).
     fn calibration_frame_count(&self, s: &Schedule) -> i64 {
-        if !self.cfg.calibration_frames {
-            return 0;
-        }
-        // offset(n) < lag  ⇔  n·f_H1·P < lag·MCLK1 (exact integers).
-        let per = u128::from(self.cfg.f_h1_hz) * u128::from(s.rate.mclk_per_sample());
-        let lim = u128::from(self.cfg.lag_cycles) * u128::from(MCLK1_HZ);
-        if per == 0 || lim == 0 {
-            return 0;
-        }
-        (((lim - 1) / per) as i64).min(i64::MAX / 2)
+        (self.cfg.calibration_frames_at(s.rate.mclk_per_sample()).min(i64::MAX as u64 / 2)) as i64
     }
 
     /// Cycle at which IIOF1 last went low.

@@ -477,7 +477,8 @@ pub(super) fn report(prep: &Prepared, out: &Outcome, written: &[PathBuf], wall: 
     }
     if let (Some(n), Some(dm)) = (out.input_frames, r.dm) {
         if dm.produced > n as u64 {
-            writeln!(o, "warning     --input ended after {n} frames: the last {} samples were 0 V", dm.produced - n as u64)?;
+            let w = lab::figures::input_zero_warning(dm.produced - n as u64, Some(dm.read), Some(n));
+            writeln!(o, "warning     {w} (the recording has {n} frames)")?;
         }
     }
     for w in r.warnings.entries() {

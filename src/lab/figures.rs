@@ -148,7 +148,20 @@ pub struct Inputs<'a> {
     pub board: &'a BoardReport,
     /// Samples played as 0 V after an `--input` ended.
     pub input_zero: Option<u64>,
+    /// The `--input`'s frames.
+    pub input_frames: Option<usize>,
     pub offline: Option<&'a super::analysis::Offline>,
+}
+
+/// What the summary says about the 0 V conversions after an `--input` ended: how many, and
+/// how many of them the kernel read (none when the recording covered its record: a seed
+/// kernel stops reading once its arrays are full).
+pub fn input_zero_warning(zero: u64, read: Option<u64>, frames: Option<usize>) -> String {
+    let read_zero = match (read, frames) {
+        (Some(r), Some(n)) => format!(", {} of them read by the kernel", r.saturating_sub(n as u64)),
+        _ => String::new(),
+    };
+    format!("--input ended: the DM's last {zero} conversions were 0 V{read_zero}")
 }
 
 fn finite(v: f32) -> Option<f64> {
@@ -172,7 +185,7 @@ pub fn compute(i: &Inputs<'_>) -> Figures {
     let isr = isr_figures(i);
     let mut warnings: Vec<String> = i.board.warnings.entries().iter().map(|w| w.to_string()).collect();
     if let Some(n) = i.input_zero {
-        warnings.insert(0, format!("--input ended: the last {n} samples were 0 V"));
+        warnings.insert(0, input_zero_warning(n, i.board.dm.map(|d| d.read), i.input_frames));
     }
     let mut f = Figures {
         status: Status::Ok,

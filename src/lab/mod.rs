@@ -275,6 +275,7 @@ impl Prepared {
             budget: budget.as_ref(),
             board: &board,
             input_zero,
+            input_frames: self.input_frames,
             offline: offline.as_ref().and_then(|r| r.as_ref().ok()),
         });
         Outcome {

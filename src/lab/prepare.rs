@@ -238,6 +238,8 @@ pub fn prepare_with(d: &RunDescription, cache: &KernelCache) -> Result<Prepared,
         // identifies at fs and keeps every 2nd result.
         None => Some(bench_opts::bench_facts(&bench, &d.bench, axis.kernel_rate_hz())?),
     };
+    let (lab, silent_lag_s) = lab_config(d)?;
+    let points_n = points.unwrap_or(program.spec().buf_size as u32);
     let mut input_frames = None;
     if let Some(i) = &d.input {
         if d.seed.is_some() || d.bench_config.is_some() || !d.bench_set.is_empty() {
@@ -255,7 +257,13 @@ pub fn prepare_with(d: &RunDescription, cache: &KernelCache) -> Result<Prepared,
             None => RecordingSource::check_at(&rec, axis.adc_rate_hz),
             Some(_) => RecordingSource::check(&rec),
         };
-        input_frames = Some(frames.map_err(|e| format!("--input {e}"))? as usize);
+        let frames = frames.map_err(|e| format!("--input {e}"))?;
+        if d.file.is_none() && i.end == InputEnd::Error {
+            let need = RecordNeed::of(points_n, &axis, &lab, d.adc_lag.unwrap_or(1.0));
+            need.check(&i.file, frames, d.kernel.as_deref().unwrap_or("sdof"))?;
+            rec.on_end = EndOfRecording::HoldZeroFrom(need.frames);
+        }
+        input_frames = Some(frames as usize);
         bench.input = Some(rec);
     }
     if let Some(f) = &d.record_adc {
@@ -278,7 +286,6 @@ pub fn prepare_with(d: &RunDescription, cache: &KernelCache) -> Result<Prepared,
         // The kernel's samples (every decimation-th conversion), for the analyses.
         bench.capture = Some((u64::from(axis.decimation.max(1)), analysis::MAX_FRAMES));
     }
-    let (lab, silent_lag_s) = lab_config(d)?;
     observe::check(&d.observe)?;
     if let Some(f) = &d.observe.trace_filter {
         if !d.observe.trace.is_empty() {
@@ -295,7 +302,6 @@ pub fn prepare_with(d: &RunDescription, cache: &KernelCache) -> Result<Prepared,
         }
     };
     checks::float_in("--seconds", d.seconds, 0.0, MAX_SECONDS, true, " s of emulated time")?;
-    let points_n = points.unwrap_or(program.spec().buf_size as u32);
     let record_s = silent_lag_s + f64::from(points_n) * f64::from(axis.samples_per_point) / axis.adc_rate_hz;
     let read_timeout_s = match d.seconds {
         Some(s) => {
@@ -335,6 +341,61 @@ pub fn prepare_with(d: &RunDescription, cache: &KernelCache) -> Result<Prepared,
         silent_lag_s,
         netapi_cfg,
     })
+}
+
+/// How many recording frames a seed kernel's record takes: every stored point takes
+/// `samples_per_point` ISR samples, and the first ones are the DM's zero calibration frames
+/// (`--adc-lag-frames zero`, the default), which come before the recording's frame 0.
+struct RecordNeed {
+    points: u32,
+    samples_per_point: u32,
+    calibration: u64,
+    rate_hz: f64,
+    lag_s: f64,
+    /// Recording frames the record needs.
+    frames: u64,
+}
+
+impl RecordNeed {
+    fn of(points: u32, axis: &TimeAxis, lab: &LabConfig, lag_s: f64) -> RecordNeed {
+        let mclk = (c40_peripherals::amelia::MCLK1_HZ as f64 / axis.adc_rate_hz).round() as u64;
+        let calibration = lab.dm.calibration_frames_at(mclk);
+        let total = u64::from(points) * u64::from(axis.samples_per_point);
+        RecordNeed {
+            points,
+            samples_per_point: axis.samples_per_point,
+            calibration,
+            rate_hz: axis.adc_rate_hz,
+            lag_s,
+            frames: total.saturating_sub(calibration),
+        }
+    }
+
+    /// A recording of `frames` frames that ends before the record does is refused, with the
+    /// record length that fits.
+    fn check(&self, file: &std::path::Path, frames: u64, kernel: &str) -> Result<(), String> {
+        if frames >= self.frames {
+            return Ok(());
+        }
+        let fit = (frames + self.calibration) / u64::from(self.samples_per_point.max(1));
+        let hint = if fit >= 2 { format!("--points {} or fewer, ", fit.min(u64::from(kernel::MAX_POINTS))) } else { String::new() };
+        let cal = if self.calibration > 0 {
+            format!(", less the {} zero frames of the {} s calibration delay (--adc-lag) that come before the recording", self.calibration, self.lag_s)
+        } else {
+            String::new()
+        };
+        Err(format!(
+            "--input {}: the recording is {frames} frames ({:.3} s at the DM's {} Hz), but the {kernel} kernel's record of {} points needs {} ({:.3} s: {} points × {} samples{cal}); give {hint}a longer recording, or --input-end zero to play 0 V after its end",
+            file.display(),
+            frames as f64 / self.rate_hz,
+            self.rate_hz,
+            self.points,
+            self.frames,
+            self.frames as f64 / self.rate_hz,
+            self.points,
+            self.samples_per_point,
+        ))
+    }
 }
 
 fn lab_config(d: &RunDescription) -> Result<(LabConfig, f64), String> {

@@ -130,7 +130,7 @@ fn references(q: Quantity, b: &ExpectedMode, fs: f64) -> Vec<(String, f64)> {
         Quantity::Omega(_) => {
             refs.push((format!("bench f = {:.3} Hz", b.f_hz), b.f_hz));
             if let Some(w) = b.f_warped_hz {
-                refs.push((format!("warped at fs = {fs:.4} Hz: {w:.3} Hz"), w));
+                refs.push((format!("warped at fs = {fs:.2} Hz: {w:.3} Hz"), w));
             }
         }
         Quantity::Zeta(_) => {

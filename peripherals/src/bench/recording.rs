@@ -42,6 +42,11 @@ pub enum EndOfRecording {
     Error,
     /// 0 V on both inputs from then on.
     HoldZero,
+    /// [`Error`](Self::Error) for a sample before this index, [`HoldZero`](Self::HoldZero)
+    /// from it on. The lab sets it to the samples the kernel's record needs: a seed kernel
+    /// disables interrupts once its arrays are full (`INT_DISABLE()` before its
+    /// `send_msg`s), so what the DM converts while the host reads is never read by it.
+    HoldZeroFrom(u64),
 }
 
 /// File format of a recording.
@@ -652,7 +657,8 @@ impl AnalogInput for RecordingSource {
                 None => {
                     let samples = self.end.unwrap_or(j);
                     match self.on_end {
-                        EndOfRecording::Error => {
+                        EndOfRecording::HoldZeroFrom(n) if k >= n => [0.0, 0.0],
+                        EndOfRecording::Error | EndOfRecording::HoldZeroFrom(_) => {
                             return Err(BenchError::EndOfRecording {
                                 path: self.path.clone(),
                                 samples,
