@@ -509,7 +509,9 @@ pub(super) fn report(prep: &Prepared, out: &Outcome, written: &[PathBuf], wall: 
 /// `c40emu::lab::verdict`), and why not; then one line for the whole identification.
 fn verdicts(prep: &Prepared, out: &Outcome, o: &mut dyn Write) -> Result<(), super::Error> {
     let Some(b) = &prep.bench_facts else { return Ok(()) };
-    let vs = lab::verdict::judge_modes(&out.received, &out.figures, &b.modes, out.axis.point_rate_hz(), out.average_from);
+    // The warping is the kernel's fs's (eq. 2.8-2.9), not the stored-point rate: C40DDOFF.C
+    // identifies at fs and keeps every 2nd result.
+    let vs = lab::verdict::judge_modes(&out.received, &out.figures, &b.modes, out.axis.kernel_rate_hz(), out.average_from);
     for v in &vs {
         for p in &v.params {
             let got = p.got.map_or("-".into(), |g| format!("{g:.4}{}", p.unit));

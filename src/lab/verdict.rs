@@ -86,7 +86,8 @@ fn judge(name: &'static str, unit: &'static str, a: Option<&Vec<f32>>, scale: f6
 }
 
 /// The verdicts of every identified mode that matched a bench mode (`figures.modes`'
-/// `bench_mode`), at point rate `fs` (Hz), averaging from point `from`.
+/// `bench_mode`), at the kernel's identification rate `fs` (Hz; `TimeAxis::kernel_rate_hz`),
+/// averaging from point `from`.
 pub fn judge_modes(received: &Received, figures: &super::Figures, bench: &[ExpectedMode], fs: f64, from: usize) -> Vec<ModeVerdict> {
     let spec = received.spec();
     let array = |q: Quantity| spec.arrays.iter().position(|a| a.quantity == q).map(|k| &received.arrays[k]);

@@ -280,18 +280,19 @@ where
     root.present().map_err(err)
 }
 
-/// A series column's panel title: `f1_hz` → "mode 1: frequency (Hz)".
-fn panel_title(name: &str) -> String {
-    let (what, m) = if let Some(m) = name.strip_prefix('f').and_then(|r| r.strip_suffix("_hz")) {
-        ("frequency (Hz)", m)
+/// A series column's panel title and y-axis label: `f1_hz` → ("mode 1: frequency (Hz)",
+/// "f (Hz)"). The modal constant is the kernel's, response volts per excitation volt.
+fn panel_title(name: &str) -> (String, &'static str) {
+    let (what, unit, m) = if let Some(m) = name.strip_prefix('f').and_then(|r| r.strip_suffix("_hz")) {
+        ("frequency (Hz)", "f (Hz)", m)
     } else if let Some(m) = name.strip_prefix("zeta") {
-        ("damping ratio ζ", m)
+        ("damping ratio ζ", "ζ (–)", m)
     } else if let Some(m) = name.strip_prefix('a') {
-        ("modal constant (V/V)", m)
+        ("modal constant (V/V)", "modal constant (V/V)", m)
     } else {
-        return name.to_string();
+        return (name.to_string(), "");
     };
-    format!("mode {m}: {what}")
+    (format!("mode {m}: {what}"), unit)
 }
 
 fn quantile(sorted: &[f64], p: f64) -> f64 {
@@ -329,7 +330,7 @@ where
         let pad = (hi - lo) * 0.1;
         let (lo, hi) = (lo - pad, hi + pad);
         let off = all.iter().filter(|&&v| v < lo || v > hi).count();
-        let title = panel_title(name);
+        let (title, unit) = panel_title(name);
         let caption = if off > 0 { format!("{title} ({off} plotted points off scale, up to {})", num(all[all.len() - 1])) } else { title };
         let mut chart = ChartBuilder::on(area)
             .caption(caption, ("sans-serif", 15))
@@ -338,7 +339,7 @@ where
             .y_label_area_size(70)
             .build_cartesian_2d(0.0..t_max.max(1e-3), lo..hi)
             .map_err(err)?;
-        chart.configure_mesh().x_desc("t (s)").label_style(("sans-serif", 12)).draw().map_err(err)?;
+        chart.configure_mesh().x_desc("t (s)").y_desc(unit).label_style(("sans-serif", 12)).draw().map_err(err)?;
         for (i, r) in recs.iter().enumerate() {
             let Some(s) = &r.series else { continue };
             let Some((_, v)) = s.columns.iter().find(|c| &c.0 == name) else { continue };
