@@ -268,16 +268,27 @@ fn sweep_errors_are_one_clear_message_and_a_failed_run_is_a_fault_row() {
         assert_eq!(se.trim().lines().count(), 1, "{a:?}: one message:\n{se}");
         assert!(!se.contains("panicked"), "{se}");
     }
-    // A run that fails while it runs (a 50-frame recording that ends with `input.end =
-    // "error"` while the kernel still reads) is a `fault` row with the reason, and the sweep
-    // goes on. (A --seconds too short for the record is refused before any point runs.)
+    // A recording too short for a seed kernel's record is refused before any point runs
+    // (as a --seconds too short for it, below).
     let csv: String = (0..50).map(|k| format!("{},0.1,0.1\n", k as f64 / 4000.0)).collect();
     std::fs::write(d.join("short.csv"), format!("t,ch0_volts,ch1_volts\n{csv}")).unwrap();
     std::fs::write(d.join("short.toml"), "[base]\npoints = 100\nadc_lag = 0.1\ninput = { file = \"short.csv\" }\n[axes]\n\"input.end\" = [\"error\", \"zero\"]\n").unwrap();
+    let (code, _, se) = c40emu(&d, &["sweep", "short.toml", "--no-progress", "--out", "f"]);
+    assert_ne!(code, Some(0));
+    assert!(se.contains("--input short.csv: the recording is 50 frames") && se.contains("needs 801"), "{se}");
+    // A run that fails while it runs (the same recording under a FILE kernel, whose record
+    // the lab does not know: it ends with `input.end = "error"` while the kernel still
+    // reads) is a `fault` row with the reason, and the sweep goes on.
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let (kc, kcmd) = (root.join("isr-kernel/kernels/C40SDOF.C"), root.join("isr-kernel/cmd/C40SDOF.CMD"));
+    ok(&d, &["build", kc.to_str().unwrap(), "--cmd", kcmd.to_str().unwrap(), "-o", "K.OUT"]);
+    std::fs::write(d.join("short.toml"), "[base]\nfile = \"K.OUT\"\nkernel = \"sdof\"\nadc_lag = 0.1\ninput = { file = \"short.csv\" }\n[axes]\n\"input.end\" = [\"error\", \"zero\"]\n").unwrap();
     let so = ok(&d, &["sweep", "short.toml", "--no-progress", "--out", "f"]);
-    assert!(so.contains("ok 1") && so.contains("fault 1"), "{so}");
+    assert!(so.contains("fault 1"), "{so}");
     let rows = csv_rows(&d.join("f/sweep.csv"));
     assert_eq!(rows[1][2], "fault", "{:?}", rows[1]);
+    // The `zero` point runs to the end (on 0 V after frame 50 its weights may diverge).
+    assert_ne!(rows[2][2], "fault", "{:?}", rows[2]);
     let text = std::fs::read_to_string(d.join("f/sweep.csv")).unwrap();
     assert!(text.lines().nth(1).unwrap().contains("the recording ends after 50 samples"), "{text}");
     let (code, _, se) = c40emu(&d, &["sweep", "ok.toml", "--axis", "seconds=0.05,60", "--no-progress", "--out", "g"]);

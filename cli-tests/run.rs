@@ -280,18 +280,19 @@ fn malformed_input_files_are_clear_errors() {
     // A WAV recorded at another rate fails when the kernel starts the DM at 4 kHz.
     std::fs::write(d.join("rate.wav"), wav_bytes(2, 16, 8000, &[0; 400])).unwrap();
     fails(&["--input", "rate.wav"], &["rate.wav", "recorded at 8000 Hz but the DM samples at 4000 Hz"]);
-    // … unless told to play it anyway: then it runs until the 100 frames are used up.
-    fails(&["--input", "rate.wav", "--input-any-rate"], &["rate.wav: the recording ends after 100 samples"]);
+    // … unless told to play it anyway: then its 100 frames are too few for the record.
+    fails(&["--input", "rate.wav", "--input-any-rate"], &["rate.wav: the recording is 100 frames", "needs 32001"]);
     fails(&["--input-any-rate"], &["--input"]);
     fails(&["--input", "nothere.csv"], &["nothere.csv"]);
     fails(&["--input", "rec.txt"], &["rec.txt", ".wav or .csv"]);
-    // Too short for the run: the run stops at the first missing sample.
+    // Too short for the record: refused before the run (C40SDOF.C: 3000 points × 12
+    // samples, 3999 of them the DM's calibration frames).
     let mut short = String::from("sample,cycle,ch0,ch1\n");
     for k in 0..100 {
         short += &format!("{k},0,{},{}\n", k % 7, -(k % 5));
     }
     std::fs::write(d.join("short.csv"), short).unwrap();
-    fails(&["--input", "short.csv"], &["short.csv: the recording ends after 100 samples", "sample 100"]);
+    fails(&["--input", "short.csv"], &["short.csv: the recording is 100 frames", "needs 32001", "--points 341 or fewer"]);
     // --input replaces the bench: --bench/--seed with it is a usage error.
     fails(&["--input", "short.csv", "--bench", "sdof"], &["--bench"]);
 }
