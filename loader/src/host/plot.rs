@@ -3,6 +3,12 @@
 //! emulated time, from the element the m-file starts at (1, or 10 for the two-mode
 //! programs). PNG and SVG through `plotters`.
 //!
+//! Units: time in s; the frequency panel in Hz (the kernel stores ω in rad/s: drawn as
+//! ω/2π); ζ dimensionless; the modal constant in V/V (see `y_label`). With the bench known
+//! (`RunFacts::bench`) each modal panel has the matched bench mode's true value and its
+//! value warped by the bilinear model at the kernel's rate as dashed lines; saturated
+//! (±3.4·10³⁸) and far-off values are clipped and marked ([`axis`]).
+//!
 //! Built for a bare machine: the bitmap backend is pure Rust, PNG encoding is the `png`
 //! crate, and text is drawn with `ab_glyph` from DejaVu Sans embedded by the `dejavu`
 //! crate, so no system library or font is needed. Rendering is deterministic: the same
