@@ -149,6 +149,10 @@ pub struct DmCounters {
     pub read: u64,
     /// Samples overwritten by the next one before the CPU read either channel.
     pub lost: u64,
+    /// Of `lost`, those after the CPU's last read of a sample: at the end of a run, the
+    /// conversions the DM went on making after the kernel stopped reading (the seed kernels
+    /// turn interrupts off once the record is full and `send_msg` runs), not a late ISR.
+    pub lost_after_last_read: u64,
     /// Times IIOF1 went from high to low.
     pub interrupts: u64,
     /// Samples that arrived while the previous input-full status was still unread (the
@@ -459,6 +463,7 @@ impl Dmcb {
         };
         if self.unread && self.latched_sample {
             self.counters.lost += 1;
+            self.counters.lost_after_last_read += 1;
             if let Some(t) = &mut self.trace {
                 t.push(c40_traces::Event::DmLost(c40_traces::DmLost { cycle, k: k.saturating_sub(1) }));
             }
@@ -634,6 +639,9 @@ impl Dmcb {
                 if self.unread {
                     self.unread = false;
                     self.counters.read += u64::from(self.latched_sample);
+                    if self.latched_sample {
+                        self.counters.lost_after_last_read = 0;
+                    }
                 }
                 return Ok(bus_word(self.latched[ch]));
             }

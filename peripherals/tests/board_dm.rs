@@ -147,6 +147,7 @@ fn iiof1_stays_low_until_status_is_read_and_lost_samples_count() {
         (c.produced, c.interrupts, c.unacknowledged, c.lost),
         (6, 1, 5, 5)
     );
+    assert_eq!(c.lost_after_last_read, 5, "no sample read yet: all 5 trail the (absent) last read");
     // Reading the data does not release the line.
     cpu.now = start + 5 * period + 20;
     let _ = cpu.read(&mut l, DM1_CH0_IN_DATA);
@@ -173,6 +174,10 @@ fn iiof1_stays_low_until_status_is_read_and_lost_samples_count() {
     let c = l.dmcb().unwrap().counters();
     assert_eq!(c.produced, 20);
     assert_eq!(c.lost, 5 + 13, "samples 6..=18 overwritten unread");
+    assert_eq!(
+        c.lost_after_last_read, 13,
+        "the 5 lost before the read of sample 5 came before a read: only 6..=18 trail it"
+    );
     assert_eq!(
         c.unacknowledged, 6,
         "sample 7 came before sample 6 was acknowledged"
