@@ -466,8 +466,8 @@ pub(super) fn report(prep: &Prepared, out: &Outcome, written: &[PathBuf], wall: 
     if let Some(dm) = r.dm {
         writeln!(
             o,
-            "ISR         {} IIOF1 interrupts ({} on the DM's zero calibration frames), {} samples read, {} lost ({} after the kernel's last read), {} unacknowledged",
-            dm.interrupts, dm.calibration_frames, dm.read, dm.lost, dm.lost_after_last_read, dm.unacknowledged
+            "ISR         {} IIOF1 interrupts ({} on the DM's zero calibration frames), {} samples read, {} lost, {} unacknowledged; lost after the kernel's last read: {}",
+            dm.interrupts, dm.calibration_frames, dm.read, dm.lost, dm.unacknowledged, dm.lost_after_last_read
         )?;
     }
     writeln!(o, "            {}", out.isr_line)?;
