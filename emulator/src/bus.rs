@@ -142,7 +142,10 @@ pub const fn port_of(addr: u32) -> Port {
 ///   on the individual word. Second exception, the loop replay of the timing model:
 ///   within one call of `Cpu::run` / `run_cycles`, once a loop pass repeats, its program
 ///   fetches reuse the answers the pass got, until the next peripheral-bus access or the
-///   end of the call. So a fetch answer may change only between calls or through a
+///   end of the call. Third exception, likewise: within one call, a program fetch reuses
+///   the last **local- or global-bus** fetch answer for the rest of its 1024-word page
+///   until the next peripheral-bus access, interrupt entry or RPTS, or the end of the call.
+///   So a fetch answer may change only between calls or through a
 ///   peripheral-bus access (the chip runs one instruction per call, so it is always
 ///   asked).
 /// - [`Bus::set_now`] is called right before each `access_timing` with the model's

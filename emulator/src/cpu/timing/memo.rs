@@ -219,6 +219,7 @@ impl Pipe {
             self.replay_exit();
         }
         self.tr.n = 0;
+        self.fa_page = u32::MAX;
     }
 
     /// The collected hits closed a cycle: build its entries from the memo (unchanged

@@ -218,6 +218,10 @@ pub(crate) struct Pipe {
     /// replays started.
     pub replay: bool,
     pub replays: u64,
+    /// The page (`pc >> 10`) whose external fetch answer `fa_at` holds until the next
+    /// [`Pipe::trace_reset`] (`u32::MAX` = none; see `Pipe::fetch_answer`).
+    fa_page: u32,
+    fa_at: AccessTiming,
 }
 
 /// Entries of the scheduler memo (the decode cache's size: slot = pc & (MEMO − 1)).
@@ -270,6 +274,8 @@ impl Default for Pipe {
             f_ce_mask: 0,
             replay: true,
             replays: 0,
+            fa_page: u32::MAX,
+            fa_at: AccessTiming::zero_wait(Port::Rom),
         };
         p.restart(0);
         p

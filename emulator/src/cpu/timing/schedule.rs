@@ -88,8 +88,7 @@ impl Pipe {
         if !self.f_pure && self.icache.fetch(pc, st & St::CF.bits() != 0) {
             return FC_NONE;
         }
-        bus.set_now(self.f_slot() - T0);
-        let at = bus.access_timing(pc, AccessKind::Fetch);
+        let at = if pc >> 10 == self.fa_page { self.fa_at } else { self.fetch_answer(bus, pc) };
         if at.wait == 0 && at.port.is_external() {
             self.f_ce_mask = if cacheable { St::CE.bits() } else { 0 };
             return FC_BUS + res_of(at.port) as u8;
@@ -97,6 +96,23 @@ impl Pipe {
         self.f_pure = false; // the answer (strobe, wait states) is not in the class
         self.f_at = at;
         FC_SLOW
+    }
+
+    /// Ask the bus how the fetch at `pc` is served, and keep a local- or global-bus
+    /// answer for the rest of its 1024-word page until [`Pipe::trace_reset`] (the end of
+    /// the execute-loop call, a peripheral-bus access, an interrupt entry, an RPTS run):
+    /// the fetch-answer exception of the timing protocol on [`Bus`] — within one call an
+    /// external page's answer depends only on the memory-interface configuration, which
+    /// changes only through the peripheral bus.
+    #[inline(never)]
+    pub(super) fn fetch_answer<B: Bus>(&mut self, bus: &mut B, pc: u32) -> AccessTiming {
+        bus.set_now(self.f_slot() - T0);
+        let at = bus.access_timing(pc, AccessKind::Fetch);
+        if at.port.is_external() {
+            self.fa_page = pc >> 10;
+            self.fa_at = at;
+        }
+        at
     }
 
     /// D and the earliest R of the instruction whose F slot was `bf` and whose fetch
