@@ -144,7 +144,7 @@ fn fast_forward_agrees_with_wait_states() {
 fn random_programs_give_the_same_run_in_any_slicing() {
     for seed in 1..=40u64 {
         let mut r = Rng::new(seed);
-        let m = random_machine(&mut r);
+        let m = random_machine(&mut r, false);
         let run = |cap: Option<u64>, ff: bool| {
             let mut c = m.chip(ff, cap);
             let stop = c.run_until(400_000);
@@ -156,6 +156,32 @@ fn random_programs_give_the_same_run_in_any_slicing() {
         assert_eq!(run(Some(2 + r.below(40)), true), long, "seed {seed}: short slices");
         assert_eq!(run(None, false), long, "seed {seed}: fast-forward off");
     }
+}
+
+/// As [`random_programs_give_the_same_run_in_any_slicing`], with GMCR writes among the
+/// random instructions: each adds 1 to STRB0's WTCNT (SWW 01, the internal count only),
+/// so the wait states of the program's own fetches from the global bus change in the
+/// middle of a run, and the timing model's reuse of a page's fetch answer within one
+/// execute-loop call (`Pipe::fetch_answer`) must end at the peripheral-bus write.
+#[test]
+fn random_programs_with_gmcr_writes_give_the_same_run_in_any_slicing() {
+    let mut written = 0;
+    for seed in 1..=20u64 {
+        let mut r = Rng::new(seed);
+        let m = random_machine(&mut r, true);
+        let run = |cap: Option<u64>, fast: bool| {
+            let mut c = m.chip(true, cap);
+            c.cpu.set_timing_fast_paths(fast);
+            let stop = c.run_until(200_000);
+            (end_state(&c, stop), c.peek(0x0010_0000))
+        };
+        let long = run(None, true);
+        written += (long.1 != Some(0)) as u32;
+        assert_eq!(run(Some(1), true), long, "seed {seed}: one step per slice");
+        assert_eq!(run(Some(2 + r.below(40)), true), long, "seed {seed}: short slices");
+        assert_eq!(run(None, false), long, "seed {seed}: the timing model's fast paths off");
+    }
+    assert_eq!(written, 20, "every program writes GMCR");
 }
 
 struct Rng(u64);
@@ -179,13 +205,16 @@ struct Machine {
 
 const BASE: u32 = 0x8000_0000;
 
-fn random_machine(r: &mut Rng) -> Machine {
+/// `gmcr`: a 14th kind of random instruction and one at the end of the loop body, a
+/// GMCR write from AR4, register 12 (see
+/// [`random_programs_with_gmcr_writes_give_the_same_run_in_any_slicing`]).
+fn random_machine(r: &mut Rng, gmcr: bool) -> Machine {
     use c40_emulator::isa::{Cond, Ind, Instr, PSrc, Target};
     let ind = |mode: u8, ar: u8| Ind { mode, ar, disp: if matches!(mode, 0 | 4 | 5) { 1 } else { 0 } };
     let body = |r: &mut Rng| -> Vec<Instr> {
         let ar = r.below(3) as u8;
         let d = r.below(5) as u8;
-        match r.below(13) {
+        match r.below(13 + gmcr as u64) {
             0 => vec![addi(r.below(99) as u32, d)],
             1 => vec![gen(Op::LDI, Src::Ind(ind([4, 5, 0x18][r.below(3) as usize], ar)), d)],
             2 => vec![Instr::Store { op: Op::STI, src: d, dst: Src::Ind(ind(4, ar)) }],
@@ -205,10 +234,17 @@ fn random_machine(r: &mut Rng) -> Machine {
             8 => vec![gen(Op::LDI, Src::Imm(1), IIE)],          // ETINT0 (kept)
             9 => vec![gen(Op::IACK, Src::Ind(ind(0x18, ar)), 0)],
             10 => vec![gen(Op::PUSH, Src::Reg(d), d), gen(Op::POP, Src::Reg(4), 4)],
+            13 => vec![addi(0x100, 12), Instr::Store { op: Op::STI, src: 12, dst: Src::Direct(0x0000) }],
             _ => vec![gen(Op::CMPI, Src::Imm(r.below(3) as u32), d)],
         }
     };
     let mut prog = vec![ldi(0x10, DP)];
+    if gmcr {
+        // GMCR 0x1E000050: STRB0 everywhere (STRB ACTIVE 30), SWW 01 on both strobes,
+        // WTCNT 0 (chip::memif's layout)
+        prog.push(gen(Op::LDHI, Src::Imm(0x1E00_0000), 12)); // AR4
+        prog.push(or(0x0050, 12));
+    }
     for (ar, p) in [(AR0, 0x2FF900u32), (9, 0x0030_0200), (10, 0x8000_4000)] {
         prog.push(gen(Op::LDHI, Src::Imm(p & 0xFFFF_0000), ar));
         prog.push(or(p & 0xFFFF, ar));
@@ -217,6 +253,10 @@ fn random_machine(r: &mut Rng) -> Machine {
     let head = BASE + prog.len() as u32;
     for _ in 0..1 + r.below(8) {
         prog.extend(body(r));
+    }
+    if gmcr {
+        // at least one GMCR write a pass
+        prog.extend([addi(0x100, 12), Instr::Store { op: Op::STI, src: 12, dst: Src::Direct(0x0000) }]);
     }
     prog.push(Instr::DecBranch { op: Op::DBcond, cond: Cond::U, ar: 7, target: Target::Abs(head) });
     prog.push(br(BASE));
@@ -402,7 +442,7 @@ mod debug_stops {
         let mut kinds = std::collections::BTreeSet::new();
         for seed in 1..=24u64 {
             let mut r = Rng::new(seed);
-            let m = random_machine(&mut r);
+            let m = random_machine(&mut r, false);
             let unstopped = {
                 let mut c = m.chip(true, None);
                 let s = c.run_until(400_000);

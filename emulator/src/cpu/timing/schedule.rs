@@ -103,12 +103,12 @@ impl Pipe {
     /// the execute-loop call, a peripheral-bus access, an interrupt entry, an RPTS run):
     /// the fetch-answer exception of the timing protocol on [`Bus`] — within one call an
     /// external page's answer depends only on the memory-interface configuration, which
-    /// changes only through the peripheral bus.
+    /// changes only through the peripheral bus. A fast path: off with the others.
     #[inline(never)]
     pub(super) fn fetch_answer<B: Bus>(&mut self, bus: &mut B, pc: u32) -> AccessTiming {
         bus.set_now(self.f_slot() - T0);
         let at = bus.access_timing(pc, AccessKind::Fetch);
-        if at.port.is_external() {
+        if self.fast && at.port.is_external() {
             self.fa_page = pc >> 10;
             self.fa_at = at;
         }
