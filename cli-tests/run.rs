@@ -30,16 +30,6 @@ fn run(tag: &str, extra: &[&str]) -> (PathBuf, String) {
     (out, so)
 }
 
-/// SDModPar.dat holds w (rad/s) for stored points 1..=2999, then z, then a: the final
-/// identified frequency is line 2999.
-fn final_hz(out: &Path) -> f64 {
-    let t = std::fs::read_to_string(out.join("SDModPar.dat")).unwrap();
-    let lines: Vec<&str> = t.lines().collect();
-    assert_eq!(lines.len(), 3 * 2999);
-    let w: f64 = lines[2998].trim().parse().unwrap();
-    w / (2.0 * std::f64::consts::PI)
-}
-
 #[test]
 fn default_run_identifies_the_beam_mode() {
     let (out, so) = run("default", &[]);
