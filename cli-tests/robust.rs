@@ -366,6 +366,32 @@ fn defect5_a_recording_shorter_than_the_record_is_refused_before_the_run() {
 }
 
 #[test]
+fn defect5_a_record_too_short_for_the_spectra_is_refused_before_the_run() {
+    let d = dir("d5-spectra");
+    // C40SDOF.C: a point per 12 samples of the 4 kHz DM, the kernel's rate 4000/12 Hz; the
+    // 1 s calibration delay's 4000 − 1 zero frames come first and are not captured. The
+    // spectra (Welch) need 16 kernel samples: 16·12 + 3999 = 4191 frames, ⌈4191/12⌉ = 350
+    // points. 200 points end inside the calibration delay.
+    let (spp, calibration, min) = (12u64, 3999u64, 16u64);
+    let points = (min * spp + calibration).div_ceil(spp);
+    for (opt, args) in [
+        ("--spectrum", vec!["--kernel", "sdof", "--points", "200", "--spectrum"]),
+        ("--record-adc", vec!["--kernel", "sdof", "--points", "200", "--record-adc", "x.wav"]),
+    ] {
+        let o = run(&d, &args);
+        rejected_up_front(&o, opt, opt);
+        assert!(o.stderr.contains("holds 0 kernel samples") && o.stderr.contains(&format!("give --points {points} or more")), "{}", o.stderr);
+        assert!(!d.join("x.wav").exists(), "nothing written");
+    }
+    let below = (points - 1).to_string();
+    rejected_up_front(&run(&d, &["--kernel", "sdof", "--points", &below, "--spectrum"]), "holds 15 kernel samples", "one point short");
+    let at = points.to_string();
+    let o = run(&d, &["--kernel", "sdof", "--points", &at, "--spectrum", "--out", "ok"]);
+    assert_eq!(o.code, Some(0), "{}\n{}", o.stdout, o.stderr);
+    assert!(d.join("ok/spectrum.csv").is_file(), "{}", o.stdout);
+}
+
+#[test]
 fn defect6_output_paths_are_checked_first_and_a_failed_run_leaves_nothing() {
     let d = dir("d6");
     std::fs::write(d.join("afile"), "x").unwrap();

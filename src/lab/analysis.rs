@@ -47,6 +47,10 @@ impl Offline {
     }
 }
 
+/// Kernel samples the spectra (Welch, [`c40_loader::host::spectrum::welch`]) and the
+/// off-line fit need at least.
+pub const MIN_POINTS: usize = 16;
+
 fn kept(c: &Capture) -> Result<Vec<[f64; 2]>, String> {
     if c.overflowed() {
         return Err(format!("more than {} frames to keep at decimation {}; decimate more or record less", c.max(), c.every()));
@@ -82,7 +86,7 @@ pub fn spectra(c: &Capture, fs: f64, bench: Option<&BenchFacts>, tustin: bool) -
     let resp: Vec<f64> = kept.iter().map(|v| v[0]).collect();
     let exc: Vec<f64> = kept.iter().map(|v| v[1]).collect();
     let (Some(r), Some(e)) = (spectrum::welch(&resp, fs, None), spectrum::welch(&exc, fs, None)) else {
-        return Err(format!("{} points at {fs} Hz are too few for a spectrum (16 at least)", kept.len()));
+        return Err(format!("{} points at {fs} Hz are too few for a spectrum ({MIN_POINTS} at least)", kept.len()));
     };
     let modes: Vec<f64> = bench.map(|b| b.modes.iter().map(|m| m.f_hz).collect()).unwrap_or_default();
     Ok(Spectra { fs_hz: fs, tustin, marks: spectrum::marks(&modes, fs, tustin), response: r, excitation: e })

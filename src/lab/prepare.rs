@@ -285,6 +285,10 @@ pub fn prepare_with(d: &RunDescription, cache: &KernelCache) -> Result<Prepared,
     if d.wants_spectrum() || d.wants_offline() {
         // The kernel's samples (every decimation-th conversion), for the analyses.
         bench.capture = Some((u64::from(axis.decimation.max(1)), analysis::MAX_FRAMES));
+        if d.file.is_none() {
+            let need = RecordNeed::of(points_n, &axis, &lab, d.adc_lag.unwrap_or(1.0));
+            need.check_analysable(axis.decimation, analysis_option(d))?;
+        }
     }
     observe::check(&d.observe)?;
     if let Some(f) = &d.observe.trace_filter {
@@ -343,6 +347,17 @@ pub fn prepare_with(d: &RunDescription, cache: &KernelCache) -> Result<Prepared,
     })
 }
 
+/// The option that asks for the analyses of the captured samples, for its error message.
+fn analysis_option(d: &RunDescription) -> &'static str {
+    if d.spectrum {
+        "--spectrum"
+    } else if d.record_adc.is_some() {
+        "--record-adc (a recording gets its spectra and off-line fit)"
+    } else {
+        "offline = true (the run description)"
+    }
+}
+
 /// How many recording frames a seed kernel's record takes: every stored point takes
 /// `samples_per_point` ISR samples, and the first ones are the DM's zero calibration frames
 /// (`--adc-lag-frames zero`, the default), which come before the recording's frame 0.
@@ -369,6 +384,31 @@ impl RecordNeed {
             lag_s,
             frames: total.saturating_sub(calibration),
         }
+    }
+
+    /// The spectra and the off-line fit need [`analysis::MIN_POINTS`] kernel samples inside
+    /// the record: a record that ends in (or just after) the DM's calibration delay is refused
+    /// before the run, with the `--points` that gives enough.
+    fn check_analysable(&self, decimation: u32, option: &str) -> Result<(), String> {
+        let dec = u64::from(decimation.max(1));
+        let min = analysis::MIN_POINTS as u64;
+        if self.frames / dec >= min {
+            return Ok(());
+        }
+        let spp = u64::from(self.samples_per_point.max(1));
+        let points = (min * dec + self.calibration).div_ceil(spp);
+        let cal = if self.calibration > 0 {
+            format!(" after the {} zero frames of the {} s calibration delay (--adc-lag)", self.calibration, self.lag_s)
+        } else {
+            String::new()
+        };
+        Err(format!(
+            "{option}: the record of {} points ({} DM samples each at {} Hz) holds {} kernel samples{cal}, and the analyses need {min}; give --points {points} or more",
+            self.points,
+            self.samples_per_point,
+            self.rate_hz,
+            self.frames / dec,
+        ))
     }
 
     /// A recording of `frames` frames that ends before the record does is refused, with the
