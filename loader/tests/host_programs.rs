@@ -383,9 +383,10 @@ fn csv_and_json() {
     let ieee = |k: usize| -> Vec<f32> { r.arrays[k].clone() };
     let fin = |v: f32| v.is_finite().then_some(v as f64);
     let mean = |a: &[f32]| {
+        // Estimates only: a saturated 3.4e38 (a division by ω = 0) is left out.
         let v: Vec<f64> = a[1500..]
             .iter()
-            .filter(|x| x.is_finite())
+            .filter(|x| x.is_finite() && x.abs() < 1e30)
             .map(|&x| x as f64)
             .collect();
         Some(v.iter().sum::<f64>() / v.len() as f64)
@@ -815,5 +816,21 @@ fn a_damping_spike_is_clipped_and_marked_and_the_reference_stays_in_range() {
     let a = &figs[0].panels[2];
     assert_eq!(a.y_label, "modal constant (V/V)");
     assert_eq!(a.refs.iter().map(|r| r.1).collect::<Vec<_>>(), [0.305]);
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn the_summary_mean_leaves_out_saturated_points() {
+    // ζ with a 3.4028e38 point (k = 2100) inside the averaging window (the second half,
+    // points 1499…2998): the mean is that of the other values, computed here.
+    let (dir, r, axis, facts, spikes) = designed_sdof("mean-spike");
+    let s = host::output::summary(&r, &axis, &facts, None);
+    let z = &r.arrays[1];
+    let from = z.len() / 2;
+    assert!(spikes.iter().any(|&k| k >= from), "a spike in the window");
+    let rest: Vec<f64> = (from..z.len()).filter(|k| !spikes.contains(k)).map(|k| z[k] as f64).collect();
+    let want = rest.iter().sum::<f64>() / rest.len() as f64;
+    let got = s.modes[0].average.zeta.unwrap();
+    assert!((got - want).abs() < 1e-9, "mean ζ {got}, want {want}");
     std::fs::remove_dir_all(&dir).unwrap();
 }

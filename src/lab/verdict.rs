@@ -60,7 +60,8 @@ impl ModeVerdict {
 }
 
 fn mean(a: &[f32], from: usize, to: usize, scale: f64) -> Option<f64> {
-    let v: Vec<f64> = a.get(from..to)?.iter().map(|&x| x as f64 * scale).filter(|x| x.is_finite()).collect();
+    // Saturated points (≥ OVERFLOW: the kernel divided by ω = 0) are no estimate.
+    let v: Vec<f64> = a.get(from..to)?.iter().map(|&x| x as f64).filter(|x| x.is_finite() && x.abs() < super::figures::OVERFLOW).map(|x| x * scale).collect();
     (!v.is_empty() && v.len() * 2 >= to - from).then(|| v.iter().sum::<f64>() / v.len() as f64)
 }
 

@@ -366,7 +366,8 @@ pub struct ModeSummary {
     /// At the last stored point (index BUF_SIZE−1).
     #[serde(rename = "final")]
     pub last: ModalParameters,
-    /// Mean over [`Summary::average_window`] (finite values only).
+    /// Mean over [`Summary::average_window`] (estimates only: no ±∞/NaN, no saturated
+    /// value ≥ 1e30).
     pub average: ModalParameters,
 }
 
@@ -459,9 +460,12 @@ fn finite(v: f32) -> Option<f64> {
     v.is_finite().then_some(v as f64)
 }
 
+/// The mean of the values that are estimates: not ±∞/NaN and below the C40's saturated
+/// float ([`super::plot::axis::SATURATED`]: a kernel's division by ω = 0 returns the largest
+/// number, §5.4.2), so a few overflowed points do not make the mean 10³⁷.
 fn mean(vals: impl Iterator<Item = f32>) -> Option<f64> {
     let (mut sum, mut n) = (0f64, 0usize);
-    for v in vals.filter(|v| v.is_finite()) {
+    for v in vals.filter(|v| v.is_finite() && f64::from(v.abs()) < super::plot::axis::SATURATED) {
         sum += v as f64;
         n += 1;
     }
