@@ -3,9 +3,9 @@
 //! Definitions:
 //! - per identified mode (the kernel's mode m): final value (last stored point) and mean
 //!   over the last 10 % of frequency, damping and modal constant, as the JSON summary has
-//!   them; the bench mode it is matched to (the nearest in frequency to the mean, against
-//!   the bench's warped frequency where the point rate can represent the mode, else its true
-//!   one); errors of the mean frequency against the true and the warped frequency, in %.
+//!   them; the bench mode it is matched to (`c40_loader::host::output::match_modes`: the
+//!   closest pair of mean and bench frequency first — the warped one where the point rate
+//!   can represent the mode, else the true one —, each bench mode used once); errors of the mean frequency against the true and the warped frequency, in %.
 //! - corrected (§5.5, eq. 5.6–5.8): the JSON summary's `corrected` values of the mode —
 //!   final, and mean over the last 10 % of the points that have one — and the error of the
 //!   corrected mean against the true frequency, in % (the correction undoes the warping, so
@@ -172,12 +172,16 @@ pub fn compute(i: &Inputs<'_>) -> Figures {
     let summary = c40_loader::host::summary(i.received, i.axis, i.facts, Some(i.average_from));
     let spec = i.received.spec();
     let array = |q: Quantity| spec.arrays.iter().position(|a| a.quantity == q).map(|k| &i.received.arrays[k]);
+    let bench = i.facts.bench.as_ref().map(|b| b.modes.as_slice()).unwrap_or(&[]);
+    let means: Vec<Option<f64>> = summary.modes.iter().map(|m| m.average.f_hz).collect();
+    let matched = c40_loader::host::output::match_modes(&means, bench);
     let modes = summary
         .modes
         .iter()
-        .map(|m| {
+        .zip(matched)
+        .map(|(m, k)| {
             let c = summary.corrected.modes.iter().find(|c| c.mode == m.mode);
-            mode_figures(i, m, array(Quantity::Omega(m.mode)).map(Vec::as_slice), c)
+            mode_figures(i, m, k, array(Quantity::Omega(m.mode)).map(Vec::as_slice), c)
         })
         .collect();
     let weights: Vec<&Vec<f32>> = (1..=3).filter_map(|k| array(Quantity::Weight(k))).collect();
@@ -223,14 +227,12 @@ pub fn compute(i: &Inputs<'_>) -> Figures {
 fn mode_figures(
     i: &Inputs<'_>,
     m: &c40_loader::host::output::ModeSummary,
+    matched: Option<usize>,
     omega: Option<&[f32]>,
     corrected: Option<&c40_loader::host::output::CorrectedMode>,
 ) -> ModeFigures {
     let bench = i.facts.bench.as_ref().map(|b| b.modes.as_slice()).unwrap_or(&[]);
     let reference = |b: &c40_loader::host::output::ExpectedMode| b.f_warped_hz.unwrap_or(b.f_hz);
-    let matched = m.average.f_hz.and_then(|f| {
-        (0..bench.len()).min_by(|&a, &b| (reference(&bench[a]) - f).abs().total_cmp(&(reference(&bench[b]) - f).abs()))
-    });
     let pct = |got: Option<f64>, want: Option<f64>| match (got, want) {
         (Some(g), Some(w)) if w != 0.0 => Some((g - w) / w * 100.0),
         _ => None,

@@ -318,6 +318,34 @@ impl ExpectedMode {
     }
 }
 
+/// The bench mode each identified mode is compared with (index into `bench`), from the
+/// identified modes' mean frequencies (Hz): the closest (identified, bench) pair first, each
+/// bench mode and each identified mode used once, the distance taken to the warped
+/// frequency where the rate represents the mode, else to the true one. A kernel that
+/// identifies more modes than the bench has leaves the farthest unmatched (`None`), and two
+/// kernel modes never share a bench mode.
+pub fn match_modes(means_hz: &[Option<f64>], bench: &[ExpectedMode]) -> Vec<Option<usize>> {
+    let reference = |b: &ExpectedMode| b.f_warped_hz.unwrap_or(b.f_hz);
+    let mut pairs: Vec<(f64, usize, usize)> = Vec::new();
+    for (m, f) in means_hz.iter().enumerate() {
+        for (k, b) in bench.iter().enumerate() {
+            if let Some(f) = f.filter(|f| f.is_finite()) {
+                pairs.push(((reference(b) - f).abs(), m, k));
+            }
+        }
+    }
+    pairs.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)).then(a.2.cmp(&b.2)));
+    let mut out = vec![None; means_hz.len()];
+    let mut used = vec![false; bench.len()];
+    for (_, m, k) in pairs {
+        if out[m].is_none() && !used[k] {
+            out[m] = Some(k);
+            used[k] = true;
+        }
+    }
+    out
+}
+
 /// Accesses to addresses where nothing is mapped, under `c40emu run --unmapped`.
 #[derive(Debug, Clone, Default, PartialEq, Serialize)]
 pub struct UnmappedAccesses {

@@ -110,23 +110,16 @@ fn scale(q: Quantity) -> f64 {
     }
 }
 
-/// The bench mode each identified mode is compared with: the nearest in frequency to its
-/// mean, against the warped frequency where the rate represents the mode, else the true
-/// one (the rule of `c40emu::lab::figures`).
+/// The bench mode each identified mode is compared with ([`super::output::match_modes`],
+/// the rule of `c40emu::lab::figures`).
 fn matched_modes(r: &Received, axis: &TimeAxis, facts: &RunFacts, average_from: Option<usize>) -> Vec<(u8, ExpectedMode)> {
     let Some(bench) = facts.bench.as_ref().filter(|b| !b.modes.is_empty()) else {
         return Vec::new();
     };
-    let reference = |b: &ExpectedMode| b.f_warped_hz.unwrap_or(b.f_hz);
-    super::output::summary(r, axis, facts, average_from)
-        .modes
-        .iter()
-        .filter_map(|m| {
-            let f = m.average.f_hz?;
-            let b = bench.modes.iter().min_by(|a, b| (reference(a) - f).abs().total_cmp(&(reference(b) - f).abs()))?;
-            Some((m.mode, *b))
-        })
-        .collect()
+    let modes = super::output::summary(r, axis, facts, average_from).modes;
+    let means: Vec<Option<f64>> = modes.iter().map(|m| m.average.f_hz).collect();
+    let matched = super::output::match_modes(&means, &bench.modes);
+    modes.iter().zip(matched).filter_map(|(m, k)| Some((m.mode, bench.modes[k?]))).collect()
 }
 
 /// The reference lines of a quantity's panel for bench mode `b` at the kernel's rate `fs`.
