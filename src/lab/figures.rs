@@ -32,8 +32,9 @@ use serde::{Deserialize, Serialize};
 
 /// Relative distance to the expected frequency within which a point counts as converged.
 pub const CONVERGED_WITHIN: f64 = 0.05;
-/// A weight of at least this magnitude has overflowed.
-pub const OVERFLOW: f64 = 1e30;
+/// A weight of at least this magnitude has overflowed (the one threshold the summary's
+/// means and the plots' axes use too).
+pub const OVERFLOW: f64 = c40_loader::host::plot::axis::SATURATED;
 /// The ISR's period at the DM's 4 kHz, H1 cycles (another DM rate, `--fs`: 25 MHz / rate).
 pub const PERIOD_CYCLES: u64 = 6250;
 

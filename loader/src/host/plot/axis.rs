@@ -19,7 +19,8 @@
 //! axis edge with a note, instead of being plotted.
 
 /// A magnitude at or above this is an overflow, not data (the C40's float saturates at
-/// 3.4028·10³⁸; the lab's divergence test uses the same 10³⁰, `c40emu::lab::figures`).
+/// 3.4028·10³⁸): the summary's means leave such values out and the lab's divergence test
+/// (`c40emu::lab::figures::OVERFLOW`) is this constant.
 pub const SATURATED: f64 = 1e30;
 /// Core widths beyond the 1st–99th percentile core within which values stay in range.
 pub const KEEP_SPANS: f64 = 2.0;
