@@ -13,9 +13,11 @@
 //! which shifts its pipeline).
 //!
 //! Anything a CPU access does that changes device state (FIFO push/pop, a timer, DMA or
-//! comm-port register write, a board pin change) ends the current run slice
-//! (`deadline ← 0`), so the chip re-evaluates interrupts and the next event before the
-//! next instruction.
+//! comm-port register write, a board pin change, a board access that moves the board's
+//! next event) ends the current run slice (`deadline ← 0`), so the chip re-evaluates
+//! interrupts and the next event before the next instruction. A board device access
+//! that moves neither a pin nor the board's next event (the ISR's DM data reads) lets
+//! the slice go on (test `trace_cross_check::slicing_never_changes_a_run`).
 
 use super::board::{AccessKind, Board, CommLink, ExtAccess, ExtBus};
 use super::plain::PlainMemory;
@@ -474,6 +476,22 @@ impl<B: Board> System<B> {
     /// End the current run slice after this step.
     fn touch(&mut self) {
         self.deadline = 0;
+    }
+
+    /// After a board device access: a read or write that (re)scheduled the board's own
+    /// events (a read that resets a module, an AMELIA start-conversion) or moved an
+    /// IIOF/NMI pin (a status read that releases IIOF1) makes the slice's deadline and
+    /// the CPU's pending requests stale, so the slice ends after this step. An access
+    /// that changed neither (a DM data word, a DSPLINK control write the module ignores)
+    /// leaves the chip's next decisions as they are: the slice goes on, exactly as if it
+    /// had ended and been resumed (`next_event` unchanged means the scheduler's answer
+    /// and the deadline are unchanged; unchanged pins mean unchanged IIF and requests).
+    #[inline]
+    fn after_device_access(&mut self, event_before: Option<u64>) {
+        let pins = self.sample_pins();
+        if pins || self.board.next_event() != event_before {
+            self.touch();
+        }
     }
 
     /// READY stall: run events until `ok`, charging the wait; false if it never comes.
@@ -947,11 +965,9 @@ impl<B: Board> System<B> {
             return self.board.read(&a).map(|r| r.value);
         }
         self.volatile = true;
+        let ev = self.board.next_event();
         let r = self.board.read(&a)?;
-        // A device access may have (re)scheduled the board's own events (a read that
-        // resets a module, a start-conversion): the slice's deadline is stale.
-        self.sample_pins();
-        self.touch();
+        self.after_device_access(ev);
         Ok(r.value)
     }
 
@@ -1040,11 +1056,10 @@ impl<B: Board> System<B> {
         }
         let a = ExtAccess { cycle: self.now, addr, kind: AccessKind::Write, bus: ExtBus::of(addr) };
         let plain = self.board.is_plain(addr);
+        let ev = if plain { None } else { self.board.next_event() };
         self.board.write(&a, value)?;
-        // As in `board_read`: a device write may schedule board events (AMELIA start).
         if !plain {
-            self.sample_pins();
-            self.touch();
+            self.after_device_access(ev);
         }
         Ok(())
     }
