@@ -190,71 +190,46 @@ pub trait Target {
     fn waiting_for(&mut self, _what: &str) {}
 }
 
-impl<T: Target + ?Sized> Target for &mut T {
-    fn waiting_for(&mut self, what: &str) {
-        (**self).waiting_for(what)
-    }
-    fn reboot(&mut self) -> Result<(), TargetError> {
-        (**self).reboot()
-    }
-    fn write_memory(&mut self, addr: u32, words: &[u32]) -> Result<(), TargetError> {
-        (**self).write_memory(addr, words)
-    }
-    fn start(&mut self, entry: u32) -> Result<(), TargetError> {
-        (**self).start(entry)
-    }
-    fn set_vector_pointers(&mut self, ivtp: u32, tvtp: u32) -> Result<(), TargetError> {
-        (**self).set_vector_pointers(ivtp, tvtp)
-    }
-    fn comm_boot(&mut self, port: u8, table: &[u32], entry: u32, deadline: u64) -> Result<BootDone, BootFailure> {
-        (**self).comm_boot(port, table, entry, deadline)
-    }
-    fn now(&self) -> u64 {
-        (**self).now()
-    }
-    fn run_until_words(&mut self, port: u8, n: usize, deadline: u64) -> RunStop {
-        (**self).run_until_words(port, n, deadline)
-    }
-    fn read_port_words(&mut self, port: u8, out: &mut [u32]) -> usize {
-        (**self).read_port_words(port, out)
-    }
-    fn write_port_words(&mut self, port: u8, words: &[u32]) -> Result<(), TargetError> {
-        (**self).write_port_words(port, words)
-    }
-    fn state(&self) -> DspState {
-        (**self).state()
-    }
+/// `Target` through a reference or a box: every method forwards (one list, so a new
+/// method cannot be forgotten in one of them — `Box` used to drop `waiting_for`).
+macro_rules! forward_target {
+    ($($ty:ty),*) => {$(
+        impl<T: Target + ?Sized> Target for $ty {
+            fn waiting_for(&mut self, what: &str) {
+                (**self).waiting_for(what)
+            }
+            fn reboot(&mut self) -> Result<(), TargetError> {
+                (**self).reboot()
+            }
+            fn write_memory(&mut self, addr: u32, words: &[u32]) -> Result<(), TargetError> {
+                (**self).write_memory(addr, words)
+            }
+            fn start(&mut self, entry: u32) -> Result<(), TargetError> {
+                (**self).start(entry)
+            }
+            fn set_vector_pointers(&mut self, ivtp: u32, tvtp: u32) -> Result<(), TargetError> {
+                (**self).set_vector_pointers(ivtp, tvtp)
+            }
+            fn comm_boot(&mut self, port: u8, table: &[u32], entry: u32, deadline: u64) -> Result<BootDone, BootFailure> {
+                (**self).comm_boot(port, table, entry, deadline)
+            }
+            fn now(&self) -> u64 {
+                (**self).now()
+            }
+            fn run_until_words(&mut self, port: u8, n: usize, deadline: u64) -> RunStop {
+                (**self).run_until_words(port, n, deadline)
+            }
+            fn read_port_words(&mut self, port: u8, out: &mut [u32]) -> usize {
+                (**self).read_port_words(port, out)
+            }
+            fn write_port_words(&mut self, port: u8, words: &[u32]) -> Result<(), TargetError> {
+                (**self).write_port_words(port, words)
+            }
+            fn state(&self) -> DspState {
+                (**self).state()
+            }
+        }
+    )*};
 }
 
-impl<T: Target + ?Sized> Target for Box<T> {
-    fn reboot(&mut self) -> Result<(), TargetError> {
-        (**self).reboot()
-    }
-    fn write_memory(&mut self, addr: u32, words: &[u32]) -> Result<(), TargetError> {
-        (**self).write_memory(addr, words)
-    }
-    fn start(&mut self, entry: u32) -> Result<(), TargetError> {
-        (**self).start(entry)
-    }
-    fn set_vector_pointers(&mut self, ivtp: u32, tvtp: u32) -> Result<(), TargetError> {
-        (**self).set_vector_pointers(ivtp, tvtp)
-    }
-    fn comm_boot(&mut self, port: u8, table: &[u32], entry: u32, deadline: u64) -> Result<BootDone, BootFailure> {
-        (**self).comm_boot(port, table, entry, deadline)
-    }
-    fn now(&self) -> u64 {
-        (**self).now()
-    }
-    fn run_until_words(&mut self, port: u8, n: usize, deadline: u64) -> RunStop {
-        (**self).run_until_words(port, n, deadline)
-    }
-    fn read_port_words(&mut self, port: u8, out: &mut [u32]) -> usize {
-        (**self).read_port_words(port, out)
-    }
-    fn write_port_words(&mut self, port: u8, words: &[u32]) -> Result<(), TargetError> {
-        (**self).write_port_words(port, words)
-    }
-    fn state(&self) -> DspState {
-        (**self).state()
-    }
-}
+forward_target!(&mut T, Box<T>);
