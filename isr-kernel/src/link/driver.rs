@@ -100,50 +100,29 @@ fn base_name(s: &str) -> &str {
     s.rsplit(['/', '\\']).next().unwrap_or(s)
 }
 
-/// `p` if it exists, else a case-insensitive match of its file name in its directory.
+/// `p` if it is a file, else a case-insensitive match of its file name in its directory
+/// (DOS file names, as command files written there use them, ignore case).
 fn existing(p: &Path) -> Option<PathBuf> {
-    if p.is_file() {
-        return Some(p.to_path_buf());
-    }
-    let name = p.file_name()?.to_str()?;
-    let dir = p
-        .parent()
-        .filter(|d| !d.as_os_str().is_empty())
-        .unwrap_or(Path::new("."));
-    let rd = std::fs::read_dir(dir).ok()?;
-    let mut hits: Vec<PathBuf> = rd
-        .filter_map(|e| e.ok())
-        .filter(|e| {
-            e.file_name()
-                .to_str()
-                .is_some_and(|n| n.eq_ignore_ascii_case(name))
-        })
-        .map(|e| e.path())
-        .filter(|p| p.is_file())
-        .collect();
-    hits.sort();
-    hits.into_iter().next()
+    existing_where(p, Path::is_file)
 }
 
+/// As [`existing`], for a directory.
 fn existing_dir(p: &Path) -> Option<PathBuf> {
-    if p.is_dir() {
+    existing_where(p, Path::is_dir)
+}
+
+fn existing_where(p: &Path, kind: fn(&Path) -> bool) -> Option<PathBuf> {
+    if kind(p) {
         return Some(p.to_path_buf());
     }
     let name = p.file_name()?.to_str()?;
-    let dir = p
-        .parent()
-        .filter(|d| !d.as_os_str().is_empty())
-        .unwrap_or(Path::new("."));
-    let rd = std::fs::read_dir(dir).ok()?;
-    let mut hits: Vec<PathBuf> = rd
+    let dir = p.parent().filter(|d| !d.as_os_str().is_empty()).unwrap_or(Path::new("."));
+    let mut hits: Vec<PathBuf> = std::fs::read_dir(dir)
+        .ok()?
         .filter_map(|e| e.ok())
-        .filter(|e| {
-            e.file_name()
-                .to_str()
-                .is_some_and(|n| n.eq_ignore_ascii_case(name))
-        })
+        .filter(|e| e.file_name().to_str().is_some_and(|n| n.eq_ignore_ascii_case(name)))
         .map(|e| e.path())
-        .filter(|p| p.is_dir())
+        .filter(|p| kind(p))
         .collect();
     hits.sort();
     hits.into_iter().next()
