@@ -9,30 +9,14 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 use std::sync::OnceLock;
 
+use super::{bin, c40emu, ok};
+
 const SPEC: &str = "[base]\nkernel = \"sdof\"\nbench = \"sdof\"\npoints = 150\nadc_lag = 0.1\n\n[axes]\nalpha = [0.1, 3.0]\ndecimate = [10, 20]\nseed = \"1..3\"\n";
 /// The files every sweep writes; all must be byte-identical between equivalent sweeps.
 const FILES: [&str; 6] = ["sweep.csv", "sweep.json", "stability.png", "stability.svg", "spread.png", "spread.svg"];
 
-fn bin() -> &'static str {
-    env!("CARGO_BIN_EXE_c40emu")
-}
-
 fn dir(tag: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("c40-cli-sweep-{tag}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
-}
-
-fn c40emu(cwd: &Path, args: &[&str]) -> (Option<i32>, String, String) {
-    let o = Command::new(bin()).current_dir(cwd).args(args).output().unwrap();
-    (o.status.code(), String::from_utf8_lossy(&o.stdout).into(), String::from_utf8_lossy(&o.stderr).into())
-}
-
-fn ok(cwd: &Path, args: &[&str]) -> String {
-    let (code, so, se) = c40emu(cwd, args);
-    assert_eq!(code, Some(0), "{args:?}\nstdout:\n{so}\nstderr:\n{se}");
-    so
+    super::temp_dir(&format!("sweep-{tag}"))
 }
 
 fn same_files(a: &Path, b: &Path, files: &[&str]) {

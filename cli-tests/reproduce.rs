@@ -11,29 +11,12 @@
 
 use std::f64::consts::{PI, TAU};
 use std::path::{Path, PathBuf};
-use std::process::Command;
 use std::sync::OnceLock;
 
-fn bin() -> &'static str {
-    env!("CARGO_BIN_EXE_c40emu")
-}
+use super::{c40emu, ok};
 
 fn dir(tag: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("c40-cli-repro-{tag}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
-}
-
-fn c40emu(cwd: &Path, args: &[&str]) -> (Option<i32>, String, String) {
-    let o = Command::new(bin()).current_dir(cwd).args(args).output().unwrap();
-    (o.status.code(), String::from_utf8_lossy(&o.stdout).into(), String::from_utf8_lossy(&o.stderr).into())
-}
-
-fn ok(cwd: &Path, args: &[&str]) -> String {
-    let (code, so, se) = c40emu(cwd, args);
-    assert_eq!(code, Some(0), "{args:?}\nstdout:\n{so}\nstderr:\n{se}");
-    so
+    super::temp_dir(&format!("repro-{tag}"))
 }
 
 fn json(p: &Path) -> serde_json::Value {

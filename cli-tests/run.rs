@@ -14,9 +14,20 @@ fn temp_dir(tag: &str) -> PathBuf {
     d
 }
 
+fn bin() -> &'static str {
+    env!("CARGO_BIN_EXE_c40emu")
+}
+
 fn c40emu(cwd: &Path, args: &[&str]) -> (Option<i32>, String, String) {
-    let o = Command::new(env!("CARGO_BIN_EXE_c40emu")).current_dir(cwd).args(args).output().unwrap();
+    let o = Command::new(bin()).current_dir(cwd).args(args).output().unwrap();
     (o.status.code(), String::from_utf8_lossy(&o.stdout).into(), String::from_utf8_lossy(&o.stderr).into())
+}
+
+/// `c40emu args…` in `cwd`, which must succeed; its stdout.
+fn ok(cwd: &Path, args: &[&str]) -> String {
+    let (code, so, se) = c40emu(cwd, args);
+    assert_eq!(code, Some(0), "{args:?}\nstdout:\n{so}\nstderr:\n{se}");
+    so
 }
 
 /// Runs `c40emu run --out OUT extra…` in a fresh directory; returns OUT.
