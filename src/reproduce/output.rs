@@ -22,6 +22,7 @@ use super::cases::CaseFile;
 use super::metrics::RunRecord;
 use super::verdict::{counts, num, Evaluation, RowResult, Verdict};
 use super::Plan;
+use crate::sweep::output::{csv_field, opt};
 use crate::sweep::shard::Shard;
 
 pub const MD: &str = "REPRODUCTION.md";
@@ -272,17 +273,7 @@ pub fn compact(d: &crate::lab::RunDescription) -> String {
     diff(&a, &b).map_or("{}".into(), |v| v.to_string())
 }
 
-fn csv_field(s: &str) -> String {
-    if s.contains([',', '"', '\n', '\r']) {
-        format!("\"{}\"", s.replace('"', "\"\""))
-    } else {
-        s.to_string()
-    }
-}
 
-fn opt(v: Option<f64>) -> String {
-    v.map(|x| format!("{x}")).unwrap_or_default()
-}
 
 fn csv(ev: &Evaluation) -> String {
     let mut s = String::from("section,case,item,cite,report,expected,metric,unit,median,min,max,never,target,difference,verdict,category,reason\n");

@@ -48,11 +48,13 @@ struct JsonFile {
     rows: Vec<Row>,
 }
 
-fn opt(v: Option<f64>) -> String {
+/// A CSV/markdown number: empty when there is none.
+pub(crate) fn opt(v: Option<f64>) -> String {
     v.map(|x| format!("{x}")).unwrap_or_default()
 }
 
-fn csv_field(s: &str) -> String {
+/// One CSV field (RFC 4180): quoted when it holds a comma, a quote or a line break.
+pub(crate) fn csv_field(s: &str) -> String {
     if s.contains([',', '"', '\n', '\r']) {
         format!("\"{}\"", s.replace('"', "\"\""))
     } else {
