@@ -171,6 +171,23 @@ pub trait Bus {
     fn iack(&mut self, addr: u32) -> Result<(), BusError> {
         self.read(addr).map(|_| ())
     }
+    /// The fast data path (cpu::timing::memory, `Pipe::read_plain`): a data read of a
+    /// word with no effect beyond its value (memory that is neither a device nor watched),
+    /// answered with the same [`AccessTiming`] `access_timing` would give, in one lookup;
+    /// `None` (nothing done) sends the access down the full path (`set_now`,
+    /// `access_timing`, `read`). On-chip RAM's timing is not used (the CPU classifies it).
+    /// Default: always the full path.
+    #[inline(always)]
+    fn read_plain(&mut self, addr: u32) -> Option<(u32, AccessTiming)> {
+        let _ = addr;
+        None
+    }
+    /// [`Bus::read_plain`] for a data write (`None`: nothing written).
+    #[inline(always)]
+    fn write_plain(&mut self, addr: u32, value: u32) -> Option<AccessTiming> {
+        let _ = (addr, value);
+        None
+    }
     /// How the access `kind` to `addr` is served (see the trait doc for when it is
     /// asked). Default: [`port_of`]'s port, no wait states.
     #[inline(always)]

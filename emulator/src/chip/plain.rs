@@ -7,6 +7,8 @@ use super::board::PlainBank;
 /// Words per page of the table.
 const PAGE_BITS: u32 = 12;
 const PAGE_WORDS: u32 = 1 << PAGE_BITS;
+/// Words per page of the fast data path (the external timing cache's page).
+pub(crate) const FAST_PAGE_WORDS: u32 = 1 << 10;
 
 /// External plain RAM.
 #[derive(Clone, Debug)]
@@ -63,6 +65,24 @@ impl PlainMemory {
         self.index(addr).is_some()
     }
 
+    /// 1 + the store index of the first word of `addr`'s 1K-word page if a bank holds
+    /// the whole 4K-word table page around it, else 0 (a partly covered page keeps the
+    /// slow path): the base [`super::system`]'s fast data path keeps with the page's
+    /// timing, so a data access there is one tag compare and one index.
+    pub(crate) fn page_base(&self, addr: u32) -> u32 {
+        match self.page.get((addr >> PAGE_BITS) as usize) {
+            // a covered table page maps linearly into the store (see `new`)
+            Some(&e) if e != 0 => e + (addr & (PAGE_WORDS - 1) & !(FAST_PAGE_WORDS - 1)),
+            _ => 0,
+        }
+    }
+
+    /// The word at store index `i` (from [`PlainMemory::page_base`]).
+    #[inline(always)]
+    pub(crate) fn at(&mut self, i: usize) -> Option<&mut u32> {
+        self.store.get_mut(i)
+    }
+
     #[inline(always)]
     fn index(&self, addr: u32) -> Option<usize> {
         match self.page.get((addr >> PAGE_BITS) as usize) {
@@ -101,5 +121,14 @@ mod tests {
         assert_eq!(m.peek(0x8000_1000), Some(7));
         assert_eq!(m.peek(0x8000_20FF), Some(7));
         assert_eq!(m.peek(0x8000_2100), None);
+        // fast-path bases: whole table pages only, each 1K page its own offset
+        assert_eq!(m.page_base(0x30_0000), 1);
+        assert_eq!(m.page_base(0x30_0FFF), 1 + 0xC00);
+        assert_eq!(m.page_base(0x30_F7FF), 1 + 0xF400);
+        assert_eq!(m.page_base(0x31_0000), 0);
+        assert_eq!(m.page_base(0x8000_0100), 0);
+        let b = m.page_base(0x8000_1234);
+        assert_eq!(b, 1 + 0x1_0000 + 0x1200 - 0x100);
+        assert_eq!(m.peek(0x8000_1234), Some(7));
     }
 }

@@ -139,11 +139,18 @@ fn timing_slot(page: u32) -> usize {
 struct TimingCache {
     page: [u32; TIMING_PAGES],
     at: [[AccessTiming; 4]; TIMING_PAGES],
+    /// The page's [`PlainMemory::page_base`]: nonzero where the fast data path
+    /// ([`Bus::read_plain`]) may serve the page's words straight from the store.
+    base: [u32; TIMING_PAGES],
 }
 
 impl Default for TimingCache {
     fn default() -> Self {
-        TimingCache { page: [u32::MAX; TIMING_PAGES], at: [[AccessTiming::zero_wait(Port::Rom); 4]; TIMING_PAGES] }
+        TimingCache {
+            page: [u32::MAX; TIMING_PAGES],
+            at: [[AccessTiming::zero_wait(Port::Rom); 4]; TIMING_PAGES],
+            base: [0; TIMING_PAGES],
+        }
     }
 }
 
@@ -939,6 +946,20 @@ impl<B: Board> System<B> {
 
     // ------------------------------------------------------------------ the CPU's view
 
+    /// The store index of a plain external word on the fast data path, and its timing
+    /// slot: the page must be in the timing cache with a base, and not under the boot
+    /// ROM (which `access_timing` answers before the cache).
+    #[inline(always)]
+    fn fast_index(&self, addr: u32) -> Option<(usize, usize)> {
+        let page = addr >> 10;
+        let slot = timing_slot(page);
+        let base = self.timing.base[slot];
+        if self.timing.page[slot] != page || base == 0 || self.in_rom(addr) {
+            return None;
+        }
+        Some(((base - 1) as usize + (addr & 0x3FF) as usize, slot))
+    }
+
     fn board_read(&mut self, addr: u32, kind: AccessKind) -> Result<u32, BusError> {
         let a = ExtAccess { cycle: self.now, addr, kind, bus: ExtBus::of(addr) };
         // Wait states were reported by `access_timing` (the pipeline places them).
@@ -1016,6 +1037,7 @@ impl<B: Board> System<B> {
             let slot = timing_slot(addr >> 10);
             self.timing.page[slot] = addr >> 10;
             self.timing.at[slot] = [K::Fetch, K::Read, K::Write, K::Iack].map(|k| one(self, k));
+            self.timing.base[slot] = self.plain.page_base(addr);
         }
         one(self, kind)
     }
@@ -1099,6 +1121,40 @@ impl<B: Board> Bus for System<B> {
 
     fn iack(&mut self, addr: u32) -> Result<(), BusError> {
         self.iack_any(addr)
+    }
+
+    /// On-chip RAM, or a plain external page the timing cache holds (so its wait states
+    /// are known and one bank holds it whole): the word and the access's timing from one
+    /// lookup. Everything else (watchpoints on, the boot ROM, peripherals, devices, pages
+    /// not cached yet) takes the full path.
+    #[inline(always)]
+    fn read_plain(&mut self, addr: u32) -> Option<(u32, AccessTiming)> {
+        if self.watch.on {
+            return None;
+        }
+        if in_ram(addr) {
+            return Some((self.ram[(addr - RAM_BASE) as usize], AccessTiming::zero_wait(Port::Ram0)));
+        }
+        let (i, slot) = self.fast_index(addr)?;
+        let v = *self.plain.at(i)?;
+        Some((v, self.timing.at[slot][crate::bus::AccessKind::Read as usize]))
+    }
+
+    /// [`Bus::read_plain`] for a write.
+    #[inline(always)]
+    fn write_plain(&mut self, addr: u32, value: u32) -> Option<AccessTiming> {
+        if self.watch.on {
+            return None;
+        }
+        if in_ram(addr) {
+            self.volatile = true;
+            self.ram[(addr - RAM_BASE) as usize] = value;
+            return Some(AccessTiming::zero_wait(Port::Ram0));
+        }
+        let (i, slot) = self.fast_index(addr)?;
+        *self.plain.at(i)? = value;
+        self.volatile = true;
+        Some(self.timing.at[slot][crate::bus::AccessKind::Write as usize])
     }
 
     /// The port and strobe of a CPU access, and its wait states: the board's RDY timing

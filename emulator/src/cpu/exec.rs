@@ -50,8 +50,20 @@ pub(crate) struct Ctx<'a, B, R> {
 impl<B: Bus, R: Recorder> Ctx<'_, B, R> {
     // ------------------------------------------------------------------ memory
 
+    /// A data read: plain memory by the fast path (one lookup for the word and its
+    /// timing), anything else noted and read through the bus.
     #[inline(always)]
     pub(crate) fn load(&mut self, addr: u32) -> Result<u32, Stop> {
+        if let Some(v) = self.cpu.pipe.read_plain(self.bus, addr) {
+            self.rec.read(addr, v);
+            return Ok(v);
+        }
+        self.load_full(addr)
+    }
+
+    /// [`Ctx::load`] by the full path.
+    #[inline(always)]
+    fn load_full(&mut self, addr: u32) -> Result<u32, Stop> {
         self.cpu.pipe.note(self.bus, addr, AccessKind::Read);
         match self.bus.read(addr) {
             Ok(v) => {
@@ -74,8 +86,19 @@ impl<B: Bus, R: Recorder> Ctx<'_, B, R> {
         }
     }
 
+    /// A data write, as [`Ctx::load`].
     #[inline(always)]
     pub(crate) fn store(&mut self, addr: u32, v: u32) -> Result<(), Stop> {
+        if self.cpu.pipe.write_plain(self.bus, addr, v) {
+            self.rec.write(addr, v);
+            return Ok(());
+        }
+        self.store_full(addr, v)
+    }
+
+    /// [`Ctx::store`] by the full path.
+    #[inline(always)]
+    fn store_full(&mut self, addr: u32, v: u32) -> Result<(), Stop> {
         self.cpu.pipe.note(self.bus, addr, AccessKind::Write);
         match self.bus.write(addr, v) {
             Ok(()) => {

@@ -14,18 +14,70 @@ impl Pipe {
         let off = addr.wrapping_sub(0x002F_F800);
         let write = kind == AccessKind::Write;
         if off < 0x800 {
-            self.ram += 1 << (((off >> 10) + 2 * write as u32) * 8);
+            self.note_onchip(off, write);
         } else {
-            // The estimated start of the access's stage: R for reads (in a steady
-            // pipeline the cycle the previous instruction's E ended), E for writes, later
-            // accesses of the instruction a cycle later each.
-            bus.set_now(self.le - T0 + write as u64 + self.n_ext as u64);
+            bus.set_now(self.ext_now(write));
             let at: AccessTiming = bus.access_timing(addr, kind);
-            match at.port {
-                Port::Ram0 | Port::Ram1 => self.note_ram_port(at, write),
-                Port::Peripheral => self.note_periph(at, write),
-                p => self.push_ext(res_of(p), write, 1 + at.wait),
+            self.note_timed(at, write);
+        }
+    }
+
+    /// The fast data path: a read the bus serves with its timing from one lookup
+    /// ([`Bus::read_plain`]), noted exactly as [`Pipe::note`] notes it. `None`: nothing
+    /// read or noted (the caller takes `note` and `Bus::read`).
+    #[inline(always)]
+    pub(crate) fn read_plain<B: Bus>(&mut self, bus: &mut B, addr: u32) -> Option<u32> {
+        let off = addr.wrapping_sub(0x002F_F800);
+        if off < 0x800 {
+            let (v, _) = bus.read_plain(addr)?;
+            self.note_onchip(off, false);
+            Some(v)
+        } else {
+            bus.set_now(self.ext_now(false));
+            let (v, at) = bus.read_plain(addr)?;
+            self.note_timed(at, false);
+            Some(v)
+        }
+    }
+
+    /// [`Pipe::read_plain`] for a write ([`Bus::write_plain`]); `false`: nothing written.
+    #[inline(always)]
+    pub(crate) fn write_plain<B: Bus>(&mut self, bus: &mut B, addr: u32, value: u32) -> bool {
+        let off = addr.wrapping_sub(0x002F_F800);
+        if off < 0x800 {
+            if bus.write_plain(addr, value).is_none() {
+                return false;
             }
+            self.note_onchip(off, true);
+        } else {
+            bus.set_now(self.ext_now(true));
+            let Some(at) = bus.write_plain(addr, value) else { return false };
+            self.note_timed(at, true);
+        }
+        true
+    }
+
+    /// An on-chip RAM access (`off` from the start of block 0).
+    #[inline(always)]
+    fn note_onchip(&mut self, off: u32, write: bool) {
+        self.ram += 1 << (((off >> 10) + 2 * write as u32) * 8);
+    }
+
+    /// The estimated start of an external access's stage: R for reads (in a steady
+    /// pipeline the cycle the previous instruction's E ended), E for writes, later
+    /// accesses of the instruction a cycle later each.
+    #[inline(always)]
+    fn ext_now(&self, write: bool) -> u64 {
+        self.le - T0 + write as u64 + self.n_ext as u64
+    }
+
+    /// An access outside the RAM blocks, as the bus timed it.
+    #[inline(always)]
+    fn note_timed(&mut self, at: AccessTiming, write: bool) {
+        match at.port {
+            Port::Ram0 | Port::Ram1 => self.note_ram_port(at, write),
+            Port::Peripheral => self.note_periph(at, write),
+            p => self.push_ext(res_of(p), write, 1 + at.wait),
         }
     }
 
