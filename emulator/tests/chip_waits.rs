@@ -156,3 +156,188 @@ fn reference_values_decode_to_their_rows() {
         }
     }
 }
+
+/// The fast data path (`Bus::read_plain`/`write_plain`: on-chip RAM and the plain banks'
+/// pages served from one lookup) against the full map decode. The same random programs
+/// of loads and stores run twice: as they are, and with a watchpoint set on an address
+/// nothing touches, which sends every data access down the full path (`System::read` /
+/// `write` / `access_timing`) and changes nothing else. Cycle counts, registers, rule
+/// cycles, memory and the board's log of device accesses (with their timestamps) must be
+/// identical. The programs touch on-chip RAM, a bank with whole 4K-word pages, a bank
+/// whose first and last pages it covers only partly, walks that run off each bank's end
+/// into the board's own memory, a device word, the memory-interface control registers
+/// (their writes change the wait states and empty the timing cache) and the timer
+/// counter, and store instruction words over the program's own code in a bank (the
+/// decode cache must see them).
+mod fast_path {
+    use super::*;
+    use c40_emulator::bus::{BusError, FlatBus};
+    use c40_emulator::chip::board::PlainBank;
+    use c40_emulator::chip::debug::WatchKind;
+    use c40_emulator::chip::{Board, ExtAccess, Reply};
+    use c40_emulator::isa::{Ind, Instr, Op, Src};
+
+    const BANK_A: u32 = 0x30_0000; // 0x2000 words: two whole table pages
+    const BANK_B: u32 = 0x8000_0100; // 0x2000 words: partial first and last table pages
+    const DEVICE: u32 = 0xB000_0300;
+    const CODE: u32 = BANK_A;
+
+    struct BankBoard {
+        banks: Vec<PlainBank>,
+        other: FlatBus,
+        reads: u32,
+        log: Vec<(u64, u32, bool, u32)>,
+    }
+
+    impl Board for BankBoard {
+        fn read(&mut self, a: &ExtAccess) -> Result<Reply, BusError> {
+            let value = if a.addr == DEVICE {
+                self.reads += 1;
+                self.reads
+            } else {
+                self.other.read(a.addr)?
+            };
+            self.log.push((a.cycle, a.addr, false, value));
+            Ok(Reply { value, waits: 0 })
+        }
+        fn write(&mut self, a: &ExtAccess, value: u32) -> Result<u64, BusError> {
+            self.log.push((a.cycle, a.addr, true, value));
+            self.other.write(a.addr, value)?;
+            Ok(0)
+        }
+        /// RDY per 1K-word page (the `Board::take_plain_banks` rule), 2 on the device.
+        fn wait_states(&self, addr: u32, _kind: c40_emulator::chip::AccessKind) -> u32 {
+            if addr == DEVICE {
+                2
+            } else {
+                (addr >> 10) % 3
+            }
+        }
+        fn iiof(&self) -> u8 {
+            0xF
+        }
+        fn next_event(&self) -> Option<u64> {
+            None
+        }
+        fn advance(&mut self, _cycle: u64) {}
+        fn is_plain(&self, addr: u32) -> bool {
+            addr != DEVICE
+        }
+        fn take_plain_banks(&mut self) -> Vec<PlainBank> {
+            std::mem::take(&mut self.banks)
+        }
+        fn peek(&self, addr: u32) -> Option<u32> {
+            Some(self.other.peek(addr))
+        }
+        fn poke(&mut self, addr: u32, value: u32) -> bool {
+            self.other.load(addr, &[value]);
+            true
+        }
+    }
+
+    struct Rng(u64);
+    impl Rng {
+        fn below(&mut self, n: u32) -> u32 {
+            self.0 ^= self.0 << 13;
+            self.0 ^= self.0 >> 7;
+            self.0 ^= self.0 << 17;
+            (self.0 % n as u64) as u32
+        }
+    }
+
+    const IND: fn(u8) -> Src = |ar| Src::Ind(Ind { mode: 0x04, ar, disp: 1 }); // *ARn++(1)
+
+    /// One random data instruction (or a DP change, or a code overwrite pair's store).
+    fn any(rng: &mut Rng, body: u32) -> Vec<Instr> {
+        let r = rng.below(7) as u8; // R0–R6
+        let ar = rng.below(5) as u8; // AR0–AR4
+        let off = [0x0000, 0x0010, 0x03FF, 0x0400, 0x0300, 0x0024, 0x0004, 0x0000][rng.below(8) as usize];
+        match rng.below(12) {
+            0 => vec![ldi_dir(off as u16, r)],
+            1 => vec![sti_dir(r, off as u16 | 0x800)],
+            2 => vec![gen(Op::LDI, IND(ar), r)],
+            3 => vec![Instr::Store { op: Op::STI, src: r, dst: IND(ar) }],
+            4 => vec![gen(Op::LDF, IND(ar), r)],
+            5 => vec![Instr::Store { op: Op::STF, src: r, dst: IND(ar) }],
+            6 => vec![gen(Op::ADDI, IND(ar), r)],
+            7 => vec![gen(Op::MPYF, Src::Direct(off as u16), r)],
+            // DP: the code's bank page, the device's page, bank B, the peripheral bus
+            8 => vec![ldi([0x30, 0xFFFF_B000, 0xFFFF_8000, 0x10, 0x2F][rng.below(5) as usize], DP)],
+            // a memory-interface control register write (LMCR or GMCR): new waits
+            9 => {
+                // STRB ACTIVE 30 (bits 28–24; LDHI), SWW0 and WTCNT0 random
+                let v = (rng.below(4) << 4) | (rng.below(8) << 8);
+                let hi = gen(Op::LDHI, Src::Imm(0x1E00 << 16), R1);
+                vec![ldi(0x10, DP), hi, or(v, R1), sti_dir(R1, [0, 4][rng.below(2) as usize])]
+            }
+            // overwrite a word of the body with R7 (an encoded `LDI 77,R6`)
+            10 => vec![ldi(0x30, DP), sti_dir(7, (rng.below(body)) as u16)],
+            _ => vec![ldi_dir(0x0300, r)],
+        }
+    }
+
+    fn program(seed: u64) -> Vec<Instr> {
+        let mut rng = Rng(seed.wrapping_mul(0x9E37_79B9_7F4A_7C15) | 1);
+        let body = 40;
+        let mut p = Vec::new();
+        while p.len() < body as usize {
+            p.extend(any(&mut rng, body));
+        }
+        p.truncate(body as usize);
+        p.push(br(CODE));
+        p
+    }
+
+    fn run(seed: u64, full_path: bool) -> (C40<BankBoard>, Vec<u32>) {
+        let board = BankBoard {
+            banks: vec![
+                PlainBank { base: BANK_A, words: (0..0x2000).map(|k| k * 3 + 1).collect() },
+                PlainBank { base: BANK_B, words: (0..0x2000).map(|k| k ^ 0x5A5A).collect() },
+            ],
+            other: FlatBus::new(),
+            reads: 0,
+            log: Vec::new(),
+        };
+        let mut c = C40::new(board);
+        let prog = program(seed);
+        for (k, i) in prog.iter().enumerate() {
+            let a = CODE + k as u32;
+            assert!(c.poke(a, c40_emulator::encode::encode(i, a).unwrap()));
+        }
+        let ar = [0x2F_F900, BANK_A + 0x400, BANK_A + 0x1FF8, BANK_B + 0xEF8, BANK_B + 0x1FF8];
+        for (k, &a) in ar.iter().enumerate() {
+            c.cpu.r[AR0 as usize + k] = a;
+        }
+        for r in 0..7 {
+            c.cpu.r[r] = 0x100 * r as u32 + seed as u32;
+        }
+        c.cpu.r[7] = c40_emulator::encode::encode(&ldi(77, R6), 0).unwrap();
+        c.cpu.r[DP as usize] = 0x30;
+        c.cpu.pc = CODE;
+        if full_path {
+            c.add_watchpoint(0x7000_0000, WatchKind::ReadWrite);
+        }
+        c.run_until(8_000);
+        let mut mem = Vec::new();
+        for (base, n) in [(0x2F_F800, 0x800), (BANK_A, 0x2010), (BANK_B - 0x100, 0x2110)] {
+            mem.extend((base..base + n).map(|a| c.peek(a).unwrap_or(0xDEAD)));
+        }
+        (c, mem)
+    }
+
+    #[test]
+    fn matches_the_full_map_decode() {
+        for seed in 1..=40 {
+            let (fast, fm) = run(seed, false);
+            let (full, um) = run(seed, true);
+            assert!(fast.cpu.instructions > 100, "seed {seed}: {} instructions", fast.cpu.instructions);
+            assert_eq!(fast.cycles(), full.cycles(), "seed {seed}: cycles");
+            assert_eq!(fast.cpu.instructions, full.cpu.instructions, "seed {seed}");
+            assert_eq!(fast.cpu.r, full.cpu.r, "seed {seed}: registers");
+            assert_eq!(fast.cpu.exp, full.cpu.exp, "seed {seed}: exponents");
+            assert_eq!(fast.cpu.rule_cycles(), full.cpu.rule_cycles(), "seed {seed}: rules");
+            assert!(fm == um, "seed {seed}: memory");
+            assert_eq!(fast.sys.board.log, full.sys.board.log, "seed {seed}: device log");
+        }
+    }
+}

@@ -127,8 +127,9 @@ mod tests {
         assert_eq!(m.page_base(0x30_F7FF), 1 + 0xF400);
         assert_eq!(m.page_base(0x31_0000), 0);
         assert_eq!(m.page_base(0x8000_0100), 0);
+        // 0x8000_1234 is in the 1K page at 0x8000_1000, word 0x1134 of the second bank
         let b = m.page_base(0x8000_1234);
-        assert_eq!(b, 1 + 0x1_0000 + 0x1200 - 0x100);
-        assert_eq!(m.peek(0x8000_1234), Some(7));
+        assert_eq!(b - 1 + (0x1234 & 0x3FF), 0x1_0000 + 0x1134);
+        assert_eq!(m.page_base(0x8000_1C00), 1 + 0x1_0000 + 0x1B00);
     }
 }
