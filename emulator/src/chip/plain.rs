@@ -5,7 +5,7 @@
 use super::board::PlainBank;
 
 /// Words per page of the table.
-const PAGE_BITS: u32 = 12;
+pub(crate) const PAGE_BITS: u32 = 12;
 const PAGE_WORDS: u32 = 1 << PAGE_BITS;
 /// Words per page of the fast data path (the external timing cache's page).
 pub(crate) const FAST_PAGE_WORDS: u32 = 1 << 10;
@@ -74,6 +74,15 @@ impl PlainMemory {
             // a covered table page maps linearly into the store (see `new`)
             Some(&e) if e != 0 => e + (addr & (PAGE_WORDS - 1) & !(FAST_PAGE_WORDS - 1)),
             _ => 0,
+        }
+    }
+
+    /// The store index of the first word of `addr`'s 4K-word table page, if one bank
+    /// holds the whole page (the fetch path keeps it for the page it runs in).
+    pub(crate) fn table_base(&self, addr: u32) -> Option<usize> {
+        match self.page.get((addr >> PAGE_BITS) as usize) {
+            Some(&e) if e != 0 => Some((e - 1) as usize),
+            _ => None,
         }
     }
 

@@ -108,6 +108,10 @@ pub struct System<B: Board> {
     pub(crate) word_log: Vec<(u64, Logged)>,
     /// Bit c: DMA channel c was active at the last look (kept while a trace listens).
     pub(crate) dma_active: u8,
+    /// The 4K-word page of plain memory the last fetches came from (`addr >> 12`, or
+    /// `u32::MAX`) and its first word's store index: sequential fetches skip the lookup.
+    fetch_page: u32,
+    fetch_base: usize,
     /// The ROMEN pin: the boot-loader ROM ([`super::bootrom`]) answers 0x0–0xFFF.
     romen: bool,
     /// Watchpoints ([`super::debug`]).
@@ -215,6 +219,8 @@ impl<B: Board> System<B> {
             word_log: Vec::new(),
             dma_active: 0,
             romen: false,
+            fetch_page: u32::MAX,
+            fetch_base: 0,
             watch: Default::default(),
         }
     }
@@ -987,6 +993,20 @@ impl<B: Board> System<B> {
         self.cpu_read_other(addr, kind)
     }
 
+    /// A fetch outside the last fetch page; remembers a plain page (not the one holding
+    /// on-chip RAM, which `cpu_read` serves first).
+    #[inline(always)]
+    fn fetch_other(&mut self, addr: u32) -> Result<u32, BusError> {
+        let page = addr >> super::plain::PAGE_BITS;
+        if page != RAM_BASE >> super::plain::PAGE_BITS {
+            if let Some(base) = self.plain.table_base(addr) {
+                self.fetch_page = page;
+                self.fetch_base = base;
+            }
+        }
+        self.cpu_read(addr, AccessKind::Fetch)
+    }
+
     /// [`System::cpu_read`] of the peripheral bus, reserved space and the board.
     #[inline(never)]
     fn cpu_read_other(&mut self, addr: u32, kind: AccessKind) -> Result<u32, BusError> {
@@ -1090,7 +1110,12 @@ impl<B: Board> System<B> {
 impl<B: Board> Bus for System<B> {
     #[inline]
     fn fetch(&mut self, addr: u32) -> Result<u32, BusError> {
-        self.cpu_read(addr, AccessKind::Fetch)
+        if addr >> super::plain::PAGE_BITS == self.fetch_page {
+            if let Some(&mut v) = self.plain.at(self.fetch_base + (addr & 0xFFF) as usize) {
+                return Ok(v);
+            }
+        }
+        self.fetch_other(addr)
     }
 
     #[inline]
