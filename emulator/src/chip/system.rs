@@ -993,8 +993,8 @@ impl<B: Board> System<B> {
         self.cpu_read_other(addr, kind)
     }
 
-    /// A fetch outside the last fetch page; remembers a plain page (not the one holding
-    /// on-chip RAM, which `cpu_read` serves first).
+    /// A fetch outside on-chip RAM and the last fetch page; remembers a plain page (not
+    /// the one holding on-chip RAM, which `cpu_read` serves first).
     #[inline(always)]
     fn fetch_other(&mut self, addr: u32) -> Result<u32, BusError> {
         let page = addr >> super::plain::PAGE_BITS;
@@ -1110,6 +1110,9 @@ impl<B: Board> System<B> {
 impl<B: Board> Bus for System<B> {
     #[inline]
     fn fetch(&mut self, addr: u32) -> Result<u32, BusError> {
+        if in_ram(addr) {
+            return Ok(self.ram[(addr - RAM_BASE) as usize]);
+        }
         if addr >> super::plain::PAGE_BITS == self.fetch_page {
             if let Some(&mut v) = self.plain.at(self.fetch_base + (addr & 0xFFF) as usize) {
                 return Ok(v);
@@ -1148,18 +1151,17 @@ impl<B: Board> Bus for System<B> {
         self.iack_any(addr)
     }
 
-    /// On-chip RAM, or a plain external page the timing cache holds (so its wait states
-    /// are known and one bank holds it whole): the word and the access's timing from one
-    /// lookup. Everything else (watchpoints on, the boot ROM, peripherals, devices, pages
-    /// not cached yet) takes the full path.
+    /// A plain external page the timing cache holds (so its wait states are known and
+    /// one bank holds it whole): the word and the access's timing from one lookup.
+    /// Everything else (watchpoints on, on-chip RAM, the boot ROM, peripherals, devices,
+    /// pages not cached yet) takes the full path.
     #[inline(always)]
     fn read_plain(&mut self, addr: u32) -> Option<(u32, AccessTiming)> {
         if self.watch.on {
             return None;
         }
-        if in_ram(addr) {
-            return Some((self.ram[(addr - RAM_BASE) as usize], AccessTiming::zero_wait(Port::Ram0)));
-        }
+        // (On-chip RAM, the peripheral bus and the boot ROM never reach the timing
+        // cache, so `fast_index` refuses them.)
         let (i, slot) = self.fast_index(addr)?;
         let v = *self.plain.at(i)?;
         Some((v, self.timing.at[slot][crate::bus::AccessKind::Read as usize]))
@@ -1170,11 +1172,6 @@ impl<B: Board> Bus for System<B> {
     fn write_plain(&mut self, addr: u32, value: u32) -> Option<AccessTiming> {
         if self.watch.on {
             return None;
-        }
-        if in_ram(addr) {
-            self.volatile = true;
-            self.ram[(addr - RAM_BASE) as usize] = value;
-            return Some(AccessTiming::zero_wait(Port::Ram0));
         }
         let (i, slot) = self.fast_index(addr)?;
         *self.plain.at(i)? = value;

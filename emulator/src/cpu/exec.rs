@@ -52,22 +52,10 @@ pub(crate) struct Ctx<'a, B, R> {
 impl<B: Bus, R: Recorder> Ctx<'_, B, R> {
     // ------------------------------------------------------------------ memory
 
-    /// A data read: plain memory by the fast path (one lookup for the word and its
-    /// timing), anything else noted and read through the bus.
+    /// A data read, timed by the pipeline (plain memory by the fast path).
     #[inline(always)]
     pub(crate) fn load(&mut self, addr: u32) -> Result<u32, Stop> {
-        if let Some(v) = self.cpu.pipe.read_plain(self.bus, addr) {
-            self.rec.read(addr, v);
-            return Ok(v);
-        }
-        self.load_full(addr)
-    }
-
-    /// [`Ctx::load`] by the full path.
-    #[inline(always)]
-    fn load_full(&mut self, addr: u32) -> Result<u32, Stop> {
-        self.cpu.pipe.note(self.bus, addr, AccessKind::Read);
-        match self.bus.read(addr) {
+        match self.cpu.pipe.read(self.bus, addr) {
             Ok(v) => {
                 self.rec.read(addr, v);
                 Ok(v)
@@ -91,18 +79,7 @@ impl<B: Bus, R: Recorder> Ctx<'_, B, R> {
     /// A data write, as [`Ctx::load`].
     #[inline(always)]
     pub(crate) fn store(&mut self, addr: u32, v: u32) -> Result<(), Stop> {
-        if self.cpu.pipe.write_plain(self.bus, addr, v) {
-            self.rec.write(addr, v);
-            return Ok(());
-        }
-        self.store_full(addr, v)
-    }
-
-    /// [`Ctx::store`] by the full path.
-    #[inline(always)]
-    fn store_full(&mut self, addr: u32, v: u32) -> Result<(), Stop> {
-        self.cpu.pipe.note(self.bus, addr, AccessKind::Write);
-        match self.bus.write(addr, v) {
+        match self.cpu.pipe.write(self.bus, addr, v) {
             Ok(()) => {
                 self.rec.write(addr, v);
                 Ok(())

@@ -3,7 +3,7 @@
 //! states) and the cycles attributed to their rules.
 
 use super::*;
-use crate::bus::{AccessKind, AccessTiming, Bus, Port};
+use crate::bus::{AccessKind, AccessTiming, Bus, BusError, Port};
 
 impl Pipe {
 
@@ -22,39 +22,43 @@ impl Pipe {
         }
     }
 
-    /// The fast data path: a read the bus serves with its timing from one lookup
-    /// ([`Bus::read_plain`]), noted exactly as [`Pipe::note`] notes it. `None`: nothing
-    /// read or noted (the caller takes `note` and `Bus::read`).
+    /// A data read of the instruction in flight, noted and made: on-chip RAM classified
+    /// here; outside it, the fast path (a plain page the bus serves with its timing from
+    /// one lookup, [`Bus::read_plain`]) or else the full path (`access_timing`, then
+    /// `read`). Noted exactly as [`Pipe::note`] notes it, before the access.
     #[inline(always)]
-    pub(crate) fn read_plain<B: Bus>(&mut self, bus: &mut B, addr: u32) -> Option<u32> {
+    pub(crate) fn read<B: Bus>(&mut self, bus: &mut B, addr: u32) -> Result<u32, BusError> {
         let off = addr.wrapping_sub(0x002F_F800);
         if off < 0x800 {
-            let (v, _) = bus.read_plain(addr)?;
             self.note_onchip(off, false);
-            Some(v)
-        } else {
-            bus.set_now(self.ext_now(false));
-            let (v, at) = bus.read_plain(addr)?;
-            self.note_timed(at, false);
-            Some(v)
+            return bus.read(addr);
         }
+        bus.set_now(self.ext_now(false));
+        if let Some((v, at)) = bus.read_plain(addr) {
+            self.note_timed(at, false);
+            return Ok(v);
+        }
+        let at = bus.access_timing(addr, AccessKind::Read);
+        self.note_timed(at, false);
+        bus.read(addr)
     }
 
-    /// [`Pipe::read_plain`] for a write ([`Bus::write_plain`]); `false`: nothing written.
+    /// [`Pipe::read`] for a data write ([`Bus::write_plain`]).
     #[inline(always)]
-    pub(crate) fn write_plain<B: Bus>(&mut self, bus: &mut B, addr: u32, value: u32) -> bool {
+    pub(crate) fn write<B: Bus>(&mut self, bus: &mut B, addr: u32, value: u32) -> Result<(), BusError> {
         let off = addr.wrapping_sub(0x002F_F800);
         if off < 0x800 {
-            if bus.write_plain(addr, value).is_none() {
-                return false;
-            }
             self.note_onchip(off, true);
-        } else {
-            bus.set_now(self.ext_now(true));
-            let Some(at) = bus.write_plain(addr, value) else { return false };
-            self.note_timed(at, true);
+            return bus.write(addr, value);
         }
-        true
+        bus.set_now(self.ext_now(true));
+        if let Some(at) = bus.write_plain(addr, value) {
+            self.note_timed(at, true);
+            return Ok(());
+        }
+        let at = bus.access_timing(addr, AccessKind::Write);
+        self.note_timed(at, true);
+        bus.write(addr, value)
     }
 
     /// An on-chip RAM access (`off` from the start of block 0).
