@@ -175,7 +175,7 @@ pub trait Bus {
     /// word with no effect beyond its value (memory that is neither a device nor watched),
     /// answered with the same [`AccessTiming`] `access_timing` would give, in one lookup;
     /// `None` (nothing done) sends the access down the full path (`set_now`,
-    /// `access_timing`, `read`). Asked only outside the on-chip RAM blocks (the CPU
+    /// `access_timing`, `read`). The timing of an on-chip RAM word is not used (the CPU
     /// classifies those itself). Default: always the full path.
     #[inline(always)]
     fn read_plain(&mut self, addr: u32) -> Option<(u32, AccessTiming)> {

@@ -1151,17 +1151,20 @@ impl<B: Board> Bus for System<B> {
         self.iack_any(addr)
     }
 
-    /// A plain external page the timing cache holds (so its wait states are known and
-    /// one bank holds it whole): the word and the access's timing from one lookup.
-    /// Everything else (watchpoints on, on-chip RAM, the boot ROM, peripherals, devices,
-    /// pages not cached yet) takes the full path.
+    /// On-chip RAM, or a plain external page the timing cache holds (so its wait states
+    /// are known and one bank holds it whole): the word and the access's timing from one
+    /// lookup, inlined. Everything else (watchpoints on, the boot ROM, peripherals,
+    /// devices, pages not cached yet) takes the full path.
     #[inline(always)]
     fn read_plain(&mut self, addr: u32) -> Option<(u32, AccessTiming)> {
         if self.watch.on {
             return None;
         }
-        // (On-chip RAM, the peripheral bus and the boot ROM never reach the timing
-        // cache, so `fast_index` refuses them.)
+        if in_ram(addr) {
+            return Some((self.ram[(addr - RAM_BASE) as usize], AccessTiming::zero_wait(Port::Ram0)));
+        }
+        // (The peripheral bus and the boot ROM never reach the timing cache, so
+        // `fast_index` refuses them.)
         let (i, slot) = self.fast_index(addr)?;
         let v = *self.plain.at(i)?;
         Some((v, self.timing.at[slot][crate::bus::AccessKind::Read as usize]))
@@ -1172,6 +1175,11 @@ impl<B: Board> Bus for System<B> {
     fn write_plain(&mut self, addr: u32, value: u32) -> Option<AccessTiming> {
         if self.watch.on {
             return None;
+        }
+        if in_ram(addr) {
+            self.volatile = true;
+            self.ram[(addr - RAM_BASE) as usize] = value;
+            return Some(AccessTiming::zero_wait(Port::Ram0));
         }
         let (i, slot) = self.fast_index(addr)?;
         *self.plain.at(i)? = value;

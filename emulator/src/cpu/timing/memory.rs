@@ -31,6 +31,9 @@ impl Pipe {
         let off = addr.wrapping_sub(0x002F_F800);
         if off < 0x800 {
             self.note_onchip(off, false);
+            if let Some((v, _)) = bus.read_plain(addr) {
+                return Ok(v);
+            }
             return bus.read(addr);
         }
         bus.set_now(self.ext_now(false));
@@ -49,6 +52,9 @@ impl Pipe {
         let off = addr.wrapping_sub(0x002F_F800);
         if off < 0x800 {
             self.note_onchip(off, true);
+            if bus.write_plain(addr, value).is_some() {
+                return Ok(());
+            }
             return bus.write(addr, value);
         }
         bus.set_now(self.ext_now(true));
