@@ -110,6 +110,10 @@ pub struct System<B: Board> {
     pub(crate) word_log: Vec<(u64, Logged)>,
     /// Bit c: DMA channel c was active at the last look (kept while a trace listens).
     pub(crate) dma_active: u8,
+    /// The 4K-word page of plain memory the last fetches came from (`addr >> 12`, or
+    /// `u32::MAX`) and its first word's store index: sequential fetches skip the lookup.
+    fetch_page: u32,
+    fetch_base: usize,
     /// The ROMEN pin: the boot-loader ROM ([`super::bootrom`]) answers 0x0–0xFFF.
     romen: bool,
     /// Watchpoints ([`super::debug`]).
@@ -141,11 +145,18 @@ fn timing_slot(page: u32) -> usize {
 struct TimingCache {
     page: [u32; TIMING_PAGES],
     at: [[AccessTiming; 4]; TIMING_PAGES],
+    /// The page's [`PlainMemory::page_base`]: nonzero where the fast data path
+    /// ([`Bus::read_plain`]) may serve the page's words straight from the store.
+    base: [u32; TIMING_PAGES],
 }
 
 impl Default for TimingCache {
     fn default() -> Self {
-        TimingCache { page: [u32::MAX; TIMING_PAGES], at: [[AccessTiming::zero_wait(Port::Rom); 4]; TIMING_PAGES] }
+        TimingCache {
+            page: [u32::MAX; TIMING_PAGES],
+            at: [[AccessTiming::zero_wait(Port::Rom); 4]; TIMING_PAGES],
+            base: [0; TIMING_PAGES],
+        }
     }
 }
 
@@ -210,6 +221,8 @@ impl<B: Board> System<B> {
             word_log: Vec::new(),
             dma_active: 0,
             romen: false,
+            fetch_page: u32::MAX,
+            fetch_base: 0,
             watch: Default::default(),
         }
     }
@@ -957,6 +970,20 @@ impl<B: Board> System<B> {
 
     // ------------------------------------------------------------------ the CPU's view
 
+    /// The store index of a plain external word on the fast data path, and its timing
+    /// slot: the page must be in the timing cache with a base, and not under the boot
+    /// ROM (which `access_timing` answers before the cache).
+    #[inline(always)]
+    fn fast_index(&self, addr: u32) -> Option<(usize, usize)> {
+        let page = addr >> 10;
+        let slot = timing_slot(page);
+        let base = self.timing.base[slot];
+        if self.timing.page[slot] != page || base == 0 || self.in_rom(addr) {
+            return None;
+        }
+        Some(((base - 1) as usize + (addr & 0x3FF) as usize, slot))
+    }
+
     fn board_read(&mut self, addr: u32, kind: AccessKind) -> Result<u32, BusError> {
         let a = ExtAccess { cycle: self.now, addr, kind, bus: ExtBus::of(addr) };
         // Wait states were reported by `access_timing` (the pipeline places them).
@@ -980,6 +1007,20 @@ impl<B: Board> System<B> {
             return Ok(v);
         }
         self.cpu_read_other(addr, kind)
+    }
+
+    /// A fetch outside on-chip RAM and the last fetch page; remembers a plain page (not
+    /// the one holding on-chip RAM, which `cpu_read` serves first).
+    #[inline(always)]
+    fn fetch_other(&mut self, addr: u32) -> Result<u32, BusError> {
+        let page = addr >> super::plain::PAGE_BITS;
+        if page != RAM_BASE >> super::plain::PAGE_BITS {
+            if let Some(base) = self.plain.table_base(addr) {
+                self.fetch_page = page;
+                self.fetch_base = base;
+            }
+        }
+        self.cpu_read(addr, AccessKind::Fetch)
     }
 
     /// [`System::cpu_read`] of the peripheral bus, reserved space and the board.
@@ -1032,6 +1073,7 @@ impl<B: Board> System<B> {
             let slot = timing_slot(addr >> 10);
             self.timing.page[slot] = addr >> 10;
             self.timing.at[slot] = [K::Fetch, K::Read, K::Write, K::Iack].map(|k| one(self, k));
+            self.timing.base[slot] = self.plain.page_base(addr);
         }
         one(self, kind)
     }
@@ -1083,7 +1125,15 @@ impl<B: Board> System<B> {
 impl<B: Board> Bus for System<B> {
     #[inline]
     fn fetch(&mut self, addr: u32) -> Result<u32, BusError> {
-        self.cpu_read(addr, AccessKind::Fetch)
+        if in_ram(addr) {
+            return Ok(self.ram[(addr - RAM_BASE) as usize]);
+        }
+        if addr >> super::plain::PAGE_BITS == self.fetch_page {
+            if let Some(&mut v) = self.plain.at(self.fetch_base + (addr & 0xFFF) as usize) {
+                return Ok(v);
+            }
+        }
+        self.fetch_other(addr)
     }
 
     #[inline]
@@ -1114,6 +1164,42 @@ impl<B: Board> Bus for System<B> {
 
     fn iack(&mut self, addr: u32) -> Result<(), BusError> {
         self.iack_any(addr)
+    }
+
+    /// On-chip RAM, or a plain external page the timing cache holds (so its wait states
+    /// are known and one bank holds it whole): the word and the access's timing from one
+    /// lookup, inlined. Everything else (watchpoints on, the boot ROM, peripherals,
+    /// devices, pages not cached yet) takes the full path.
+    #[inline(always)]
+    fn read_plain(&mut self, addr: u32) -> Option<(u32, AccessTiming)> {
+        if self.watch.on {
+            return None;
+        }
+        if in_ram(addr) {
+            return Some((self.ram[(addr - RAM_BASE) as usize], AccessTiming::zero_wait(Port::Ram0)));
+        }
+        // (The peripheral bus and the boot ROM never reach the timing cache, so
+        // `fast_index` refuses them.)
+        let (i, slot) = self.fast_index(addr)?;
+        let v = *self.plain.at(i)?;
+        Some((v, self.timing.at[slot][crate::bus::AccessKind::Read as usize]))
+    }
+
+    /// [`Bus::read_plain`] for a write.
+    #[inline(always)]
+    fn write_plain(&mut self, addr: u32, value: u32) -> Option<AccessTiming> {
+        if self.watch.on {
+            return None;
+        }
+        if in_ram(addr) {
+            self.volatile = true;
+            self.ram[(addr - RAM_BASE) as usize] = value;
+            return Some(AccessTiming::zero_wait(Port::Ram0));
+        }
+        let (i, slot) = self.fast_index(addr)?;
+        *self.plain.at(i)? = value;
+        self.volatile = true;
+        Some(self.timing.at[slot][crate::bus::AccessKind::Write as usize])
     }
 
     /// The port and strobe of a CPU access, and its wait states: the board's RDY timing

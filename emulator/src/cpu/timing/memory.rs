@@ -3,7 +3,7 @@
 //! states) and the cycles attributed to their rules.
 
 use super::*;
-use crate::bus::{AccessKind, AccessTiming, Bus, Port};
+use crate::bus::{AccessKind, AccessTiming, Bus, BusError, Port};
 
 impl Pipe {
 
@@ -14,18 +14,80 @@ impl Pipe {
         let off = addr.wrapping_sub(0x002F_F800);
         let write = kind == AccessKind::Write;
         if off < 0x800 {
-            self.ram += 1 << (((off >> 10) + 2 * write as u32) * 8);
+            self.note_onchip(off, write);
         } else {
-            // The estimated start of the access's stage: R for reads (in a steady
-            // pipeline the cycle the previous instruction's E ended), E for writes, later
-            // accesses of the instruction a cycle later each.
-            bus.set_now(self.le - T0 + write as u64 + self.n_ext as u64);
+            bus.set_now(self.ext_now(write));
             let at: AccessTiming = bus.access_timing(addr, kind);
-            match at.port {
-                Port::Ram0 | Port::Ram1 => self.note_ram_port(at, write),
-                Port::Peripheral => self.note_periph(at, write),
-                p => self.push_ext(res_of(p), write, 1 + at.wait),
+            self.note_timed(at, write);
+        }
+    }
+
+    /// A data read of the instruction in flight, noted and made: on-chip RAM classified
+    /// here; outside it, the fast path (a plain page the bus serves with its timing from
+    /// one lookup, [`Bus::read_plain`]) or else the full path (`access_timing`, then
+    /// `read`). Noted exactly as [`Pipe::note`] notes it, before the access.
+    #[inline(always)]
+    pub(crate) fn read<B: Bus>(&mut self, bus: &mut B, addr: u32) -> Result<u32, BusError> {
+        let off = addr.wrapping_sub(0x002F_F800);
+        if off < 0x800 {
+            self.note_onchip(off, false);
+            if let Some((v, _)) = bus.read_plain(addr) {
+                return Ok(v);
             }
+            return bus.read(addr);
+        }
+        bus.set_now(self.ext_now(false));
+        if let Some((v, at)) = bus.read_plain(addr) {
+            self.note_timed(at, false);
+            return Ok(v);
+        }
+        let at = bus.access_timing(addr, AccessKind::Read);
+        self.note_timed(at, false);
+        bus.read(addr)
+    }
+
+    /// [`Pipe::read`] for a data write ([`Bus::write_plain`]).
+    #[inline(always)]
+    pub(crate) fn write<B: Bus>(&mut self, bus: &mut B, addr: u32, value: u32) -> Result<(), BusError> {
+        let off = addr.wrapping_sub(0x002F_F800);
+        if off < 0x800 {
+            self.note_onchip(off, true);
+            if bus.write_plain(addr, value).is_some() {
+                return Ok(());
+            }
+            return bus.write(addr, value);
+        }
+        bus.set_now(self.ext_now(true));
+        if let Some(at) = bus.write_plain(addr, value) {
+            self.note_timed(at, true);
+            return Ok(());
+        }
+        let at = bus.access_timing(addr, AccessKind::Write);
+        self.note_timed(at, true);
+        bus.write(addr, value)
+    }
+
+    /// An on-chip RAM access (`off` from the start of block 0).
+    #[inline(always)]
+    fn note_onchip(&mut self, off: u32, write: bool) {
+        self.ram += 1 << (((off >> 10) + 2 * write as u32) * 8);
+    }
+
+    /// The estimated start of an external access's stage: R for reads (in a steady
+    /// pipeline the cycle the previous instruction's E ended), E for writes, later
+    /// accesses of the instruction a cycle later each.
+    #[inline(always)]
+    fn ext_now(&self, write: bool) -> u64 {
+        self.le - T0 + write as u64 + self.n_ext as u64
+    }
+
+    /// An access outside the RAM blocks, as the bus timed it.
+    #[inline(always)]
+    fn note_timed(&mut self, at: AccessTiming, write: bool) {
+        match at.port {
+            Port::Ram0 | Port::Ram1 => self.note_ram_port(at, write),
+            Port::Peripheral => self.note_periph(at, write),
+            p => self.push_ext(res_of(p), write, 1 + at.wait),
         }
     }
 
