@@ -139,15 +139,14 @@ pub const fn port_of(addr: u32) -> Port {
 ///   its 1024-word page until the repeat ends (the memory-interface configuration
 ///   cannot change in between); peripheral-bus accesses are always asked. So the answer
 ///   for external memory should depend on the address range and the configuration, not
-///   on the individual word. Second exception, the loop replay of the timing model:
-///   within one call of `Cpu::run` / `run_cycles`, once a loop pass repeats, its program
-///   fetches reuse the answers the pass got, until the next peripheral-bus access or the
-///   end of the call. Third exception, likewise: within one call, a program fetch reuses
-///   the last **local- or global-bus** fetch answer for the rest of its 1024-word page
-///   until the next peripheral-bus access, interrupt entry or RPTS, or the end of the call.
-///   So a fetch answer may change only between calls or through a
-///   peripheral-bus access (the chip runs one instruction per call, so it is always
-///   asked).
+///   on the individual word. Second exception, program fetches: the timing model reuses
+///   a **local- or global-bus** fetch answer for the rest of its 1024-word page, and the
+///   answers a recorded path got (its path replay), within one call of `Cpu::run` /
+///   `run_cycles` until the next peripheral-bus write; and across calls while
+///   [`Bus::timing_epoch`] returns the same `Some` value, for the addresses
+///   [`Bus::timing_stable`] names. So a fetch answer may change only through a
+///   peripheral-bus write, or between calls (a bus whose epoch is `None`: the default),
+///   or with a new epoch.
 /// - [`Bus::set_now`] is called right before each `access_timing` with the model's
 ///   estimate of the cycle in which the access happens, counted like `Cpu::cycles`:
 ///   fetches their F slot; data reads the cycle the previous instruction's E ended (the
@@ -194,6 +193,24 @@ pub trait Bus {
     #[inline(always)]
     fn deadline(&self) -> u64 {
         u64::MAX
+    }
+    /// Names the configuration the fetch answers of [`Bus::timing_stable`] addresses
+    /// depend on (see the timing protocol): while it returns the same `Some` value
+    /// between two calls, those answers have not changed. It must change whenever they
+    /// may (a memory-interface control write, a remap), and two configurations the CPU
+    /// may meet must never share a value. `None` (the default): any answer may change
+    /// between any two calls.
+    #[inline(always)]
+    fn timing_epoch(&self) -> Option<u64> {
+        None
+    }
+    /// Whether the fetch answer for `addr` holds as long as [`Bus::timing_epoch`] does
+    /// (asked only for local- and global-bus addresses, and only when the epoch is
+    /// `Some`). Default: yes.
+    #[inline(always)]
+    fn timing_stable(&self, addr: u32) -> bool {
+        let _ = addr;
+        true
     }
     /// Cycle-bounded runs: extra cycles the last step spent waiting on the bus (READY),
     /// reset by reading. Default: none.
@@ -311,6 +328,12 @@ impl FlatBus {
 }
 
 impl Bus for FlatBus {
+    /// Every answer is [`port_of`]'s with no wait states, for ever.
+    #[inline(always)]
+    fn timing_epoch(&self) -> Option<u64> {
+        Some(0)
+    }
+
     #[inline(always)]
     fn read(&mut self, addr: u32) -> Result<u32, BusError> {
         match self.page(addr) {

@@ -134,22 +134,29 @@ fn timing_slot(page: u32) -> usize {
 /// The answers of [`Bus::access_timing`] for external addresses, per 1K-word page and
 /// access kind: they depend only on the board's RDY timing of the page (constant per
 /// page, the `Bus` timing protocol) and the memory-interface control registers (a write
-/// to them empties the cache).
+/// to them empties the cache). `epoch` ([`Bus::timing_epoch`]) names the answers of the
+/// moment: a fresh value from [`EPOCHS`] at every clear, so that no two configurations
+/// of any two systems share one.
 #[derive(Clone)]
 struct TimingCache {
     page: [u32; TIMING_PAGES],
     at: [[AccessTiming; 4]; TIMING_PAGES],
+    epoch: u64,
 }
+
+static EPOCHS: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(1);
 
 impl Default for TimingCache {
     fn default() -> Self {
-        TimingCache { page: [u32::MAX; TIMING_PAGES], at: [[AccessTiming::zero_wait(Port::Rom); 4]; TIMING_PAGES] }
+        let epoch = EPOCHS.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+        TimingCache { page: [u32::MAX; TIMING_PAGES], at: [[AccessTiming::zero_wait(Port::Rom); 4]; TIMING_PAGES], epoch }
     }
 }
 
 impl TimingCache {
     fn clear(&mut self) {
         self.page = [u32::MAX; TIMING_PAGES];
+        self.epoch = EPOCHS.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
     }
 }
 
@@ -216,6 +223,9 @@ impl<B: Board> System<B> {
     /// (reads and fetches from [`super::bootrom::ROM`], writes ignored); low leaves the
     /// range to the board.
     pub fn set_romen(&mut self, high: bool) {
+        if high != self.romen {
+            self.timing.clear(); // fetches of 0x0–0xFFF change port
+        }
         self.romen = high;
     }
 
@@ -1139,6 +1149,15 @@ impl<B: Board> Bus for System<B> {
     #[inline]
     fn deadline(&self) -> u64 {
         self.deadline
+    }
+    #[inline]
+    fn timing_epoch(&self) -> Option<u64> {
+        Some(self.timing.epoch)
+    }
+    /// The pages the timing cache keeps (plain banks: one RDY timing each).
+    #[inline]
+    fn timing_stable(&self, addr: u32) -> bool {
+        self.plain.contains(addr)
     }
     #[inline]
     fn take_stall(&mut self) -> u64 {
