@@ -13,7 +13,7 @@ use crate::isa::{Instr, Op};
 const ENTRIES: usize = 4096;
 const MASK: u32 = ENTRIES as u32 - 1;
 
-/// Aligned to a power of two so a slot's address is a shift, not a multiply (68 bytes
+/// Aligned to a power of two so a slot's address is a shift, not a multiply (69 bytes
 /// unpadded).
 #[derive(Clone, Copy)]
 #[repr(align(128))]
@@ -25,7 +25,13 @@ struct Entry {
     mac: Option<MacSpec>,
     /// The pipeline facts of the instruction (register use/def masks, timing class).
     tim: Static,
+    /// Poisoned for a breakpoint at `addr ^ 1` (the entry is otherwise valid for it).
+    bp: bool,
 }
+
+/// The entries, lent to the execute loop as a whole (`DecodeCache::table_mut`), so
+/// that the per-instruction lookups test nothing but the tag.
+pub(crate) struct Table<'a>(&'a mut [Entry; ENTRIES]);
 
 /// `entries` is `None` only in the placeholder left in the CPU while the real cache is
 /// lent to the execute loop (no allocation for it); the fixed-size array lets slot
@@ -37,14 +43,23 @@ pub(crate) struct DecodeCache {
 
 impl DecodeCache {
     pub(crate) fn new() -> Self {
-        let v = vec![Entry { addr: 0, word: 0, instr: Instr::Plain { op: Op::NOP }, mac: None, tim: Static::default() }; ENTRIES];
-        let entries: Box<[Entry; ENTRIES]> = match v.into_boxed_slice().try_into() {
+        let e = Entry { addr: 0, word: 0, instr: Instr::Plain { op: Op::NOP }, mac: None, tim: Static::default(), bp: false };
+        let entries: Box<[Entry; ENTRIES]> = match vec![e; ENTRIES].into_boxed_slice().try_into() {
             Ok(b) => b,
             Err(_) => unreachable!("length is ENTRIES"),
         };
         let mut c = DecodeCache { entries: Some(entries) };
         c.clear();
         c
+    }
+
+    /// The entries (never the placeholder's).
+    #[inline(always)]
+    pub(crate) fn table_mut(&mut self) -> Table<'_> {
+        match &mut self.entries {
+            Some(t) => Table(t),
+            None => unreachable!("the placeholder cache is never looked up"),
+        }
     }
 
     #[inline(always)]
@@ -61,6 +76,7 @@ impl DecodeCache {
         if let Some(t) = &mut self.entries {
             for (i, e) in t.iter_mut().enumerate() {
                 e.addr = (i as u32) ^ 1;
+                e.bp = false;
             }
         }
     }
@@ -68,28 +84,14 @@ impl DecodeCache {
     /// Make the next lookup of `addr` miss (a breakpoint: the miss path checks for it).
     /// `addr ^ 1` never matches, since the slot of `addr ^ 1` is another one.
     pub(crate) fn poison(&mut self, addr: u32) {
-        if let Some(t) = &mut self.entries {
-            let e = &mut t[Self::slot(addr)];
-            if e.addr == addr {
-                e.addr ^= 1;
-            }
+        if self.entries.is_some() {
+            self.table_mut().poison(addr);
         }
     }
 
     #[inline(always)]
     pub(crate) fn slot(addr: u32) -> usize {
         (addr & MASK) as usize
-    }
-
-    #[inline(always)]
-    pub(crate) fn hit(&self, slot: usize, addr: u32, word: u32) -> bool {
-        match &self.entries {
-            Some(t) => {
-                let e = &t[slot & (ENTRIES - 1)];
-                e.addr == addr && e.word == word
-            }
-            None => false,
-        }
     }
 
     /// The word, decoded instruction and pre-resolved multiply-add form in `slot`.
@@ -104,18 +106,60 @@ impl DecodeCache {
     pub(crate) fn timing(&self, slot: usize) -> &Static {
         &self.table()[slot & (ENTRIES - 1)].tim
     }
+}
+
+impl Table<'_> {
+    #[inline(always)]
+    pub(crate) fn hit(&self, slot: usize, addr: u32, word: u32) -> bool {
+        let e = &self.0[slot & (ENTRIES - 1)];
+        e.addr == addr && e.word == word
+    }
+
+    /// `slot` holds `addr`'s decoded `word`, poisoned for a breakpoint.
+    #[inline]
+    pub(crate) fn poisoned_hit(&self, slot: usize, addr: u32, word: u32) -> bool {
+        let e = &self.0[slot & (ENTRIES - 1)];
+        e.bp && e.addr == addr ^ 1 && e.word == word
+    }
+
+    #[inline(always)]
+    pub(crate) fn entry(&self, slot: usize) -> (u32, &Instr, &Option<MacSpec>) {
+        let e = &self.0[slot & (ENTRIES - 1)];
+        (e.word, &e.instr, &e.mac)
+    }
+
+    #[inline(always)]
+    pub(crate) fn timing(&self, slot: usize) -> &Static {
+        &self.0[slot & (ENTRIES - 1)].tim
+    }
 
     #[inline]
     pub(crate) fn insert(&mut self, slot: usize, addr: u32, word: u32, instr: Instr) {
-        if let Some(t) = &mut self.entries {
-            let mac = match instr {
-                Instr::ParMpy { op, add_op, ma, mb, aa, ab, d1, d2 } => {
-                    mac_spec(op, add_op, [ma, mb, aa, ab], d1, d2)
-                }
-                _ => None,
-            };
-            let tim = Static::of(&instr);
-            t[slot & (ENTRIES - 1)] = Entry { addr, word, instr, mac, tim };
+        let mac = match instr {
+            Instr::ParMpy { op, add_op, ma, mb, aa, ab, d1, d2 } => mac_spec(op, add_op, [ma, mb, aa, ab], d1, d2),
+            _ => None,
+        };
+        let tim = Static::of(&instr);
+        self.0[slot & (ENTRIES - 1)] = Entry { addr, word, instr, mac, tim, bp: false };
+    }
+
+    /// Undo [`Table::poison`] on a poisoned `slot` (its breakpoint is gone).
+    #[inline]
+    pub(crate) fn unpoison(&mut self, slot: usize) {
+        let e = &mut self.0[slot & (ENTRIES - 1)];
+        if e.bp {
+            e.addr ^= 1;
+            e.bp = false;
+        }
+    }
+
+    /// Poison the entry of `addr` (see [`DecodeCache::poison`]).
+    #[inline]
+    pub(crate) fn poison(&mut self, addr: u32) {
+        let e = &mut self.0[DecodeCache::slot(addr)];
+        if e.addr == addr {
+            e.addr ^= 1;
+            e.bp = true;
         }
     }
 }

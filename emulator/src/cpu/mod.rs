@@ -634,16 +634,25 @@ impl Cpu {
         self.pipe.fast = on;
     }
 
-    /// Allow or forbid the timing model's loop replay (on by default; exact: tests
+    /// Allow or forbid the timing model's path replay (on by default; exact: tests
     /// compare the two), and count the replays started.
     #[doc(hidden)]
     pub fn set_loop_replay(&mut self, on: bool) {
+        self.pipe.trace_break();
         self.pipe.replay = on;
     }
 
     #[doc(hidden)]
     pub fn loop_replays(&self) -> u64 {
         self.pipe.replays
+    }
+
+    /// Execute-loop calls (`run`, `run_cycles`, the chip's slices) that began inside a
+    /// path replay of the timing model, which then went on (tests: paths survive slice
+    /// ends).
+    #[doc(hidden)]
+    pub fn replays_resumed(&self) -> u64 {
+        self.pipe.resumed
     }
 
     /// Zero the rule counters.

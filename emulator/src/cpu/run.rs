@@ -15,7 +15,7 @@
 //! Breakpoints cost nothing while none is set: a breakpoint's decode-cache entry is
 //! poisoned, so the lookup misses and the (cold) miss path looks the address up.
 
-use super::cache::DecodeCache;
+use super::cache::{DecodeCache, Table};
 use super::exec;
 use super::{flow, timing, Cpu, Fault, Flow, NoRecord, Rpts, Stop, StopReason};
 use crate::bus::Bus;
@@ -119,9 +119,11 @@ impl Cpu {
         max_instructions: u64,
         cycle_limit: u64,
     ) -> Exit {
+        debug_assert!(!CHIP || (max_instructions == u64::MAX && cycle_limit == u64::MAX));
         let mut rec = NoRecord;
+        let mut cache = cache.table_mut();
         self.sync_time();
-        self.pipe.trace_reset();
+        self.pipe.begin_call(bus.timing_epoch());
         if CHIP {
             self.flag_write = false;
         }
@@ -133,10 +135,11 @@ impl Cpu {
         // Breakpoints are not checked at the step the run starts with (resuming from one).
         let mut armed = false;
         let stop = 'run: loop {
-            if n >= max_instructions {
+            // The chip's runs have neither limit (`run_slice`).
+            if !CHIP && n >= max_instructions {
                 break Exit::Limit;
             }
-            if self.pipe.le >= limit_t {
+            if !CHIP && self.pipe.le >= limit_t {
                 break Exit::CycleLimit;
             }
             if CHIP {
@@ -147,11 +150,18 @@ impl Cpu {
                 }
                 bus.set_cycle(self.pipe.cycles());
             }
-            n += 1;
-            if self.irq_pending != 0 || self.idle {
+            if !CHIP {
+                n += 1;
+            }
+            let st = self.r[super::num::ST as usize];
+            // With GIE clear only NMI is acceptable (`acceptable_interrupt`): an ISR
+            // running with a request pending does not look at it every instruction.
+            let maskable = st & crate::regs::St::GIE.bits() != 0;
+            let pending = self.irq_pending & if maskable { u64::MAX } else { 1 << super::interrupts::NMI };
+            if pending != 0 || self.idle {
                 if let Some(v) = self.acceptable_interrupt() {
                     self.pc = pc;
-                    self.pipe.trace_reset();
+                    self.pipe.trace_break();
                     let c0 = self.pipe.cycles();
                     if self.take_interrupt(bus, &mut rec, v).is_err() {
                         break Exit::Fault(self.fault);
@@ -170,7 +180,7 @@ impl Cpu {
             }
             let fetched = !matches!(self.rpts, Rpts::Active { .. });
             let brk = CHIP && armed && fetched;
-            let slot = match Self::fetch_decode(cache, self.rpts, bus, pc, brk, &self.breakpoints) {
+            let slot = match Self::fetch_decode_in(&mut cache, self.rpts, bus, pc, brk, &self.breakpoints) {
                 Ok(x) => x,
                 Err(Some(f)) => break Exit::Fault(f),
                 Err(None) => break Exit::Break { pc },
@@ -178,7 +188,6 @@ impl Cpu {
             armed = true;
             let (word, instr, mac) = cache.entry(slot);
             let tim = cache.timing(slot);
-            let st = self.r[super::num::ST as usize];
             let key = (pc as u64) << 32 | word as u64;
             self.pipe.pre(bus, pc, st, tim, fetched, key);
             let r = match mac {
@@ -233,7 +242,8 @@ impl Cpu {
             }
             pc = next;
         };
-        self.pipe.trace_reset();
+        // A path replay in progress stays on: the next call goes on with it while the
+        // bus's timing epoch holds (`Pipe::begin_call`).
         self.pc = pc;
         self.cycles = self.pipe.cycles();
         self.instructions += executed;
@@ -271,7 +281,7 @@ impl Cpu {
         n: &mut u64,
         limit_t: u64,
     ) -> Result<(u64, bool), u64> {
-        self.pipe.trace_reset();
+        self.pipe.trace_break();
         if let Some(m) = mac.filter(|m| m.float_ext()) {
             let mut ctx = exec::Ctx { cpu: self, bus, rec, pc, word };
             let (k, r) = ctx.mac_repeat_f(&m, max_instructions - *n, tim, limit_t);
@@ -328,6 +338,19 @@ impl Cpu {
         brk: bool,
         breakpoints: &[u32],
     ) -> Result<usize, Option<Fault>> {
+        Self::fetch_decode_in(&mut cache.table_mut(), rpts, bus, pc, brk, breakpoints)
+    }
+
+    /// [`Cpu::fetch_decode`] on the lent entries.
+    #[inline(always)]
+    fn fetch_decode_in<B: Bus>(
+        cache: &mut Table<'_>,
+        rpts: Rpts,
+        bus: &mut B,
+        pc: u32,
+        brk: bool,
+        breakpoints: &[u32],
+    ) -> Result<usize, Option<Fault>> {
         let word = if let Rpts::Active { word } = rpts {
             word
         } else {
@@ -343,10 +366,12 @@ impl Cpu {
         Self::decode_miss(cache, slot, pc, word, brk, breakpoints)
     }
 
+    /// A breakpoint's entry stays decoded (poisoned, so that every visit comes here and
+    /// the breakpoint is seen): it is not decoded again.
     #[cold]
     #[inline(never)]
     fn decode_miss(
-        cache: &mut DecodeCache,
+        cache: &mut Table<'_>,
         slot: usize,
         pc: u32,
         word: u32,
@@ -356,6 +381,12 @@ impl Cpu {
         let bp = breakpoints.contains(&pc);
         if bp && brk {
             return Err(None);
+        }
+        if cache.poisoned_hit(slot, pc, word) {
+            if !bp {
+                cache.unpoison(slot);
+            }
+            return Ok(slot);
         }
         match decode(word, pc) {
             Ok(i) => {

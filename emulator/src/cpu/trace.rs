@@ -1,136 +1,174 @@
-//! Loop-pass replay for the timing model's scheduler memo.
+//! Path replay for the timing model's scheduler memo: the store of recorded paths.
 //!
-//! In a steady loop every instruction hits its memo entry (`timing::Memo`) and the
-//! hits form a chain: each entry's output state identity is the next one's input. A
-//! hit still costs its checks: the fetch classified (the bus asked), the entry looked
-//! up and compared. Once the chain returns to the entry it started from (same
-//! instruction, same state identity), the pass is a cycle of entries that will repeat
-//! as long as each instruction meets the same accesses and outcome. [`Trace`] keeps
-//! that cycle in order, and while it is on the pipeline checks each instruction only
-//! against its next entry: same instruction, same transfer outcome, same data
-//! accesses. The fetch class is the recorded one — within one call of the execute loop
-//! the bus's fetch answer for an address does not change until a peripheral-bus access
-//! (the timing protocol on `Bus`), on-chip RAM never changes, and entries whose fetch
-//! went through the instruction cache (whose state changes on every fetch) or took a
-//! slow fetch are never recorded; ST.CE is checked per instruction. The state
-//! identity, the memo slot and the next fetch slot (the virtual state a memo hit
-//! leaves) are written only when the replay ends, from the last entry replayed, so
-//! leaving at any instruction boundary gives exactly the state the memo hits would
-//! have left.
+//! Once code has run a few times every instruction hits its memo entry (`timing::Memo`)
+//! and the hits form a chain: each entry's output state identity is the next one's
+//! input. A hit still costs its checks: the fetch classified (the bus asked), the entry
+//! looked up and compared. The ISR code of the lab kernels is straight-line compiled C
+//! that repeats the same chain on every interrupt, in pieces cut by the chip's slice
+//! ends, so the replay works on *paths*, not only on closed loops:
+//!
+//! - **Recording.** While hits chain, each one is copied (with its fetch class, the
+//!   flow kind it ended with and whether ST.CE mattered) into the [`Paths::pool`], a
+//!   ring of entries, and linked from its predecessor: from the predecessor's memo entry
+//!   and, when the predecessor has a pool copy, from that copy (`Memo::link`: index + 1
+//!   of the pool entry that followed, 0 = none). A hit whose memo entry already links to
+//!   a live pool entry starts a replay instead, and the chain recorded so far is joined
+//!   to it, so a loop closes on itself and a path extended later flows into the old one.
+//! - **Replay.** The pipeline checks each instruction only against the next entry:
+//!   same instruction word and address, the same state identity (the entry's input is
+//!   the previous entry's output), ST.CE clear where it mattered, then the same flow
+//!   kind and data accesses; it applies the entry's cost, rule counts and output state
+//!   (the virtual state a memo hit leaves, with the entry as its snapshot) and follows
+//!   the link (or, when the instruction does not meet that entry, the entry's
+//!   alternative: the successor it had before, so that a branch whose outcome alternates
+//!   keeps both). Any other mismatch ends the replay at an instruction boundary with
+//!   exactly the state the memo hits would have left; the instruction in flight then
+//!   meets its memo entry as usual, and the chain recorded from there is linked after
+//!   the last entry replayed.
+//!
+//! Why an entry stays true: it is a memo fact (an instruction from a state identity
+//! with given accesses costs this and leaves that state), which holds for ever, plus its
+//! fetch class, which holds as long as the bus's fetch answer for the address does:
+//! on-chip RAM always; external memory until the bus's timing epoch changes
+//! (`Bus::timing_epoch`, read at the start of every execute-loop call and after every
+//! peripheral-bus write, the only way the CPU itself changes the memory-interface
+//! configuration). A new epoch starts a new *generation*: a replay starts only at a
+//! pool entry of the current one, and every entry reachable from such an entry is of
+//! the current one (links are set only to entries of the generation of the moment,
+//! and an overwritten entry becomes one of the current generation). Entries whose fetch
+//! went through the instruction cache (its state changes on every fetch), took a slow
+//! fetch, or RPTS are never recorded. Because every entry checks its own input identity
+//! and instruction, a link to an entry overwritten since is harmless: the replay ends
+//! there. So a replay survives the chip's slice ends (it stays on between calls while
+//! the epoch holds), and ends at interrupt entries (the entry moves the pipeline outside
+//! the memo).
 
-/// Longest loop pass replayed (instructions; a power of two).
-pub(crate) const MAX: usize = 128;
+use super::timing::Memo;
 
-/// `Trace::n` after a pass overflowed: collect again after the next transfer.
-const WAIT: u32 = u32::MAX;
+/// Pool entries (a power of two).
+pub(crate) const POOL: usize = 4096;
 
-/// One memo hit of the pass, with what its replay checks and applies.
+/// No entry / no memo slot.
+pub(crate) const NONE: u32 = u32::MAX;
+
+/// What a replay checks and applies for one pool entry, in one cache line (the rest of
+/// the memo entry, its snapshot above all, is in [`Paths::memos`], read when a replay
+/// ends there).
 #[derive(Clone, Copy, Debug, Default)]
+#[repr(C, align(64))]
 pub(crate) struct Step {
-    /// `pc << 32 | word`.
+    /// `pc << 32 | word`, the input and output state identities, the data accesses
+    /// (`Pipe::ext_sig`, `Pipe::ram`).
     pub key: u64,
-    /// The data accesses (`Pipe::ext_sig`, `Pipe::ram`).
+    pub in_id: u64,
     pub ext: u64,
+    pub out_id: u64,
     pub ram: u32,
-    pub cost: u32,
-    /// `le − next F slot` after it (the memo entry's `f_rel`): the next fetch slot stays
-    /// exact during the replay (the chip stops a run at a fetch slot).
-    pub f_rel: u32,
+    /// The cost, and `le − next F slot` after it: the next fetch slot stays exact during
+    /// the replay (the chip stops a run at a fetch slot). Both are at most about 20 (the
+    /// memo records nothing longer).
+    pub cost: u16,
+    pub f_rel: u16,
+    /// Index + 1 of the entry that follows (0 = none), and of the one that followed
+    /// before it (another outcome of a branch, the other side of a delayed branch whose
+    /// flow kind is the same taken or not).
+    pub link: u32,
+    pub alt: u32,
     /// ST.CE if the fetch address is cacheable: the recorded class holds while CE = 0.
     pub ce_mask: u32,
-    /// The flow kind the instruction ended with (`super::FLOW_*`; equal flow kinds of one
+    pub gen: u32,
+    /// The first rule count (`n_attr` of them in all: the others are in the memo copy).
+    pub attr_n: u32,
+    /// The flow kind the instruction ended with (`cpu::FLOW_*`: equal flow kinds of one
     /// instruction mean equal timing outcomes).
     pub flow: u8,
+    pub n_attr: u8,
+    pub attr_r: u8,
     /// Fetch class.
     pub fc: u8,
-    /// Index of the entry after this one.
-    pub next: u8,
-    pub n_attr: u8,
-    pub attr: [(u8, u32); 4],
 }
 
-/// The pass being collected (`on` false) or replayed (`on` true).
+/// The recorded paths, the replay in progress and the recording chain.
 #[derive(Clone, Debug)]
-pub(crate) struct Trace {
+pub(crate) struct Paths {
+    /// A replay is in progress: the next instruction must match `steps[i]`.
     pub on: bool,
-    /// Replay: the entry the next instruction must match.
     pub i: u32,
-    pub steps: [Step; MAX],
-    /// Collection: the memo hits so far (`Trace::hit`), and the first one's key and input
-    /// state identity.
-    pub n: u32,
-    pub head_key: u64,
-    pub head_in: u64,
-    pub hits: [u32; MAX],
+    pub steps: Box<[Step; POOL]>,
+    /// The memo entry each step was copied from.
+    pub memos: Box<[Memo; POOL]>,
+    /// Next pool entry to write (the ring's oldest).
+    pub w: u32,
+    /// The chain being recorded: the memo slot of its last hit (`NONE` if that hit
+    /// was a replayed entry) and that hit's pool copy (`NONE` if it has none).
+    pub rec_slot: u32,
+    pub rec_pool: u32,
+    /// The current generation (pool entries of others are dead), and the bus's timing
+    /// epoch it belongs to.
+    pub gen: u32,
+    pub epoch: Option<u64>,
+    /// A peripheral-bus write happened: the epoch is read again before the next
+    /// instruction, and no replay starts or recording goes on until then.
+    pub recheck: bool,
 }
 
-impl Default for Trace {
+fn boxed<T: Copy + Default>() -> Box<[T; POOL]> {
+    match vec![T::default(); POOL].into_boxed_slice().try_into() {
+        Ok(b) => b,
+        Err(_) => unreachable!("length is POOL"),
+    }
+}
+
+impl Default for Paths {
     fn default() -> Self {
-        Trace {
+        Paths {
             on: false,
             i: 0,
-            steps: [Step::default(); MAX],
-            n: 0,
-            head_key: 0,
-            head_in: 0,
-            hits: [0; MAX],
+            steps: boxed(),
+            memos: boxed(),
+            w: 0,
+            rec_slot: NONE,
+            rec_pool: NONE,
+            gen: 1,
+            epoch: None,
+            recheck: false,
         }
     }
 }
 
-/// A collected memo hit: memo slot (bits 11-0), fetch class (19-16), flow kind (27-24),
-/// ST.CE mattered (bit 31).
-#[inline(always)]
-pub(crate) fn hit(slot: u32, fc: u8, flow: u64, ce: bool) -> u32 {
-    slot | (fc as u32) << 16 | (flow as u32 & 0xF) << 24 | (ce as u32) << 31
-}
-
-impl Trace {
-    /// Note the memo hit `h` of the instruction `key` met in state `in_id`. Returns true
-    /// when it closes the cycle (it is the first hit again, met in the same state): the
-    /// caller then builds the replay ([`Trace::start`]). A pass longer than [`MAX`]
-    /// is dropped, and collecting resumes after the next transfer (likely a loop head,
-    /// so straight-line code longer than `MAX` costs nearly nothing here).
+impl Paths {
+    /// Forget the chain being recorded.
     #[inline(always)]
-    pub(crate) fn add(&mut self, key: u64, in_id: u64, h: u32, flow: u64) -> bool {
-        let n = self.n as usize;
-        if n == WAIT as usize {
-            if flow != super::FLOW_NEXT {
-                self.n = 0;
+    pub(crate) fn chain_break(&mut self) {
+        self.rec_slot = NONE;
+        self.rec_pool = NONE;
+    }
+
+    /// Make every pool entry dead (a new timing epoch): no replay, no chain.
+    pub(crate) fn new_gen(&mut self) {
+        self.on = false;
+        self.chain_break();
+        self.gen = self.gen.wrapping_add(1);
+        if self.gen == 0 {
+            // Wrapped: no old entry may come back to life.
+            for e in self.steps.iter_mut() {
+                e.gen = 0;
             }
-            return false;
+            self.gen = 1;
         }
-        if n != 0 && key == self.head_key && in_id == self.head_in {
-            return true;
-        }
-        if n == MAX {
-            self.n = WAIT;
-            return false;
-        }
-        if n == 0 {
-            self.head_key = key;
-            self.head_in = in_id;
-        }
-        self.hits[n] = h;
-        self.n = n as u32 + 1;
-        false
     }
 
-    /// Replay the collected cycle (`steps[..n]` filled by the caller): entry 0 just ran.
-    pub(crate) fn start(&mut self) {
-        let n = self.n as usize;
-        for k in 0..n {
-            self.steps[k].next = ((k + 1) % n) as u8;
-        }
-        self.on = true;
-        self.i = self.steps[0].next as u32;
-    }
-
-    /// The entry before the next one (the last replayed).
+    /// The next pool entry to write.
     #[inline(always)]
-    pub(crate) fn last(&self) -> &Step {
-        let n = self.n as usize;
-        let i = self.i as usize;
-        &self.steps[(i + n - 1) % n]
+    pub(crate) fn alloc(&mut self) -> u32 {
+        let w = self.w;
+        self.w = (w + 1) & (POOL as u32 - 1);
+        w
+    }
+
+    /// The entry `i` (taken modulo the pool size).
+    #[inline(always)]
+    pub(crate) fn step(&self, i: u32) -> &Step {
+        &self.steps[i as usize & (POOL - 1)]
     }
 }

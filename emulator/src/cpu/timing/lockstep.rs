@@ -9,6 +9,8 @@ impl Pipe {
     pub(crate) fn restart(&mut self, cycles: u64) {
         self.virt = false;
         self.cur_id = 0;
+        self.tr.on = false;
+        self.tr.chain_break();
         let l = cycles + T0 - 3;
         self.flush_after(l);
         self.defs = 0;

@@ -2,8 +2,6 @@
 //! snapshots, identities, hits and records.
 
 use super::*;
-use crate::regs::St;
-use super::trace::{self, Step};
 
 /// The pipeline state relative to `le`, in a canonical form: everything the scheduler's
 /// later decisions depend on (see [`Pipe::snap`]).
@@ -41,20 +39,48 @@ pub(super) struct Snap {
 /// against the general scheduler.
 #[derive(Clone, Copy, Debug, Default)]
 #[repr(C)]
-pub(super) struct Memo {
+pub(crate) struct Memo {
     pub(super) key: u64,
     pub(super) in_id: u64,
     /// [`Pipe::sig`]: fetch signature, transfer outcome, on-chip accesses.
     pub(super) sig: u64,
     /// The external accesses (their count follows: each packs non-zero).
     pub(super) ext: u64,
+    pub(super) out_id: u64,
     pub(super) cost: u32,
     /// `le − next F slot` after.
     pub(super) f_rel: u32,
-    pub(super) out_id: u64,
+    /// Path replay (`cpu/trace.rs`): index + 1 of the pool entry that followed this hit
+    /// when it was last recorded (0 = none).
+    pub(super) link: u32,
     pub(super) n_attr: u8,
     pub(super) attr: [(u8, u32); 4],
     pub(super) snap: Snap,
+}
+
+/// Entries of the identity table (a power of two; direct-mapped by [`snap_hash`]).
+pub(super) const IDS: usize = 1024;
+
+/// A state and its identity (`id` 0 = empty).
+#[derive(Clone, Copy, Debug, Default)]
+pub(super) struct Ident {
+    snap: Snap,
+    id: u64,
+}
+
+fn snap_hash(n: &Snap) -> usize {
+    let mut h = n.lock as u64 ^ (n.streak as u64) << 8;
+    let mut mix = |x: u64| h = (h ^ x).wrapping_mul(0x9E37_79B9_7F4A_7C15).rotate_left(29);
+    for &r in &n.rel {
+        mix(r as u64);
+    }
+    mix(n.defs);
+    mix(n.sums);
+    for &(a, b) in &n.win {
+        mix(a);
+        mix(b);
+    }
+    (h >> 20) as usize
 }
 
 impl Pipe {
@@ -68,7 +94,7 @@ impl Pipe {
     /// instruction identically up to a shift of time. `None` outside the lockstep state.
     pub(crate) fn steady_key(&self) -> Option<[u64; 8]> {
         let (lock, sums, defs, streak, since) = if self.virt {
-            let n = &self.memo[self.vslot as usize].snap;
+            let n = &self.vmemo().snap;
             (n.lock, n.sums, n.defs, n.streak, n.rel[0] as u64)
         } else {
             (self.lock, self.sums, self.defs, self.streak.min(3), (self.le - self.lock_le).min(3))
@@ -162,102 +188,14 @@ impl Pipe {
         }
     }
 
+    /// (A replay needs the virtual state: it ends.)
     #[cold]
     #[inline(never)]
     pub(super) fn materialize_now(&mut self) {
         self.virt = false;
-        let n = self.memo[self.vslot as usize].snap;
-        self.restore(&n);
-    }
-
-    /// The replayed instruction in flight against its entry: if it met the recorded
-    /// flow and data accesses (an instruction without data accesses keeps the record of
-    /// the last one that had some, which the replay saw matched), apply the entry; else
-    /// end the replay (the instruction then meets its memo entry as usual).
-    #[inline(always)]
-    pub(super) fn replay_post(&mut self, s: &Static, flow: u64) -> Option<u64> {
-        let e = &self.tr.steps[self.tr.i as usize & (trace::MAX - 1)];
-        if e.flow as u64 == flow && (!s.mem || ((e.ram ^ self.ram) as u64 | (e.ext ^ self.ext_sig)) == 0) {
-            let cost = e.cost as u64;
-            self.le += cost;
-            self.virt_f = e.f_rel as u64;
-            for k in 0..e.n_attr as usize {
-                let (r, a) = e.attr[k];
-                self.counters[r as usize] += a as u64;
-            }
-            self.tr.i = e.next as u32;
-            return Some(cost);
-        }
-        self.replay_exit();
-        None
-    }
-
-    /// End the replay: the virtual state the last replayed entry's memo hit would have
-    /// left (memo entries do not change while a trace replays: nothing records), and the
-    /// fetch class of the instruction in flight if it is the next entry's.
-    #[cold]
-    #[inline(never)]
-    pub(super) fn replay_exit(&mut self) {
-        let e = *self.tr.last();
-        self.fc = self.tr.steps[self.tr.i as usize & (trace::MAX - 1)].fc;
         self.tr.on = false;
-        self.tr.n = 0;
-        self.virt = true;
-        self.vslot = ((e.key >> 32) as usize & (MEMO - 1)) as u32;
-        let m = &self.memo[self.vslot as usize];
-        self.virt_f = m.f_rel as u64;
-        self.cur_id = m.out_id;
-    }
-
-    /// Forget the collected pass and end any replay: at the start and end of every
-    /// execute-loop call (fetch answers are kept only within one), before an interrupt
-    /// entry and an RPTS run (they move the pipeline outside `pre`/`post`), and after a
-    /// peripheral-bus access (memory-interface configuration lives there).
-    #[inline(always)]
-    pub(crate) fn trace_reset(&mut self) {
-        if self.tr.on {
-            self.replay_exit();
-        }
-        self.tr.n = 0;
-        self.fa_page = u32::MAX;
-    }
-
-    /// The collected hits closed a cycle: build its entries from the memo (unchanged
-    /// since the hits: only a miss records) and replay it, unless the hits do not chain
-    /// (each one's output identity the next one's input; always so between two resets).
-    #[cold]
-    #[inline(never)]
-    pub(super) fn trace_start(&mut self) {
-        let n = self.tr.n as usize;
-        if !self.replay {
-            self.tr.n = 0;
-            return;
-        }
-        for k in 0..n {
-            let h = self.tr.hits[k];
-            let m = &self.memo[(h & 0xFFF) as usize];
-            let nxt = &self.memo[(self.tr.hits[(k + 1) % n] & 0xFFF) as usize];
-            let next_in = if k + 1 == n { self.tr.head_in } else { nxt.in_id };
-            if m.out_id != next_in {
-                self.tr.n = 0;
-                return;
-            }
-            self.tr.steps[k] = Step {
-                key: m.key,
-                ext: m.ext,
-                ram: (m.sig >> 32) as u32,
-                cost: m.cost,
-                f_rel: m.f_rel,
-                ce_mask: if h >> 31 != 0 { St::CE.bits() } else { 0 },
-                flow: ((h >> 24) & 0xF) as u8,
-                fc: ((h >> 16) & 0xF) as u8,
-                next: 0,
-                n_attr: m.n_attr,
-                attr: m.attr,
-            };
-        }
-        self.tr.start();
-        self.replays += 1;
+        let n = self.vmemo().snap;
+        self.restore(&n);
     }
 
     /// The access signature of the instruction in flight with outcome `out`: fetch class
@@ -270,6 +208,31 @@ impl Pipe {
             f |= (res_of(self.f_at.port) as u64) << 8 | (self.f_at.wait.min(0xFFFF) as u64) << 16;
         }
         f | (self.ram as u64) << 32
+    }
+
+    /// The identity of the state `snap` left by a scheduling recorded in memo `slot`:
+    /// the one it already has in the identity table, else the one the slot's entry gave
+    /// it last time, else a fresh one (entered in the table). Equal states reached by
+    /// different instructions (a subroutine's entry from two calls, a loop head from the
+    /// loop and from before it) so get one identity, and the memo entries after them
+    /// hit from either; an identity still never names two states (each is given to one
+    /// snapshot only).
+    pub(super) fn identity(&mut self, snap: &Snap, slot: usize) -> u64 {
+        let h = snap_hash(snap) & (IDS - 1);
+        let t = &mut self.ids[h];
+        if t.id != 0 && t.snap == *snap {
+            return t.id;
+        }
+        let m = &self.memo[slot];
+        let id = if m.key == self.cur_key && m.snap == *snap && m.out_id != 0 {
+            m.out_id
+        } else {
+            let id = self.next_id;
+            self.next_id += 1;
+            id
+        };
+        self.ids[h] = Ident { snap: *snap, id };
+        id
     }
 
     /// Replay the memo of the instruction in flight if it matches.
@@ -320,14 +283,8 @@ impl Pipe {
         }
         let f_rel = self.le - self.f_slot();
         let slot = ((self.cur_key >> 32) as usize) & (MEMO - 1);
+        let out_id = self.identity(&snap, slot);
         let m = &mut self.memo[slot];
-        let out_id = if m.key == self.cur_key && m.snap == snap && m.out_id != 0 {
-            m.out_id
-        } else {
-            let id = self.next_id;
-            self.next_id += 1;
-            id
-        };
         *m = Memo {
             key: self.cur_key,
             in_id: if in_id == 0 { u64::MAX } else { in_id },
@@ -339,6 +296,7 @@ impl Pipe {
             attr,
             out_id,
             snap,
+            ..Memo::default()
         };
         self.cur_id = out_id;
         cost

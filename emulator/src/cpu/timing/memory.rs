@@ -29,10 +29,11 @@ impl Pipe {
         }
     }
 
-    /// A peripheral-bus access: fetch answers may change (see [`Pipe::trace_reset`]).
+    /// A peripheral-bus access: a write may change fetch answers (see
+    /// [`Pipe::periph_access`]).
     #[cold]
     pub(super) fn note_periph(&mut self, at: AccessTiming, write: bool) {
-        self.trace_reset();
+        self.periph_access(write);
         self.push_ext(Res::Periph, write, 1 + at.wait);
     }
 

@@ -52,18 +52,21 @@
 //!   advances, nothing is scheduled, the state stays virtual until an instruction
 //!   misses (see [`Memo`] for why identities name states exactly). A steady loop hits
 //!   on every instruction from its third pass on.
-//! - Loop replay (`cpu/trace.rs`): once the memo hits of a loop pass close a cycle
-//!   (the first instruction met again in the same state), each instruction is checked
-//!   only against its entry in the cycle (instruction, flow, data accesses); the fetch
-//!   classes are the recorded ones (the bus's answers hold within one execute-loop call,
-//!   the timing protocol on `Bus`). It leaves exactly the virtual state the memo hits
-//!   would have left.
+//! - Path replay (`cpu/trace.rs`, hooks in `path`): chains of memo hits are copied into
+//!   a pool of linked entries; the next time the chain's first hit comes, each
+//!   instruction is checked only against its entry (instruction, input identity, ST.CE,
+//!   flow, data accesses) and the fetch classes are the recorded ones (they hold while
+//!   the bus's timing epoch does: `Bus::timing_epoch`, re-read at every execute-loop call
+//!   and after a peripheral-bus write). A replay goes on across the chip's slice ends;
+//!   it leaves exactly the virtual state the memo hits would have left. State identities
+//!   are shared by equal states reached from different instructions (`Pipe::identity`),
+//!   so the hits after a subroutine entry or a join chain from every caller.
 //! - Time moved from outside (chip stalls, fast-forward) shifts every stage time and
 //!   booking ([`Pipe::shift`]): later costs are unchanged.
 //!
 //! All give exactly the general scheduler's cycles (tests `timing_diff`,
 //! `fast_paths_are_exact`, `timing_replay`; the memo's one caveat is in [`Memo`]; the
-//! replay gives exactly the memo's).
+//! path replay gives exactly the memo's).
 //!
 //! # Layout
 //! [`Pipe`] carries the state from instruction to instruction; its entry points are
@@ -73,7 +76,8 @@
 //! entry), `memory` (data accesses: noted, placed against the resource windows, their
 //! cycles attributed), `resources` (the windows) and `icache`, `lockstep` (the
 //! conflict-free fast path; time shifted from outside), `memo` (the scheduler memo and
-//! the loop replay's hooks, `cpu/trace.rs`), `repeat` (RPTS), `rules` (the rule table).
+//! state identities), `path` (the path replay's hooks; its store is `cpu/trace.rs`),
+//! `repeat` (RPTS), `rules` (the rule table).
 //!
 //! # Rules
 //! Every rule is a row of [`RULES`] (id, value, source, and whether the C4x guide itself
@@ -82,13 +86,14 @@
 //! array increments on the paths that add cycles (the conflict-free path adds none).
 
 use crate::bus::{AccessTiming, Bus, Port};
-use super::trace::{self, Trace};
+use super::trace::Paths;
 
 mod icache;
 mod instr;
 mod lockstep;
 mod memo;
 mod memory;
+mod path;
 mod repeat;
 mod resources;
 mod rules;
@@ -97,7 +102,7 @@ mod schedule;
 pub use rules::*;
 pub(crate) use instr::{Kind, Static};
 pub(crate) use icache::ICache;
-use memo::Memo;
+pub(crate) use memo::Memo;
 use repeat::Rep;
 use resources::{res_of, Res, Window};
 
@@ -198,30 +203,39 @@ pub(crate) struct Pipe {
     memo: Box<[Memo]>,
     /// Identity of the current pipeline state (see [`Memo`]); 0 = unknown.
     cur_id: u64,
-    /// The real fields are stale: the state is `memo[vslot].snap` (with `le` real).
+    /// The real fields are stale: the state is the snapshot of `memo[vslot]`, or of
+    /// pool entry `vslot − MEMO` after a path replay (with `le` real).
     virt: bool,
     vslot: u32,
     /// `le − F slot of the next instruction` of the virtual state.
     virt_f: u64,
     /// The instruction in flight: its memo key (`pc << 32 | word`, `u64::MAX` = no memo).
     cur_key: u64,
-    /// Source of fresh state identities.
+    /// Source of fresh state identities, and the identities of recent states (see
+    /// `Pipe::identity`).
     next_id: u64,
-    /// The loop pass collected from memo hits / being replayed (see [`Trace`]).
-    tr: Trace,
+    ids: Box<[memo::Ident]>,
+    /// The recorded paths and the replay (see [`Paths`]).
+    tr: Paths,
     /// The fetch of the instruction in flight was classified without the instruction
     /// cache and is not a slow one (a trace may record it), and ST.CE if its address is
     /// cacheable.
     f_pure: bool,
     f_ce_mask: u32,
-    /// Loop replay allowed (tests compare against the memo alone), and how many
+    /// Path replay allowed (tests compare against the memo alone), and how many
     /// replays started.
     pub replay: bool,
     pub replays: u64,
+    /// Execute-loop calls that began inside a replay (it went on across the call).
+    pub resumed: u64,
     /// The page (`pc >> 10`) whose external fetch answer `fa_at` holds until the next
-    /// [`Pipe::trace_reset`] (`u32::MAX` = none; see `Pipe::fetch_answer`).
+    /// [`Pipe::trace_reset`] or new timing epoch (`u32::MAX` = none; see
+    /// `Pipe::fetch_answer`), and whether it holds across calls (`fa_cross`: the bus
+    /// says it is stable while its epoch is; always, for a bus without epochs, whose
+    /// every call is a new one).
     fa_page: u32,
     fa_at: AccessTiming,
+    fa_cross: bool,
 }
 
 /// Entries of the scheduler memo (the decode cache's size: slot = pc & (MEMO − 1)).
@@ -269,13 +283,16 @@ impl Default for Pipe {
             virt_f: 0,
             cur_key: u64::MAX,
             next_id: 1,
-            tr: Trace::default(),
+            ids: vec![memo::Ident::default(); memo::IDS].into_boxed_slice(),
+            tr: Paths::default(),
             f_pure: false,
             f_ce_mask: 0,
             replay: true,
             replays: 0,
+            resumed: 0,
             fa_page: u32::MAX,
             fa_at: AccessTiming::zero_wait(Port::Rom),
+            fa_cross: false,
         };
         p.restart(0);
         p
@@ -357,15 +374,14 @@ impl Pipe {
     /// In the lockstep state (see [`Pipe::lock`]) only the fetch is classified and
     /// the interlocks tested; `post` checks the rest.
     ///
-    /// `key` names the instruction as for [`Pipe::post`]. While a loop pass is replayed
-    /// (see [`Trace`]) the instruction that matches the next entry takes its fetch class
+    /// `key` names the instruction as for [`Pipe::post`]. While a path is replayed
+    /// (see [`Paths`]) the instruction that matches the next entry takes its fetch class
     /// from there; any other ends the replay first.
     #[inline(always)]
     pub(crate) fn pre<B: Bus>(&mut self, bus: &mut B, pc: u32, st: u32, s: &Static, fetched: bool, key: u64) {
         debug_assert!(!self.rep.on || self.le == self.rep.le0, "RPTS steady state not flushed");
         if self.tr.on {
-            let e = &self.tr.steps[self.tr.i as usize & (trace::MAX - 1)];
-            if e.key == key && fetched && st & e.ce_mask == 0 {
+            if self.replay_pre(key, st, fetched) {
                 if s.mem {
                     self.ram = 0;
                     self.n_ext = 0;
@@ -374,6 +390,9 @@ impl Pipe {
                 return;
             }
             self.replay_exit();
+        }
+        if self.tr.recheck {
+            self.epoch_changed(bus.timing_epoch());
         }
         let fc = if !fetched {
             self.f_pure = false;
@@ -413,24 +432,16 @@ impl Pipe {
         let out = out_of(s.kind, flow);
         self.cur_key = key;
         if self.deferred() {
-            let in_id = self.cur_id;
             if let Some(c) = self.memo_hit(out) {
-                if s.kind != Kind::Rpts && self.f_pure {
-                    let h = trace::hit(self.vslot, self.fc, flow, self.f_ce_mask != 0);
-                    if self.tr.add(key, in_id, h, flow) {
-                        self.trace_start();
-                    }
-                } else {
-                    self.tr.n = 0;
-                }
+                self.path_hit(s.kind != Kind::Rpts && self.f_pure, flow);
                 return c;
             }
-            self.tr.n = 0; // the chain of hits is broken
+            self.tr.chain_break();
             self.materialize();
             let fc = self.fc;
             self.pre_sched(s, fc);
         }
-        self.tr.n = 0;
+        self.tr.chain_break();
         if !self.fast || self.cur_key == u64::MAX {
             self.cur_id = 0;
             return self.post_sched(s, out);

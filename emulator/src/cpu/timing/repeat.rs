@@ -129,7 +129,7 @@ impl Pipe {
         bus.set_now(self.le - T0 + write as u64 + nth as u64);
         let at: AccessTiming = bus.access_timing(addr, kind);
         if at.port == Port::Peripheral {
-            self.trace_reset(); // as in `note`
+            self.periph_access(write); // as in `note`
         }
         let c = match at.port {
             Port::Ram0 | Port::Ram1 if at.wait == 0 => 1 + res_of(at.port) as u32,

@@ -91,6 +91,8 @@ impl Pipe {
         let at = if pc >> 10 == self.fa_page { self.fa_at } else { self.fetch_answer(bus, pc) };
         if at.wait == 0 && at.port.is_external() {
             self.f_ce_mask = if cacheable { St::CE.bits() } else { 0 };
+            // A path records the class only if the answer holds for the generation.
+            self.f_pure &= self.fa_cross;
             return FC_BUS + res_of(at.port) as u8;
         }
         self.f_pure = false; // the answer (strobe, wait states) is not in the class
@@ -99,15 +101,17 @@ impl Pipe {
     }
 
     /// Ask the bus how the fetch at `pc` is served, and keep a local- or global-bus
-    /// answer for the rest of its 1024-word page until [`Pipe::trace_reset`] (the end of
-    /// the execute-loop call, a peripheral-bus access, an interrupt entry, an RPTS run):
-    /// the fetch-answer exception of the timing protocol on [`Bus`] — within one call an
-    /// external page's answer depends only on the memory-interface configuration, which
-    /// changes only through the peripheral bus. A fast path: off with the others.
+    /// answer for the rest of its 1024-word page until [`Pipe::trace_reset`] (a
+    /// peripheral-bus write) or, unless the bus calls it stable, the end of the
+    /// execute-loop call (`Pipe::begin_call`): the fetch-answer exception of the timing
+    /// protocol on [`Bus`] — an external page's answer depends only on the
+    /// memory-interface configuration, which changes only through the peripheral bus or
+    /// between calls. A fast path: off with the others.
     #[inline(never)]
     pub(super) fn fetch_answer<B: Bus>(&mut self, bus: &mut B, pc: u32) -> AccessTiming {
         bus.set_now(self.f_slot() - T0);
         let at = bus.access_timing(pc, AccessKind::Fetch);
+        self.fa_cross = bus.timing_epoch().is_none() || bus.timing_stable(pc);
         if self.fast && at.port.is_external() {
             self.fa_page = pc >> 10;
             self.fa_at = at;
