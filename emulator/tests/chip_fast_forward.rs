@@ -139,47 +139,85 @@ fn fast_forward_agrees_with_wait_states() {
 /// outer loop reloading its pointers around an inner DB loop of random instructions
 /// (on-chip and external operands, parallel multiply-adds, RPTS, timer-counter reads on
 /// the peripheral bus, DIE/IIE writes, IACK), with timer 0 interrupting at a random
-/// period and the board's 4 kHz IIOF1 source, both with ISRs of their own.
+/// period and the board's 4 kHz IIOF1 source, both with ISRs of their own; with the
+/// timing model's path replay off, and with the program in plain RAM (the paths then go
+/// on across slices, and across interrupt entries and returns).
 #[test]
 fn random_programs_give_the_same_run_in_any_slicing() {
+    let mut resumed = 0;
     for seed in 1..=40u64 {
         let mut r = Rng::new(seed);
         let m = random_machine(&mut r, false);
-        let run = |cap: Option<u64>, ff: bool| {
+        let run = |cap: Option<u64>, ff: bool, replay: bool| {
             let mut c = m.chip(ff, cap);
+            c.cpu.set_loop_replay(replay);
             let stop = c.run_until(400_000);
             end_state(&c, stop)
         };
-        let long = run(None, true);
+        let long = run(None, true, true);
         assert!(long.7 .0.taken > 10 && long.7 .1.taken > 10, "seed {seed}: {:?}", long.7);
-        assert_eq!(run(Some(1), true), long, "seed {seed}: one step per slice");
-        assert_eq!(run(Some(2 + r.below(40)), true), long, "seed {seed}: short slices");
-        assert_eq!(run(None, false), long, "seed {seed}: fast-forward off");
+        assert_eq!(run(Some(1), true, true), long, "seed {seed}: one step per slice");
+        assert_eq!(run(Some(2 + r.below(40)), true, true), long, "seed {seed}: short slices");
+        assert_eq!(run(None, false, true), long, "seed {seed}: fast-forward off");
+        assert_eq!(run(None, true, false), long, "seed {seed}: path replay off");
+        assert_eq!(run(Some(1), true, false), long, "seed {seed}: path replay off, one step per slice");
+        // The program in plain RAM: the timing model's paths go on across slices.
+        let plain = |cap: Option<u64>, replay: bool| {
+            let mut c = m.chip_plain(true, cap);
+            c.cpu.set_loop_replay(replay);
+            let stop = c.run_until(400_000);
+            (end_state(&c, stop), c.cpu.replays_resumed())
+        };
+        let (p, n) = plain(None, true);
+        resumed += n;
+        assert_eq!(p, long, "seed {seed}: plain RAM");
+        assert_eq!(plain(Some(1), true).0, long, "seed {seed}: plain RAM, one step per slice");
+        assert_eq!(plain(Some(2 + r.below(40)), true).0, long, "seed {seed}: plain RAM, short slices");
+        assert_eq!(plain(None, false).0, long, "seed {seed}: plain RAM, path replay off");
     }
+    assert!(resumed > 100, "replays went on across slices {resumed} times");
 }
 
 /// As [`random_programs_give_the_same_run_in_any_slicing`], with GMCR writes among the
 /// random instructions: each adds 1 to STRB0's WTCNT (SWW 01, the internal count only),
 /// so the wait states of the program's own fetches from the global bus change in the
 /// middle of a run, and the timing model's reuse of a page's fetch answer within one
-/// execute-loop call (`Pipe::fetch_answer`) must end at the peripheral-bus write.
+/// execute-loop call (`Pipe::fetch_answer`) must end at the peripheral-bus write; with
+/// the program in plain RAM (answers kept across slices), the recorded paths must end
+/// at the new timing epoch too. With the path replay off: the same.
 #[test]
 fn random_programs_with_gmcr_writes_give_the_same_run_in_any_slicing() {
     let mut written = 0;
     for seed in 1..=20u64 {
         let mut r = Rng::new(seed);
         let m = random_machine(&mut r, true);
-        let run = |cap: Option<u64>, fast: bool| {
+        let run = |cap: Option<u64>, fast: bool, replay: bool| {
             let mut c = m.chip(true, cap);
             c.cpu.set_timing_fast_paths(fast);
+            c.cpu.set_loop_replay(replay);
             let stop = c.run_until(200_000);
             (end_state(&c, stop), c.peek(0x0010_0000))
         };
-        let long = run(None, true);
+        let long = run(None, true, true);
         written += (long.1 != Some(0)) as u32;
-        assert_eq!(run(Some(1), true), long, "seed {seed}: one step per slice");
-        assert_eq!(run(Some(2 + r.below(40)), true), long, "seed {seed}: short slices");
-        assert_eq!(run(None, false), long, "seed {seed}: the timing model's fast paths off");
+        assert_eq!(run(Some(1), true, true), long, "seed {seed}: one step per slice");
+        assert_eq!(run(Some(2 + r.below(40)), true, true), long, "seed {seed}: short slices");
+        assert_eq!(run(None, false, true), long, "seed {seed}: the timing model's fast paths off");
+        assert_eq!(run(None, true, false), long, "seed {seed}: path replay off");
+        // The program in plain RAM: paths go on across slices, and every GMCR write
+        // (a new timing epoch) ends them.
+        let plain = |cap: Option<u64>, fast: bool, replay: bool| {
+            let mut c = m.chip_plain(true, cap);
+            c.cpu.set_timing_fast_paths(fast);
+            c.cpu.set_loop_replay(replay);
+            let stop = c.run_until(200_000);
+            ((end_state(&c, stop), c.peek(0x0010_0000)), c.cpu.replays_resumed())
+        };
+        assert_eq!(plain(None, true, true).0, long, "seed {seed}: plain RAM");
+        assert_eq!(plain(Some(1), true, true).0, long, "seed {seed}: plain RAM, one step per slice");
+        assert_eq!(plain(Some(2 + r.below(40)), true, true).0, long, "seed {seed}: plain RAM, short slices");
+        assert_eq!(plain(None, true, false).0, long, "seed {seed}: plain RAM, path replay off");
+        assert_eq!(plain(Some(1), false, false).0, long, "seed {seed}: plain RAM, fast paths off, one step per slice");
     }
     assert_eq!(written, 20, "every program writes GMCR");
 }
@@ -265,9 +303,22 @@ fn random_machine(r: &mut Rng, gmcr: bool) -> Machine {
 
 impl Machine {
     fn chip(&self, ff: bool, cap: Option<u64>) -> C40<TestBoard> {
+        self.chip_on(TestBoard::new(), ff, cap)
+    }
+
+    /// [`Machine::chip`] with the program's global-bus range (code, data, ISRs) in a
+    /// plain bank, whose timing answers the chip keeps across runs: the timing model
+    /// keeps its fetch answers and recorded paths from one slice to the next (until a
+    /// GMCR write gives a new timing epoch).
+    fn chip_plain(&self, ff: bool, cap: Option<u64>) -> C40<TestBoard> {
+        let mut board = TestBoard::new();
+        board.plain_bank = Some((BASE, 0x8000));
+        self.chip_on(board, ff, cap)
+    }
+
+    fn chip_on(&self, mut board: TestBoard, ff: bool, cap: Option<u64>) -> C40<TestBoard> {
         use c40_emulator::bus::Bus;
         use c40_emulator::isa::Ind;
-        let mut board = TestBoard::new();
         board.periodic = Some((Rate::new(25_000_000, 4000, 0), 1, 1));
         let mut c = chip(board, BASE);
         load(&mut c, BASE, &self.prog);

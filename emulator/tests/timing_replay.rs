@@ -208,24 +208,28 @@ fn by_run(mut c: Case, seed: u64) -> (Print, u64) {
 
 /// `run_cycles` in random slices (the interrupt after `irq_at` steps as in `by_run`).
 fn by_slices(mut c: Case, seed: u64) -> Print {
+    slices(&mut c.cpu, &mut c.bus, c.steps, c.irq_at, seed);
+    print(&c)
+}
+
+fn slices<B: Bus>(cpu: &mut Cpu, bus: &mut B, steps: u64, irq_at: u64, seed: u64) {
     let mut r = Rng(seed ^ 0x5555);
     let mut done = 0u64;
     let mut raised = false;
-    while done < c.steps {
-        if done == c.irq_at && !raised {
-            c.cpu.raise_interrupt(4);
+    while done < steps {
+        if done == irq_at && !raised {
+            cpu.raise_interrupt(4);
             raised = true;
         }
-        let goal = if raised { c.steps } else { c.irq_at };
-        let limit = c.cpu.cycles + 1 + r.below(300);
-        let i0 = c.cpu.instructions;
-        let p0 = c.cpu.pending_interrupts();
-        let stop = c.cpu.run_cycles(&mut c.bus, limit, goal - done);
-        let entries = u64::from(p0 != 0 && c.cpu.pending_interrupts() == 0);
-        done += c.cpu.instructions - i0 + entries;
+        let goal = if raised { steps } else { irq_at };
+        let limit = cpu.cycles + 1 + r.below(300);
+        let i0 = cpu.instructions;
+        let p0 = cpu.pending_interrupts();
+        let stop = cpu.run_cycles(bus, limit, goal - done);
+        let entries = u64::from(p0 != 0 && cpu.pending_interrupts() == 0);
+        done += cpu.instructions - i0 + entries;
         assert!(matches!(stop, StopReason::CycleLimit | StopReason::Limit), "seed {seed}: {stop:?}");
     }
-    print(&c)
 }
 
 #[test]
@@ -462,4 +466,151 @@ fn fetch_slot_stops_are_exact_during_a_replay() {
         assert_eq!(with, memo, "seed {seed}");
     }
     assert!(replayed > 50, "only {replayed} of 200 cases replayed");
+}
+
+/// [`Board`] saying that its answers hold across calls (they depend on the address
+/// range only, `Bus::timing_epoch`): the timing model then keeps its fetch answers and
+/// recorded paths from one call to the next, and a replay goes on across calls.
+struct Stable(Board);
+impl Bus for Stable {
+    fn read(&mut self, addr: u32) -> Result<u32, BusError> {
+        self.0.read(addr)
+    }
+    fn write(&mut self, addr: u32, value: u32) -> Result<(), BusError> {
+        self.0.write(addr, value)
+    }
+    fn access_timing(&mut self, addr: u32, kind: AccessKind) -> AccessTiming {
+        self.0.access_timing(addr, kind)
+    }
+    fn timing_epoch(&self) -> Option<u64> {
+        Some(7)
+    }
+}
+
+/// How [`paths_across_calls_are_exact`] runs a case: one `run` call per `chunk` steps
+/// (the interrupt raised after `irq_at` steps), toggling ST.CE (the instruction cache)
+/// after every call if `toggle_ce`.
+fn by_chunks(c: Case, chunk: u64, toggle_ce: bool, replay: bool, fast: bool) -> (Print, u64, u64) {
+    let Case { mut cpu, bus, steps, irq_at } = c;
+    let mut bus = Stable(bus);
+    cpu.set_loop_replay(replay);
+    cpu.set_timing_fast_paths(fast);
+    let mut done = 0;
+    while done < steps {
+        let n = chunk.min(steps - done).min(if done < irq_at { irq_at - done } else { u64::MAX });
+        assert_eq!(cpu.run(&mut bus, n), StopReason::Limit);
+        done += n;
+        if done == irq_at {
+            cpu.raise_interrupt(4);
+        }
+        if toggle_ce {
+            cpu.r[ST as usize] ^= 0x800;
+        }
+    }
+    let (replays, resumed) = (cpu.loop_replays(), cpu.replays_resumed());
+    (print(&Case { cpu, bus: bus.0, steps, irq_at }), replays, resumed)
+}
+
+/// Paths recorded in one call and replayed in later ones (a bus with a timing epoch):
+/// the random loops of [`loop_replay_is_exact`] (DB, DBD with its delay slots, Bcond,
+/// RPTB; interlocks, wait states changing from page to page, peripheral reads, an
+/// interrupt entry in the middle of a replayed pass) run in one call per step, in calls
+/// of 1–97 steps and in random cycle slices, with the instruction cache switched on and
+/// off between calls (ST.CE), must give the same cycles, rule counters, registers and
+/// memory as with the path replay off, as the scheduler memo alone and as the general
+/// scheduler; and replays must go on across calls.
+#[test]
+fn paths_across_calls_are_exact() {
+    let (mut resumed, mut cases) = (0, 0);
+    for seed in 1..=150u64 {
+        let (reference, _) = by_run(case(seed), seed);
+        let mut r = Rng(seed ^ 0x3C3C);
+        let chunk = 1 + r.below(97);
+        let (long, _, _) = by_chunks(case(seed), u64::MAX, false, true, true);
+        assert_eq!(long, reference, "seed {seed}: one call each side of the interrupt");
+        let (one, _, n1) = by_chunks(case(seed), 1, false, true, true);
+        assert_eq!(one, reference, "seed {seed}: one step per call");
+        let (some, _, n2) = by_chunks(case(seed), chunk, false, true, true);
+        assert_eq!(some, reference, "seed {seed}: {chunk} steps per call");
+        resumed += n1 + n2;
+        cases += (n1 > 0) as u32;
+        // The instruction cache switched between calls: against the memo alone and the
+        // general scheduler doing the same.
+        let (ce, _, _) = by_chunks(case(seed), chunk, true, true, true);
+        let (ce_memo, _, _) = by_chunks(case(seed), chunk, true, false, true);
+        let (ce_general, _, _) = by_chunks(case(seed), chunk, true, false, false);
+        assert_eq!(ce, ce_memo, "seed {seed}: CE toggled every {chunk} steps, replay vs memo alone");
+        assert_eq!(ce, ce_general, "seed {seed}: CE toggled every {chunk} steps, replay vs general scheduler");
+        // Cycle slices (the chip's way), on the stable bus.
+        let Case { mut cpu, bus, steps, irq_at } = case(seed);
+        let mut bus = Stable(bus);
+        slices(&mut cpu, &mut bus, steps, irq_at, seed);
+        assert_eq!(print(&Case { cpu, bus: bus.0, steps, irq_at }), reference, "seed {seed}: cycle slices");
+    }
+    eprintln!("{cases} of 150 cases went on with a replay across calls ({resumed} calls)");
+    assert!(cases > 50, "only {cases} of 150 cases resumed a replay");
+}
+
+/// A bus whose fetch answers for one page change between calls, with a new timing
+/// epoch each time: the local-bus page 0x300400 has 0 or `wait` wait states.
+struct Epochs {
+    mem: FlatBus,
+    wait: u32,
+    epoch: u64,
+}
+impl Bus for Epochs {
+    fn read(&mut self, addr: u32) -> Result<u32, BusError> {
+        self.mem.read(addr)
+    }
+    fn write(&mut self, addr: u32, value: u32) -> Result<(), BusError> {
+        self.mem.write(addr, value)
+    }
+    fn access_timing(&mut self, addr: u32, _kind: AccessKind) -> AccessTiming {
+        let wait = if addr >> 10 == 0x300400 >> 10 { self.wait } else { 0 };
+        AccessTiming { port: port_of(addr), wait }
+    }
+    fn timing_epoch(&self) -> Option<u64> {
+        Some(self.epoch)
+    }
+}
+
+/// Recorded paths end with the timing epoch: a loop whose body crosses from a page
+/// whose fetches never change into one whose wait states change between calls (each
+/// change a new epoch) — a path recorded while the second page had none must not be
+/// replayed once it has some, though the loop's head, on the first page, still meets
+/// its memo entry. Replay, memo alone and general scheduler, in calls of 1–300 steps.
+#[test]
+fn paths_end_with_the_timing_epoch() {
+    let head = 0x0030_03F0u32;
+    let mut prog = vec![gen(Op::LDI, imm(1000), AR7)];
+    for k in 0..30 {
+        prog.push(gen(Op::ADDI, imm(k), (k % 4) as u8));
+    }
+    prog.push(Instr::DecBranch { op: Op::DBcond, cond: Cond::U, ar: 7, target: c40_emulator::isa::Target::Abs(head + 1) });
+    prog.push(br(Op::BR, 0, head));
+    for seed in 1..=20u64 {
+        let run = |replay: bool, fast: bool| {
+            let (mut cpu, mut mem) = machine();
+            load_words(&mut mem, head, &prog);
+            cpu.pc = head;
+            cpu.set_loop_replay(replay);
+            cpu.set_timing_fast_paths(fast);
+            let mut bus = Epochs { mem, wait: 0, epoch: 1 };
+            let mut r = Rng(seed.wrapping_mul(0x9E37_79B9_7F4A_7C15) | 1);
+            for _ in 0..40 {
+                assert_eq!(cpu.run(&mut bus, 1 + r.below(300)), StopReason::Limit);
+                if r.below(2) == 0 {
+                    bus.wait = if bus.wait == 0 { 1 + r.below(3) as u32 } else { 0 };
+                    bus.epoch += 1;
+                }
+            }
+            (cpu.cycles, cpu.instructions, cpu.r, cpu.rule_cycles(), cpu.loop_replays())
+        };
+        let with = run(true, true);
+        assert!(with.4 > 0, "seed {seed}: no replay");
+        let memo = run(false, true);
+        assert_eq!((with.0, with.1, with.2, with.3), (memo.0, memo.1, memo.2, memo.3), "seed {seed}: replay vs memo alone");
+        let general = run(false, false);
+        assert_eq!((with.0, with.1, with.2, with.3), (general.0, general.1, general.2, general.3), "seed {seed}: replay vs general scheduler");
+    }
 }

@@ -52,11 +52,17 @@ fn run(coff: &Coff, trace: Option<ChipTrace>, fast_forward: bool) -> (Run, LabTa
 /// [`run`] with every run slice of the chip at most `cap` cycles long (`Some(1)`: one
 /// step per slice).
 fn run_sliced(coff: &Coff, trace: Option<ChipTrace>, fast_forward: bool, cap: Option<u64>) -> (Run, LabTarget) {
+    run_with(coff, trace, fast_forward, cap, true)
+}
+
+/// [`run_sliced`] with the timing model's path replay on or off.
+fn run_with(coff: &Coff, trace: Option<ChipTrace>, fast_forward: bool, cap: Option<u64>, replay: bool) -> (Run, LabTarget) {
     let mut cfg = LabConfig::default();
     cfg.dm = cfg.dm.with_lag_seconds(0.002).unwrap();
     let mut target = LabTarget::new(cfg, BenchConfig::default());
     target.set_fast_forward(fast_forward);
     target.chip_mut().set_slice_cap(cap);
+    target.chip_mut().cpu.set_loop_replay(replay);
 
     if let Some(t) = trace {
         target.chip_mut().attach_trace(t);
@@ -181,6 +187,25 @@ fn slicing_never_changes_a_run() {
         assert_eq!(a, b, "{stem} traced");
         assert!(ea.len() > 10_000, "{stem}: {} events", ea.len());
         assert!(ea == eb, "{stem}: the event streams differ (first at {:?})", ea.iter().zip(&eb).position(|(x, y)| x != y));
+    }
+}
+
+/// The timing model's path replay (`cpu/trace.rs`: the ISR code's chains of memo hits
+/// recorded once and replayed on every interrupt, across the chip's slice ends) is
+/// exact: each kernel with it off, in long slices and in one step per slice, gives the
+/// same cycles, registers, memory and ISR statistics; and with it on, replays go on
+/// across slice ends (the kernels' ISR code runs in several slices per interrupt).
+#[test]
+fn path_replay_never_changes_a_run() {
+    for (stem, src, cmd) in KERNELS {
+        let coff = build(stem, src, cmd);
+        let (on, t) = run_with(&coff, None, true, None, true);
+        let cpu = &t.chip().cpu;
+        assert!(cpu.loop_replays() > 300 && cpu.replays_resumed() > 300, "{stem}: {} replays, {} resumed", cpu.loop_replays(), cpu.replays_resumed());
+        let (off, _) = run_with(&coff, None, true, None, false);
+        assert_eq!(on, off, "{stem}: replay off");
+        let (off_short, _) = run_with(&coff, None, true, Some(1), false);
+        assert_eq!(on, off_short, "{stem}: replay off, one step per slice");
     }
 }
 

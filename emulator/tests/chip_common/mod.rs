@@ -4,7 +4,7 @@
 
 use c40_emulator::bus::{Bus, BusError, FlatBus};
 use c40_emulator::chip::sched::Rate;
-use c40_emulator::chip::{Board, CommLink, ExtAccess, Reply, C40};
+use c40_emulator::chip::{Board, CommLink, ExtAccess, PlainBank, Reply, C40};
 use c40_emulator::isa::{Cond, Instr, Op, Src, Target};
 use std::collections::VecDeque;
 
@@ -36,6 +36,10 @@ pub struct TestBoard {
     pub acks: u64,
     pub log: Option<Vec<ExtAccess>>,
     pub waits: u64,
+    /// `(base, words)`: hand this range to the chip as plain RAM
+    /// ([`Board::take_plain_banks`]: zeroed, loaded through the chip), whose timing
+    /// answers the chip keeps across runs.
+    pub plain_bank: Option<(u32, u32)>,
 }
 
 impl TestBoard {
@@ -49,6 +53,7 @@ impl TestBoard {
             acks: 0,
             log: None,
             waits: 0,
+            plain_bank: None,
         }
     }
     /// Pins become `pins` (bit n = IIOFn high) at `cycle`.
@@ -113,6 +118,9 @@ impl Board for TestBoard {
     }
     fn is_plain(&self, addr: u32) -> bool {
         addr != ACK_ADDR
+    }
+    fn take_plain_banks(&mut self) -> Vec<PlainBank> {
+        self.plain_bank.map(|(base, words)| PlainBank { base, words: vec![0; words as usize] }).into_iter().collect()
     }
     fn peek(&self, addr: u32) -> Option<u32> {
         Some(self.mem.peek(addr))
