@@ -108,6 +108,14 @@ impl Cpu {
         }
     }
 
+    /// A request pending or IDLE: could anything be taken or end the IDLE? With GIE
+    /// clear only NMI is acceptable (`acceptable_interrupt`), so an ISR running with a
+    /// request pending does not scan the requests at every instruction.
+    #[inline(always)]
+    fn may_interrupt(&self) -> bool {
+        self.idle || self.r[super::num::ST as usize] & crate::regs::St::GIE.bits() != 0 || self.irq_pending & (1 << super::interrupts::NMI) != 0
+    }
+
     /// The loop keeps PC and the counters in locals (written back on exit and before
     /// anything that reads them: interrupt entry), so the per-instruction path stores
     /// nothing but the machine state the instruction itself changes.
@@ -153,12 +161,7 @@ impl Cpu {
             if !CHIP {
                 n += 1;
             }
-            let st = self.r[super::num::ST as usize];
-            // With GIE clear only NMI is acceptable (`acceptable_interrupt`): an ISR
-            // running with a request pending does not look at it every instruction.
-            let maskable = st & crate::regs::St::GIE.bits() != 0;
-            let pending = self.irq_pending & if maskable { u64::MAX } else { 1 << super::interrupts::NMI };
-            if pending != 0 || self.idle {
+            if (self.irq_pending != 0 || self.idle) && self.may_interrupt() {
                 if let Some(v) = self.acceptable_interrupt() {
                     self.pc = pc;
                     self.pipe.trace_break();
@@ -188,6 +191,7 @@ impl Cpu {
             armed = true;
             let (word, instr, mac) = cache.entry(slot);
             let tim = cache.timing(slot);
+            let st = self.r[super::num::ST as usize];
             let key = (pc as u64) << 32 | word as u64;
             self.pipe.pre(bus, pc, st, tim, fetched, key);
             let r = match mac {
