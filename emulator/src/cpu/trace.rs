@@ -10,8 +10,8 @@
 //! - **Recording.** While hits chain, each one is copied (with its fetch class, the
 //!   flow kind it ended with and whether ST.CE mattered) into the [`Paths::pool`], a
 //!   ring of entries, and linked from its predecessor: from the predecessor's memo entry
-//!   and, when the predecessor has a pool copy, from that copy (`Memo::link`: index + 1
-//!   of the pool entry that followed, 0 = none). A hit whose memo entry already links to
+//!   and, when the predecessor has a pool copy, from that copy (`Memo::link`: index of
+//!   the pool entry that followed, 0 = none). A hit whose memo entry already links to
 //!   a live pool entry starts a replay instead, and the chain recorded so far is joined
 //!   to it, so a loop closes on itself and a path extended later flows into the old one.
 //! - **Replay.** The pipeline checks each instruction only against the next entry:
@@ -34,14 +34,14 @@
 //! peripheral-bus write, the only way the CPU itself changes the memory-interface
 //! configuration). A new epoch starts a new *generation*: a replay starts only at a
 //! pool entry of the current one, and every entry reachable from such an entry is of
-//! the current one (links are set only to entries of the generation of the moment,
-//! and an overwritten entry becomes one of the current generation). Entries whose fetch
-//! went through the instruction cache (its state changes on every fetch), took a slow
-//! fetch, or RPTS are never recorded. Because every entry checks its own input identity
-//! and instruction, a link to an entry overwritten since is harmless: the replay ends
-//! there. So a replay survives the chip's slice ends (it stays on between calls while
-//! the epoch holds), and ends at interrupt entries (the entry moves the pipeline outside
-//! the memo).
+//! the current one (links are set only to entries of the generation of the moment).
+//! Entries are never overwritten within a generation (a full pool starts a new one), so
+//! a link always leads to the entry it was set for, whose input identity is the output
+//! of the entry it follows (a replay's first entry is checked against the memo hit that
+//! starts it). Entries whose fetch went through the instruction cache (its state
+//! changes on every fetch), took a slow fetch, or RPTS are never recorded. So a replay
+//! survives the chip's slice ends (it stays on between calls while the epoch holds),
+//! and ends at interrupt entries (the entry moves the pipeline outside the memo).
 
 use super::timing::Memo;
 
@@ -69,9 +69,10 @@ pub(crate) struct Step {
     /// memo records nothing longer).
     pub cost: u16,
     pub f_rel: u16,
-    /// Index + 1 of the entry that follows (0 = none), and of the one that followed
-    /// before it (another outcome of a branch, the other side of a delayed branch whose
-    /// flow kind is the same taken or not).
+    /// Index of the entry that follows (0 = none: entry 0 is a sentinel that no
+    /// instruction meets, [`NO_KEY`]), and of the one that followed before it (another outcome of a
+    /// branch, the other side of a delayed branch whose flow kind is the same taken or
+    /// not).
     pub link: u32,
     pub alt: u32,
     /// ST.CE if the fetch address is cacheable: the recorded class holds while CE = 0.
@@ -97,7 +98,7 @@ pub(crate) struct Paths {
     pub steps: Box<[Step; POOL]>,
     /// The memo entry each step was copied from.
     pub memos: Box<[Memo; POOL]>,
-    /// Next pool entry to write (the ring's oldest).
+    /// Next pool entry to write (0: the pool is full).
     pub w: u32,
     /// The chain being recorded: the memo slot of its last hit (`NONE` if that hit
     /// was a replayed entry) and that hit's pool copy (`NONE` if it has none).
@@ -119,14 +120,20 @@ fn boxed<T: Copy + Default>() -> Box<[T; POOL]> {
     }
 }
 
+/// The sentinel's key: `pc << 32 | word` of no instruction the CPU executes (the word
+/// 0xFFFFFFFF does not decode).
+const NO_KEY: u64 = u64::MAX;
+
 impl Default for Paths {
     fn default() -> Self {
+        let mut steps: Box<[Step; POOL]> = boxed();
+        steps[0].key = NO_KEY;
         Paths {
             on: false,
             i: 0,
-            steps: boxed(),
+            steps,
             memos: boxed(),
-            w: 0,
+            w: 1,
             rec_slot: NONE,
             rec_pool: NONE,
             gen: 1,
@@ -148,6 +155,7 @@ impl Paths {
     pub(crate) fn new_gen(&mut self) {
         self.on = false;
         self.chain_break();
+        self.w = 1;
         self.gen = self.gen.wrapping_add(1);
         if self.gen == 0 {
             // Wrapped: no old entry may come back to life.
@@ -158,12 +166,19 @@ impl Paths {
         }
     }
 
-    /// The next pool entry to write.
+    /// The next pool entry to write (never the sentinel, entry 0); the pool is full
+    /// after the last one (`full`).
     #[inline(always)]
     pub(crate) fn alloc(&mut self) -> u32 {
         let w = self.w;
         self.w = (w + 1) & (POOL as u32 - 1);
         w
+    }
+
+    /// Every entry of the generation is written: the next write starts a new one.
+    #[inline(always)]
+    pub(crate) fn full(&self) -> bool {
+        self.w == 0
     }
 
     /// The entry `i` (taken modulo the pool size).

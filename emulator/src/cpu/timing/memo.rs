@@ -50,7 +50,7 @@ pub(crate) struct Memo {
     pub(super) cost: u32,
     /// `le − next F slot` after.
     pub(super) f_rel: u32,
-    /// Path replay (`cpu/trace.rs`): index + 1 of the pool entry that followed this hit
+    /// Path replay (`cpu/trace.rs`): index of the pool entry that followed this hit
     /// when it was last recorded (0 = none).
     pub(super) link: u32,
     pub(super) n_attr: u8,

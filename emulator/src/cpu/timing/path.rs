@@ -27,10 +27,13 @@ impl Pipe {
         self.fits_pre(self.tr.i, key, st, fetched) || self.alt_pre(key, st, fetched)
     }
 
+    /// (The entry's input identity is the state's: it follows the entry applied last,
+    /// see `cpu/trace.rs`.)
     #[inline(always)]
     fn fits_pre(&self, i: u32, key: u64, st: u32, fetched: bool) -> bool {
         let e = self.tr.step(i);
-        e.key == key && e.in_id == self.cur_id && fetched && st & e.ce_mask == 0
+        debug_assert!(i & (POOL as u32 - 1) == 0 || e.in_id == self.cur_id, "a link to another state");
+        e.key == key && fetched && st & e.ce_mask == 0
     }
 
     /// The pool entry applied last and its alternative successor (index + 1), if any.
@@ -51,14 +54,14 @@ impl Pipe {
         let e = &mut self.tr.steps[p as usize & (POOL - 1)];
         e.alt = e.link;
         e.link = a;
-        self.tr.i = a - 1;
+        self.tr.i = a;
     }
 
     #[cold]
     #[inline(never)]
     fn alt_pre(&mut self, key: u64, st: u32, fetched: bool) -> bool {
         match self.alt_of_last() {
-            Some((p, a)) if self.fits_pre(a - 1, key, st, fetched) => {
+            Some((p, a)) if self.fits_pre(a, key, st, fetched) => {
                 self.take_alt(p, a);
                 true
             }
@@ -92,11 +95,11 @@ impl Pipe {
     fn alt_post(&mut self, s: &Static, flow: u64) -> Option<u64> {
         let e = *self.tr.step(self.tr.i);
         if let Some((p, a)) = self.alt_of_last() {
-            let c = self.tr.step(a - 1);
+            let c = self.tr.step(a);
             let same = c.key == e.key && c.in_id == e.in_id && c.ce_mask == e.ce_mask && c.fc == e.fc;
-            if same && self.fits_post(a - 1, s, flow) {
+            if same && self.fits_post(a, s, flow) {
                 self.take_alt(p, a);
-                return Some(self.apply(a - 1));
+                return Some(self.apply(a));
             }
         }
         self.replay_exit();
@@ -113,17 +116,15 @@ impl Pipe {
         self.virt_f = e.f_rel as u64;
         self.cur_id = e.out_id;
         self.vslot = (MEMO + i) as u32;
-        let (l, n_attr) = (e.link, e.n_attr);
+        // No successor is link 0, the sentinel entry that no instruction meets: the
+        // replay then ends at the next `pre`.
+        self.tr.i = e.link;
+        let n_attr = e.n_attr;
         if n_attr != 0 {
             self.counters[e.attr_r as usize] += e.attr_n as u64;
             if n_attr > 1 {
                 self.more_attr(i);
             }
-        }
-        if l != 0 {
-            self.tr.i = l - 1;
-        } else {
-            self.path_end(i as u32);
         }
         cost
     }
@@ -137,15 +138,6 @@ impl Pipe {
             let (r, a) = m.attr[k];
             self.counters[r as usize] += a as u64;
         }
-    }
-
-    /// The last entry of a path was applied: later hits are recorded after it.
-    #[cold]
-    #[inline(never)]
-    fn path_end(&mut self, i: u32) {
-        self.tr.on = false;
-        self.tr.rec_slot = NONE;
-        self.tr.rec_pool = i;
     }
 
     /// End the replay. The virtual state is already the one the last applied entry's
@@ -248,7 +240,7 @@ impl Pipe {
         let m = &self.memo[sx];
         let l = m.link as usize;
         let live = l != 0 && {
-            let p = self.tr.step(l as u32 - 1);
+            let p = self.tr.step(l as u32);
             p.gen == self.tr.gen && p.in_id == m.out_id
         };
         if !live && self.tr.rec_slot == NONE && self.tr.rec_pool == NONE {
@@ -264,6 +256,11 @@ impl Pipe {
     /// the replay of `link` if `live`, else the chain goes on from the copy.
     #[inline(never)]
     fn path_record(&mut self, sx: usize, link: u32, live: bool, flow: u64) {
+        if self.tr.full() {
+            // A new generation; the chain starts again from the next hit.
+            self.tr.new_gen();
+            return;
+        }
         let ce_mask = if self.f_ce_mask != 0 { St::CE.bits() } else { 0 };
         let (rs, rp) = (self.tr.rec_slot, self.tr.rec_pool);
         let m = self.memo[sx];
@@ -280,7 +277,7 @@ impl Pipe {
         };
         let found = |p: u32| {
             let e = self.tr.step(p);
-            [e.link, e.alt].into_iter().find(|&l| l != 0 && same(self.tr.step(l - 1), &self.tr.memos[(l - 1) as usize & (POOL - 1)]))
+            [e.link, e.alt].into_iter().find(|&l| l != 0 && same(self.tr.step(l), &self.tr.memos[l as usize & (POOL - 1)]))
         };
         let reuse = if rp != NONE { found(rp) } else { None };
         let (Ok(cost), Ok(f_rel)) = (u16::try_from(m.cost), u16::try_from(m.f_rel)) else {
@@ -289,7 +286,7 @@ impl Pipe {
         };
         let c = match (rs, rp, reuse) {
             (NONE, NONE, _) => NONE,
-            (_, _, Some(l)) => l - 1,
+            (_, _, Some(l)) => l,
             _ => {
                 let w = self.tr.alloc();
                 let (r0, a0) = m.attr[0];
@@ -315,10 +312,10 @@ impl Pipe {
                 if rp != NONE {
                     let e = &mut self.tr.steps[rp as usize & (POOL - 1)];
                     e.alt = e.link;
-                    e.link = w + 1;
+                    e.link = w;
                 }
                 if rs != NONE {
-                    self.memo[rs as usize & (MEMO - 1)].link = w + 1;
+                    self.memo[rs as usize & (MEMO - 1)].link = w;
                 }
                 w
             }
@@ -329,7 +326,7 @@ impl Pipe {
             }
             self.tr.chain_break();
             self.tr.on = true;
-            self.tr.i = link - 1;
+            self.tr.i = link;
             self.replays += 1;
         } else {
             self.tr.rec_slot = sx as u32;

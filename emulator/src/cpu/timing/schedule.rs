@@ -109,7 +109,7 @@ impl Pipe {
     /// between calls. A fast path: off with the others.
     #[inline(never)]
     pub(super) fn fetch_answer<B: Bus>(&mut self, bus: &mut B, pc: u32) -> AccessTiming {
-        bus.set_now(self.f_slot() - T0);
+        bus.set_now(self.f_slot().saturating_sub(T0)); // a fresh pipeline's first F slot is at −2
         let at = bus.access_timing(pc, AccessKind::Fetch);
         self.fa_cross = bus.timing_epoch().is_none() || bus.timing_stable(pc);
         if self.fast && at.port.is_external() {
