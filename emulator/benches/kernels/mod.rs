@@ -48,35 +48,32 @@ pub fn data(bus: &mut FlatBus) {
     bus.load(0x2000, &b);
 }
 
-pub fn dot_rpts() -> (Cpu, FlatBus) {
+/// A dot product over [`data`]: AR0/AR1 at the vectors, R2 = 0, then `body` (at address 3),
+/// loaded at 0 with the data.
+fn dot(body: &[Instr]) -> (Cpu, FlatBus) {
     let mut bus = FlatBus::new();
     data(&mut bus);
-    let prog = [
-        ldi(0x1000, AR0),
-        ldi(0x2000, AR1),
-        Instr::Gen { op: Op::LDF, src: Src::FImm(F40::ZERO), dst: 2 },
-        Instr::Gen { op: Op::RPTS, src: Src::Imm(999), dst: RC },
-        mac(),
-        Instr::Branch { op: Op::BR, cond: Cond::U, target: Target::Abs(0) },
-    ];
+    let mut prog = vec![ldi(0x1000, AR0), ldi(0x2000, AR1), Instr::Gen { op: Op::LDF, src: Src::FImm(F40::ZERO), dst: 2 }];
+    prog.extend_from_slice(body);
     load(&mut bus, &prog);
     (Cpu::new(), bus)
 }
 
+pub fn dot_rpts() -> (Cpu, FlatBus) {
+    dot(&[
+        Instr::Gen { op: Op::RPTS, src: Src::Imm(999), dst: RC },
+        mac(),
+        Instr::Branch { op: Op::BR, cond: Cond::U, target: Target::Abs(0) },
+    ])
+}
+
 pub fn dot_db() -> (Cpu, FlatBus) {
-    let mut bus = FlatBus::new();
-    data(&mut bus);
-    let prog = [
-        ldi(0x1000, AR0),
-        ldi(0x2000, AR1),
-        Instr::Gen { op: Op::LDF, src: Src::FImm(F40::ZERO), dst: 2 },
+    dot(&[
         ldi(999, AR2),
         mac(), // 4
         Instr::DecBranch { op: Op::DBcond, cond: Cond::U, ar: 2, target: Target::Abs(4) },
         Instr::Branch { op: Op::BR, cond: Cond::U, target: Target::Abs(0) },
-    ];
-    load(&mut bus, &prog);
-    (Cpu::new(), bus)
+    ])
 }
 
 pub fn int_loop() -> (Cpu, FlatBus) {
