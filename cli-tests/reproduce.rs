@@ -123,6 +123,19 @@ fn sec_5_5_rows_follow_the_reports_equations() {
     assert_eq!(csv.lines().count(), 7, "{csv}");
     assert!(out.join("plots/fig-s55.png").is_file() && out.join("summary.md").is_file());
     assert_eq!(f(&row(&rows, "f, old")["fs_hz"]), fs, "the kernel's rate");
+    // The figure's reference lines: §3.1's mode, true and warped by the tan law (eq. 5.2).
+    let runs = json(&out.join("runs.json"));
+    let refs = runs["records"].as_array().unwrap().iter().find_map(|r| r["series"]["refs"].as_array().cloned()).expect("a series with references");
+    let of = |col: &str| -> Vec<f64> {
+        let c = refs.iter().find(|c| c[0] == col).unwrap_or_else(|| panic!("no references for {col}: {refs:?}"));
+        c[1].as_array().unwrap().iter().map(|l| f(&l[1])).collect()
+    };
+    let warped = fs / PI * (PI * 11.0 / fs).tan();
+    let fr = of("f1_hz");
+    assert!(fr.len() == 2 && fr[0] == 11.0 && (fr[1] - warped).abs() < 1e-9, "{fr:?} against 11 and {warped}");
+    assert_eq!(of("zeta1")[0], 0.01);
+    let svg = std::fs::read_to_string(out.join("plots/fig-s55.svg")).unwrap();
+    assert!(svg.contains("bench f = 11.000 Hz") && svg.contains(&format!("{warped:.3} Hz")), "the figure draws the references");
 }
 
 /// A cases file of short runs on §3.1's bench (150 stored points after a 0.1 s lag): α 0.1

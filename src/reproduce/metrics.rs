@@ -84,6 +84,11 @@ pub struct Series {
     pub t_s: Vec<f64>,
     /// `f1_hz`, `zeta1`, `a1`, (`f2_hz`, `zeta2`, `a2`); `None` where not finite.
     pub columns: Vec<(String, Vec<Option<f64>>)>,
+    /// Per column, the bench's reference lines (label, value) as `run`'s own figures draw
+    /// them (`c40_loader::host::plot::reference_lines`): the matched bench mode's true and
+    /// warped values. Empty without a bench.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub refs: Vec<(String, Vec<(String, f64)>)>,
 }
 
 /// Cycles per ISR invocation by path, from the budget report.
@@ -608,7 +613,20 @@ fn series_of(o: &Outcome) -> Series {
             }
         }
     }
-    Series { t_s: idx.iter().map(|&i| o.axis.t(i)).collect(), columns }
+    let refs = c40_loader::host::plot::reference_lines(r, &o.axis, &o.facts, Some(o.average_from))
+        .into_iter()
+        .filter(|(_, v)| !v.is_empty())
+        .filter_map(|(q, v)| {
+            let name = match q {
+                Quantity::Omega(m) => format!("f{m}_hz"),
+                Quantity::Zeta(m) => format!("zeta{m}"),
+                Quantity::ModalConstant(m) => format!("a{m}"),
+                Quantity::Weight(_) => return None,
+            };
+            columns.iter().any(|c| c.0 == name).then_some((name, v))
+        })
+        .collect();
+    Series { t_s: idx.iter().map(|&i| o.axis.t(i)).collect(), columns, refs }
 }
 
 #[cfg(test)]

@@ -10,9 +10,11 @@
 //!   with each row's bound (the report's value, or the other case's median × factor) as a
 //!   red tick;
 //! - `fig-CASE`: the counterpart of the report figure a case names (`figure`): the identified
-//!   frequency, damping and modal constant of every mode against time, one line per seed;
-//!   values outside the 1–99 % quantiles of a panel (the 3.4e38 overflows) are clipped and
-//!   counted in its title.
+//!   frequency, damping and modal constant of every mode against time, one line per seed,
+//!   with the bench mode each kernel mode is matched to as dashed reference lines (true and
+//!   warped, as `run`'s figures: `Series::refs`); values outside the 1–99 % quantiles of a
+//!   panel (the 3.4e38 overflows) are clipped and counted in its title, the references
+//!   always in view.
 
 use std::path::{Path, PathBuf};
 
@@ -30,6 +32,9 @@ type Err = String;
 const CURVE_COLORS: [RGBColor; 6] = [RGBColor(214, 39, 40), RGBColor(44, 160, 44), RGBColor(31, 119, 180), RGBColor(148, 103, 189), RGBColor(255, 127, 14), RGBColor(23, 190, 207)];
 
 const SEED_COLORS: [RGBColor; 6] = [RGBColor(31, 119, 180), RGBColor(255, 127, 14), RGBColor(44, 160, 44), RGBColor(148, 103, 189), RGBColor(140, 86, 75), RGBColor(227, 119, 194)];
+
+/// The reference lines' colours, as `run`'s figures (`c40_loader::host::plot`).
+const REF_COLORS: [RGBColor; 3] = [BLACK, RGBColor(255, 140, 0), RGBColor(128, 0, 128)];
 
 fn err<E: std::fmt::Display>(e: E) -> String {
     e.to_string()
@@ -300,6 +305,21 @@ fn quantile(sorted: &[f64], p: f64) -> f64 {
     sorted[rank - 1]
 }
 
+/// The reference lines of panel `name` over the seeds' records, each label once (the
+/// bench is the case's; a seed whose mode matched another bench mode adds that one's).
+fn panel_refs(recs: &[&RunRecord], name: &str) -> Vec<(String, f64)> {
+    let mut out: Vec<(String, f64)> = Vec::new();
+    for r in recs {
+        let Some(s) = &r.series else { continue };
+        for (label, v) in s.refs.iter().filter(|c| c.0 == name).flat_map(|c| &c.1) {
+            if v.is_finite() && !out.iter().any(|(l, _)| l == label) {
+                out.push((label.clone(), *v));
+            }
+        }
+    }
+    out
+}
+
 fn case_figure<DB: DrawingBackend>(root: DrawingArea<DB, Shift>, title: &str, recs: &[&RunRecord]) -> Result<(), Err>
 where
     DB::ErrorType: 'static,
@@ -322,7 +342,13 @@ where
         if all.is_empty() {
             continue;
         }
+        let refs = panel_refs(recs, name);
         let (mut lo, mut hi) = (quantile(&all, 0.01), quantile(&all, 0.99));
+        // The bench's values are what a reader compares with: always in view.
+        for (_, v) in &refs {
+            lo = lo.min(*v);
+            hi = hi.max(*v);
+        }
         if hi - lo < 1e-9 * hi.abs().max(1.0) {
             lo -= 0.5 * lo.abs().max(1e-3);
             hi += 0.5 * hi.abs().max(1e-3);
@@ -350,6 +376,15 @@ where
                 .map_err(err)?
                 .label(format!("seed {}", r.seed))
                 .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2)));
+        }
+        for (k, (label, v)) in refs.iter().enumerate() {
+            let color = REF_COLORS[k % REF_COLORS.len()];
+            let v = *v;
+            chart
+                .draw_series(DashedLineSeries::new([(0.0, v), (t_max.max(1e-3), v)], 8, 5, color.stroke_width(1)))
+                .map_err(err)?
+                .label(label.clone())
+                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(1)));
         }
         chart
             .configure_series_labels()

@@ -122,6 +122,20 @@ fn matched_modes(r: &Received, axis: &TimeAxis, facts: &RunFacts, average_from: 
     modes.iter().zip(matched).filter_map(|(m, k)| Some((m.mode, bench.modes[k?]))).collect()
 }
 
+/// Every modal quantity's reference lines (label, value) for a run with the bench known:
+/// the bench mode each identified mode is matched to, true and warped, as the panels of
+/// [`figures`] draw them (ω in Hz). Empty without a bench.
+pub fn reference_lines(r: &Received, axis: &TimeAxis, facts: &RunFacts, average_from: Option<usize>) -> Vec<(Quantity, Vec<(String, f64)>)> {
+    let fs = axis.kernel_rate_hz();
+    let mut out = Vec::new();
+    for (m, b) in matched_modes(r, axis, facts, average_from) {
+        for q in [Quantity::Omega(m), Quantity::Zeta(m), Quantity::ModalConstant(m)] {
+            out.push((q, references(q, &b, fs)));
+        }
+    }
+    out
+}
+
 /// The reference lines of a quantity's panel for bench mode `b` at the kernel's rate `fs`.
 fn references(q: Quantity, b: &ExpectedMode, fs: f64) -> Vec<(String, f64)> {
     let mut refs = Vec::new();
