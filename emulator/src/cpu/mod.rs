@@ -398,6 +398,9 @@ pub struct Cpu {
     idle: bool,
     /// Pending interrupt requests, bit N = vector N (reference timing §6.2).
     irq_pending: u64,
+    /// The execute loop's "interrupt possible" gate (`run::interrupt_gate`), valid
+    /// inside the loop only.
+    int_gate: u32,
     /// Cost of the last executed instruction (for the step outcome).
     last_cost: u64,
     /// `cycles` when the last interrupt entry taken by [`Cpu::run_until`] began (the chip's
@@ -463,6 +466,7 @@ impl Cpu {
             rpts: Rpts::Off,
             idle: false,
             irq_pending: 0,
+            int_gate: 0,
             last_cost: 0,
             entry_start: 0,
             fault: Fault::Bus { pc: 0, addr: 0, write: false },

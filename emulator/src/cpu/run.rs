@@ -108,12 +108,40 @@ impl Cpu {
         }
     }
 
-    /// A request pending or IDLE: could anything be taken or end the IDLE? With GIE
-    /// clear only NMI is acceptable (`acceptable_interrupt`), so an ISR running with a
-    /// request pending does not scan the requests at every instruction.
+    /// The "interrupt possible" gate of the loop ([`Cpu::int_gate`], a field: a local
+    /// cost a register the loop spilled other values for): a step asks
+    /// `acceptable_interrupt` only when `(ST | 1 << 31) & gate != 0`, i.e. while IDLE or with NMI pending
+    /// (bit 31: always; ST's bits 31-16 read 0), with another request pending only while
+    /// GIE is set (with GIE clear only NMI is acceptable, `acceptable_interrupt`), never
+    /// with nothing pending. So an ISR running with a request pending does not scan the
+    /// requests at every instruction, and no step loads `irq_pending` or `idle`.
+    ///
+    /// Inside the loop `irq_pending` changes only at an interrupt entry and `idle` only
+    /// at an entry or an IDLE (the bus cannot reach the CPU; requests are raised between
+    /// calls): the gate is recomputed exactly there. GIE itself is read from ST at every
+    /// step (it is the step's ST anyway), so no write of ST needs to tell the loop.
     #[inline(always)]
-    fn may_interrupt(&self) -> bool {
-        self.idle || self.r[super::num::ST as usize] & crate::regs::St::GIE.bits() != 0 || self.irq_pending & (1 << super::interrupts::NMI) != 0
+    fn interrupt_gate(&self) -> u32 {
+        if self.idle || self.irq_pending & (1 << super::interrupts::NMI) != 0 {
+            1 << 31
+        } else if self.irq_pending != 0 {
+            crate::regs::St::GIE.bits()
+        } else {
+            0
+        }
+    }
+
+    /// The held word of an active RPTS (nothing is fetched), tested only while `busy`
+    /// (which an active RPTS implies).
+    #[inline(always)]
+    fn held_word(&self) -> Option<u32> {
+        if !self.busy {
+            return None;
+        }
+        match self.rpts {
+            Rpts::Active { word } => Some(word),
+            _ => None,
+        }
     }
 
     /// The loop keeps PC and the counters in locals (written back on exit and before
@@ -142,6 +170,7 @@ impl Cpu {
         let mut n = 0u64;
         // Breakpoints are not checked at the step the run starts with (resuming from one).
         let mut armed = false;
+        self.int_gate = self.interrupt_gate();
         let stop = 'run: loop {
             // The chip's runs have neither limit (`run_slice`).
             if !CHIP && n >= max_instructions {
@@ -153,15 +182,16 @@ impl Cpu {
             if CHIP {
                 // The fetch slot is never after `cycles`: compare it only near the deadline.
                 let dl = bus.deadline();
-                if self.pipe.le >= dl.saturating_add(timing::T0) && self.loop_fetch_slot() >= dl {
+                let now = self.pipe.cycles();
+                if now >= dl && self.loop_fetch_slot() >= dl {
                     break Exit::Deadline;
                 }
-                bus.set_cycle(self.pipe.cycles());
+                bus.set_cycle(now);
             }
             if !CHIP {
                 n += 1;
             }
-            if (self.irq_pending != 0 || self.idle) && self.may_interrupt() {
+            if (self.r[super::num::ST as usize] | 1 << 31) & self.int_gate != 0 {
                 if let Some(v) = self.acceptable_interrupt() {
                     self.pc = pc;
                     self.pipe.trace_break();
@@ -175,15 +205,17 @@ impl Cpu {
                         self.entry_start = c0;
                         break Exit::Interrupt(v);
                     }
+                    self.int_gate = self.interrupt_gate();
                     continue;
                 }
                 if self.idle {
                     break Exit::Idle { pc };
                 }
             }
-            let fetched = !matches!(self.rpts, Rpts::Active { .. });
+            let held = self.held_word();
+            let fetched = held.is_none();
             let brk = CHIP && armed && fetched;
-            let slot = match Self::fetch_decode_in(&mut cache, self.rpts, bus, pc, brk, &self.breakpoints) {
+            let slot = match Self::fetch_decode_in(&mut cache, held, bus, pc, brk, &self.breakpoints) {
                 Ok(x) => x,
                 Err(Some(f)) => break Exit::Fault(f),
                 Err(None) => break Exit::Break { pc },
@@ -205,8 +237,12 @@ impl Cpu {
             let next = self.sequence(pc, flow);
             self.pipe.post(tim, flow.kind(), key);
             executed += 1;
-            if flow == Flow::SWI {
-                break Exit::Swi { pc };
+            // SWI and IDLE (the last two flow kinds) in one test.
+            if flow.kind() >= super::FLOW_IDLE {
+                if flow == Flow::SWI {
+                    break Exit::Swi { pc };
+                }
+                self.int_gate = self.interrupt_gate();
             }
             if next == pc {
                 if let Rpts::Active { .. } = self.rpts {
@@ -247,7 +283,9 @@ impl Cpu {
             pc = next;
         };
         // A path replay in progress stays on: the next call goes on with it while the
-        // bus's timing epoch holds (`Pipe::begin_call`).
+        // bus's timing epoch holds (`Pipe::begin_call`); its lazy fields are written
+        // back for the pipeline's users between calls.
+        self.pipe.replay_sync();
         self.pc = pc;
         self.cycles = self.pipe.cycles();
         self.instructions += executed;
@@ -342,20 +380,24 @@ impl Cpu {
         brk: bool,
         breakpoints: &[u32],
     ) -> Result<usize, Option<Fault>> {
-        Self::fetch_decode_in(&mut cache.table_mut(), rpts, bus, pc, brk, breakpoints)
+        let held = match rpts {
+            Rpts::Active { word } => Some(word),
+            _ => None,
+        };
+        Self::fetch_decode_in(&mut cache.table_mut(), held, bus, pc, brk, breakpoints)
     }
 
-    /// [`Cpu::fetch_decode`] on the lent entries.
+    /// [`Cpu::fetch_decode`] on the lent entries, with the held word of an active RPTS.
     #[inline(always)]
     fn fetch_decode_in<B: Bus>(
         cache: &mut Table<'_>,
-        rpts: Rpts,
+        held: Option<u32>,
         bus: &mut B,
         pc: u32,
         brk: bool,
         breakpoints: &[u32],
     ) -> Result<usize, Option<Fault>> {
-        let word = if let Rpts::Active { word } = rpts {
+        let word = if let Some(word) = held {
             word
         } else {
             match bus.fetch(pc) {

@@ -192,6 +192,7 @@ impl Pipe {
     #[cold]
     #[inline(never)]
     pub(super) fn materialize_now(&mut self) {
+        self.replay_sync();
         self.virt = false;
         self.tr.on = false;
         let n = self.vmemo().snap;

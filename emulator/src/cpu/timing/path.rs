@@ -32,7 +32,7 @@ impl Pipe {
     #[inline(always)]
     fn fits_pre(&self, i: u32, key: u64, st: u32, fetched: bool) -> bool {
         let e = self.tr.step(i);
-        debug_assert!(i & (POOL as u32 - 1) == 0 || e.in_id == self.cur_id, "a link to another state");
+        debug_assert!(i & (POOL as u32 - 1) == 0 || e.in_id == self.cur_id_now(), "a link to another state");
         e.key == key && fetched && st & e.ce_mask == 0
     }
 
@@ -113,8 +113,8 @@ impl Pipe {
         let e = &self.tr.steps[i];
         let cost = e.cost as u64;
         self.le += cost;
-        self.virt_f = e.f_rel as u64;
-        self.cur_id = e.out_id;
+        // `virt_f` and `cur_id` are left stale: while the replay is on they are the
+        // entry's (`replay_sync`), which saves two stores a step.
         self.vslot = (MEMO + i) as u32;
         // No successor is link 0, the sentinel entry that no instruction meets: the
         // replay then ends at the next `pre`.
@@ -127,6 +127,48 @@ impl Pipe {
             }
         }
         cost
+    }
+
+    /// Is `vslot` a pool entry applied by the replay in progress (so `virt_f` and
+    /// `cur_id` are that entry's, not the fields')?
+    #[inline(always)]
+    fn replay_lazy(&self) -> bool {
+        self.tr.on && self.vslot as usize >= MEMO
+    }
+
+    /// The virtual state's `le − next F slot` (see [`Pipe::replay_sync`]).
+    #[inline(always)]
+    pub(super) fn virt_f_now(&self) -> u64 {
+        if self.replay_lazy() {
+            self.tr.step(self.vslot - MEMO as u32).f_rel as u64
+        } else {
+            self.virt_f
+        }
+    }
+
+    /// The state identity (see [`Pipe::replay_sync`]).
+    #[inline(always)]
+    fn cur_id_now(&self) -> u64 {
+        if self.replay_lazy() {
+            self.tr.step(self.vslot - MEMO as u32).out_id
+        } else {
+            self.cur_id
+        }
+    }
+
+    /// A replay step writes neither `virt_f` nor `cur_id` (`apply`): while the replay is
+    /// on, they are those of the entry applied last. Their readers are the scheduler
+    /// paths a replay never takes (`deferred`, the memo hit and record: reached only
+    /// after `replay_exit`), `f_slot` (which asks [`Pipe::virt_f_now`]), `materialize_now`
+    /// and the pipeline's users between execute-loop calls: this writes them back, at
+    /// replay exit, at materialisation and at the end of every execute-loop call.
+    #[inline(always)]
+    pub(crate) fn replay_sync(&mut self) {
+        if self.replay_lazy() {
+            let e = self.tr.step(self.vslot - MEMO as u32);
+            self.virt_f = e.f_rel as u64;
+            self.cur_id = e.out_id;
+        }
     }
 
     /// The rule counts of entry `i` after its first.
@@ -148,6 +190,7 @@ impl Pipe {
     #[cold]
     #[inline(never)]
     pub(super) fn replay_exit(&mut self) {
+        self.replay_sync();
         let e = self.tr.step(self.tr.i);
         self.fc = e.fc;
         self.f_ce_mask = e.ce_mask;

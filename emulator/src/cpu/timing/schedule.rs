@@ -68,7 +68,7 @@ impl Pipe {
     #[inline(always)]
     pub(super) fn f_slot(&self) -> u64 {
         if self.virt {
-            self.le - self.virt_f
+            self.le - self.virt_f_now()
         } else if self.lock {
             self.le - 2
         } else {
