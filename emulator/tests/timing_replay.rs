@@ -614,3 +614,101 @@ fn paths_end_with_the_timing_epoch() {
         assert_eq!((with.0, with.1, with.2, with.3), (general.0, general.1, general.2, general.3), "seed {seed}: replay vs general scheduler");
     }
 }
+
+/// A loop whose body writes ST's GIE (OR / ANDN), IIF's IIOF1 enable and IIE among
+/// ordinary instructions, with IIOF1 requests and NMIs raised at random steps: the
+/// execute loop's interrupt-possible gate (recomputed only at entries and IDLE, with GIE
+/// read from ST at every step) must take every interrupt exactly where the stepping API
+/// (`Cpu::step`, which asks `acceptable_interrupt` whenever a request is pending) and
+/// one-step runs do, with the path replay on and off.
+fn gate_case(seed: u64) -> (Case, Vec<(u64, u8)>) {
+    let mut r = Rng(seed.wrapping_mul(0xD1B5_4A32_D192_ED03) | 1);
+    let base = BASES[r.below(4) as usize];
+    let mut w = Vec::new();
+    let mut pc = base;
+    let mut put = |w: &mut Vec<u32>, i: Instr| {
+        enc(w, &i, pc);
+        pc += 1;
+    };
+    for k in 0..4 {
+        put(&mut w, gen(Op::LDI, Src::Direct(0xFFF0 + k as u16), AR0 + k));
+    }
+    let head = base + 4;
+    for _ in 0..3 + r.below(10) {
+        let i = match r.below(9) {
+            0 => gen(Op::OR, imm(GIE), ST),
+            1 => gen(Op::ANDN, imm(GIE), ST),
+            2 => gen(Op::LDI, imm([0, 1 << 7][r.below(2) as usize]), IIF), // EIIOF1
+            3 => gen(Op::LDI, imm(r.below(4) as u32), IIE),
+            _ => body_instr(&mut r),
+        };
+        put(&mut w, i);
+        if matches!(i, Instr::Gen { op: Op::PUSH, .. }) {
+            put(&mut w, gen(Op::POP, reg(4), 4));
+        }
+    }
+    put(&mut w, br(Op::BR, 0, head));
+    let (mut cpu, mut mem) = machine();
+    mem.load(base, &w);
+    let isr = [gen(Op::ADDI, imm(1), 6), Instr::Return { op: Op::RETIcond, cond: Cond::U }];
+    load_words(&mut mem, ISR, &isr);
+    cpu.ivtp = IVTP;
+    mem.load(IVTP + 1, &[ISR]); // NMI
+    mem.load(IVTP + 4, &[ISR]); // IIOF1
+    let dp = [0x2F, 0x30, 0x30][r.below(3) as usize];
+    mem.load(dp << 16 | 0xFFF0, &[0x2FFA00, 0x2FFC80, 0x0030_83F0, 0x8000_87F8]);
+    cpu.r[14] = PERIPH;
+    cpu.r[SP as usize] = 0x2FFA00;
+    cpu.r[DP as usize] = dp;
+    cpu.r[IIF as usize] = 1 << 7;
+    cpu.r[ST as usize] = if r.below(2) == 0 { GIE } else { 0 };
+    let steps = 1500 + r.below(3000);
+    let mut raises: Vec<(u64, u8)> = (0..1 + r.below(8)).map(|_| (r.below(steps), if r.below(5) == 0 { 1 } else { 4 })).collect();
+    raises.sort_unstable();
+    (Case { cpu, bus: Board(mem), steps, irq_at: 0 }, raises)
+}
+
+/// Run `c.steps` steps (instructions and interrupt entries), raising each request before
+/// its step: in `run` calls of `chunk` steps at most (0: up to the next request), or
+/// by `Cpu::step`.
+fn gate_run(mut c: Case, raises: &[(u64, u8)], chunk: u64, by_step: bool, seed: u64) -> Print {
+    let mut done = 0u64;
+    let mut next = 0;
+    while done < c.steps {
+        while next < raises.len() && raises[next].0 <= done {
+            c.cpu.raise_interrupt(raises[next].1);
+            next += 1;
+        }
+        let until = raises.get(next).map_or(c.steps, |r| r.0);
+        if by_step {
+            let o = c.cpu.step(&mut c.bus);
+            assert_eq!(o.fault(), None, "seed {seed}");
+            done += 1;
+            continue;
+        }
+        let n = if chunk == 0 { until - done } else { chunk.min(until - done) };
+        assert_eq!(c.cpu.run(&mut c.bus, n), StopReason::Limit, "seed {seed}");
+        done += n;
+    }
+    print(&c)
+}
+
+#[test]
+fn interrupt_gate_is_exact() {
+    let (mut taken, mut nmi) = (0, 0);
+    for seed in 1..=150 {
+        let (c, raises) = gate_case(seed);
+        let stepped = gate_run(c, &raises, 0, true, seed);
+        let (c, _) = gate_case(seed);
+        assert_eq!(gate_run(c, &raises, 0, false, seed), stepped, "seed {seed}: run vs step");
+        let (c, _) = gate_case(seed);
+        assert_eq!(gate_run(c, &raises, 1, false, seed), stepped, "seed {seed}: one-step runs vs step");
+        let (mut c, _) = gate_case(seed);
+        c.cpu.set_loop_replay(false);
+        assert_eq!(gate_run(c, &raises, 0, false, seed), stepped, "seed {seed}: replay off vs step");
+        taken += (stepped.3[6] > 0) as u32;
+        nmi += raises.iter().any(|r| r.1 == 1) as u32;
+    }
+    // The requests are taken in many cases (R6 counts ISR entries), NMIs among them.
+    assert!(taken > 50 && nmi > 20, "taken in {taken} cases, NMI raised in {nmi}");
+}
