@@ -86,12 +86,8 @@ impl Pipe {
     #[inline(always)]
     fn fits_post(&self, i: u32, s: &Static, flow: u64) -> bool {
         let e = self.tr.step(i);
-        if e.flow as u64 != flow {
-            return false;
-        }
-        // The data record is compared only for an instruction that has one (loads only
-        // then).
-        !s.mem || ((e.ram ^ self.ram) as u64 | (e.ext ^ self.ext_sig)) == 0
+        let data = (e.ram ^ self.ram) as u64 | (e.ext ^ self.ext_sig);
+        e.flow as u64 == flow && (!s.mem || data == 0)
     }
 
     #[cold]
