@@ -7,7 +7,8 @@
 //! deadline (the next device event; a device access lowers it), an interrupt entry, a
 //! write of IIF, IIE or DIE (the chip owns the logic that depends on them), a RETI while
 //! the chip measures an ISR, a breakpoint. Nothing is polled per instruction beyond the
-//! deadline word and the pending-request word; the stop reasons that come from an
+//! deadline word and ST against the interrupt gate (`interrupt_gate`, recomputed only
+//! where the requests or IDLE change); the stop reasons that come from an
 //! instruction's own effects are tested only on the paths that produce them (register
 //! writes of DIE/IIE/IIF set [`Cpu::flag_write`]; RETI is tested only after a taken
 //! transfer).
