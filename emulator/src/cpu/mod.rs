@@ -542,7 +542,7 @@ impl Cpu {
 
     /// R0–R11 as a 40-bit float (a non-extended register reads as a single-precision
     /// word, as memory does).
-    #[inline]
+    #[inline(always)]
     pub fn ext(&self, n: u8) -> F40 {
         let n = (n & 31) as usize;
         if is_ext(n as u8) {
@@ -553,7 +553,7 @@ impl Cpu {
     }
 
     /// Write all 40 bits of R0–R11 (a non-extended register receives the single image).
-    #[inline]
+    #[inline(always)]
     pub fn set_ext(&mut self, n: u8, v: F40) {
         let n = n & 31;
         if is_ext(n) {

@@ -15,12 +15,41 @@ use crate::isa::{Op, Src};
 use crate::regs::{num, St};
 
 impl<B: Bus, R: Recorder> Ctx<'_, B, R> {
+    /// The operations of straight-line compiled code (LDF, LDI, ADDF/SUBF/MPYF, CMPI,
+    /// PUSH/POP[F], ADDI/SUBI: ≈ 90 % of the general-form instructions of the SDOF ISR),
+    /// expanded into the execute loop; the rest is [`Ctx::general_other`], out of line.
+    /// (Out of line, every general-form instruction paid the call, the spill of the
+    /// context and the operand, and a six-register prologue.)
+    #[inline(always)]
     pub(super) fn general(&mut self, op: Op, src: Src, dst: u8) -> Result<Flow, Stop> {
         use Op::*;
         let d = dst & 31;
         match op {
-            // Integer arithmetic/logic `OP src, dst`: dst ← dst OP src. One arm per
-            // operation (a single dispatch on `op`, each with its own branch history).
+            LDF | LDFI => {
+                // A copy: N, Z from the value, V = 0, UF = 0, no latch (reference §7.6).
+                let b = self.read_f(src)?;
+                self.put_f(d, FResult { value: b, flags: Self::load_flags(b) }, F_LOAD);
+            }
+            LDI | LDII => {
+                let b = self.read_i(src)?;
+                self.put_i(d, alu::logic(b));
+            }
+            ADDF | SUBF | SUBRF | MPYF => {
+                let b = self.read_f(src)?;
+                let a = self.cpu.ext(d);
+                let r = match op {
+                    ADDF => fpu::addf(a, b),
+                    SUBF => fpu::subf(a, b),
+                    SUBRF => fpu::subf(b, a),
+                    _ => fpu::mpyf(a, b),
+                };
+                self.put_f(d, r, F_ARITH);
+            }
+            CMPI => {
+                let b = self.read_i(src)?;
+                let r = alu::sub(self.cpu.r[d as usize], b, 0, false);
+                self.apply_flags(r.f, r.m);
+            }
             ADDI => {
                 let b = self.read_i(src)?;
                 let r = alu::add(self.cpu.r[d as usize], b, 0, self.ovm());
@@ -31,11 +60,37 @@ impl<B: Bus, R: Recorder> Ctx<'_, B, R> {
                 let r = alu::sub(self.cpu.r[d as usize], b, 0, self.ovm());
                 self.put_i(d, r);
             }
-            CMPI => {
-                let b = self.read_i(src)?;
-                let r = alu::sub(self.cpu.r[d as usize], b, 0, false);
-                self.apply_flags(r.f, r.m);
+            // Stack (reference §7.4): push pre-increments SP, pop post-decrements.
+            PUSH => {
+                let v = self.cpu.r[d as usize];
+                self.push(v)?;
             }
+            PUSHF => {
+                let v = fpu::to_single(self.cpu.ext(d));
+                self.push(v)?;
+            }
+            POP => {
+                let v = self.pop()?;
+                self.put_i(d, alu::logic(v));
+            }
+            POPF => {
+                let w = self.pop()?;
+                let v = fpu::from_single(w);
+                self.put_f(d, FResult { value: v, flags: Self::load_flags(v) }, F_LOAD);
+            }
+            _ => return self.general_other(op, src, dst),
+        }
+        Ok(Flow::NEXT)
+    }
+
+    /// The other general-form operations (see [`Ctx::general`]).
+    #[inline(never)]
+    fn general_other(&mut self, op: Op, src: Src, dst: u8) -> Result<Flow, Stop> {
+        use Op::*;
+        let d = dst & 31;
+        match op {
+            // Integer arithmetic/logic `OP src, dst`: dst ← dst OP src. One arm per
+            // operation (a single dispatch on `op`, each with its own branch history).
             AND => {
                 let b = self.read_i(src)?;
                 let r = alu::logic(self.cpu.r[d as usize] & b);
@@ -46,7 +101,7 @@ impl<B: Bus, R: Recorder> Ctx<'_, B, R> {
                 let r = alu::logic(self.cpu.r[d as usize] | b);
                 self.put_i(d, r);
             }
-            LDI | LDII | SIGI => {
+            SIGI => {
                 // SIGI (C4x `SIGI src, dst`): treated as an interlocked load
                 // [UNVERIFIED: reference §7.4].
                 let b = self.read_i(src)?;
@@ -95,23 +150,12 @@ impl<B: Bus, R: Recorder> Ctx<'_, B, R> {
                 self.put_i(d, res);
             }
             // Float `OP src, dst`.
-            ADDF | SUBF | SUBRF | MPYF => {
-                let b = self.read_f(src)?;
-                let a = self.cpu.ext(d);
-                let r = match op {
-                    ADDF => fpu::addf(a, b),
-                    SUBF => fpu::subf(a, b),
-                    SUBRF => fpu::subf(b, a),
-                    _ => fpu::mpyf(a, b),
-                };
-                self.put_f(d, r, F_ARITH);
-            }
             CMPF => {
                 let b = self.read_f(src)?;
                 let a = self.cpu.ext(d);
                 self.apply_flags(fpu::cmpf(a, b), F_ARITH);
             }
-            ABSF | NEGF | NORM | RND | RCPF | RSQRF | LDF | LDFI | FRIEEE => {
+            ABSF | NEGF | NORM | RND | RCPF | RSQRF | FRIEEE => {
                 let r = if op == FRIEEE {
                     // FRIEEE reads a raw IEEE-754 word (memory operand only).
                     let w = self.read_i(src)?;
@@ -125,7 +169,6 @@ impl<B: Bus, R: Recorder> Ctx<'_, B, R> {
                     NEGF => F_NEGF,
                     ABSF => F_ABSF,
                     NORM => F_NORM,
-                    LDF | LDFI => F_LOAD,
                     _ => F_C4X,
                 };
                 self.put_f(d, r, mask);
@@ -160,24 +203,6 @@ impl<B: Bus, R: Recorder> Ctx<'_, B, R> {
             FLOAT => {
                 let b = self.read_i(src)?;
                 self.put_f(d, fpu::float_int(b), F_LOAD);
-            }
-            // Stack (reference §7.4): push pre-increments SP, pop post-decrements.
-            PUSH => {
-                let v = self.cpu.r[d as usize];
-                self.push(v)?;
-            }
-            PUSHF => {
-                let v = fpu::to_single(self.cpu.ext(d));
-                self.push(v)?;
-            }
-            POP => {
-                let v = self.pop()?;
-                self.put_i(d, alu::logic(v));
-            }
-            POPF => {
-                let w = self.pop()?;
-                let v = fpu::from_single(w);
-                self.put_f(d, FResult { value: v, flags: Self::load_flags(v) }, F_LOAD);
             }
             // NOP: with an indirect operand the AR update still happens; no access
             // (C3x guide NOP page "ARn is modified if src is indirect"; reference §7.8).
