@@ -228,3 +228,124 @@ fn random_instructions_never_panic() {
         }
     }
 }
+
+/// Differential test of the execute paths: every general, triadic, store and parallel
+/// encoding of the ISA table, with random operand fields, executed from random register
+/// state through the decode cache (`step`: the cached, pre-resolved form; `run(1)`: the
+/// execute loop, where the common general forms are expanded inline) and through the
+/// plain decode → execute path (`step_instr` with `decode`'s result). Registers (all 40
+/// bits, ST among them), PC, cycle counts, faults and the memory writes must agree exactly.
+mod execute_paths {
+    use super::*;
+    use c40_emulator::decode::decode;
+    use c40_emulator::isa::Class;
+
+    /// Memory that remembers the writes in order; unwritten words are a hash of the
+    /// address (every float/integer bit pattern occurs), and one region faults.
+    #[derive(Clone)]
+    struct MemBus {
+        pc: u32,
+        word: u32,
+        writes: Vec<(u32, u32)>,
+    }
+
+    impl Bus for MemBus {
+        fn read(&mut self, addr: u32) -> Result<u32, BusError> {
+            if FuzzBus::bad(addr) {
+                return Err(BusError::UnmappedRead { addr });
+            }
+            if addr == self.pc {
+                return Ok(self.word);
+            }
+            match self.writes.iter().rev().find(|w| w.0 == addr) {
+                Some(&(_, v)) => Ok(v),
+                None => Ok(addr.wrapping_mul(0x9E37_79B9).rotate_left(13) ^ 0x5A5A_0F0F),
+            }
+        }
+        fn write(&mut self, addr: u32, v: u32) -> Result<(), BusError> {
+            if FuzzBus::bad(addr) {
+                return Err(BusError::UnmappedWrite { addr });
+            }
+            self.writes.push((addr, v));
+            Ok(())
+        }
+    }
+
+    /// Random registers without a pending interrupt (so the instruction itself runs).
+    fn state(cpu: &mut Cpu, rng: &mut Rng) {
+        cpu.reset();
+        for r in cpu.r.iter_mut() {
+            *r = match rng.below(4) {
+                0 => rng.below(16),
+                1 => 0x8000_0000u32.wrapping_add(rng.below(3)).wrapping_sub(1),
+                _ => rng.u32(),
+            };
+        }
+        for e in cpu.exp.iter_mut() {
+            *e = match rng.below(4) {
+                0 => -128,
+                1 => 127,
+                _ => rng.u32() as i8,
+            };
+        }
+        cpu.pc = 0x0080_0000 | rng.below(0x1000);
+    }
+
+    #[test]
+    fn cached_run_and_plain_paths_agree_on_every_data_encoding() {
+        let rows: Vec<_> = TABLE
+            .iter()
+            .filter(|d| {
+                matches!(
+                    d.class,
+                    Class::General { .. }
+                        | Class::Store { .. }
+                        | Class::StoreImm
+                        | Class::Triadic { .. }
+                        | Class::CondLoad { .. }
+                        | Class::ParStore { .. }
+                        | Class::ParLoad
+                        | Class::ParStore2
+                        | Class::ParMpy { .. }
+                )
+            })
+            .collect();
+        assert!(rows.len() > 100, "the table's data forms: {}", rows.len());
+        let per_row = if cfg!(debug_assertions) { 200 } else { 2000 };
+        let mut rng = Rng(0xE7EC_0013_C40D_1FF5);
+        let (mut cpu_c, mut cpu_r, mut cpu_p) = (Cpu::new(), Cpu::new(), Cpu::new());
+        let (mut executed, mut decoded) = (0u32, 0u32);
+        for d in &rows {
+            for _ in 0..per_row {
+                let word = d.opcode | (rng.u32() & !d.mask);
+                let Ok(instr) = decode(word, 0) else { continue };
+                decoded += 1;
+                state(&mut cpu_c, &mut rng);
+                cpu_r.clone_from(&cpu_c);
+                cpu_p.clone_from(&cpu_c);
+                let bus0 = MemBus { pc: cpu_c.pc, word, writes: Vec::new() };
+                let (mut bus_c, mut bus_r, mut bus_p) = (bus0.clone(), bus0.clone(), bus0);
+                let oc = cpu_c.step(&mut bus_c);
+                let sr = cpu_r.run(&mut bus_r, 1);
+                let op = cpu_p.step_instr(&mut bus_p, word, instr);
+                let what = || format!("{} {word:08x} {instr:?}", d.mnemonic);
+                assert_eq!(oc.fault(), op.fault(), "fault, cached vs plain: {}", what());
+                match op.fault() {
+                    Some(f) => assert_eq!(sr, StopReason::Fault(f), "run(1): {}", what()),
+                    None => {
+                        executed += 1;
+                        assert!(same_state(&cpu_c, &cpu_p), "state, cached vs plain: {}", what());
+                        assert!(same_state(&cpu_r, &cpu_p), "state, run(1) vs plain: {}", what());
+                        assert_eq!(oc.cycles, op.cycles, "cycles: {}", what());
+                    }
+                }
+                assert_eq!(bus_c.writes, bus_p.writes, "writes, cached vs plain: {}", what());
+                assert_eq!(bus_r.writes, bus_p.writes, "writes, run(1) vs plain: {}", what());
+            }
+        }
+        // Most random fills decode (only reserved fields and modes are refused) and most
+        // of those execute (the faulting region is 1/16 of the address space).
+        assert!(decoded > rows.len() as u32 * per_row / 2, "decoded {decoded}");
+        assert!(executed > decoded / 2, "executed {executed} of {decoded}");
+    }
+}

@@ -5,7 +5,7 @@
 //! This is an emulator structure; the C4x's own 128-word instruction cache (ST CE/CF/CC)
 //! belongs to the timing model.
 
-use super::exec::{mac_spec, MacSpec};
+use super::exec::{MacSpec, Pre};
 use super::timing::Static;
 use crate::isa::{Instr, Op};
 
@@ -13,7 +13,7 @@ use crate::isa::{Instr, Op};
 const ENTRIES: usize = 4096;
 const MASK: u32 = ENTRIES as u32 - 1;
 
-/// Aligned to a power of two so a slot's address is a shift, not a multiply (69 bytes
+/// Aligned to a power of two so a slot's address is a shift, not a multiply (about 70 bytes
 /// unpadded).
 #[derive(Clone, Copy)]
 #[repr(align(128))]
@@ -21,7 +21,8 @@ struct Entry {
     addr: u32,
     word: u32,
     instr: Instr,
-    /// A parallel multiply-add's operand arrangement, resolved at fill time.
+    /// The pre-resolved form of the common data instructions and of a parallel
+    /// multiply-add (its operand arrangement), made at fill time (`exec::pre`).
     mac: Option<MacSpec>,
     /// The pipeline facts of the instruction (register use/def masks, timing class).
     tim: Static,
@@ -94,7 +95,7 @@ impl DecodeCache {
         (addr & MASK) as usize
     }
 
-    /// The word, decoded instruction and pre-resolved multiply-add form in `slot`.
+    /// The word, decoded instruction and pre-resolved form in `slot`.
     #[inline(always)]
     pub(crate) fn entry(&self, slot: usize) -> (u32, &Instr, &Option<MacSpec>) {
         let e = &self.table()[slot & (ENTRIES - 1)];
@@ -135,10 +136,7 @@ impl Table<'_> {
 
     #[inline]
     pub(crate) fn insert(&mut self, slot: usize, addr: u32, word: u32, instr: Instr) {
-        let mac = match instr {
-            Instr::ParMpy { op, add_op, ma, mb, aa, ab, d1, d2 } => mac_spec(op, add_op, [ma, mb, aa, ab], d1, d2),
-            _ => None,
-        };
+        let mac = Pre::of(&instr);
         let tim = Static::of(&instr);
         self.0[slot & (ENTRIES - 1)] = Entry { addr, word, instr, mac, tim, bp: false };
     }

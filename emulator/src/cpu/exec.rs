@@ -18,8 +18,13 @@ use crate::regs::{is_ext, num, St};
 
 mod general;
 mod parallel;
+mod pre;
 
-pub(crate) use parallel::{mac_spec, MacSpec};
+use parallel::{mac_spec, Mac};
+pub(crate) use pre::Pre;
+/// The name the execute loop and the decode cache know the pre-resolved form by (the
+/// multiply-add was its first variant).
+pub(crate) use pre::Pre as MacSpec;
 
 // Affected flags per float instruction (reference §7.6 table; LV/LUF in a mask = that
 // latch is set when V/UF is produced).
@@ -90,20 +95,27 @@ impl<B: Bus, R: Recorder> Ctx<'_, B, R> {
         }
     }
 
-    /// Park `f` in the CPU and return the error token.
-    #[cold]
-    #[inline(never)]
+    /// Park `f` in the CPU and return the error token. (Only the CPU pointer goes to the
+    /// cold code, so the context itself never needs a memory image on the hot path.)
+    #[inline(always)]
     pub(crate) fn fault(&mut self, f: Fault) -> Stop {
-        self.cpu.fault = f;
-        Stop
+        park(self.cpu, f)
     }
 
     /// The instruction's form is not one this executor knows (only a malformed,
     /// hand-built `Instr` gets here).
-    #[cold]
+    #[inline(always)]
     pub(crate) fn illegal(&mut self) -> Stop {
-        let (pc, word) = (self.pc, self.word);
-        self.fault(Fault::Illegal { pc, word, reason: IllegalReason::UnknownOpcode })
+        park_illegal(self.cpu, self.pc, self.word)
+    }
+
+    /// A second context on the same machine, for the out-of-line forms: the call takes
+    /// this copy's address, not the execute loop's context's, which so stays in
+    /// registers (with its address taken by any call, it was rebuilt in memory for every
+    /// instruction).
+    #[inline(always)]
+    pub(crate) fn re(&mut self) -> Ctx<'_, B, R> {
+        Ctx { cpu: &mut *self.cpu, bus: &mut *self.bus, rec: &mut *self.rec, pc: self.pc, word: self.word }
     }
 
     // ------------------------------------------------------------------ operands
@@ -231,14 +243,13 @@ impl<B: Bus, R: Recorder> Ctx<'_, B, R> {
     pub(crate) fn exec(&mut self, instr: &Instr) -> Result<Flow, Stop> {
         match *instr {
             Instr::Gen { op, src, dst } => self.general(op, src, dst),
-            Instr::Tri { op, src1, src2, dst, .. } => self.triadic(op, src1, src2, dst),
+            Instr::Tri { op, src1, src2, dst, .. } => self.re().triadic(op, src1, src2, dst),
             Instr::Store { op, src, dst } => {
-                let v = match op {
-                    Op::STF | Op::STFI => fpu::to_single(self.cpu.ext(src)),
-                    Op::STI | Op::STII => self.cpu.r[(src & 31) as usize],
+                match op {
+                    Op::STF | Op::STFI => self.stf(src & 31, dst)?,
+                    Op::STI | Op::STII => self.sti(src & 31, dst)?,
                     _ => return Err(self.illegal()),
-                };
-                self.store_to(dst, v)?;
+                }
                 Ok(Flow::NEXT)
             }
             Instr::StoreImm { imm, dst } => {
@@ -267,7 +278,7 @@ impl<B: Bus, R: Recorder> Ctx<'_, B, R> {
                 Ok(Flow::NEXT)
             }
             Instr::ParStore { op, src1, src2, dst1, st_op, src3, dst2 } => {
-                self.par_store(op, src1, src2, dst1, st_op, src3, dst2)
+                self.re().par_store(op, src1, src2, dst1, st_op, src3, dst2)
             }
             Instr::ParLoad { op, src_a, dst_a, src_b, dst_b } => {
                 let float = match op {
@@ -303,12 +314,12 @@ impl<B: Bus, R: Recorder> Ctx<'_, B, R> {
                 Ok(Flow::NEXT)
             }
             Instr::ParMpy { op, add_op, ma, mb, aa, ab, d1, d2 } => {
-                self.par_mpy(op, add_op, [ma, mb, aa, ab], d1, d2)
+                self.re().par_mpy(op, add_op, [ma, mb, aa, ab], d1, d2)
             }
             Instr::Branch { op, cond, target } => self.branch(op, cond, target),
             Instr::DecBranch { op, cond, ar, target } => self.dec_branch(op, cond, ar, target),
-            Instr::Trap { op, cond, n } => self.trap(op, cond, n),
-            Instr::Return { op, cond } => self.ret(op, cond),
+            Instr::Trap { op, cond, n } => self.re().trap(op, cond, n),
+            Instr::Return { op, cond } => self.re().ret(op, cond),
             Instr::Ldep { ex, dst } => {
                 // LDEP ex, dst: expansion register 0 = IVTP, any other = TVTP (BU-H note
                 // "IVTP is 0 and TVTP is 1"; HEL-D); no flags [UNVERIFIED flags].
@@ -325,7 +336,7 @@ impl<B: Bus, R: Recorder> Ctx<'_, B, R> {
                 }
                 Ok(Flow::NEXT)
             }
-            Instr::Plain { op } => self.plain(op),
+            Instr::Plain { op } => self.re().plain(op),
         }
     }
 
@@ -335,6 +346,20 @@ impl<B: Bus, R: Recorder> Ctx<'_, B, R> {
             Val::I(i) => self.put_i_noflags(dst, i),
             Val::F(f) => self.cpu.set_ext(dst, f),
         }
+    }
+
+    /// STF/STFI `r, dst`: the register's single-precision image.
+    #[inline(always)]
+    fn stf(&mut self, r: u8, dst: Src) -> Result<(), Stop> {
+        let v = fpu::to_single(self.cpu.ext(r));
+        self.store_to(dst, v)
+    }
+
+    /// STI/STII `r, dst`: bits 31-0.
+    #[inline(always)]
+    fn sti(&mut self, r: u8, dst: Src) -> Result<(), Stop> {
+        let v = self.cpu.r[r as usize];
+        self.store_to(dst, v)
     }
 
     /// A store destination: direct or indirect memory (the decoder gives nothing else;
@@ -465,4 +490,19 @@ impl<B: Bus, R: Recorder> Ctx<'_, B, R> {
 enum Val {
     I(u32),
     F(F40),
+}
+
+/// [`Ctx::fault`]'s cold half.
+#[cold]
+#[inline(never)]
+fn park(cpu: &mut Cpu, f: Fault) -> Stop {
+    cpu.fault = f;
+    Stop
+}
+
+/// [`Ctx::illegal`]'s cold half.
+#[cold]
+#[inline(never)]
+fn park_illegal(cpu: &mut Cpu, pc: u32, word: u32) -> Stop {
+    park(cpu, Fault::Illegal { pc, word, reason: IllegalReason::UnknownOpcode })
 }

@@ -25,62 +25,125 @@ impl<B: Bus, R: Recorder> Ctx<'_, B, R> {
         use Op::*;
         let d = dst & 31;
         match op {
-            LDF | LDFI => {
-                // A copy: N, Z from the value, V = 0, UF = 0, no latch (reference §7.6).
-                let b = self.read_f(src)?;
-                self.put_f(d, FResult { value: b, flags: Self::load_flags(b) }, F_LOAD);
-            }
-            LDI | LDII => {
-                let b = self.read_i(src)?;
-                self.put_i(d, alu::logic(b));
-            }
-            ADDF | SUBF | SUBRF | MPYF => {
+            LDF | LDFI => self.ldf(src, d)?,
+            LDI | LDII => self.ldi(src, d)?,
+            ADDF => self.addf(src, d)?,
+            SUBF => self.subf(src, d)?,
+            MPYF => self.mpyf(src, d)?,
+            SUBRF => {
                 let b = self.read_f(src)?;
                 let a = self.cpu.ext(d);
-                let r = match op {
-                    ADDF => fpu::addf(a, b),
-                    SUBF => fpu::subf(a, b),
-                    SUBRF => fpu::subf(b, a),
-                    _ => fpu::mpyf(a, b),
-                };
-                self.put_f(d, r, F_ARITH);
+                self.put_f(d, fpu::subf(b, a), F_ARITH);
             }
-            CMPI => {
-                let b = self.read_i(src)?;
-                let r = alu::sub(self.cpu.r[d as usize], b, 0, false);
-                self.apply_flags(r.f, r.m);
-            }
-            ADDI => {
-                let b = self.read_i(src)?;
-                let r = alu::add(self.cpu.r[d as usize], b, 0, self.ovm());
-                self.put_i(d, r);
-            }
-            SUBI => {
-                let b = self.read_i(src)?;
-                let r = alu::sub(self.cpu.r[d as usize], b, 0, self.ovm());
-                self.put_i(d, r);
-            }
-            // Stack (reference §7.4): push pre-increments SP, pop post-decrements.
-            PUSH => {
-                let v = self.cpu.r[d as usize];
-                self.push(v)?;
-            }
-            PUSHF => {
-                let v = fpu::to_single(self.cpu.ext(d));
-                self.push(v)?;
-            }
-            POP => {
-                let v = self.pop()?;
-                self.put_i(d, alu::logic(v));
-            }
-            POPF => {
-                let w = self.pop()?;
-                let v = fpu::from_single(w);
-                self.put_f(d, FResult { value: v, flags: Self::load_flags(v) }, F_LOAD);
-            }
-            _ => return self.general_other(op, src, dst),
+            CMPI => self.cmpi(src, d)?,
+            ADDI => self.addi(src, d)?,
+            SUBI => self.subi(src, d)?,
+            PUSH => self.push_r(d)?,
+            PUSHF => self.pushf_r(d)?,
+            POP => self.pop_r(d)?,
+            POPF => self.popf_r(d)?,
+            _ => return self.re().general_other(op, src, dst),
         }
         Ok(Flow::NEXT)
+    }
+
+    // One method per hot operation, shared by the dispatch above and the decode cache's
+    // pre-resolved forms (`exec::pre`), so both run the same semantics.
+
+    /// LDF/LDFI: a copy; N, Z from the value, V = 0, UF = 0, no latch (reference §7.6).
+    #[inline(always)]
+    pub(super) fn ldf(&mut self, src: Src, d: u8) -> Result<(), Stop> {
+        let b = self.read_f(src)?;
+        self.put_f(d, FResult { value: b, flags: Self::load_flags(b) }, F_LOAD);
+        Ok(())
+    }
+
+    /// LDI/LDII: N, Z, V = 0 (reference §7.4).
+    #[inline(always)]
+    pub(super) fn ldi(&mut self, src: Src, d: u8) -> Result<(), Stop> {
+        let b = self.read_i(src)?;
+        self.put_i(d, alu::logic(b));
+        Ok(())
+    }
+
+    #[inline(always)]
+    pub(super) fn addf(&mut self, src: Src, d: u8) -> Result<(), Stop> {
+        let b = self.read_f(src)?;
+        let a = self.cpu.ext(d);
+        self.put_f(d, fpu::addf(a, b), F_ARITH);
+        Ok(())
+    }
+
+    #[inline(always)]
+    pub(super) fn subf(&mut self, src: Src, d: u8) -> Result<(), Stop> {
+        let b = self.read_f(src)?;
+        let a = self.cpu.ext(d);
+        self.put_f(d, fpu::subf(a, b), F_ARITH);
+        Ok(())
+    }
+
+    #[inline(always)]
+    pub(super) fn mpyf(&mut self, src: Src, d: u8) -> Result<(), Stop> {
+        let b = self.read_f(src)?;
+        let a = self.cpu.ext(d);
+        self.put_f(d, fpu::mpyf(a, b), F_ARITH);
+        Ok(())
+    }
+
+    /// CMPI: the flags of dst − src, no write, no overflow mode.
+    #[inline(always)]
+    pub(super) fn cmpi(&mut self, src: Src, d: u8) -> Result<(), Stop> {
+        let b = self.read_i(src)?;
+        let r = alu::sub(self.cpu.r[d as usize], b, 0, false);
+        self.apply_flags(r.f, r.m);
+        Ok(())
+    }
+
+    #[inline(always)]
+    pub(super) fn addi(&mut self, src: Src, d: u8) -> Result<(), Stop> {
+        let b = self.read_i(src)?;
+        let r = alu::add(self.cpu.r[d as usize], b, 0, self.ovm());
+        self.put_i(d, r);
+        Ok(())
+    }
+
+    #[inline(always)]
+    pub(super) fn subi(&mut self, src: Src, d: u8) -> Result<(), Stop> {
+        let b = self.read_i(src)?;
+        let r = alu::sub(self.cpu.r[d as usize], b, 0, self.ovm());
+        self.put_i(d, r);
+        Ok(())
+    }
+
+    // Stack (reference §7.4): push pre-increments SP, pop post-decrements.
+
+    #[inline(always)]
+    pub(super) fn push_r(&mut self, r: u8) -> Result<(), Stop> {
+        let v = self.cpu.r[r as usize];
+        self.push(v)
+    }
+
+    #[inline(always)]
+    pub(super) fn pushf_r(&mut self, r: u8) -> Result<(), Stop> {
+        let v = fpu::to_single(self.cpu.ext(r));
+        self.push(v)
+    }
+
+    /// POP: flags as LDI.
+    #[inline(always)]
+    pub(super) fn pop_r(&mut self, d: u8) -> Result<(), Stop> {
+        let v = self.pop()?;
+        self.put_i(d, alu::logic(v));
+        Ok(())
+    }
+
+    /// POPF: flags as LDF.
+    #[inline(always)]
+    pub(super) fn popf_r(&mut self, d: u8) -> Result<(), Stop> {
+        let w = self.pop()?;
+        let v = fpu::from_single(w);
+        self.put_f(d, FResult { value: v, flags: Self::load_flags(v) }, F_LOAD);
+        Ok(())
     }
 
     /// The other general-form operations (see [`Ctx::general`]).

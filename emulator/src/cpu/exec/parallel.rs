@@ -1,7 +1,7 @@
 //! The parallel forms: `OP ∥ STx`, `MPYx3 ∥ ADDx3/SUBx3` and its RPTS fast path
 //! (C4x User's Guide ch. 13, the parallel instruction pages; reference `c4x-cpu.md` §4.4).
 
-use super::{Ctx, F_ABSF, F_ARITH, F_C4X, F_FIX, F_LOAD, F_NEGF};
+use super::{Ctx, Pre, F_ABSF, F_ARITH, F_C4X, F_FIX, F_LOAD, F_NEGF};
 use crate::bus::{AccessKind, Bus};
 use crate::cpu::alu::{self, IRes, NZVU, UF, V};
 use crate::cpu::timing::Static;
@@ -98,7 +98,7 @@ impl<B: Bus, R: Recorder> Ctx<'_, B, R> {
     ) -> Result<Flow, Stop> {
         match mac_spec(op, add_op, srcs, d1, d2) {
             Some(spec) => {
-                self.mac_step(&spec)?;
+                self.mac_once(&spec)?;
                 Ok(Flow::NEXT)
             }
             None => self.par_mpy_other(op, add_op, srcs, d1, d2),
@@ -112,7 +112,7 @@ impl<B: Bus, R: Recorder> Ctx<'_, B, R> {
     /// All operands are read before either result is written. Shared by the single-step
     /// path and the RPTS repeat path, so both have the same semantics.
     #[inline(always)]
-    pub(crate) fn mac_step(&mut self, m: &MacSpec) -> Result<(), Stop> {
+    pub(crate) fn mac_once(&mut self, m: &Mac) -> Result<(), Stop> {
         let (a3, a4) = self.cpu.indirect_pair(m.i3, m.i4);
         let w3 = self.load(a3)?;
         let w4 = self.load(a4)?;
@@ -148,9 +148,9 @@ impl<B: Bus, R: Recorder> Ctx<'_, B, R> {
         Ok(())
     }
 
-    /// Up to `budget` RPTS repetitions of a float [`MacSpec`] whose registers are all
+    /// Up to `budget` RPTS repetitions of a float [`Mac`] whose registers are all
     /// extended (the decoded case), stopping after the last pass (RC decremented below
-    /// 0: RM cleared) or at a fault. Each repetition is [`Ctx::mac_step`]'s semantics and
+    /// 0: RM cleared) or at a fault. Each repetition is [`Ctx::mac_once`]'s semantics and
     /// writes the same state, with the arrangement (P) a compile-time constant and ST/RC
     /// kept in locals between passes (nothing else changes them during RPTS: no interrupt
     /// is taken and the instruction writes only R0–R3 and ARs). Returns the repetitions
@@ -160,11 +160,14 @@ impl<B: Bus, R: Recorder> Ctx<'_, B, R> {
     /// stops before a repetition that would start at or after `limit_t` (internal time).
     pub(crate) fn mac_repeat_f(
         &mut self,
-        m: &MacSpec,
+        pre: &Pre,
         budget: u64,
         tim: &Static,
         limit_t: u64,
     ) -> (u64, Result<bool, Stop>) {
+        // Only a MAC passes `Pre::float_ext`; anything else does no repetition here, and
+        // the execute loop then runs it one repetition at a time.
+        let Pre::Mac(m) = pre else { return (0, Ok(false)) };
         let r = match m.p {
             0 => self.mac_repeat_f_p::<0>(m, budget, tim, limit_t),
             1 => self.mac_repeat_f_p::<1>(m, budget, tim, limit_t),
@@ -178,7 +181,7 @@ impl<B: Bus, R: Recorder> Ctx<'_, B, R> {
     #[inline(always)]
     fn mac_repeat_f_p<const P: u8>(
         &mut self,
-        m: &MacSpec,
+        m: &Mac,
         budget: u64,
         tim: &Static,
         limit_t: u64,
@@ -354,7 +357,7 @@ impl<B: Bus, R: Recorder> Ctx<'_, B, R> {
 /// A decoded-shape parallel multiply-add, resolved once (the RPTS path reuses it for
 /// every repetition).
 #[derive(Clone, Copy, Debug)]
-pub(crate) struct MacSpec {
+pub(crate) struct Mac {
     float: bool,
     /// Float and every register operand extended (the decoded case): raw 40-bit
     /// register reads/writes suffice.
@@ -370,7 +373,7 @@ pub(crate) struct MacSpec {
     d2: u8,
 }
 
-impl MacSpec {
+impl Mac {
     /// Float form with every register operand extended (what the decoder produces).
     #[inline(always)]
     pub(crate) fn float_ext(&self) -> bool {
@@ -381,7 +384,7 @@ impl MacSpec {
 /// Float MAC of one repetition: (product → d1, sum/difference → d2) from the loaded
 /// words of src3/src4 and the register operands src1/src2, arranged per P.
 #[inline(always)]
-fn mac_core_f(m: &MacSpec, w3: u32, w4: u32, y1: F40, y2: F40) -> (FResult, FResult) {
+fn mac_core_f(m: &Mac, w3: u32, w4: u32, y1: F40, y2: F40) -> (FResult, FResult) {
     mac_core_f_p(m.p, m.sub, w3, w4, y1, y2)
 }
 
@@ -412,7 +415,7 @@ fn mac_st(st: u32, pf: u32, sf: u32) -> u32 {
 /// Recognise the decoder's four operand shapes of `MPYx3 ∥ ADDx3/SUBx3` (see
 /// `decode`: per P, which of ma/mb/aa/ab are src1–src4).
 #[inline(always)]
-pub(crate) fn mac_spec(op: Op, add_op: Op, srcs: [PSrc; 4], d1: u8, d2: u8) -> Option<MacSpec> {
+pub(crate) fn mac_spec(op: Op, add_op: Op, srcs: [PSrc; 4], d1: u8, d2: u8) -> Option<Mac> {
     use Op::*;
     let float = match op {
         MPYF3 => true,
@@ -436,5 +439,5 @@ pub(crate) fn mac_spec(op: Op, add_op: Op, srcs: [PSrc; 4], d1: u8, d2: u8) -> O
         _ => return None,
     };
     let fext = float && is_ext(r1 & 31) && is_ext(r2 & 31) && is_ext(d1 & 31) && is_ext(d2 & 31);
-    Some(MacSpec { float, fext, sub, p, i3, i4, r1, r2, d1, d2 })
+    Some(Mac { float, fext, sub, p, i3, i4, r1, r2, d1, d2 })
 }
