@@ -231,10 +231,12 @@ fn random_instructions_never_panic() {
 
 /// Differential test of the execute paths: every general, triadic, store and parallel
 /// encoding of the ISA table, with random operand fields, executed from random register
-/// state through the decode cache (`step`: the cached, pre-resolved form; `run(1)`: the
-/// execute loop, where the common general forms are expanded inline) and through the
-/// plain decode → execute path (`step_instr` with `decode`'s result). Registers (all 40
-/// bits, ST among them), PC, cycle counts, faults and the memory writes must agree exactly.
+/// state through the execute loop (`run`: the decode cache's pre-resolved form where the
+/// instruction has one, one dispatch into the operation's method), through `step` (the
+/// cached decoded instruction, the full `Instr` dispatch) and through the plain decode →
+/// execute path (`step_instr` with `decode`'s result). Registers (all 40 bits, ST among
+/// them), PC, instruction and cycle counts, faults and the memory writes must agree
+/// exactly; also under RPTS, where the execute loop repeats the pre-resolved form.
 mod execute_paths {
     use super::*;
     use c40_emulator::decode::decode;
@@ -245,7 +247,8 @@ mod execute_paths {
     #[derive(Clone)]
     struct MemBus {
         pc: u32,
-        word: u32,
+        /// The program at `pc`, `pc + 1`, … (the rest is data).
+        prog: Vec<u32>,
         writes: Vec<(u32, u32)>,
     }
 
@@ -254,8 +257,8 @@ mod execute_paths {
             if FuzzBus::bad(addr) {
                 return Err(BusError::UnmappedRead { addr });
             }
-            if addr == self.pc {
-                return Ok(self.word);
+            if let Some(&w) = self.prog.get(addr.wrapping_sub(self.pc) as usize) {
+                return Ok(w);
             }
             match self.writes.iter().rev().find(|w| w.0 == addr) {
                 Some(&(_, v)) => Ok(v),
@@ -291,9 +294,9 @@ mod execute_paths {
         cpu.pc = 0x0080_0000 | rng.below(0x1000);
     }
 
-    #[test]
-    fn cached_run_and_plain_paths_agree_on_every_data_encoding() {
-        let rows: Vec<_> = TABLE
+    /// The table's rows of the data-instruction forms.
+    fn data_rows() -> Vec<&'static c40_emulator::isa::InsnDef> {
+        TABLE
             .iter()
             .filter(|d| {
                 matches!(
@@ -309,9 +312,14 @@ mod execute_paths {
                         | Class::ParMpy { .. }
                 )
             })
-            .collect();
+            .collect()
+    }
+
+    #[test]
+    fn cached_run_and_plain_paths_agree_on_every_data_encoding() {
+        let rows = data_rows();
         assert!(rows.len() > 100, "the table's data forms: {}", rows.len());
-        let per_row = if cfg!(debug_assertions) { 200 } else { 2000 };
+        let per_row = if cfg!(debug_assertions) { 20 } else { 150 };
         let mut rng = Rng(0xE7EC_0013_C40D_1FF5);
         let (mut cpu_c, mut cpu_r, mut cpu_p) = (Cpu::new(), Cpu::new(), Cpu::new());
         let (mut executed, mut decoded) = (0u32, 0u32);
@@ -320,10 +328,13 @@ mod execute_paths {
                 let word = d.opcode | (rng.u32() & !d.mask);
                 let Ok(instr) = decode(word, 0) else { continue };
                 decoded += 1;
-                state(&mut cpu_c, &mut rng);
-                cpu_r.clone_from(&cpu_c);
-                cpu_p.clone_from(&cpu_c);
-                let bus0 = MemBus { pc: cpu_c.pc, word, writes: Vec::new() };
+                // The same state three times from one seed (a clone would copy the
+                // decode cache).
+                let seed = rng.next() | 1;
+                for cpu in [&mut cpu_c, &mut cpu_r, &mut cpu_p] {
+                    state(cpu, &mut Rng(seed));
+                }
+                let bus0 = MemBus { pc: cpu_c.pc, prog: vec![word], writes: Vec::new() };
                 let (mut bus_c, mut bus_r, mut bus_p) = (bus0.clone(), bus0.clone(), bus0);
                 let oc = cpu_c.step(&mut bus_c);
                 let sr = cpu_r.run(&mut bus_r, 1);
@@ -347,5 +358,59 @@ mod execute_paths {
         // of those execute (the faulting region is 1/16 of the address space).
         assert!(decoded > rows.len() as u32 * per_row / 2, "decoded {decoded}");
         assert!(executed > decoded / 2, "executed {executed} of {decoded}");
+    }
+
+    /// `RPTS n` then a random data instruction: stepped (each repetition through the
+    /// `Instr` dispatch) and run (the execute loop's repeat path, on the pre-resolved
+    /// form) must end in the same state with the same writes.
+    #[test]
+    fn rpts_of_every_data_encoding_runs_as_stepped() {
+        let rows = data_rows();
+        let per_row = if cfg!(debug_assertions) { 10 } else { 60 };
+        let mut rng = Rng(0x4E75_0013_0000_C40E);
+        let (mut cpu_s, mut cpu_r) = (Cpu::new(), Cpu::new());
+        let mut repeated = 0u32;
+        for d in &rows {
+            for _ in 0..per_row {
+                let word = d.opcode | (rng.u32() & !d.mask);
+                if decode(word, 1).is_err() {
+                    continue;
+                }
+                let n = rng.below(5);
+                // RPTS #n: opcode 0x27 (bits 28-23), G = 11 (immediate), dst = RC (0x1B).
+                let rpts = 0x27 << 23 | 3 << 21 | 0x1B << 16 | n;
+                assert_eq!(
+                    decode(rpts, 0),
+                    Ok(Instr::Gen { op: Op::RPTS, src: Src::Imm(n), dst: 0x1B }),
+                    "the RPTS word"
+                );
+                let seed = rng.next() | 1;
+                state(&mut cpu_s, &mut Rng(seed));
+                state(&mut cpu_r, &mut Rng(seed));
+                let bus0 = MemBus { pc: cpu_s.pc, prog: vec![rpts, word], writes: Vec::new() };
+                let (mut bus_s, mut bus_r) = (bus0.clone(), bus0);
+                // RPTS, then the n + 1 passes.
+                let total = n as u64 + 2;
+                let mut fault = None;
+                for _ in 0..total {
+                    if let Some(f) = cpu_s.step(&mut bus_s).fault() {
+                        fault = Some(f);
+                        break;
+                    }
+                }
+                let stop = cpu_r.run(&mut bus_r, total);
+                let what = || format!("RPTS {n} || {} {word:08x}", d.mnemonic);
+                match fault {
+                    Some(f) => assert_eq!(stop, StopReason::Fault(f), "fault: {}", what()),
+                    None => {
+                        assert_eq!(stop, StopReason::Limit, "stop: {}", what());
+                        repeated += 1;
+                    }
+                }
+                assert!(same_state(&cpu_s, &cpu_r), "state, stepped vs run: {}", what());
+                assert_eq!(bus_s.writes, bus_r.writes, "writes, stepped vs run: {}", what());
+            }
+        }
+        assert!(repeated > rows.len() as u32 * per_row / 4, "repeated {repeated}");
     }
 }

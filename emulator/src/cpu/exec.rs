@@ -109,10 +109,10 @@ impl<B: Bus, R: Recorder> Ctx<'_, B, R> {
         park_illegal(self.cpu, self.pc, self.word)
     }
 
-    /// A second context on the same machine, for the out-of-line forms: the call takes
-    /// this copy's address, not the execute loop's context's, which so stays in
-    /// registers (with its address taken by any call, it was rebuilt in memory for every
-    /// instruction).
+    /// A second context on the same machine, for the out-of-line forms: their calls take
+    /// this copy's address, so the execute loop's own context is never address-taken and
+    /// stays in registers (when any call took it, the context was rebuilt in memory for
+    /// every instruction).
     #[inline(always)]
     pub(crate) fn re(&mut self) -> Ctx<'_, B, R> {
         Ctx { cpu: &mut *self.cpu, bus: &mut *self.bus, rec: &mut *self.rec, pc: self.pc, word: self.word }
