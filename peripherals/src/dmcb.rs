@@ -221,6 +221,9 @@ pub struct Dmcb {
     out: [i16; 2],
     out_written: bool,
     run: Option<Schedule>,
+    /// The cycle of `run`'s next frame, kept with `run` ([`Self::set_run`]): the chip asks
+    /// for it at every event boundary and it costs a 128-bit division to compute.
+    next_at: Option<u64>,
     line_low: bool,
     last_interrupt: Option<u64>,
     /// `(asserted, released)` cycles of every IIOF1 assertion, when enabled.
@@ -267,6 +270,7 @@ impl Dmcb {
             out: [0; 2],
             out_written: false,
             run: None,
+            next_at: None,
             line_low: false,
             last_interrupt: None,
             irq_log: None,
@@ -312,7 +316,13 @@ impl Dmcb {
 
     /// The cycle of the next sample, if the DM runs.
     pub fn next_event(&self) -> Option<u64> {
-        self.run.map(|s| self.sample_cycle_of(&s, s.j))
+        self.next_at
+    }
+
+    /// The only way `run` changes: keeps [`Self::next_event`]'s answer with it.
+    fn set_run(&mut self, run: Option<Schedule>) {
+        self.run = run;
+        self.next_at = run.map(|s| self.sample_cycle_of(&s, s.j));
     }
 
     /// The DM's rate since its last start.
@@ -457,7 +467,7 @@ impl Dmcb {
                     message: format!("Crystal DM input: {e}"),
                 };
                 self.fault = Some(f.clone());
-                self.run = None;
+                self.set_run(None);
                 return Err(f);
             }
         };
@@ -489,7 +499,7 @@ impl Dmcb {
         self.int_status |= INT_INPUT_FULL | INT_OUTPUT_EMPTY;
         s.j += 1;
         self.k_next = k + 1;
-        self.run = Some(s);
+        self.set_run(Some(s));
         self.update_line(cycle);
         Ok(())
     }
@@ -503,7 +513,7 @@ impl Dmcb {
         self.counters.calibration_frames += 1;
         self.int_status |= INT_INPUT_FULL | INT_OUTPUT_EMPTY;
         s.j += 1;
-        self.run = Some(s);
+        self.set_run(Some(s));
         self.update_line(cycle);
         Ok(())
     }
@@ -538,7 +548,7 @@ impl Dmcb {
     }
 
     fn stop(&mut self) {
-        self.run = None;
+        self.set_run(None);
         self.cm6_started = false;
     }
 
@@ -602,7 +612,7 @@ impl Dmcb {
             k0: self.k_next,
         };
         sched.j = -self.calibration_frame_count(&sched);
-        self.run = Some(sched);
+        self.set_run(Some(sched));
         self.counters.starts += 1;
         Ok(())
     }

@@ -41,6 +41,7 @@
 //! DMA simply waits. Restarting the host / reading makes the link report an event.
 
 use std::collections::VecDeque;
+use std::sync::atomic::{AtomicU64, Ordering};
 use std::sync::{Arc, Mutex, MutexGuard};
 
 use c40_emulator::chip::{Board, CommLink, C40};
@@ -108,7 +109,7 @@ enum Blocked {
 }
 
 /// The host end of one comm port.
-#[derive(Debug, Clone)]
+#[derive(Debug)]
 pub struct LiaPort {
     cfg: LiaConfig,
     cycles_per_word: u64,
@@ -125,6 +126,10 @@ pub struct LiaPort {
     offered_at: u64,
     /// When the chip should look at this end again (see the module notes).
     wake: Option<u64>,
+    /// `wake` as the chip's [`LiaLink`] reads it without the lock (`u64::MAX` = none): the
+    /// chip asks at every event boundary, the answer changes only here. Not shared by a
+    /// clone of the port.
+    wake_mirror: Option<Arc<AtomicU64>>,
     stopped: bool,
     /// The latest cycle the chip told us about.
     last_now: u64,
@@ -154,6 +159,7 @@ impl LiaPort {
             next_send: 0,
             offered_at: 0,
             wake: None,
+            wake_mirror: None,
             stopped: false,
             last_now: 0,
             counters: LiaCounters::default(),
@@ -162,8 +168,10 @@ impl LiaPort {
 
     /// A port shared between a chip (the [`LiaLink`]) and the host (the [`LiaHost`]).
     pub fn shared(cfg: LiaConfig) -> (LiaLink, LiaHost) {
-        let p = Arc::new(Mutex::new(LiaPort::new(cfg)));
-        (LiaLink(p.clone()), LiaHost(p))
+        let mirror = Arc::new(AtomicU64::new(u64::MAX));
+        let port = LiaPort { wake_mirror: Some(mirror.clone()), ..LiaPort::new(cfg) };
+        let p = Arc::new(Mutex::new(port));
+        (LiaLink(p.clone(), mirror), LiaHost(p))
     }
 
     pub fn config(&self) -> &LiaConfig {
@@ -200,7 +208,14 @@ impl LiaPort {
     }
 
     fn wake_at(&mut self, t: u64) {
-        self.wake = Some(self.wake.map_or(t, |w| w.min(t)));
+        self.set_wake(Some(self.wake.map_or(t, |w| w.min(t))));
+    }
+
+    fn set_wake(&mut self, w: Option<u64>) {
+        self.wake = w;
+        if let Some(m) = &self.wake_mirror {
+            m.store(w.unwrap_or(u64::MAX), Ordering::Release);
+        }
     }
 
     /// The chip is looking at this end at `now` (any call does that, and the chip kicks
@@ -208,7 +223,7 @@ impl LiaPort {
     fn see(&mut self, now: u64) {
         self.last_now = self.last_now.max(now);
         if self.wake.is_some_and(|w| w <= now) {
-            self.wake = None;
+            self.set_wake(None);
         }
     }
 
@@ -364,9 +379,22 @@ fn lock(p: &Mutex<LiaPort>) -> MutexGuard<'_, LiaPort> {
     p.lock().unwrap_or_else(|e| e.into_inner())
 }
 
-/// The chip's side of a shared [`LiaPort`]: attach it with [`C40::attach_link`].
+impl Clone for LiaPort {
+    fn clone(&self) -> Self {
+        LiaPort {
+            cfg: self.cfg.clone(),
+            to_host: self.to_host.clone(),
+            to_dsp: self.to_dsp.clone(),
+            wake_mirror: None,
+            ..*self
+        }
+    }
+}
+
+/// The chip's side of a shared [`LiaPort`]: attach it with [`C40::attach_link`]. It reads
+/// the port's next wake-up from the port's mirror, without the lock.
 #[derive(Debug, Clone)]
-pub struct LiaLink(Arc<Mutex<LiaPort>>);
+pub struct LiaLink(Arc<Mutex<LiaPort>>, Arc<AtomicU64>);
 
 impl CommLink for LiaLink {
     fn can_accept(&mut self, now: u64) -> bool {
@@ -382,7 +410,8 @@ impl CommLink for LiaLink {
         lock(&self.0).sent(now)
     }
     fn next_event(&self) -> Option<u64> {
-        lock(&self.0).next_event()
+        let w = self.1.load(Ordering::Acquire);
+        (w != u64::MAX).then_some(w)
     }
     fn advance(&mut self, cycle: u64) {
         lock(&self.0).advance(cycle)

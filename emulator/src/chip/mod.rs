@@ -288,10 +288,11 @@ impl<B: Board> C40<B> {
             iif |= irq::IIF_NMI;
         }
         self.cpu.r[num::IIF as usize] = iif;
-        let conds: [u8; 6] = std::array::from_fn(|n| s.ports[n].conditions());
         // Comm-port levels are raised only when IIE enables them (IIE writes end a run
-        // slice), so the CPU does not carry a dozen always-true OCRDY/OCEMPTY requests.
+        // slice), so the CPU does not carry a dozen always-true OCRDY/OCEMPTY requests;
+        // with none enabled the ports' FIFO states are not even looked at.
         let comm_enabled = (self.cpu.r[num::IIE as usize] as u64 & 0x01FF_FFFE) << (irq::V_COMM0 - 1);
+        let conds: [u8; 6] = if comm_enabled == 0 { [0; 6] } else { std::array::from_fn(|n| s.ports[n].conditions()) };
         let comm = irq::COMM_VECTORS;
         let req = irq::requests(iif, &conds) & (!comm | comm_enabled);
         let pend = self.cpu.pending_interrupts();

@@ -79,16 +79,21 @@ impl Source {
     }
 }
 
-/// One pending time per [`Source`] (`u64::MAX` = none). Small and fixed: a linear scan
-/// finds the earliest, ties go to the lower slot.
+/// One pending time per [`Source`] (`u64::MAX` = none). Small and fixed: the earliest
+/// (ties to the lower slot) is kept with the times, so the chip's question "when is the
+/// next event?", asked at every slice boundary, costs a load; it is found afresh (a linear
+/// scan) only when the earliest slot moves later or is cancelled.
 #[derive(Clone, Debug)]
 pub struct Scheduler {
     at: [u64; Source::COUNT],
+    /// The earliest time in `at` and its (lowest) slot.
+    best: u64,
+    best_slot: usize,
 }
 
 impl Default for Scheduler {
     fn default() -> Self {
-        Scheduler { at: [u64::MAX; Source::COUNT] }
+        Scheduler { at: [u64::MAX; Source::COUNT], best: u64::MAX, best_slot: 0 }
     }
 }
 
@@ -98,10 +103,33 @@ impl Scheduler {
     }
     /// Schedule (or move) the event of `s` to `cycle`.
     pub fn set(&mut self, s: Source, cycle: u64) {
-        self.at[s.index()] = cycle;
+        let i = s.index();
+        self.at[i] = cycle;
+        if cycle < self.best || (cycle == self.best && i < self.best_slot) {
+            self.best = cycle;
+            self.best_slot = i;
+        } else if i == self.best_slot {
+            self.rescan();
+        }
     }
     pub fn cancel(&mut self, s: Source) {
-        self.at[s.index()] = u64::MAX;
+        let i = s.index();
+        self.at[i] = u64::MAX;
+        if i == self.best_slot {
+            self.rescan();
+        }
+    }
+    fn rescan(&mut self) {
+        let mut best = u64::MAX;
+        let mut bi = 0;
+        for (i, &t) in self.at.iter().enumerate() {
+            if t < best {
+                best = t;
+                bi = i;
+            }
+        }
+        self.best = best;
+        self.best_slot = bi;
     }
     /// The pending time of slot `i` (`u64::MAX` = none).
     pub fn at_index(&self, i: usize) -> u64 {
@@ -111,17 +139,14 @@ impl Scheduler {
         let t = self.at[s.index()];
         (t != u64::MAX).then_some(t)
     }
+    /// The earliest pending time (`u64::MAX` = none).
+    #[inline]
+    pub fn next_time(&self) -> u64 {
+        self.best
+    }
     /// The earliest pending event.
     pub fn next(&self) -> Option<(u64, Source)> {
-        let mut best = u64::MAX;
-        let mut bi = 0;
-        for (i, &t) in self.at.iter().enumerate() {
-            if t < best {
-                best = t;
-                bi = i;
-            }
-        }
-        (best != u64::MAX).then(|| (best, Source::from_index(bi)))
+        (self.best != u64::MAX).then(|| (self.best, Source::from_index(self.best_slot)))
     }
 }
 
@@ -156,5 +181,31 @@ mod tests {
         s.cancel(Source::Dma(1));
         assert_eq!(s.next(), Some((10, Source::Port(3))));
         assert_eq!(s.get(Source::Timer(1)), Some(12));
+    }
+
+    /// The kept earliest equals a fresh linear scan after every set and cancel.
+    #[test]
+    fn kept_earliest_matches_a_scan() {
+        let mut s = Scheduler::new();
+        let mut x = 0x2545_F491_4F6C_DD1Du64;
+        for _ in 0..20_000 {
+            x ^= x << 13;
+            x ^= x >> 7;
+            x ^= x << 17;
+            let src = Source::from_index((x % Source::COUNT as u64) as usize);
+            if x >> 40 & 3 == 0 {
+                s.cancel(src);
+            } else {
+                s.set(src, x >> 48 & 63);
+            }
+            let mut want = None;
+            for i in 0..Source::COUNT {
+                let t = s.at_index(i);
+                if t != u64::MAX && want.is_none_or(|(b, _)| t < b) {
+                    want = Some((t, Source::from_index(i)));
+                }
+            }
+            assert_eq!(s.next(), want);
+        }
     }
 }

@@ -341,7 +341,7 @@ impl<B: Board> System<B> {
 
     /// The earliest pending event (devices, board, links).
     pub fn next_event_time(&self) -> Option<u64> {
-        let mut t = self.sched.next().map_or(u64::MAX, |(t, _)| t);
+        let mut t = self.sched.next_time();
         if let Some(b) = self.board.next_event() {
             t = t.min(b);
         }
@@ -387,6 +387,10 @@ impl<B: Board> System<B> {
             // later: its pipeline runs ahead of the fetch boundary the chip syncs to).
             self.now = t;
             for i in 0..Source::COUNT {
+                // the kept earliest past t: no slot left is due
+                if self.sched.next_time() > t {
+                    break;
+                }
                 if self.sched.at_index(i) <= t {
                     let s = Source::from_index(i);
                     self.sched.cancel(s);
@@ -658,6 +662,12 @@ impl<B: Board> System<B> {
 
     fn dma_kick_all(&mut self) {
         for c in 0..6 {
+            // An idle channel's engines have nothing to start (`dma_step_engine` returns
+            // at once) and nothing to log: skip the calls (comm-port events kick all six).
+            let ch = &self.dma[c];
+            if ch.prim.phase == Phase::Idle && ch.aux.phase == Phase::Idle && !self.log_pins {
+                continue;
+            }
             self.dma_step(c, false);
             self.dma_step(c, true);
         }
