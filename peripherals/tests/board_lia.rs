@@ -136,3 +136,51 @@ fn stopped_host_blocks_then_resumes() {
     assert_eq!(p.counters().host_full_stall_cycles, 991);
     assert_eq!(p.pop_n(10), vec![2, 3, 4, 5]);
 }
+
+/// The chip's side reads the port's next wake-up from a mirror, without the lock: after
+/// any mix of chip-side and host-side calls it equals the port's own answer, and a clone
+/// of the port (a report's copy) never moves it.
+#[test]
+fn the_links_lock_free_wake_up_is_the_ports() {
+    use c40_emulator::chip::CommLink;
+    let (mut link, host) = LiaPort::shared(LiaConfig {
+        words_per_second: 2.0e6,
+        host_queue_words: Some(3),
+        ..LiaConfig::default()
+    });
+    let mut x = 0x9E37_79B9_7F4A_7C15u64;
+    let mut now = 0u64;
+    let mut woken = 0;
+    for i in 0..5_000u32 {
+        x ^= x << 13;
+        x ^= x >> 7;
+        x ^= x << 17;
+        now += x >> 60;
+        match x % 9 {
+            0 | 1 => {
+                if link.can_accept(now) {
+                    link.deliver(now, i);
+                }
+            }
+            2 => {
+                if link.peek_send(now).is_some() {
+                    link.sent(now);
+                }
+            }
+            3 => link.advance(now),
+            4 => drop(host.pop()),
+            5 => host.write(&[i, i + 1]),
+            6 => host.set_stopped(x >> 20 & 1 == 0),
+            7 => {
+                let mut copy = host.with(|p| p.clone());
+                copy.set_stopped(false);
+                copy.advance(now + 1_000_000);
+            }
+            _ => drop(host.pop_n(2)),
+        }
+        let want = host.with(|p| p.next_event());
+        woken += want.is_some() as u32;
+        assert_eq!(link.next_event(), want, "step {i}");
+    }
+    assert!(woken > 100, "the walk must reach scheduled wake-ups ({woken})");
+}

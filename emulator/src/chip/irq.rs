@@ -88,28 +88,19 @@ pub fn iif_from_pins(mut iif: u32, pins: u8, edges: u8) -> u32 {
 /// The requests to the CPU, bit v = vector v, from IIF and the comm-port conditions
 /// (`conds[n]` = ICFULL, ICRDY, OCRDY, OCEMPTY as bits 0–3).
 pub fn requests(iif: u32, conds: &[u8; 6]) -> u64 {
-    let mut r = 0u64;
-    if iif & IIF_NMI != 0 {
-        r |= 1 << V_NMI;
-    }
-    if iif & IIF_TINT0 != 0 {
-        r |= 1 << V_TINT0;
-    }
-    for n in 0..4u32 {
-        if iif & func(n) != 0 && iif & eiiof(n) != 0 && iif & flag(n) != 0 {
-            r |= 1 << (V_IIOF0 as u32 + n);
+    // Bit-parallel (asked at every slice boundary): IIOFn requests where bits 4n (FUNCn),
+    // 4n+2 (FLAGn) and 4n+3 (EIIOFn) are all set, gathered from bit 4n to vector 3 + n.
+    let iiof = iif & (iif >> 2) & (iif >> 3) & 0x1111;
+    let iiof = (iiof | iiof >> 3 | iiof >> 6 | iiof >> 9) & 0xF;
+    let mut r = (iif as u64 >> 16 & 1) << V_NMI
+        | (iif as u64 >> 24 & 1) << V_TINT0
+        | (iiof as u64) << V_IIOF0
+        | (iif as u64 >> 25 & 0x3F) << V_DMA0
+        | (iif as u64 >> 31) << V_TINT1;
+    if conds != &[0; 6] {
+        for (n, &c) in conds.iter().enumerate() {
+            r |= (c as u64 & 0xF) << (V_COMM0 as usize + 4 * n);
         }
-    }
-    for (n, &c) in conds.iter().enumerate() {
-        r |= (c as u64 & 0xF) << (V_COMM0 as usize + 4 * n);
-    }
-    for c in 0..6 {
-        if iif & iif_dma(c) != 0 {
-            r |= 1 << (V_DMA0 as usize + c);
-        }
-    }
-    if iif & IIF_TINT1 != 0 {
-        r |= 1 << V_TINT1;
     }
     r
 }
@@ -140,5 +131,38 @@ mod tests {
         assert_eq!(iif_from_pins(e, 0xF, 0) & flag(1), flag(1));
         // FUNC without EIIOF: no request even with the flag
         assert_eq!(requests(0x10 | flag(1), &[0; 6]), 0);
+    }
+
+    /// The bit-parallel gather against the IIF layout read bit by bit (C4x guide's IIF
+    /// and vector table: NMI 16 → 0x01, TINT0 24 → 0x02, IIOFn → 0x03 + n when FUNCn,
+    /// EIIOFn and FLAGn, DMA INTc 25 + c → 0x25 + c, TINT1 31 → 0x2B; comm levels 0x0D +).
+    #[test]
+    fn requests_follow_the_iif_layout_bit_by_bit() {
+        let mut x = 0x0123_4567_89AB_CDEFu64;
+        for i in 0..50_000 {
+            x ^= x << 13;
+            x ^= x >> 7;
+            x ^= x << 17;
+            let iif = if i < 64 { 1u32 << (i % 32) | (0x0D << (4 * (i % 4))) } else { x as u32 };
+            let conds: [u8; 6] = std::array::from_fn(|n| if i % 3 == 0 { 0 } else { (x >> (32 + 4 * n)) as u8 & 0xF });
+            let bit = |b: u32| iif >> b & 1 != 0;
+            let mut want = 0u64;
+            let mut set = |v: u8, on: bool| want |= (on as u64) << v;
+            set(0x01, bit(16));
+            set(0x02, bit(24));
+            for n in 0..4 {
+                set(0x03 + n as u8, bit(4 * n) && bit(4 * n + 2) && bit(4 * n + 3));
+            }
+            for c in 0..6 {
+                set(0x25 + c as u8, bit(25 + c));
+            }
+            set(0x2B, bit(31));
+            for (n, &c) in conds.iter().enumerate() {
+                for k in 0..4 {
+                    set(0x0D + (4 * n + k) as u8, c >> k & 1 != 0);
+                }
+            }
+            assert_eq!(requests(iif, &conds), want, "IIF {iif:#010X}, conds {conds:?}");
+        }
     }
 }

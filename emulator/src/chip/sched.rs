@@ -120,16 +120,10 @@ impl Scheduler {
         }
     }
     fn rescan(&mut self) {
-        let mut best = u64::MAX;
-        let mut bi = 0;
-        for (i, &t) in self.at.iter().enumerate() {
-            if t < best {
-                best = t;
-                bi = i;
-            }
-        }
+        // min, then its first slot: two branch-free passes over 20 words
+        let best = self.at.iter().copied().fold(u64::MAX, u64::min);
         self.best = best;
-        self.best_slot = bi;
+        self.best_slot = self.at.iter().position(|&t| t == best).unwrap_or(0);
     }
     /// The pending time of slot `i` (`u64::MAX` = none).
     pub fn at_index(&self, i: usize) -> u64 {
