@@ -60,29 +60,24 @@ pub fn ack_flag(v: u8) -> u32 {
 
 /// New IIF from the pins: level pins' flags follow the pin, edges latch, general-purpose
 /// inputs read the pin.
-pub fn iif_from_pins(mut iif: u32, pins: u8, edges: u8) -> u32 {
-    for n in 0..4u32 {
-        let low = pins >> n & 1 == 0;
-        if iif & func(n) != 0 {
-            if iif & type_level(n) != 0 {
-                if low {
-                    iif |= flag(n);
-                } else {
-                    iif &= !flag(n);
-                }
-            } else if edges >> n & 1 != 0 {
-                iif |= flag(n);
-            }
-        } else if iif & type_level(n) == 0 {
-            // general-purpose input: FLAG reads the pin
-            if low {
-                iif &= !flag(n);
-            } else {
-                iif |= flag(n);
-            }
-        }
-    }
-    iif
+pub fn iif_from_pins(iif: u32, pins: u8, edges: u8) -> u32 {
+    // Bit-parallel over the four pins (asked at every slice boundary): each pin's FUNC,
+    // TYPE and pin/edge bits at bit 4n, the new FLAG written at 4n + 2.
+    let spread = |b: u8| {
+        let b = b as u32;
+        (b & 1) | (b & 2) << 3 | (b & 4) << 6 | (b & 8) << 9
+    };
+    const ONES: u32 = 0x1111;
+    let func = iif & ONES;
+    let level = iif >> 1 & ONES;
+    let high = spread(pins);
+    let low = !high & ONES;
+    let edge = spread(edges);
+    // interrupt pin, level: FLAG = low; edge: a falling edge sets FLAG;
+    // general-purpose input (TYPE 0): FLAG = the pin; output: FLAG kept
+    let set = func & level & low | func & !level & edge | !func & !level & high & ONES;
+    let clear = func & level & high | !func & !level & low & ONES;
+    (iif | set << 2) & !(clear << 2)
 }
 
 /// The requests to the CPU, bit v = vector v, from IIF and the comm-port conditions
@@ -131,6 +126,32 @@ mod tests {
         assert_eq!(iif_from_pins(e, 0xF, 0) & flag(1), flag(1));
         // FUNC without EIIOF: no request even with the flag
         assert_eq!(requests(0x10 | flag(1), &[0; 6]), 0);
+    }
+
+    /// The bit-parallel pin update against the rules pin by pin (C4x guide p.184, p.189
+    /// and the module doc: level pins' FLAG follows the pin, an edge latches FLAG, a
+    /// general-purpose input's FLAG reads the pin, an output's FLAG is kept).
+    #[test]
+    fn pins_update_iif_as_the_rules_say_pin_by_pin() {
+        for iif in (0u32..1 << 16).step_by(7).chain([0xFFFF_FFFF, 0xB0, 0x90]) {
+            for pins in 0..16u8 {
+                for edges in [0u8, 0b0010, 0b1111, 0b0101, !pins & 0xF] {
+                    let mut want = iif;
+                    for n in 0..4 {
+                        let low = pins >> n & 1 == 0;
+                        let (f, t) = (iif & func(n) != 0, iif & type_level(n) != 0);
+                        let flag_now = match (f, t) {
+                            (true, true) => low,
+                            (true, false) => iif & flag(n) != 0 || edges >> n & 1 != 0,
+                            (false, false) => !low,
+                            (false, true) => iif & flag(n) != 0,
+                        };
+                        want = if flag_now { want | flag(n) } else { want & !flag(n) };
+                    }
+                    assert_eq!(iif_from_pins(iif, pins, edges), want, "IIF {iif:#X} pins {pins:#b} edges {edges:#b}");
+                }
+            }
+        }
     }
 
     /// The bit-parallel gather against the IIF layout read bit by bit (C4x guide's IIF

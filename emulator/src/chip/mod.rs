@@ -490,6 +490,11 @@ impl<B: Board> C40<B> {
                 // nothing to gain before the event: probe after it
                 return next;
             }
+            if self.cpu.acceptable_interrupt().is_some() {
+                // the slice's first fetch takes the interrupt, which ends any pass: probe
+                // after the ISR returns (its return asks for a probe)
+                return next;
+            }
             match Snapshot::of(&self.cpu) {
                 Some(s) => {
                     self.ff_stats.probes += 1;
