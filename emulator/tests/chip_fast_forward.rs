@@ -138,8 +138,8 @@ fn fast_forward_agrees_with_wait_states() {
 /// same cycles, registers, memory, ISR statistics and board traffic. Each program is an
 /// outer loop reloading its pointers around an inner DB loop of random instructions
 /// (on-chip and external operands, parallel multiply-adds, RPTS, timer-counter reads on
-/// the peripheral bus, DIE/IIE writes, IACK), with timer 0 interrupting at a random
-/// period and the board's 4 kHz IIOF1 source, both with ISRs of their own; with the
+/// the peripheral bus, DIE/IIE writes (IIE with and without comm-port enables), IACK),
+/// with timer 0 interrupting at a random period and the board's 4 kHz IIOF1 source, both with ISRs of their own; with the
 /// timing model's path replay off, and with the program in plain RAM (the paths then go
 /// on across slices, and across interrupt entries and returns).
 #[test]
@@ -269,7 +269,9 @@ fn random_machine(r: &mut Rng, gmcr: bool) -> Machine {
             5 => vec![gen(Op::RPTS, Src::Imm(r.below(5) as u32), 0x1B), addi(1, d)],
             6 => vec![gen(Op::LDI, Src::Direct(0x0024), d)], // timer 0 counter (DP 0x10)
             7 => vec![gen(Op::OR, Src::Imm(0), DIE)],          // a flag write that changes nothing
-            8 => vec![gen(Op::LDI, Src::Imm(1), IIE)],          // ETINT0 (kept)
+            // ETINT0 (kept), alone or with ICFULL0|ICRDY0: port 0 has no link, its input
+            // stays empty, so the chip reads the comm levels and none rises
+            8 => vec![gen(Op::LDI, Src::Imm([1, 7][r.below(2) as usize]), IIE)],
             9 => vec![gen(Op::IACK, Src::Ind(ind(0x18, ar)), 0)],
             10 => vec![gen(Op::PUSH, Src::Reg(d), d), gen(Op::POP, Src::Reg(4), 4)],
             13 => vec![addi(0x100, 12), Instr::Store { op: Op::STI, src: 12, dst: Src::Direct(0x0000) }],
