@@ -139,9 +139,10 @@ fn fast_forward_agrees_with_wait_states() {
 /// outer loop reloading its pointers around an inner DB loop of random instructions
 /// (on-chip and external operands, parallel multiply-adds, RPTS, timer-counter reads on
 /// the peripheral bus, DIE/IIE writes (IIE with and without comm-port enables), IACK),
-/// with timer 0 interrupting at a random period and the board's 4 kHz IIOF1 source, both with ISRs of their own; with the
-/// timing model's path replay off, and with the program in plain RAM (the paths then go
-/// on across slices, and across interrupt entries and returns).
+/// with timer 0 interrupting at a random period and the board's 4 kHz IIOF1 source, both
+/// with ISRs of their own; with the timing model's path replay off, and with the program
+/// in plain RAM (the paths then go on across slices, and across interrupt entries and
+/// returns).
 #[test]
 fn random_programs_give_the_same_run_in_any_slicing() {
     let mut resumed = 0;
