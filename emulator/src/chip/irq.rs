@@ -60,56 +60,42 @@ pub fn ack_flag(v: u8) -> u32 {
 
 /// New IIF from the pins: level pins' flags follow the pin, edges latch, general-purpose
 /// inputs read the pin.
-pub fn iif_from_pins(mut iif: u32, pins: u8, edges: u8) -> u32 {
-    for n in 0..4u32 {
-        let low = pins >> n & 1 == 0;
-        if iif & func(n) != 0 {
-            if iif & type_level(n) != 0 {
-                if low {
-                    iif |= flag(n);
-                } else {
-                    iif &= !flag(n);
-                }
-            } else if edges >> n & 1 != 0 {
-                iif |= flag(n);
-            }
-        } else if iif & type_level(n) == 0 {
-            // general-purpose input: FLAG reads the pin
-            if low {
-                iif &= !flag(n);
-            } else {
-                iif |= flag(n);
-            }
-        }
-    }
-    iif
+pub fn iif_from_pins(iif: u32, pins: u8, edges: u8) -> u32 {
+    // Bit-parallel over the four pins (asked at every slice boundary): each pin's FUNC,
+    // TYPE and pin/edge bits at bit 4n, the new FLAG written at 4n + 2.
+    let spread = |b: u8| {
+        let b = b as u32;
+        (b & 1) | (b & 2) << 3 | (b & 4) << 6 | (b & 8) << 9
+    };
+    const ONES: u32 = 0x1111;
+    let func = iif & ONES;
+    let level = iif >> 1 & ONES;
+    let high = spread(pins);
+    let low = !high & ONES;
+    let edge = spread(edges);
+    // interrupt pin, level: FLAG = low; edge: a falling edge sets FLAG;
+    // general-purpose input (TYPE 0): FLAG = the pin; output: FLAG kept
+    let set = func & level & low | func & !level & edge | !func & !level & high & ONES;
+    let clear = func & level & high | !func & !level & low & ONES;
+    (iif | set << 2) & !(clear << 2)
 }
 
 /// The requests to the CPU, bit v = vector v, from IIF and the comm-port conditions
 /// (`conds[n]` = ICFULL, ICRDY, OCRDY, OCEMPTY as bits 0–3).
 pub fn requests(iif: u32, conds: &[u8; 6]) -> u64 {
-    let mut r = 0u64;
-    if iif & IIF_NMI != 0 {
-        r |= 1 << V_NMI;
-    }
-    if iif & IIF_TINT0 != 0 {
-        r |= 1 << V_TINT0;
-    }
-    for n in 0..4u32 {
-        if iif & func(n) != 0 && iif & eiiof(n) != 0 && iif & flag(n) != 0 {
-            r |= 1 << (V_IIOF0 as u32 + n);
+    // Bit-parallel (asked at every slice boundary): IIOFn requests where bits 4n (FUNCn),
+    // 4n+2 (FLAGn) and 4n+3 (EIIOFn) are all set, gathered from bit 4n to vector 3 + n.
+    let iiof = iif & (iif >> 2) & (iif >> 3) & 0x1111;
+    let iiof = (iiof | iiof >> 3 | iiof >> 6 | iiof >> 9) & 0xF;
+    let mut r = (iif as u64 >> 16 & 1) << V_NMI
+        | (iif as u64 >> 24 & 1) << V_TINT0
+        | (iiof as u64) << V_IIOF0
+        | (iif as u64 >> 25 & 0x3F) << V_DMA0
+        | (iif as u64 >> 31) << V_TINT1;
+    if conds != &[0; 6] {
+        for (n, &c) in conds.iter().enumerate() {
+            r |= (c as u64 & 0xF) << (V_COMM0 as usize + 4 * n);
         }
-    }
-    for (n, &c) in conds.iter().enumerate() {
-        r |= (c as u64 & 0xF) << (V_COMM0 as usize + 4 * n);
-    }
-    for c in 0..6 {
-        if iif & iif_dma(c) != 0 {
-            r |= 1 << (V_DMA0 as usize + c);
-        }
-    }
-    if iif & IIF_TINT1 != 0 {
-        r |= 1 << V_TINT1;
     }
     r
 }
@@ -140,5 +126,64 @@ mod tests {
         assert_eq!(iif_from_pins(e, 0xF, 0) & flag(1), flag(1));
         // FUNC without EIIOF: no request even with the flag
         assert_eq!(requests(0x10 | flag(1), &[0; 6]), 0);
+    }
+
+    /// The bit-parallel pin update against the rules pin by pin (C4x guide p.184, p.189
+    /// and the module doc: level pins' FLAG follows the pin, an edge latches FLAG, a
+    /// general-purpose input's FLAG reads the pin, an output's FLAG is kept).
+    #[test]
+    fn pins_update_iif_as_the_rules_say_pin_by_pin() {
+        for iif in (0u32..1 << 16).step_by(7).chain([0xFFFF_FFFF, 0xB0, 0x90]) {
+            for pins in 0..16u8 {
+                for edges in [0u8, 0b0010, 0b1111, 0b0101, !pins & 0xF] {
+                    let mut want = iif;
+                    for n in 0..4 {
+                        let low = pins >> n & 1 == 0;
+                        let (f, t) = (iif & func(n) != 0, iif & type_level(n) != 0);
+                        let flag_now = match (f, t) {
+                            (true, true) => low,
+                            (true, false) => iif & flag(n) != 0 || edges >> n & 1 != 0,
+                            (false, false) => !low,
+                            (false, true) => iif & flag(n) != 0,
+                        };
+                        want = if flag_now { want | flag(n) } else { want & !flag(n) };
+                    }
+                    assert_eq!(iif_from_pins(iif, pins, edges), want, "IIF {iif:#X} pins {pins:#b} edges {edges:#b}");
+                }
+            }
+        }
+    }
+
+    /// The bit-parallel gather against the IIF layout read bit by bit (C4x guide's IIF
+    /// and vector table: NMI 16 → 0x01, TINT0 24 → 0x02, IIOFn → 0x03 + n when FUNCn,
+    /// EIIOFn and FLAGn, DMA INTc 25 + c → 0x25 + c, TINT1 31 → 0x2B; comm levels 0x0D +).
+    #[test]
+    fn requests_follow_the_iif_layout_bit_by_bit() {
+        let mut x = 0x0123_4567_89AB_CDEFu64;
+        for i in 0..50_000 {
+            x ^= x << 13;
+            x ^= x >> 7;
+            x ^= x << 17;
+            let iif = if i < 64 { 1u32 << (i % 32) | (0x0D << (4 * (i % 4))) } else { x as u32 };
+            let conds: [u8; 6] = std::array::from_fn(|n| if i % 3 == 0 { 0 } else { (x >> (32 + 4 * n)) as u8 & 0xF });
+            let bit = |b: u32| iif >> b & 1 != 0;
+            let mut want = 0u64;
+            let mut set = |v: u8, on: bool| want |= (on as u64) << v;
+            set(0x01, bit(16));
+            set(0x02, bit(24));
+            for n in 0..4 {
+                set(0x03 + n as u8, bit(4 * n) && bit(4 * n + 2) && bit(4 * n + 3));
+            }
+            for c in 0..6 {
+                set(0x25 + c as u8, bit(25 + c));
+            }
+            set(0x2B, bit(31));
+            for (n, &c) in conds.iter().enumerate() {
+                for k in 0..4 {
+                    set(0x0D + (4 * n + k) as u8, c >> k & 1 != 0);
+                }
+            }
+            assert_eq!(requests(iif, &conds), want, "IIF {iif:#010X}, conds {conds:?}");
+        }
     }
 }
