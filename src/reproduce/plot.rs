@@ -33,8 +33,9 @@ const CURVE_COLORS: [RGBColor; 6] = [RGBColor(214, 39, 40), RGBColor(44, 160, 44
 
 const SEED_COLORS: [RGBColor; 6] = [RGBColor(31, 119, 180), RGBColor(255, 127, 14), RGBColor(44, 160, 44), RGBColor(148, 103, 189), RGBColor(140, 86, 75), RGBColor(227, 119, 194)];
 
-/// The reference lines' colours, as `run`'s figures (`c40_loader::host::plot`).
-const REF_COLORS: [RGBColor; 3] = [BLACK, RGBColor(255, 140, 0), RGBColor(128, 0, 128)];
+/// The reference lines' colours (dashed): none of the seeds' colours, so a panel whose
+/// seeds matched two bench modes still tells its four lines apart.
+const REF_COLORS: [RGBColor; 4] = [BLACK, RGBColor(110, 110, 110), RGBColor(160, 0, 0), RGBColor(0, 120, 120)];
 
 fn err<E: std::fmt::Display>(e: E) -> String {
     e.to_string()
