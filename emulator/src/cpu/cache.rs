@@ -5,7 +5,7 @@
 //! This is an emulator structure; the C4x's own 128-word instruction cache (ST CE/CF/CC)
 //! belongs to the timing model.
 
-use super::exec::{MacSpec, Pre};
+use super::exec::Pre;
 use super::timing::Static;
 use crate::isa::{Instr, Op};
 
@@ -23,7 +23,7 @@ struct Entry {
     instr: Instr,
     /// The pre-resolved form of the common data instructions and of a parallel
     /// multiply-add (its operand arrangement), made at fill time (`exec::pre`).
-    mac: Option<MacSpec>,
+    pre: Option<Pre>,
     /// The pipeline facts of the instruction (register use/def masks, timing class).
     tim: Static,
     /// Poisoned for a breakpoint at `addr ^ 1` (the entry is otherwise valid for it).
@@ -44,7 +44,7 @@ pub(crate) struct DecodeCache {
 
 impl DecodeCache {
     pub(crate) fn new() -> Self {
-        let e = Entry { addr: 0, word: 0, instr: Instr::Plain { op: Op::NOP }, mac: None, tim: Static::default(), bp: false };
+        let e = Entry { addr: 0, word: 0, instr: Instr::Plain { op: Op::NOP }, pre: None, tim: Static::default(), bp: false };
         let entries: Box<[Entry; ENTRIES]> = match vec![e; ENTRIES].into_boxed_slice().try_into() {
             Ok(b) => b,
             Err(_) => unreachable!("length is ENTRIES"),
@@ -97,9 +97,9 @@ impl DecodeCache {
 
     /// The word, decoded instruction and pre-resolved form in `slot`.
     #[inline(always)]
-    pub(crate) fn entry(&self, slot: usize) -> (u32, &Instr, &Option<MacSpec>) {
+    pub(crate) fn entry(&self, slot: usize) -> (u32, &Instr, &Option<Pre>) {
         let e = &self.table()[slot & (ENTRIES - 1)];
-        (e.word, &e.instr, &e.mac)
+        (e.word, &e.instr, &e.pre)
     }
 
     /// The pipeline facts of the instruction in `slot`.
@@ -124,9 +124,9 @@ impl Table<'_> {
     }
 
     #[inline(always)]
-    pub(crate) fn entry(&self, slot: usize) -> (u32, &Instr, &Option<MacSpec>) {
+    pub(crate) fn entry(&self, slot: usize) -> (u32, &Instr, &Option<Pre>) {
         let e = &self.0[slot & (ENTRIES - 1)];
-        (e.word, &e.instr, &e.mac)
+        (e.word, &e.instr, &e.pre)
     }
 
     #[inline(always)]
@@ -136,9 +136,9 @@ impl Table<'_> {
 
     #[inline]
     pub(crate) fn insert(&mut self, slot: usize, addr: u32, word: u32, instr: Instr) {
-        let mac = Pre::of(&instr);
+        let pre = Pre::of(&instr);
         let tim = Static::of(&instr);
-        self.0[slot & (ENTRIES - 1)] = Entry { addr, word, instr, mac, tim, bp: false };
+        self.0[slot & (ENTRIES - 1)] = Entry { addr, word, instr, pre, tim, bp: false };
     }
 
     /// Undo [`Table::poison`] on a poisoned `slot` (its breakpoint is gone).

@@ -22,9 +22,6 @@ mod pre;
 
 use parallel::{mac_spec, Mac};
 pub(crate) use pre::Pre;
-/// The name the execute loop and the decode cache know the pre-resolved form by (the
-/// multiply-add was its first variant).
-pub(crate) use pre::Pre as MacSpec;
 
 // Affected flags per float instruction (reference §7.6 table; LV/LUF in a mask = that
 // latch is set when V/UF is produced).

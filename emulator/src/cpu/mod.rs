@@ -669,21 +669,21 @@ impl Cpu {
         Ok(flow)
     }
 
-    /// [`Cpu::execute`] for a parallel multiply-add whose operand arrangement the cache
-    /// resolved (never flow control, so only the RPTS arming matters).
+    /// [`Cpu::execute`] for an instruction the decode cache pre-resolved (`exec::Pre`:
+    /// never flow control, so only the RPTS arming matters).
     #[inline(always)]
-    fn execute_mac<B: Bus, R: Recorder>(
+    fn execute_pre<B: Bus, R: Recorder>(
         &mut self,
         bus: &mut B,
         rec: &mut R,
         pc: u32,
         word: u32,
-        m: &exec::MacSpec,
+        m: &exec::Pre,
     ) -> Result<Flow, Stop> {
         if matches!(self.rpts, Rpts::Armed) {
             self.rpts = Rpts::Active { word };
         }
-        exec::Ctx { cpu: self, bus, rec, pc, word }.mac_step(m)?;
+        exec::Ctx { cpu: self, bus, rec, pc, word }.pre_step(m)?;
         Ok(Flow::NEXT)
     }
 

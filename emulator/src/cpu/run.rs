@@ -222,13 +222,13 @@ impl Cpu {
                 Err(None) => break Exit::Break { pc },
             };
             armed = true;
-            let (word, instr, mac) = cache.entry(slot);
+            let (word, instr, pre) = cache.entry(slot);
             let tim = cache.timing(slot);
             let st = self.r[super::num::ST as usize];
             let key = (pc as u64) << 32 | word as u64;
             self.pipe.pre(bus, pc, st, tim, fetched, key);
-            let r = match mac {
-                Some(m) => self.execute_mac(bus, &mut rec, pc, word, m),
+            let r = match pre {
+                Some(m) => self.execute_pre(bus, &mut rec, pc, word, m),
                 None => self.execute(bus, &mut rec, pc, word, instr),
             };
             let flow = match r {
@@ -251,7 +251,7 @@ impl Cpu {
                     // deadline is tested between repetitions exactly as between
                     // instructions.
                     if !CHIP {
-                        match self.repeat(bus, &mut rec, pc, word, instr, mac, tim, max_instructions, &mut n, limit_t) {
+                        match self.repeat(bus, &mut rec, pc, word, instr, pre, tim, max_instructions, &mut n, limit_t) {
                             Ok((k, done)) => {
                                 executed += k;
                                 if done {
@@ -318,14 +318,14 @@ impl Cpu {
         pc: u32,
         word: u32,
         instr: &crate::isa::Instr,
-        mac: &Option<exec::MacSpec>,
+        pre: &Option<exec::Pre>,
         tim: &timing::Static,
         max_instructions: u64,
         n: &mut u64,
         limit_t: u64,
     ) -> Result<(u64, bool), u64> {
         self.pipe.trace_break();
-        if let Some(m) = mac.filter(|m| m.float_ext()) {
+        if let Some(m) = pre.filter(|m| m.float_ext()) {
             let mut ctx = exec::Ctx { cpu: self, bus, rec, pc, word };
             let (k, r) = ctx.mac_repeat_f(&m, max_instructions - *n, tim, limit_t);
             *n += k;
@@ -345,8 +345,8 @@ impl Cpu {
             *n += 1;
             self.pipe.rep_begin();
             let mut ctx = exec::Ctx { cpu: self, bus, rec, pc, word };
-            let ok = match mac {
-                Some(m) => ctx.mac_step(m).is_ok(),
+            let ok = match pre {
+                Some(m) => ctx.pre_step(m).is_ok(),
                 None => ctx.exec(instr).is_ok(),
             };
             if !ok {

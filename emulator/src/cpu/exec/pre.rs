@@ -79,10 +79,9 @@ impl Pre {
 }
 
 impl<B: Bus, R: Recorder> Ctx<'_, B, R> {
-    /// Execute a pre-resolved instruction (its flow is always `Flow::NEXT`). The name is
-    /// the one the execute loop knew when the multiply-add was the only such form.
+    /// Execute a pre-resolved instruction (its flow is always `Flow::NEXT`).
     #[inline(always)]
-    pub(crate) fn mac_step(&mut self, pre: &Pre) -> Result<(), Stop> {
+    pub(crate) fn pre_step(&mut self, pre: &Pre) -> Result<(), Stop> {
         match *pre {
             Pre::Mac(ref m) => self.mac_once(m),
             Pre::Ldf { src, d } => self.ldf(src, d),
