@@ -55,8 +55,8 @@ impl Bus for FuzzBus {
     }
 }
 
-fn randomize(cpu: &mut Cpu, rng: &mut Rng) {
-    cpu.reset();
+/// Registers' bits 31-0: small values, values around 0x80000000 and any.
+fn random_words(cpu: &mut Cpu, rng: &mut Rng) {
     for r in cpu.r.iter_mut() {
         *r = match rng.below(4) {
             0 => rng.below(16),
@@ -64,6 +64,11 @@ fn randomize(cpu: &mut Cpu, rng: &mut Rng) {
             _ => rng.u32(),
         };
     }
+}
+
+fn randomize(cpu: &mut Cpu, rng: &mut Rng) {
+    cpu.reset();
+    random_words(cpu, rng);
     for e in cpu.exp.iter_mut() {
         *e = rng.u32() as i8;
     }
@@ -277,13 +282,7 @@ mod execute_paths {
     /// Random registers without a pending interrupt (so the instruction itself runs).
     fn state(cpu: &mut Cpu, rng: &mut Rng) {
         cpu.reset();
-        for r in cpu.r.iter_mut() {
-            *r = match rng.below(4) {
-                0 => rng.below(16),
-                1 => 0x8000_0000u32.wrapping_add(rng.below(3)).wrapping_sub(1),
-                _ => rng.u32(),
-            };
-        }
+        super::random_words(cpu, rng);
         for e in cpu.exp.iter_mut() {
             *e = match rng.below(4) {
                 0 => -128,
