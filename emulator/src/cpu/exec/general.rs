@@ -66,28 +66,28 @@ impl<B: Bus, R: Recorder> Ctx<'_, B, R> {
         Ok(())
     }
 
+    /// ADDF/SUBF/MPYF: dst ← dst op src, the arithmetic flags (reference §7.6).
     #[inline(always)]
-    pub(super) fn addf(&mut self, src: Src, d: u8) -> Result<(), Stop> {
+    fn arith_f(&mut self, src: Src, d: u8, op: impl Fn(F40, F40) -> FResult) -> Result<(), Stop> {
         let b = self.read_f(src)?;
         let a = self.cpu.ext(d);
-        self.put_f(d, fpu::addf(a, b), F_ARITH);
+        self.put_f(d, op(a, b), F_ARITH);
         Ok(())
+    }
+
+    #[inline(always)]
+    pub(super) fn addf(&mut self, src: Src, d: u8) -> Result<(), Stop> {
+        self.arith_f(src, d, fpu::addf)
     }
 
     #[inline(always)]
     pub(super) fn subf(&mut self, src: Src, d: u8) -> Result<(), Stop> {
-        let b = self.read_f(src)?;
-        let a = self.cpu.ext(d);
-        self.put_f(d, fpu::subf(a, b), F_ARITH);
-        Ok(())
+        self.arith_f(src, d, fpu::subf)
     }
 
     #[inline(always)]
     pub(super) fn mpyf(&mut self, src: Src, d: u8) -> Result<(), Stop> {
-        let b = self.read_f(src)?;
-        let a = self.cpu.ext(d);
-        self.put_f(d, fpu::mpyf(a, b), F_ARITH);
-        Ok(())
+        self.arith_f(src, d, fpu::mpyf)
     }
 
     /// CMPI: the flags of dst − src, no write, no overflow mode.
