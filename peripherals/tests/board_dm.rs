@@ -377,3 +377,29 @@ fn absent_channels_and_read_only_gaps_warn() {
     );
     assert!(w.contains("0xb0000307"), "{:?}", w.entries());
 }
+
+/// The DM's next event (kept with its schedule, `Dmcb::set_run`) steps one frame period
+/// through the calibration delay and on into the samples: at 4 kHz and 25 MHz H1 a frame
+/// every 6250 cycles, the zero frames those whole periods before sample 0 that fall after
+/// the start (1 s · 4000 Hz − 1 = 3999), then sample 0 at start + lag and every period on.
+#[test]
+fn next_event_steps_one_frame_period_through_the_calibration_delay() {
+    let (mut l, mut cpu, start) = started(DmConfig::default(), constant([0.1, -0.2]));
+    let period = F_H1_HZ / 4000;
+    let first = start + F_H1_HZ;
+    let zero_frames = (F_H1_HZ - 1) / period;
+    assert_eq!(zero_frames, 3999);
+    let zeros = (1..=zero_frames).rev().map(|m| first - m * period);
+    let expected = zeros.chain((0..20).map(|n| first + n * period));
+    for (k, want) in expected.enumerate() {
+        assert_eq!(l.next_event(), Some(want), "frame {k}");
+        l.advance(want).unwrap();
+        assert!(l.iiof1_asserted(), "frame {k}");
+        cpu.now = want + 20;
+        let _ = cpu.read(&mut l, DM1_INT_STATUS);
+        let _ = cpu.read(&mut l, DM1_CH0_IN_DATA);
+        let _ = cpu.read(&mut l, DM1_CH1_IN_DATA);
+    }
+    let c = l.dmcb().unwrap().counters();
+    assert_eq!((c.calibration_frames, c.produced, c.lost), (3999, 20, 0));
+}
