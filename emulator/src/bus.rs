@@ -181,6 +181,15 @@ pub trait Bus {
         let _ = addr;
         None
     }
+    /// A program fetch of `addr` that has no effect beyond its value (memory that is no
+    /// device), or `None` (nothing done: the caller then makes the full [`Bus::fetch`]).
+    /// The replayed step (`cpu/replay_step.rs`) fetches through it, so that giving up
+    /// on a step after its fetch leaves nothing done twice. Default: always `None`.
+    #[inline(always)]
+    fn fetch_pure(&mut self, addr: u32) -> Option<u32> {
+        let _ = addr;
+        None
+    }
     /// [`Bus::read_plain`] for a data write (`None`: nothing written).
     #[inline(always)]
     fn write_plain(&mut self, addr: u32, value: u32) -> Option<AccessTiming> {
@@ -349,6 +358,12 @@ impl Bus for FlatBus {
     #[inline(always)]
     fn timing_epoch(&self) -> Option<u64> {
         Some(0)
+    }
+
+    /// Every word of a flat bus is plain memory.
+    #[inline(always)]
+    fn fetch_pure(&mut self, addr: u32) -> Option<u32> {
+        self.page(addr).map(|p| p[(addr as usize) & (PAGE_WORDS - 1)])
     }
 
     #[inline(always)]

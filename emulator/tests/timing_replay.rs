@@ -16,6 +16,9 @@ use common::*;
 /// pages); peripherals 1. Answers depend on the range only (the bus protocol).
 struct Board(FlatBus);
 impl Bus for Board {
+    fn fetch_pure(&mut self, addr: u32) -> Option<u32> {
+        self.0.fetch_pure(addr)
+    }
     fn read(&mut self, addr: u32) -> Result<u32, BusError> {
         self.0.read(addr)
     }
@@ -423,6 +426,9 @@ struct Sliced {
     dl: u64,
 }
 impl Bus for Sliced {
+    fn fetch_pure(&mut self, addr: u32) -> Option<u32> {
+        self.b.fetch_pure(addr)
+    }
     fn read(&mut self, addr: u32) -> Result<u32, BusError> {
         self.b.read(addr)
     }
@@ -473,6 +479,9 @@ fn fetch_slot_stops_are_exact_during_a_replay() {
 /// recorded paths from one call to the next, and a replay goes on across calls.
 struct Stable(Board);
 impl Bus for Stable {
+    fn fetch_pure(&mut self, addr: u32) -> Option<u32> {
+        self.0.fetch_pure(addr)
+    }
     fn read(&mut self, addr: u32) -> Result<u32, BusError> {
         self.0.read(addr)
     }
@@ -559,6 +568,9 @@ struct Epochs {
     epoch: u64,
 }
 impl Bus for Epochs {
+    fn fetch_pure(&mut self, addr: u32) -> Option<u32> {
+        self.mem.fetch_pure(addr)
+    }
     fn read(&mut self, addr: u32) -> Result<u32, BusError> {
         self.mem.read(addr)
     }

@@ -67,6 +67,7 @@ pub mod addressing;
 mod alu;
 mod cache;
 mod exec;
+mod replay_step;
 mod run;
 /// The RETIcond(D) word patterns (for the chip's ISR watch).
 pub(crate) mod run_words {

@@ -17,6 +17,7 @@
 //! poisoned, so the lookup misses and the (cold) miss path looks the address up.
 
 use super::cache::{DecodeCache, Table};
+use super::replay_step::Locals;
 use super::exec;
 use super::{flow, timing, Cpu, Fault, Flow, NoRecord, Rpts, Stop, StopReason};
 use crate::bus::Bus;
@@ -100,7 +101,7 @@ impl Cpu {
 
     /// The next fetch slot inside the loop (`cycles` is only written back on exit).
     #[inline(always)]
-    fn loop_fetch_slot(&self) -> u64 {
+    pub(super) fn loop_fetch_slot(&self) -> u64 {
         let f = self.pipe.next_fetch_cycle();
         if self.idle {
             f.max(self.pipe.cycles())
@@ -122,7 +123,7 @@ impl Cpu {
     /// calls): the gate is recomputed exactly there. GIE itself is read from ST at every
     /// step (it is the step's ST anyway), so no write of ST needs to tell the loop.
     #[inline(always)]
-    fn interrupt_gate(&self) -> u32 {
+    pub(super) fn interrupt_gate(&self) -> u32 {
         if self.idle || self.irq_pending & (1 << super::interrupts::NMI) != 0 {
             1 << 31
         } else if self.irq_pending != 0 {
@@ -173,6 +174,16 @@ impl Cpu {
         let mut armed = false;
         self.int_gate = self.interrupt_gate();
         let stop = 'run: loop {
+            // While a replay is on, the steps are replayed steps (`cpu/replay_step.rs`)
+            // until one needs this general body.
+            if self.pipe.replaying() {
+                let mut l = Locals { pc, executed, n, armed };
+                let e = self.replay_steps::<B, CHIP>(&mut cache, bus, &mut l, max_instructions, limit_t);
+                Locals { pc, executed, n, armed } = l;
+                if let Some(e) = e {
+                    break e;
+                }
+            }
             // The chip's runs have neither limit (`run_slice`).
             if !CHIP && n >= max_instructions {
                 break Exit::Limit;
@@ -311,7 +322,7 @@ impl Cpu {
     /// it).
     #[inline(always)]
     #[allow(clippy::too_many_arguments)]
-    fn repeat<B: Bus>(
+    pub(super) fn repeat<B: Bus>(
         &mut self,
         bus: &mut B,
         rec: &mut NoRecord,
@@ -471,7 +482,7 @@ impl Cpu {
 /// The chip's ISR-return exit for a RETIcond(D) at `pc` that returned (its condition
 /// true).
 #[inline]
-fn reti_exit(word: u32, flow: Flow, pc: u32) -> Option<Exit> {
+pub(super) fn reti_exit(word: u32, flow: Flow, pc: u32) -> Option<Exit> {
     match word & RETI_MASK {
         RETI if flow.kind() == super::FLOW_JUMP => Some(Exit::Reti { pc, target: flow.target(), delayed: false }),
         RETID if flow.kind() == super::FLOW_DELAYED && flow.taken() => {

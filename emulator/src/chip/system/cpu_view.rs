@@ -172,6 +172,19 @@ impl<B: Board> Bus for System<B> {
         self.fetch_other(addr)
     }
 
+    /// [`Bus::fetch`]'s two paths that read memory only: on-chip RAM and the last
+    /// fetch page of a plain bank.
+    #[inline(always)]
+    fn fetch_pure(&mut self, addr: u32) -> Option<u32> {
+        if in_ram(addr) {
+            return Some(self.ram[(addr - RAM_BASE) as usize]);
+        }
+        if addr >> crate::chip::plain::PAGE_BITS == self.fetch_page {
+            return self.plain.at(self.fetch_base + (addr & 0xFFF) as usize).map(|v| *v);
+        }
+        None
+    }
+
     #[inline]
     fn read(&mut self, addr: u32) -> Result<u32, BusError> {
         let r = self.cpu_read(addr, AccessKind::Read);

@@ -27,6 +27,51 @@ impl Pipe {
         self.fits_pre(self.tr.i, key, st, fetched) || self.alt_pre(key, st, fetched)
     }
 
+    /// A replay is in progress.
+    #[inline(always)]
+    pub(crate) fn replaying(&self) -> bool {
+        self.tr.on
+    }
+
+    /// `pre` of a fetched instruction that meets the replay's next entry (the common
+    /// case of [`Pipe::replay_pre`], for the replayed step: `cpu/replay_step.rs`): opens
+    /// its access record and returns true; else changes nothing (the general step then
+    /// tries the alternative or ends the replay).
+    #[inline(always)]
+    pub(crate) fn replay_enter(&mut self, key: u64, st: u32, s: &Static) -> bool {
+        if !self.fits_pre(self.tr.i, key, st, true) {
+            return false;
+        }
+        if s.mem {
+            self.ram = 0;
+            self.n_ext = 0;
+            self.ext_sig = 0;
+        }
+        true
+    }
+
+    /// `post` of a replayed step (`cpu/replay_step.rs`): the replay's check and apply
+    /// inline, the rest of [`Pipe::post`] (the entry's alternative, the end of the
+    /// replay, the general path after a peripheral-bus write ended it) out of line.
+    /// Returns whether the replay goes on.
+    #[inline(always)]
+    pub(crate) fn replay_leave(&mut self, s: &Static, flow: u64, key: u64) -> bool {
+        if self.tr.on {
+            let i = self.tr.i;
+            if self.fits_post(i, s, flow) {
+                self.apply(i);
+                return true;
+            }
+        }
+        self.post_out_of_line(s, flow, key);
+        self.tr.on
+    }
+
+    #[inline(never)]
+    fn post_out_of_line(&mut self, s: &Static, flow: u64, key: u64) {
+        self.post(s, flow, key);
+    }
+
     /// (The entry's input identity is the state's: it follows the entry applied last,
     /// see `cpu/trace.rs`.)
     #[inline(always)]
