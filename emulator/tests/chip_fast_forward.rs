@@ -524,3 +524,110 @@ mod debug_stops {
         assert_eq!(kinds.into_iter().collect::<Vec<_>>(), ["break", "interrupt", "watch"], "every kind of stop was met");
     }
 }
+
+/// What [`replayed_steps_meet_changes_between_slices`] does between two stretches of a run.
+#[derive(Clone, Copy, Debug)]
+enum Change {
+    Break(u32),
+    Unbreak(u32),
+    Watch(u32),
+    Unwatch(u32),
+    /// Overwrite the word at the address with `ADDI 1, R5` (the old word comes back at
+    /// the next `Restore`).
+    Overwrite(u32),
+    Restore,
+    ToggleCe,
+}
+
+/// The replayed step (`cpu/replay_step.rs`) on the chip: random programs in a plain bank,
+/// whose recorded paths go on across slices, run in stretches of random length; between
+/// two stretches a breakpoint or watchpoint is set or removed, a word of the loop body is
+/// overwritten (and later restored) while a replay of it may be in progress, or ST.CE is
+/// toggled. In long slices and one step per slice, with the path replay on and off: the
+/// same stops on the same cycles and the same end state.
+#[test]
+fn replayed_steps_meet_changes_between_slices() {
+    use c40_emulator::chip::WatchKind;
+    use c40_emulator::isa::{Instr, Target};
+    let (mut replayed, mut resumed, mut stops) = (0, 0, 0);
+    for seed in 1..=16u64 {
+        let mut r = Rng::new(seed ^ 0x7E57);
+        let m = random_machine(&mut r, false);
+        let n = m.prog.len();
+        let Instr::DecBranch { target: Target::Abs(head), .. } = m.prog[n - 2] else { panic!("the loop ends with DB") };
+        // The loop body's words but its stack pair (a PUSH without its POP would run
+        // the stack into the ISRs).
+        let body: Vec<u32> = (head..BASE + n as u32 - 2)
+            .filter(|&a| !matches!(m.prog[(a - BASE) as usize], Instr::Gen { op: Op::PUSH | Op::POP, .. }))
+            .collect();
+        let mut plan = Vec::new();
+        let mut at = 0u64;
+        for _ in 0..14 {
+            at += 2_000 + r.below(30_000);
+            let pc = BASE + r.below(n as u64) as u32;
+            let change = match r.below(7) {
+                0 => Change::Break(pc),
+                1 => Change::Unbreak(pc),
+                2 => Change::Watch(0x2FF900 + r.below(8) as u32),
+                3 => Change::Unwatch(0x2FF900 + r.below(8) as u32),
+                4 if !body.is_empty() => Change::Overwrite(body[r.below(body.len() as u64) as usize]),
+                4 | 5 => Change::Restore,
+                _ => Change::ToggleCe,
+            };
+            plan.push((at, change));
+        }
+        let end = at + 20_000;
+        let run = |cap: Option<u64>, replay: bool| {
+            let mut c = m.chip_plain(true, cap);
+            c.cpu.set_loop_replay(replay);
+            let mut seen = Vec::new();
+            let mut saved: Option<(u32, u32)> = None;
+            let go = |c: &mut C40<TestBoard>, to: u64, seen: &mut Vec<String>| loop {
+                match c.run_until(to) {
+                    s @ (Stop::Break { .. } | Stop::Watch { .. }) => seen.push(format!("{s:?} at {}", c.cycles())),
+                    s => return s,
+                }
+            };
+            for &(to, change) in &plan {
+                let s = go(&mut c, to, &mut seen);
+                assert_eq!(s, Stop::Limit, "seed {seed}");
+                match change {
+                    Change::Break(a) => c.add_breakpoint(a),
+                    Change::Unbreak(a) => {
+                        c.remove_breakpoint(a);
+                    }
+                    Change::Watch(a) => c.add_watchpoint(a, WatchKind::ReadWrite),
+                    Change::Unwatch(a) => {
+                        c.remove_watchpoint(a);
+                    }
+                    Change::Overwrite(a) if saved.is_none() => {
+                        saved = Some((a, c.peek(a).unwrap()));
+                        load(&mut c, a, &[addi(1, R5)]);
+                    }
+                    Change::Overwrite(_) => {}
+                    Change::Restore => {
+                        if let Some((a, w)) = saved.take() {
+                            assert!(c.poke(a, w));
+                        }
+                    }
+                    Change::ToggleCe => c.cpu.r[ST as usize] ^= 0x800,
+                }
+            }
+            let s = go(&mut c, end, &mut seen);
+            (seen, end_state(&c, s), c.cpu.loop_replays(), c.cpu.replays_resumed())
+        };
+        let long = run(None, true);
+        stops += long.0.len();
+        replayed += (long.2 > 0) as u32;
+        resumed += long.3;
+        let off = run(None, false);
+        assert_eq!((&off.0, &off.1), (&long.0, &long.1), "seed {seed}: path replay off");
+        let one = run(Some(1), true);
+        assert_eq!((&one.0, &one.1), (&long.0, &long.1), "seed {seed}: one step per slice");
+        let short = run(Some(2 + r.below(40)), true);
+        assert_eq!((&short.0, &short.1), (&long.0, &long.1), "seed {seed}: short slices");
+    }
+    assert!(stops > 50, "only {stops} debugger stops");
+    assert!(replayed >= 12, "only {replayed} of 16 programs replayed paths");
+    assert!(resumed > 100, "replays went on across slices {resumed} times");
+}
