@@ -15,6 +15,10 @@
 //!
 //! Breakpoints cost nothing while none is set: a breakpoint's decode-cache entry is
 //! poisoned, so the lookup misses and the (cold) miss path looks the address up.
+//!
+//! While a path replay is on, the steps are taken by the replayed step
+//! (`cpu/replay_step.rs`), which hands every step it does not handle back to the body
+//! here before doing anything for it.
 
 use super::cache::{DecodeCache, Table};
 use super::replay_step::Locals;
