@@ -34,7 +34,8 @@ pub(super) struct Locals {
 impl Cpu {
     /// Replayed steps while the replay holds; returns the loop's exit, or `None` when
     /// the next step is the general body's (nothing of it done yet). The limits are
-    /// `run_loop`'s.
+    /// `run_loop`'s. (One body, in `run_loop`'s order, so that the two read side by
+    /// side: every test and stop here is one of the general body's.)
     #[inline(never)]
     pub(super) fn replay_steps<B: Bus, const CHIP: bool>(
         &mut self,
