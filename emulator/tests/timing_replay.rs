@@ -6,6 +6,8 @@
 //! around an interrupt, and in random cycle slices, must give the same cycles, rule
 //! counters, registers and memory.
 mod common;
+#[path = "timing_replay/nested.rs"]
+mod nested;
 use c40_emulator::bus::{port_of, AccessKind, AccessTiming, Bus, BusError, FlatBus, Port};
 use c40_emulator::cpu::{Cpu, StopReason};
 use c40_emulator::encode::encode;

@@ -18,7 +18,7 @@ pub(super) struct Snap {
     pub(super) win: [(u64, u64); 5],
 }
 
-/// Scheduler memo entry: the last general scheduling of the instruction `key` from the
+/// Scheduler memo entry: a general scheduling of the instruction `key` from the
 /// state `in_id` with the access signature (`fsig`, `ram`, `ext`, `out`): its cost, the
 /// rule counters it added and the state it left (`snap`, identity `out_id`).
 ///
@@ -54,6 +54,9 @@ pub(crate) struct Memo {
     /// when it was last recorded (0 = none).
     pub(super) link: u32,
     pub(super) n_attr: u8,
+    /// `Pipe::memo_tick` when it was recorded (the replacement's age; 16 bits keep the
+    /// entry at its size, and an age past them only picks a worse victim).
+    pub(super) used: u16,
     pub(super) attr: [(u8, u32); 4],
     pub(super) snap: Snap,
 }
@@ -211,39 +214,52 @@ impl Pipe {
         f | (self.ram as u64) << 32
     }
 
-    /// The identity of the state `snap` left by a scheduling recorded in memo `slot`:
-    /// the one it already has in the identity table, else the one the slot's entry gave
-    /// it last time, else a fresh one (entered in the table). Equal states reached by
+    /// The identity of the state `snap` left by a scheduling of the instruction in
+    /// flight about to be recorded: the one it already has in the identity table, else
+    /// the one an entry of the instruction's memo set gave it (the last time it left that
+    /// state), else a fresh one (entered in the table). Equal states reached by
     /// different instructions (a subroutine's entry from two calls, a loop head from the
     /// loop and from before it) so get one identity, and the memo entries after them
     /// hit from either; an identity still never names two states (each is given to one
     /// snapshot only).
-    pub(super) fn identity(&mut self, snap: &Snap, slot: usize) -> u64 {
+    pub(super) fn identity(&mut self, snap: &Snap) -> u64 {
         let h = snap_hash(snap) & (IDS - 1);
         let t = &mut self.ids[h];
         if t.id != 0 && t.snap == *snap {
             return t.id;
         }
-        let m = &self.memo[slot];
-        let id = if m.key == self.cur_key && m.snap == *snap && m.out_id != 0 {
-            m.out_id
-        } else {
-            let id = self.next_id;
-            self.next_id += 1;
-            id
+        let base = self.set_base();
+        let old = self.memo[base..base + WAYS].iter().find(|m| m.key == self.cur_key && m.snap == *snap && m.out_id != 0);
+        let id = match old {
+            Some(m) => m.out_id,
+            None => {
+                let id = self.next_id;
+                self.next_id += 1;
+                id
+            }
         };
         self.ids[h] = Ident { snap: *snap, id };
         id
     }
 
-    /// Replay the memo of the instruction in flight if it matches.
+    /// The first memo slot of the instruction in flight's set.
+    #[inline(always)]
+    fn set_base(&self) -> usize {
+        (((self.cur_key >> 32) as usize) & (MEMO - 1)) * WAYS
+    }
+
+    /// Replay the memo of the instruction in flight if one of its set's entries matches
+    /// (at most one can: a record replaces an entry with the same inputs).
     #[inline(always)]
     pub(super) fn memo_hit(&mut self, out: Out) -> Option<u64> {
-        let slot = ((self.cur_key >> 32) as usize) & (MEMO - 1);
+        let base = self.set_base();
+        let sig = self.sig(out);
+        let set = &self.memo[base..base + WAYS];
+        let way = set.iter().position(|m| {
+            (m.key ^ self.cur_key) | (m.in_id ^ self.cur_id) | (m.sig ^ sig) | (m.ext ^ self.ext_sig) == 0
+        })?;
+        let slot = base + way;
         let m = &self.memo[slot];
-        if (m.key ^ self.cur_key) | (m.in_id ^ self.cur_id) | (m.sig ^ self.sig(out)) | (m.ext ^ self.ext_sig) != 0 {
-            return None;
-        }
         let cost = m.cost as u64;
         self.le += cost;
         self.virt_f = m.f_rel as u64;
@@ -255,6 +271,22 @@ impl Pipe {
         self.virt = true;
         self.vslot = slot as u32;
         Some(cost)
+    }
+
+    /// The slot a new record of the instruction in flight from state `in_id` with the
+    /// accesses (`sig`, `ext`) goes to: the entry with those very inputs if there is one
+    /// (a record without a memo lookup, from an unknown state), else an empty one, else
+    /// the one recorded longest ago. Which entry goes never changes a result, only what
+    /// hits later: each entry is a fact on its own.
+    fn victim(&self, in_id: u64, sig: u64, ext: u64) -> usize {
+        let base = self.set_base();
+        let set = &self.memo[base..base + WAYS];
+        let same = |m: &Memo| m.key == self.cur_key && m.in_id == in_id && m.sig == sig && m.ext == ext;
+        let way = set.iter().position(same).or_else(|| set.iter().position(|m| m.in_id == 0)).unwrap_or_else(|| {
+            let age = |k: usize| self.memo_tick.wrapping_sub(set[k].used);
+            (0..WAYS).max_by_key(|&k| age(k)).unwrap_or(0)
+        });
+        base + way
     }
 
     /// Schedule the instruction in flight (general or lockstep path) and record it in the
@@ -283,12 +315,16 @@ impl Pipe {
             }
         }
         let f_rel = self.le - self.f_slot();
-        let slot = ((self.cur_key >> 32) as usize) & (MEMO - 1);
-        let out_id = self.identity(&snap, slot);
+        let in_id = if in_id == 0 { u64::MAX } else { in_id };
+        let slot = self.victim(in_id, sig, ext);
+        let out_id = self.identity(&snap);
+        self.memo_tick = self.memo_tick.wrapping_add(1);
+        let used = self.memo_tick;
         let m = &mut self.memo[slot];
         *m = Memo {
             key: self.cur_key,
-            in_id: if in_id == 0 { u64::MAX } else { in_id },
+            in_id,
+            used,
             sig,
             ext,
             n_attr: n_attr as u8,

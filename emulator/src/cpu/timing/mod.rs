@@ -44,8 +44,9 @@
 //! - RPTS steady state: repetitions with the same accesses, cost and relative pipeline
 //!   state as the three before are the previous state shifted by the cost.
 //!
-//! - Scheduler memo: every decode-cache slot remembers the last scheduling of its
-//!   instruction — the identity of the pipeline state it found (relative to `le`), its
+//! - Scheduler memo: every decode-cache slot remembers the last few schedulings of its
+//!   instruction (a set of [`WAYS`] entries: a loop's warm-up, steady and exit states
+//!   each keep one) — the identity of the pipeline state it found (relative to `le`), its
 //!   access signature (fetch class, on-chip blocks, buses and wait states, transfer
 //!   outcome), its cost, rule counts and the state it left. When the same instruction
 //!   meets the same state identity with the same signature it is replayed: `le`
@@ -199,12 +200,14 @@ pub(crate) struct Pipe {
     f_at: AccessTiming,
     /// Fast paths on (tests compare against the general path with them off).
     pub fast: bool,
-    /// The scheduler memo (see [`Memo`]): one entry per decode-cache slot.
+    /// The scheduler memo (see [`Memo`]): [`WAYS`] entries per decode-cache slot.
     memo: Box<[Memo]>,
+    /// Memo records so far: the age of an entry (`Memo::used`) for the replacement.
+    memo_tick: u16,
     /// Identity of the current pipeline state (see [`Memo`]); 0 = unknown.
     cur_id: u64,
     /// The real fields are stale: the state is the snapshot of `memo[vslot]`, or of
-    /// pool entry `vslot − MEMO` after a path replay (with `le` real).
+    /// pool entry `vslot − SLOTS` after a path replay (with `le` real).
     virt: bool,
     vslot: u32,
     /// `le − F slot of the next instruction` of the virtual state.
@@ -238,8 +241,15 @@ pub(crate) struct Pipe {
     fa_cross: bool,
 }
 
-/// Entries of the scheduler memo (the decode cache's size: slot = pc & (MEMO − 1)).
-const MEMO: usize = 4096;
+/// Sets of the scheduler memo (the decode cache's size: set = pc & (MEMO − 1)).
+const MEMO: usize = 1024;
+
+/// Entries per memo set: one instruction meets several states in a loop (its warm-up
+/// passes, the steady state, the exit), and each needs its own entry to hit.
+const WAYS: usize = 4;
+
+/// Memo entries in all (a memo slot is `set · WAYS + way`).
+const SLOTS: usize = MEMO * WAYS;
 
 impl Default for Pipe {
     fn default() -> Self {
@@ -276,7 +286,8 @@ impl Default for Pipe {
             fc: 0,
             f_at: AccessTiming::zero_wait(Port::Rom),
             fast: true,
-            memo: vec![Memo::default(); MEMO].into_boxed_slice(),
+            memo: vec![Memo::default(); SLOTS].into_boxed_slice(),
+            memo_tick: 0,
             cur_id: 0,
             virt: false,
             vslot: 0,

@@ -7,15 +7,15 @@ use crate::cpu::trace::{Step, NONE, POOL};
 use crate::regs::St;
 
 impl Pipe {
-    /// The entry whose snapshot is the virtual state: a memo slot (`vslot < MEMO`) or a
-    /// pool entry (`MEMO + index`) left by a replay.
+    /// The entry whose snapshot is the virtual state: a memo slot (`vslot < SLOTS`) or a
+    /// pool entry (`SLOTS + index`) left by a replay.
     #[inline(always)]
     pub(super) fn vmemo(&self) -> &Memo {
         let v = self.vslot as usize;
-        if v < MEMO {
+        if v < SLOTS {
             &self.memo[v]
         } else {
-            &self.tr.memos[(v - MEMO) & (POOL - 1)]
+            &self.tr.memos[(v - SLOTS) & (POOL - 1)]
         }
     }
 
@@ -40,10 +40,10 @@ impl Pipe {
     #[inline(always)]
     fn alt_of_last(&self) -> Option<(u32, u32)> {
         let v = self.vslot as usize;
-        if v < MEMO {
+        if v < SLOTS {
             return None; // nothing applied since the replay started at a memo hit
         }
-        let p = (v - MEMO) as u32;
+        let p = (v - SLOTS) as u32;
         let a = self.tr.step(p).alt;
         (a != 0).then_some((p, a))
     }
@@ -115,7 +115,7 @@ impl Pipe {
         self.le += cost;
         // `virt_f` and `cur_id` are left stale: while the replay is on they are the
         // entry's (`replay_sync`), which saves two stores a step.
-        self.vslot = (MEMO + i) as u32;
+        self.vslot = (SLOTS + i) as u32;
         // No successor is link 0, the sentinel entry that no instruction meets: the
         // replay then ends at the next `pre`.
         self.tr.i = e.link;
@@ -133,14 +133,14 @@ impl Pipe {
     /// `cur_id` are that entry's, not the fields')?
     #[inline(always)]
     fn replay_lazy(&self) -> bool {
-        self.tr.on && self.vslot as usize >= MEMO
+        self.tr.on && self.vslot as usize >= SLOTS
     }
 
     /// The virtual state's `le − next F slot` (see [`Pipe::replay_sync`]).
     #[inline(always)]
     pub(super) fn virt_f_now(&self) -> u64 {
         if self.replay_lazy() {
-            self.tr.step(self.vslot - MEMO as u32).f_rel as u64
+            self.tr.step(self.vslot - SLOTS as u32).f_rel as u64
         } else {
             self.virt_f
         }
@@ -150,7 +150,7 @@ impl Pipe {
     #[inline(always)]
     fn cur_id_now(&self) -> u64 {
         if self.replay_lazy() {
-            self.tr.step(self.vslot - MEMO as u32).out_id
+            self.tr.step(self.vslot - SLOTS as u32).out_id
         } else {
             self.cur_id
         }
@@ -165,7 +165,7 @@ impl Pipe {
     #[inline(always)]
     pub(crate) fn replay_sync(&mut self) {
         if self.replay_lazy() {
-            let e = self.tr.step(self.vslot - MEMO as u32);
+            let e = self.tr.step(self.vslot - SLOTS as u32);
             self.virt_f = e.f_rel as u64;
             self.cur_id = e.out_id;
         }
@@ -197,12 +197,12 @@ impl Pipe {
         self.f_pure = true;
         self.tr.on = false;
         let v = self.vslot;
-        if (v as usize) < MEMO {
+        if (v as usize) < SLOTS {
             self.tr.rec_slot = v;
             self.tr.rec_pool = NONE;
         } else {
             self.tr.rec_slot = NONE;
-            self.tr.rec_pool = v - MEMO as u32;
+            self.tr.rec_pool = v - SLOTS as u32;
         }
     }
 
@@ -279,7 +279,7 @@ impl Pipe {
             self.tr.chain_break();
             return;
         }
-        let sx = self.vslot as usize & (MEMO - 1);
+        let sx = self.vslot as usize & (SLOTS - 1);
         let m = &self.memo[sx];
         let l = m.link as usize;
         let live = l != 0 && {
@@ -358,7 +358,7 @@ impl Pipe {
                     e.link = w;
                 }
                 if rs != NONE {
-                    self.memo[rs as usize & (MEMO - 1)].link = w;
+                    self.memo[rs as usize & (SLOTS - 1)].link = w;
                 }
                 w
             }
