@@ -574,6 +574,73 @@ impl Bus for Epochs {
     }
 }
 
+/// `Cpu::reset` gives a new CPU's timing model: after a case that filled the scheduler
+/// memo, the state identities and the path pool (stopped anywhere: in delay slots, an
+/// ISR, a replay), a reset CPU set up like a new one runs a case with exactly a new
+/// CPU's cycles, rule counters, registers, memory and replays started — the very same
+/// case too, whose old memo entries and paths would all hit at once if any survived
+/// (a new CPU needs a few passes before its first replay), in one call or in slices.
+#[test]
+fn reset_cpu_is_a_new_cpu() {
+    let mut filled = 0;
+    for a in 1..=40u64 {
+        let b = if a % 2 == 0 { a } else { a * 7 + 1 };
+        let mut used = case(a);
+        let n = used.steps / 2 + a * 13 % 97;
+        assert_eq!(used.cpu.run(&mut used.bus, n), StopReason::Limit, "seed {a}");
+        filled += (used.cpu.loop_replays() > 0) as u32;
+        let mut cpu = used.cpu;
+        cpu.reset();
+        let fresh = case(b);
+        (cpu.r, cpu.exp, cpu.pc, cpu.ivtp, cpu.tvtp) = (fresh.cpu.r, fresh.cpu.exp, fresh.cpu.pc, fresh.cpu.ivtp, fresh.cpu.tvtp);
+        let (steps, irq_at) = (fresh.steps, fresh.irq_at);
+        let again = |cpu: &Cpu| Case { cpu: cpu.clone(), bus: case(b).bus, steps, irq_at };
+        let (print_new, replays_new) = by_run(case(b), b);
+        let (print_reset, replays_reset) = by_run(again(&cpu), b);
+        assert_eq!(print_reset, print_new, "seeds {a}, {b}: reset CPU vs new");
+        assert_eq!(replays_reset, replays_new, "seeds {a}, {b}: replays of the reset CPU vs new");
+        let mut sliced = again(&cpu);
+        let mut sliced_new = case(b);
+        slices(&mut sliced.cpu, &mut sliced.bus, steps, irq_at, b);
+        slices(&mut sliced_new.cpu, &mut sliced_new.bus, steps, irq_at, b);
+        assert_eq!(print(&sliced), print(&sliced_new), "seeds {a}, {b}: in slices");
+        let counts = |c: &Cpu| (c.loop_replays(), c.replays_resumed());
+        assert_eq!(counts(&sliced.cpu), counts(&sliced_new.cpu), "seeds {a}, {b}: replays in slices");
+    }
+    assert!(filled > 10, "only {filled} of 40 cases replayed before the reset");
+}
+
+/// `Cpu::reset` frees the whole path pool, as on a new CPU, with a bus whose timing
+/// epoch never changes (so no execute-loop call starts a generation of its own): a loop
+/// longer than half the pool, run before the reset up to a point where the pool is
+/// partly written, then again from its start, fills the pool and starts its next
+/// generation where a new CPU does — same cycles, rule counters and replays.
+#[test]
+fn reset_frees_the_path_pool() {
+    let head = 0x0030_0000u32;
+    let mut prog: Vec<Instr> = (0..5000).map(|k| gen(Op::ADDI, imm(k % 7), (k % 4) as u8)).collect();
+    prog.push(br(Op::BR, 0, head));
+    let run = |cpu: &mut Cpu, steps: u64| {
+        let mut mem = FlatBus::new();
+        load_words(&mut mem, head, &prog);
+        let mut bus = Epochs { mem, wait: 0, epoch: 1 };
+        cpu.pc = head;
+        for _ in 0..steps / 1000 {
+            assert_eq!(cpu.run(&mut bus, 1000), StopReason::Limit);
+        }
+        (cpu.cycles, cpu.instructions, cpu.r, cpu.rule_cycles(), cpu.loop_replays(), cpu.replays_resumed())
+    };
+    let mut new = Cpu::new();
+    let fresh = run(&mut new, 60_000);
+    assert!(fresh.4 > 2, "{} replays", fresh.4);
+    for before in [3_000, 12_000, 14_000, 21_000] {
+        let mut cpu = Cpu::new();
+        run(&mut cpu, before);
+        cpu.reset();
+        assert_eq!(run(&mut cpu, 60_000), fresh, "reset after {before} steps");
+    }
+}
+
 /// Recorded paths end with the timing epoch: a loop whose body crosses from a page
 /// whose fetches never change into one whose wait states change between calls (each
 /// change a new epoch) — a path recorded while the second page had none must not be

@@ -291,15 +291,45 @@ impl Cpu {
     }
 
     /// Back to the state of [`Cpu::new`] (registers, PC, counters, pending interrupts,
-    /// delay-slot/RPTS/IDLE state) without reallocating the decode cache.
+    /// delay-slot/RPTS/IDLE state, the timing model with its scheduler memo and path
+    /// pool as new) without allocating: the decode cache (valid for any state: each entry
+    /// is checked against the word it decoded) and the breakpoints stay. Every field is
+    /// named so that a new one says what a reset does with it.
     pub fn reset(&mut self) {
-        let cache = std::mem::take(&mut self.cache);
-        let breakpoints = std::mem::take(&mut self.breakpoints);
-        *self = Cpu { cache, breakpoints, ..Cpu::new_without_cache() };
-    }
-
-    fn new_without_cache() -> Self {
-        Cpu { cache: cache::DecodeCache::default(), ..Self::new_parts() }
+        let Cpu {
+            r,
+            exp,
+            pc,
+            ivtp,
+            tvtp,
+            cycles,
+            instructions,
+            delay_left,
+            busy,
+            delay_taken,
+            delay_target,
+            rpts,
+            idle,
+            irq_pending,
+            int_gate,
+            last_cost,
+            entry_start,
+            fault,
+            cache: _,
+            pipe,
+            last_ack,
+            flag_write,
+            watch_reti,
+            breakpoints: _,
+        } = self;
+        (*r, *exp) = ([0; 32], [0; 32]);
+        (*pc, *ivtp, *tvtp, *cycles, *instructions) = (0, 0, 0, 0, 0);
+        (*delay_left, *busy, *delay_taken, *delay_target) = (0, false, false, 0);
+        (*rpts, *idle, *irq_pending, *int_gate) = (Rpts::Off, false, 0, 0);
+        (*last_cost, *entry_start) = (0, 0);
+        *fault = Fault::Bus { pc: 0, addr: 0, write: false };
+        pipe.reset();
+        (*last_ack, *flag_write, *watch_reti) = (0, false, false);
     }
 
     // ----------------------------------------------------------------- register file

@@ -166,6 +166,22 @@ impl Paths {
         }
     }
 
+    /// Back to the state of [`Paths::default`] as far as any replay can tell, without
+    /// touching the pool (`Pipe::reset`). A new generation makes every entry dead
+    /// exactly as a new timing epoch does (the module comment: a replay starts only at an
+    /// entry of the current generation, and links lead only to such entries), the whole
+    /// pool is free again (`w` = 1, so it fills up after as many entries as a new one)
+    /// and the epoch is unknown, so the first execute-loop call starts a generation as
+    /// on a new CPU. Generation numbers are only ever compared for equality, so their
+    /// values differ from a new CPU's to no effect. The memo entries that could link
+    /// into the pool are cleared by the caller.
+    pub(crate) fn reset(&mut self) {
+        self.new_gen();
+        self.i = 0;
+        self.epoch = None;
+        self.recheck = false;
+    }
+
     /// The next pool entry to write (never the sentinel, entry 0); the pool is full
     /// after the last one (`full`).
     #[inline(always)]

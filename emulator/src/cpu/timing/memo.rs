@@ -233,6 +233,7 @@ impl Pipe {
             id
         };
         self.ids[h] = Ident { snap: *snap, id };
+        self.ids_written.mark(h);
         id
     }
 
@@ -285,6 +286,7 @@ impl Pipe {
         let f_rel = self.le - self.f_slot();
         let slot = ((self.cur_key >> 32) as usize) & (MEMO - 1);
         let out_id = self.identity(&snap, slot);
+        self.memo_written.mark(slot);
         let m = &mut self.memo[slot];
         *m = Memo {
             key: self.cur_key,

@@ -215,6 +215,9 @@ pub(crate) struct Pipe {
     /// `Pipe::identity`).
     next_id: u64,
     ids: Box<[memo::Ident]>,
+    /// The entries of `memo` and `ids` written since the last [`Pipe::reset`].
+    memo_written: Written,
+    ids_written: Written,
     /// The recorded paths and the replay (see [`Paths`]).
     tr: Paths,
     /// The fetch of the instruction in flight was classified without the instruction
@@ -243,6 +246,9 @@ const MEMO: usize = 4096;
 
 impl Default for Pipe {
     fn default() -> Self {
+        let memo = vec![Memo::default(); MEMO].into_boxed_slice();
+        let ids = vec![memo::Ident::default(); memo::IDS].into_boxed_slice();
+        let (memo_written, ids_written) = (Written::new(memo.len()), Written::new(ids.len()));
         let mut p = Pipe {
             bd: 0,
             br: 0,
@@ -276,14 +282,16 @@ impl Default for Pipe {
             fc: 0,
             f_at: AccessTiming::zero_wait(Port::Rom),
             fast: true,
-            memo: vec![Memo::default(); MEMO].into_boxed_slice(),
+            memo,
             cur_id: 0,
             virt: false,
             vslot: 0,
             virt_f: 0,
             cur_key: u64::MAX,
             next_id: 1,
-            ids: vec![memo::Ident::default(); memo::IDS].into_boxed_slice(),
+            ids,
+            memo_written,
+            ids_written,
             tr: Paths::default(),
             f_pure: false,
             f_ce_mask: 0,
@@ -296,6 +304,125 @@ impl Default for Pipe {
         };
         p.restart(0);
         p
+    }
+}
+
+impl Pipe {
+    /// Back to the state of [`Pipe::default`] without allocating (`Cpu::reset`; a
+    /// fuzzer resets between runs of a few instructions). The memo and identity entries
+    /// written since the last reset are cleared, so both tables are as new. The path
+    /// pool is not touched: a new generation makes every entry dead (see `Paths::reset`).
+    /// Every field is named here so that a new one says what a reset does with it.
+    pub(crate) fn reset(&mut self) {
+        self.memo_written.clear(&mut self.memo);
+        self.ids_written.clear(&mut self.ids);
+        self.tr.reset();
+        let Pipe {
+            bd,
+            br,
+            be,
+            le,
+            floor,
+            win,
+            defs,
+            be2,
+            le2,
+            icache,
+            cur_bd,
+            cur_br,
+            push_fetch,
+            push_reg,
+            rule_reg,
+            f_wait,
+            f_rule,
+            stage_causes,
+            ram,
+            n_ext,
+            ext_sig,
+            counters,
+            counted_base_from,
+            rep,
+            lock,
+            sums,
+            streak,
+            lock_le,
+            hold,
+            fc,
+            f_at,
+            fast,
+            memo: _,
+            cur_id,
+            virt,
+            vslot,
+            virt_f,
+            cur_key,
+            next_id,
+            ids: _,
+            memo_written: _,
+            ids_written: _,
+            tr: _,
+            f_pure,
+            f_ce_mask,
+            replay,
+            replays,
+            resumed,
+            fa_page,
+            fa_at,
+            fa_cross,
+        } = self;
+        (*bd, *br, *be, *le, *floor) = (0, 0, 0, 0, 0);
+        *win = [Window::default(); 5];
+        (*defs, *be2, *le2) = (0, 0, 0);
+        *icache = ICache::default();
+        (*cur_bd, *cur_br, *push_fetch, *push_reg) = (0, 0, 0, 0);
+        *rule_reg = RuleId::RegConflict;
+        *f_wait = 0;
+        *f_rule = RuleId::BusSerial;
+        *stage_causes = [(RuleId::DataWait, 0); 6];
+        (*ram, *n_ext, *ext_sig) = (0, 0, 0);
+        *counters = [0; N_RULES];
+        *counted_base_from = 0;
+        *rep = Rep::default();
+        (*lock, *sums, *streak, *lock_le, *hold) = (false, 0, 0, 0, 0);
+        *fc = 0;
+        *f_at = AccessTiming::zero_wait(Port::Rom);
+        *fast = true;
+        (*cur_id, *virt, *vslot, *virt_f, *cur_key, *next_id) = (0, false, 0, 0, u64::MAX, 1);
+        (*f_pure, *f_ce_mask) = (false, 0);
+        (*replay, *replays, *resumed) = (true, 0, 0);
+        *fa_page = u32::MAX;
+        *fa_at = AccessTiming::zero_wait(Port::Rom);
+        *fa_cross = false;
+        self.restart(0);
+    }
+}
+
+/// Which entries of a table were written since it was last cleared, one bit each: a
+/// reset clears those alone (the memo and identity tables are about 1 MB; a reset CPU
+/// has usually written a few entries).
+#[derive(Clone, Debug)]
+pub(super) struct Written(Box<[u64]>);
+
+impl Written {
+    fn new(entries: usize) -> Self {
+        Written(vec![0; entries.div_ceil(64)].into_boxed_slice())
+    }
+
+    /// Entry `i` is (about to be) written.
+    #[inline(always)]
+    pub(super) fn mark(&mut self, i: usize) {
+        self.0[i / 64] |= 1 << (i % 64);
+    }
+
+    /// Every entry of `table` written since the last clear back to its default.
+    fn clear<T: Default>(&mut self, table: &mut [T]) {
+        for (k, w) in self.0.iter_mut().enumerate() {
+            let mut bits = std::mem::take(w);
+            while bits != 0 {
+                table[k * 64 + bits.trailing_zeros() as usize] = T::default();
+                bits &= bits - 1;
+            }
+        }
     }
 }
 
