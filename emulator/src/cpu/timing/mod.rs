@@ -215,7 +215,10 @@ pub(crate) struct Pipe {
     /// `Pipe::identity`).
     next_id: u64,
     ids: Box<[memo::Ident]>,
-    /// The entries of `memo` and `ids` written since the last [`Pipe::reset`].
+    /// The entries of `memo` and `ids` written since the last [`Pipe::reset`] (marked by
+    /// `Pipe::post_record` and `Pipe::identity`, their only writers but for the path
+    /// replay's `Memo::link`, which goes to an entry that just hit: one recorded, so
+    /// marked, since the tables were last as new).
     memo_written: Written,
     ids_written: Written,
     /// The recorded paths and the replay (see [`Paths`]).
