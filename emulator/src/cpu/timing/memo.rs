@@ -239,6 +239,7 @@ impl Pipe {
             }
         };
         self.ids[h] = Ident { snap: *snap, id };
+        self.ids_written.mark(h);
         id
     }
 
@@ -317,6 +318,7 @@ impl Pipe {
         let f_rel = self.le - self.f_slot();
         let in_id = if in_id == 0 { u64::MAX } else { in_id };
         let slot = self.victim(in_id, sig, ext);
+        self.memo_written.mark(slot);
         let out_id = self.identity(&snap);
         self.memo_tick = self.memo_tick.wrapping_add(1);
         let used = self.memo_tick;
