@@ -297,30 +297,9 @@ impl Cpu {
     /// named so that a new one says what a reset does with it.
     pub fn reset(&mut self) {
         let Cpu {
-            r,
-            exp,
-            pc,
-            ivtp,
-            tvtp,
-            cycles,
-            instructions,
-            delay_left,
-            busy,
-            delay_taken,
-            delay_target,
-            rpts,
-            idle,
-            irq_pending,
-            int_gate,
-            last_cost,
-            entry_start,
-            fault,
-            cache: _,
-            pipe,
-            last_ack,
-            flag_write,
-            watch_reti,
-            breakpoints: _,
+            r, exp, pc, ivtp, tvtp, cycles, instructions, delay_left, busy, delay_taken, delay_target, rpts,
+            idle, irq_pending, int_gate, last_cost, entry_start, fault, cache: _, pipe, last_ack, flag_write,
+            watch_reti, breakpoints: _,
         } = self;
         (*r, *exp) = ([0; 32], [0; 32]);
         (*pc, *ivtp, *tvtp, *cycles, *instructions) = (0, 0, 0, 0, 0);
