@@ -334,8 +334,8 @@ impl Pipe {
         let Pipe {
             bd, br, be, le, floor, win, defs, be2, le2, icache, cur_bd, cur_br, push_fetch, push_reg,
             rule_reg, f_wait, f_rule, stage_causes, ram, n_ext, ext_sig, counters, counted_base_from, rep,
-            lock, sums, streak, lock_le, hold, fc, f_at, fast, memo: _, memo_tick, cur_id, virt, vslot, virt_f, cur_key,
-            next_id, ids: _, memo_written: _, ids_written: _, tr: _, f_pure, f_ce_mask, replay, replays,
+            lock, sums, streak, lock_le, hold, fc, f_at, fast, memo: _, memo_tick, cur_id, virt, vslot, virt_f,
+            cur_key, next_id, ids: _, memo_written: _, ids_written: _, tr: _, f_pure, f_ce_mask, replay, replays,
             resumed, fa_page, fa_at, fa_cross,
         } = self;
         (*bd, *br, *be, *le, *floor) = (0, 0, 0, 0, 0);
