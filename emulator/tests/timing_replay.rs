@@ -50,6 +50,20 @@ fn ind(mode: u8, ar: u8) -> Ind {
     Ind { mode, ar, disp: if mode == 4 || mode == 5 || mode == 0 { 1 } else { 0 } }
 }
 
+/// The benchmark kernel's step, `MPYF3 *AR0++, *AR1++, R0 ∥ ADDF3 R0, R2, R2`.
+fn dot_product_step() -> Instr {
+    Instr::ParMpy {
+        op: Op::MPYF3,
+        add_op: Op::ADDF3,
+        ma: PSrc::Ind(ind(4, 0)),
+        mb: PSrc::Ind(ind(4, 1)),
+        aa: PSrc::Reg(0),
+        ab: PSrc::Reg(2),
+        d1: 0,
+        d2: 2,
+    }
+}
+
 /// Post-increment or post-decrement (the pointers are reloaded on every outer pass, so
 /// they stay within a few hundred words of their start, away from the code).
 fn step_mode(r: &mut Rng) -> u8 {
@@ -270,16 +284,7 @@ fn loop_replay_is_exact() {
 #[test]
 fn dot_product_loop_replays() {
     let (mut cpu, mut mem) = machine();
-    let mac = Instr::ParMpy {
-        op: Op::MPYF3,
-        add_op: Op::ADDF3,
-        ma: PSrc::Ind(ind(4, 0)),
-        mb: PSrc::Ind(ind(4, 1)),
-        aa: PSrc::Reg(0),
-        ab: PSrc::Reg(2),
-        d1: 0,
-        d2: 2,
-    };
+    let mac = dot_product_step();
     // The pointers run on over the passes: through pages of 0 and 1 wait states.
     let prog = [
         gen(Op::LDI, imm(999), 10),

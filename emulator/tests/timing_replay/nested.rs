@@ -100,16 +100,7 @@ fn nested_loops_keep_their_memo_states() {
 /// general scheduler's.
 #[test]
 fn dot_product_passes_replay_whole() {
-    let mac = Instr::ParMpy {
-        op: Op::MPYF3,
-        add_op: Op::ADDF3,
-        ma: PSrc::Ind(ind(4, 0)),
-        mb: PSrc::Ind(ind(4, 1)),
-        aa: PSrc::Reg(0),
-        ab: PSrc::Reg(2),
-        d1: 0,
-        d2: 2,
-    };
+    let mac = dot_product_step();
     let (base, passes, inner) = (0x2FF800u32, 400u32, 15u32);
     let prog = [
         gen(Op::LDI, imm(passes - 1), AR3),
