@@ -61,6 +61,7 @@ pub use collector::BudgetCollector;
 use dist::Dist;
 pub use isr_count::{cross_check, isr_cycles_from_instructions, IsrCount, IsrCounter};
 pub use output::write_atomic;
+pub(crate) use output::temp_beside;
 pub use report::{Bin, BudgetReport, FunctionProfile, Histogram, LineProfile, PathReport, RuleReport, Samples, Share, Stats, Worst};
 
 use crate::event::*;

@@ -399,16 +399,22 @@ impl BudgetReport {
     }
 }
 
-/// Write `bytes` to `path` atomically: a temporary file beside it, then a rename, so a
-/// reader never sees a half-written report.
-pub fn write_atomic(path: &Path, bytes: &[u8]) -> io::Result<()> {
+/// The temporary file an atomic write of `path` goes through: hidden, beside it (so
+/// the rename stays on one file system), named by the process.
+pub(crate) fn temp_beside(path: &Path) -> io::Result<std::path::PathBuf> {
     let name = path
         .file_name()
         .ok_or_else(|| io::Error::new(io::ErrorKind::InvalidInput, "no file name"))?;
     let mut tmp_name = std::ffi::OsString::from(".");
     tmp_name.push(name);
     tmp_name.push(format!(".tmp{}", std::process::id()));
-    let tmp = path.with_file_name(tmp_name);
+    Ok(path.with_file_name(tmp_name))
+}
+
+/// Write `bytes` to `path` atomically: a temporary file beside it, then a rename, so a
+/// reader never sees a half-written report.
+pub fn write_atomic(path: &Path, bytes: &[u8]) -> io::Result<()> {
+    let tmp = temp_beside(path)?;
     let r = std::fs::write(&tmp, bytes).and_then(|()| std::fs::rename(&tmp, path));
     if r.is_err() {
         let _ = std::fs::remove_file(&tmp);

@@ -55,13 +55,7 @@ pub fn open(path: &Path, disasm: Option<Disasm>, cycle_ns: u64) -> io::Result<Bo
             ),
         )
     })?;
-    let name = path
-        .file_name()
-        .ok_or_else(|| io::Error::new(io::ErrorKind::InvalidInput, "no file name"))?;
-    let mut tmp_name = std::ffi::OsString::from(".");
-    tmp_name.push(name);
-    tmp_name.push(format!(".tmp{}", std::process::id()));
-    let tmp = path.with_file_name(tmp_name);
+    let tmp = crate::budget::temp_beside(path)?;
     let f = File::create(&tmp)?;
     let inner: Box<dyn Sink> = match fmt {
         Format::Text => {
