@@ -1,0 +1,410 @@
+//! Pass 1: every line read (following `.copy`/`.include`), substitution symbols replaced,
+//! label/mnemonic/operand fields split, statements sized, labels and `.set` symbols defined,
+//! conditional assembly (`.if`/`.elseif`/`.else`/`.endif`) followed (reference
+//! `c4x-toolchain-and-board.md` §2).
+
+use super::*;
+
+impl Asm<'_> {
+    // --- pass 1 -------------------------------------------------------------------------
+
+    pub(super) fn pass1_file(&mut self, file: usize, text: &str, loader: &mut Loader<'_>, depth: usize) {
+        let text = self.strip_dos_eof(file, text);
+        let nlines = text.split('\n').count();
+        for (i, raw) in text.split('\n').enumerate() {
+            if self.ended {
+                break;
+            }
+            self.seq += 1;
+            let line_no = i as u32 + 1;
+            let raw = raw.strip_suffix('\r').unwrap_or(raw);
+            let loc = Loc { file, line: line_no, col: 1 };
+            self.cur_loc = loc;
+            self.list.push(ListLine { file, line: line_no, text: raw.to_string(), depth, addr: None, words: vec![] });
+            let li = self.list.len() - 1;
+            // The last line of a file ending in '\n' is empty: keep it out of the listing.
+            if i > 0 && raw.is_empty() && i == nlines - 1 {
+                self.list.pop();
+                continue;
+            }
+            self.line(raw, loc, li, loader, depth);
+        }
+    }
+
+    /// A DOS end-of-file byte (^Z, 0x1A) ends the text, as it did for TI's DOS tools: at the
+    /// end of the file (also right after `.end`) it is ignored; text after it is an error.
+    fn strip_dos_eof<'t>(&mut self, file: usize, text: &'t str) -> &'t str {
+        let Some(i) = text.find('\x1A') else { return text };
+        let rest = &text[i..];
+        if !rest.bytes().all(|b| b == 0x1A || b.is_ascii_whitespace()) {
+            let line = text[..i].matches('\n').count() as u32 + 1;
+            let col = (i - text[..i].rfind('\n').map_or(0, |n| n + 1)) as u32 + 1;
+            self.error(Loc { file, line, col }, "DOS end-of-file mark (^Z, 0x1A) before the end of the file: the text after it would be lost");
+        }
+        &text[..i]
+    }
+
+    /// `.asg` substitution: every identifier of the line's code (outside strings and the
+    /// comment) that is a substitution symbol is replaced, repeatedly (a symbol may stand
+    /// for another), as TI's assembler substitutes wherever a symbol may appear. `None`:
+    /// nothing to replace.
+    fn substitute(&mut self, raw: &str, loc: Loc) -> Option<String> {
+        if self.asg.is_empty() {
+            return None;
+        }
+        let mut cur = raw.to_string();
+        let mut changed = false;
+        for _ in 0..32 {
+            let end = lexer::code_end(&cur);
+            let (code, comment) = cur.split_at(end);
+            let mut out = String::with_capacity(cur.len());
+            let mut hit = false;
+            let mut quote = false;
+            let mut it = code.char_indices().peekable();
+            let mut first_token = true;
+            while let Some((i, c)) = it.next() {
+                if quote {
+                    out.push(c);
+                    if c == '"' {
+                        quote = false;
+                    }
+                    continue;
+                }
+                if c == '"' {
+                    quote = true;
+                    out.push(c);
+                    continue;
+                }
+                if lexer::is_ident_start(c) && (i == 0 || !code[..i].ends_with(|p: char| lexer::is_ident_char(p))) {
+                    let mut j = i + c.len_utf8();
+                    while let Some(&(k, d)) = it.peek() {
+                        if lexer::is_ident_char(d) {
+                            j = k + d.len_utf8();
+                            it.next();
+                        } else {
+                            break;
+                        }
+                    }
+                    let word = &code[i..j];
+                    // A column-1 label is a definition, not a use.
+                    let is_label = first_token && i == 0;
+                    first_token = false;
+                    match self.asg.get(word) {
+                        Some(t) if !is_label => {
+                            out.push_str(t);
+                            hit = true;
+                        }
+                        _ => out.push_str(word),
+                    }
+                    continue;
+                }
+                if !c.is_whitespace() {
+                    first_token = false;
+                }
+                out.push(c);
+            }
+            if !hit {
+                return changed.then_some(cur);
+            }
+            out.push_str(comment);
+            if out.len() > 1 << 16 {
+                self.error(loc, ".asg substitution makes this line longer than 65536 characters");
+                return Some(String::new());
+            }
+            cur = out;
+            changed = true;
+        }
+        self.error(loc, ".asg substitution does not end (a substitution symbol stands for itself?)");
+        Some(String::new())
+    }
+
+    fn line(&mut self, raw: &str, loc: Loc, li: usize, loader: &mut Loader<'_>, depth: usize) {
+        // `.asg` lines define substitution symbols: their operands are not substituted.
+        if !self.asg.is_empty() {
+            let is_asg = matches!(lexer::split_line(raw), Ok(Some(f)) if f.op.is_some_and(|(o, _)| o.eq_ignore_ascii_case(".asg")));
+            if !is_asg {
+                if let Some(t) = self.substitute(raw, loc) {
+                    return self.line_fields(&t, loc, li, loader, depth);
+                }
+            }
+        }
+        self.line_fields(raw, loc, li, loader, depth)
+    }
+
+    fn line_fields(&mut self, raw: &str, loc: Loc, li: usize, loader: &mut Loader<'_>, depth: usize) {
+        let f = match lexer::split_line(raw) {
+            Ok(None) => return,
+            Ok(Some(f)) => f,
+            Err(e) => {
+                self.error(loc.at(e.col), e.msg);
+                return;
+            }
+        };
+        // Conditional assembly: only the conditional directives are looked at in skipped
+        // regions.
+        let op_lower = f.op.map(|(o, _)| o.to_ascii_lowercase());
+        if let Some(o) = op_lower.as_deref() {
+            if matches!(o, ".if" | ".elseif" | ".else" | ".endif") {
+                self.cond_directive(o, f.operands, loc.at(f.op.map(|x| x.1).unwrap_or(1)));
+                return;
+            }
+        }
+        if self.conds.last().is_some_and(|c| !c.active) {
+            return;
+        }
+        if f.par_continuation {
+            if let Some((l, c)) = f.label {
+                let _ = l;
+                self.error(loc.at(c), "a `||` line cannot have a label");
+            }
+            self.par_continuation(&f, loc);
+            return;
+        }
+        let op = f.op;
+        let is_dir = op.is_some_and(|(o, _)| o.starts_with('.'));
+        // Label handling depends on the directive (.set/.usect/.sect take it themselves).
+        let label_kind = match op_lower.as_deref() {
+            Some(".set" | ".equ" | ".usect" | ".sect" | ".text" | ".data") => None,
+            _ => f.label,
+        };
+        if let Some((name, col)) = label_kind {
+            if op.is_none() && (operands::is_mnemonic(name) || name.starts_with('.')) {
+                // `nop` in column 1 is a label (TI, gas): almost always a missing indent.
+                self.warn(
+                    loc.at(col),
+                    format!("`{name}` in column 1 is taken as a label; indent it to use it as an instruction or directive"),
+                );
+            }
+            self.define_label(name, loc.at(col));
+            self.list[li].addr = Some((self.cur, self.sections.cur_addr(self.cur)));
+        }
+        let Some((m, mcol)) = op else { return };
+        if is_dir {
+            self.directive(&m.to_ascii_lowercase(), mcol, f.label, f.operands, loc, li, loader, depth);
+            return;
+        }
+        // An instruction.
+        if self.sections.get(self.cur).kind == SectKind::Bss {
+            self.error(
+                loc.at(mcol),
+                format!("instructions cannot go into the uninitialized section {}", self.sections.get(self.cur).name),
+            );
+            return;
+        }
+        if !operands::is_mnemonic(m) {
+            if let Some(msg) = c3x_only_instruction(m) {
+                self.error(loc.at(mcol), msg);
+                self.push_stmt(loc, 1, SKind::Failed, li);
+                return;
+            }
+            let hint = if m.starts_with('$') || m.chars().next().is_some_and(|c| c.is_ascii_digit()) {
+                ""
+            } else {
+                " (a label must start in column 1)"
+            };
+            self.error(loc.at(mcol), format!("unknown instruction `{m}`{}", if f.label.is_none() { hint } else { "" }));
+            self.push_stmt(loc, 1, SKind::Failed, li);
+            return;
+        }
+        let ops = self.parse_operands(f.operands.0, f.operands.1, loc);
+        let par = match f.second {
+            Some((m2, c2, o2, oc2)) => {
+                if !operands::is_mnemonic(m2) {
+                    self.error(loc.at(c2), format!("unknown instruction `{m2}`"));
+                    self.push_stmt(loc, 1, SKind::Failed, li);
+                    return;
+                }
+                let ops2 = self.parse_operands(o2, oc2, loc);
+                Some((m2.to_string(), c2, ops2, loc))
+            }
+            None => None,
+        };
+        let failed = ops.is_none() || matches!(&par, Some((_, _, None, _)));
+        let (Some(ops), false) = (ops, failed) else {
+            self.push_stmt(loc, 1, SKind::Failed, li);
+            return;
+        };
+        let par = par.map(|(a, b, c, d)| (a, b, c.unwrap_or_default(), d));
+        let addr = self.sections.cur_addr(self.cur);
+        self.list[li].addr = Some((self.cur, addr));
+        self.push_stmt(loc, 1, SKind::Insn { m: m.to_string(), mcol, ops, par }, li);
+    }
+
+    fn par_continuation(&mut self, f: &lexer::Fields, loc: Loc) {
+        let Some((m, mcol)) = f.op else {
+            self.error(loc, "expected an instruction after `||`");
+            return;
+        };
+        if matches!(self.stmts.last(), Some(Stmt { kind: SKind::Failed, .. })) {
+            return; // the first half was already reported
+        }
+        let prev_ok = matches!(self.stmts.last(), Some(Stmt { kind: SKind::Insn { par: None, .. }, .. }))
+            && self.stmts.last().is_some_and(|s| s.list + 1 == self.list.len() - 1 || self.prev_is_blankish(s.list));
+        if !prev_ok {
+            self.error(loc.at(mcol), "`||` must follow a single instruction on the previous line");
+            return;
+        }
+        if f.second.is_some() {
+            self.error(loc.at(mcol), "a parallel instruction has at most two halves");
+            return;
+        }
+        if !operands::is_mnemonic(m) {
+            self.error(loc.at(mcol), format!("unknown instruction `{m}`"));
+            return;
+        }
+        let Some(ops) = self.parse_operands(f.operands.0, f.operands.1, loc) else { return };
+        let li = self.list.len() - 1;
+        if let Some(Stmt { kind: SKind::Insn { par, .. }, list, .. }) = self.stmts.last_mut() {
+            *par = Some((m.to_string(), mcol, ops, loc));
+            let _ = list;
+        }
+        let _ = li;
+    }
+
+    /// Only comment/blank lines between the instruction and the `||` line.
+    fn prev_is_blankish(&self, from: usize) -> bool {
+        self.list[from + 1..self.list.len() - 1].iter().all(|l| matches!(lexer::split_line(&l.text), Ok(None)))
+    }
+
+    fn parse_operands(&mut self, text: &str, col: u32, loc: Loc) -> Option<Vec<Operand>> {
+        let mut out = Vec::new();
+        let mut ok = true;
+        for (t, c) in lexer::split_operands(text, col) {
+            if t.is_empty() {
+                self.error(loc.at(c), "empty operand");
+                ok = false;
+                continue;
+            }
+            match operands::parse_operand(t, c) {
+                Ok(mut o) => {
+                    self.rename_locals_operand(&mut o);
+                    out.push(o)
+                }
+                Err(e) => {
+                    self.perr(loc, e);
+                    ok = false;
+                }
+            }
+        }
+        ok.then_some(out)
+    }
+
+    pub fn new_block(&mut self) {
+        self.block += 1;
+    }
+
+    pub fn push_stmt(&mut self, loc: Loc, size: u32, kind: SKind, li: usize) {
+        let addr = self.sections.cur_addr(self.cur);
+        self.sections.close_field(self.cur);
+        self.sections.get_mut(self.cur).size += size;
+        if self.list[li].addr.is_none() {
+            self.list[li].addr = Some((self.cur, addr));
+        }
+        self.stmts.push(Stmt { loc, sect: self.cur, addr, size, kind, list: li });
+    }
+
+    /// Define a column-1 label at the current location.
+    fn define_label(&mut self, name: &str, loc: Loc) {
+        let here = SymDef::Label { sect: self.cur, off: self.sections.cur_addr(self.cur) };
+        self.define(name, here, loc);
+        self.debug.label_defined(name);
+    }
+
+    /// Define `name` (a label or `.set`), reporting redefinitions and reserved names.
+    pub fn define(&mut self, name: &str, def: SymDef, loc: Loc) {
+        if !valid_symbol(name) {
+            self.error(loc, format!("`{name}` is not a valid symbol name"));
+            return;
+        }
+        if section::register(name).is_some() {
+            self.error(loc, format!("`{name}` is a register name and cannot be defined as a symbol"));
+            return;
+        }
+        let internal = self.local_name(name).unwrap_or_else(|| name.to_string());
+        let file_name = self.files.clone();
+        match self.syms.define(&internal, def, loc) {
+            Ok(()) => {}
+            Err(prev) => {
+                let pf = file_name.get(prev.file).cloned().unwrap_or_default();
+                self.error(loc, format!("symbol `{name}` is already defined (at {pf}:{})", prev.line));
+            }
+        }
+    }
+
+    fn cond_directive(&mut self, d: &str, operands: (&str, u32), loc: Loc) {
+        let parent_active = self.conds.last().is_none_or(|c| c.active);
+        match d {
+            ".if" => {
+                let v = if parent_active { self.eval_abs_text(operands, loc) } else { Some(0) };
+                let t = v.unwrap_or(0) != 0;
+                self.conds.push(CondFrame { active: parent_active && t, taken: t, parent: parent_active, loc });
+            }
+            ".elseif" => {
+                let Some(top) = self.conds.last().copied() else {
+                    self.error(loc, "`.elseif` without `.if`");
+                    return;
+                };
+                let t = if top.parent && !top.taken { self.eval_abs_text(operands, loc).unwrap_or(0) != 0 } else { false };
+                let f = self.conds.last_mut().unwrap();
+                f.active = f.parent && !f.taken && t;
+                f.taken |= t;
+            }
+            ".else" => {
+                let Some(f) = self.conds.last_mut() else {
+                    self.error(loc, "`.else` without `.if`");
+                    return;
+                };
+                f.active = f.parent && !f.taken;
+                f.taken = true;
+            }
+            _ => {
+                if self.conds.pop().is_none() {
+                    self.error(loc, "`.endif` without `.if`");
+                }
+            }
+        }
+    }
+
+    pub(super) fn finish_pass1(&mut self) {
+        if let Some(c) = self.conds.last().copied() {
+            self.error(c.loc, "`.if` without `.endif`");
+        }
+        self.finish_debug();
+        // `.set` values that referred forward: evaluate them now, in definition order, so
+        // that an error (undefined symbol, cycle) is reported once, at the `.set`.
+        for id in 0..self.syms.list.len() {
+            let (e, here) = match &self.syms.list[id].def {
+                SymDef::Pending(e, h) => (e.clone(), h.clone()),
+                _ => continue,
+            };
+            let loc = self.syms.list[id].def_loc.unwrap_or_default();
+            self.syms.list[id].def = SymDef::Evaluating;
+            let r = {
+                let mut env = EvalEnv { syms: &mut self.syms, here: here.clone(), pass2: true, depth: 0 };
+                expr::eval(&e, &mut env)
+            };
+            match r {
+                Ok(v) => self.syms.list[id].def = SymDef::Val(v),
+                Err(err) => {
+                    let name = self.syms.list[id].name.clone();
+                    // Poison it so that uses do not repeat the error.
+                    self.syms.list[id].def = SymDef::Val(Val::Abs(0));
+                    let msg = if err.msg.contains("in terms of itself") {
+                        format!("`{}` is defined in terms of itself", display_name(&name))
+                    } else {
+                        format!("in the value of `{}`: {}", display_name(&name), err.msg)
+                    };
+                    self.error(loc, msg);
+                }
+            }
+        }
+    }
+}
+
+/// C31/C32-only instructions (reference `c4x-cpu.md` §4: opcode 0x21 is LOPOWER/MAXSPEED
+/// on some C31/C32 parts only): named, so that C3x source fails with the reason.
+fn c3x_only_instruction(m: &str) -> Option<String> {
+    let u = m.to_ascii_uppercase();
+    matches!(u.as_str(), "LOPOWER" | "MAXSPEED")
+        .then(|| format!("`{u}` is a TMS320C31/C32 power-down instruction; the TMS320C40 has no such instruction"))
+}
