@@ -19,9 +19,9 @@ use c40_traces::budget::{cross_check, IsrCounter};
 use c40_traces::{BudgetCollector, BudgetConfig, PathRule, Shared, Tracer};
 
 const KERNELS: [(&str, &str, &str); 3] = [
-    ("C40SDOF", include_str!("../../isr-kernel/kernels/C40SDOF.C"), include_str!("../../isr-kernel/cmd/C40SDOF.CMD")),
-    ("C40DDOF", include_str!("../../isr-kernel/kernels/C40DDOF.C"), include_str!("../../isr-kernel/cmd/C40DDOF.CMD")),
-    ("C40DDOFF", include_str!("../../isr-kernel/kernels/C40DDOFF.C"), include_str!("../../isr-kernel/cmd/C40DDOFF.CMD")),
+    ("C40SDOF", include_str!("../../../isr-kernel/kernels/C40SDOF.C"), include_str!("../../../isr-kernel/cmd/C40SDOF.CMD")),
+    ("C40DDOF", include_str!("../../../isr-kernel/kernels/C40DDOF.C"), include_str!("../../../isr-kernel/cmd/C40DDOF.CMD")),
+    ("C40DDOFF", include_str!("../../../isr-kernel/kernels/C40DDOFF.C"), include_str!("../../../isr-kernel/cmd/C40DDOFF.CMD")),
 ];
 
 /// 0.1 s of H1 cycles after the load.
