@@ -1,4 +1,4 @@
-//! `run --dump-config/--config` and `c40emu sweep` end to end (a module of `cli_run`).
+//! `run --dump-config/--config` and `c40emu sweep` end to end (a module of `run`).
 //!
 //! The grid: the §3.1 SDOF bench, 150 stored points after a 0.1 s ADC lag, α ∈ {0.1, 3.0} ×
 //! decimation ∈ {10, 20} × seeds 1..3 = 12 short runs. NLMS is stable only for 0 < α < 2

@@ -1,4 +1,4 @@
-//! `c40emu reproduce` end to end (a module of `cli_run`).
+//! `c40emu reproduce` end to end (a module of `run`).
 //!
 //! - §5.5 with the embedded cases, two seeds: every row's emulated value against what the
 //!   report's own equations give for the case's setting, evaluated here (eq. 2.8–2.9 on the

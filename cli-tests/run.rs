@@ -432,7 +432,7 @@ fn sdof_kernel_identifies_the_beam_mode_and_the_data_hold_the_modal_constant() {
 /// agrees: at 333 Hz no sensor balance from 0.03 to 0.2 V/N converges for every seed in
 /// 3000 points, and the report's Table 5.1 only ever shows the modal constant converging at
 /// 100 Hz (Case 7: doubling fs made it worse). At 100 Hz (`--decimate 40`) it does:
-/// `cli_bench_opts::table_5_1_case_5_modal_constant_converges_at_100_hz`.
+/// `bench_opts::table_5_1_case_5_modal_constant_converges_at_100_hz`.
 #[test]
 #[ignore = "known: the seed kernel's W1 converges too slowly for 3000 points (report §5.4.1)"]
 fn sdof_kernel_modal_constant_within_15_percent() {

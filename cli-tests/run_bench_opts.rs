@@ -115,7 +115,7 @@ fn decimate_sets_the_kernel_rate_and_the_time_axis() {
 /// 3000 points, 0.03 sluggish, 0.1 and 0.2 converged) the on-line modal constant, mean of
 /// the last 10 %, is within 15 % of the bench's 0.3 V/V. (The bilinear model at 100 Hz puts
 /// it ≈ 8 % high: measured 0.3235.) At the printed kernel's 333 Hz the same bench does not
-/// converge in 3000 points (`cli_run::sdof_kernel_modal_constant_within_15_percent`).
+/// converge in 3000 points (`run::sdof_kernel_modal_constant_within_15_percent`).
 #[test]
 fn table_5_1_case_5_modal_constant_converges_at_100_hz() {
     let d = temp_dir("case5");

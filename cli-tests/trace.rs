@@ -357,7 +357,7 @@ fn objdump_and_isr_disassembly_of_each_kernel() {
 /// Peak resident memory of `c40emu run` with a full instruction trace of the whole
 /// default run (10.08 s emulated, every instruction, fast-forward off) written to disk as
 /// text: must stay under 100 MB (the sinks stream; nothing grows with the run). Slow and
-/// writes ~17 GB: `cargo test --release --test cli_trace -- --ignored --nocapture`.
+/// writes ~17 GB: `cargo test --release --test cli trace:: -- --ignored --nocapture`.
 #[test]
 #[ignore]
 fn full_trace_of_a_ten_second_run_stays_under_100_mb() {
