@@ -20,11 +20,13 @@ use super::header::{
     ByteOrder, FileHeader, OptionalHeader, Version, AOUT_MAGIC, AOUT_SIZE, MAGIC_COFF1,
     MAGIC_COFF2, TARGET_ID_C4X,
 };
-use super::reloc::{Reloc, RelocType};
-use super::section::{LineNumber, Placement, Section};
+use super::section::Section;
 use super::symbol::{Aux, StorageClass, Symbol};
 use super::Coff;
 use scroll::Pread;
+use sections::read_sections;
+
+mod sections;
 
 /// All names together may take at most this many bytes per file byte (see module doc).
 pub const NAME_BUDGET_FACTOR: u64 = 16;
@@ -212,7 +214,57 @@ fn name8<'a>(
 }
 
 /// Read a TI COFF file (COFF0/1/2, either header byte order, target ID 0x0093).
+///
+/// The steps follow the file's layout (reference §1): file header, optional header, section
+/// table, symbol and string tables, then each section's areas and each symbol's aux entries.
 pub fn parse(bytes: &[u8]) -> Result<Coff, ReadError> {
+    let (version, order) = detect_version(bytes)?;
+    let r = Bytes { b: bytes, order };
+    let (header, fh) = read_file_header(&r, version)?;
+    let fhsz = version.file_header_size() as u64;
+    let opthdr = fh.size_of_optional_header as u64;
+    let optional = read_optional_header(&r, fhsz, opthdr)?;
+
+    // Section table: right after the optional header (22 + opthdr for COFF1/2, not PE's
+    // 20 + opthdr).
+    let shoff = fhsz + opthdr;
+    let scnhsz = version.section_header_size() as u64;
+    let nscns = fh.number_of_sections as u64;
+    let shtab = r.area(
+        &|| "f_nscns (section header table)".to_string(),
+        2,
+        shoff,
+        nscns,
+        scnhsz,
+    )?;
+
+    let symptr = fh.pointer_to_symbol_table as u64;
+    let nsyms = fh.number_of_symbol_table as u64;
+    let (entries, strtab) = read_symbol_area(&r, symptr, nsyms)?;
+    let mut names = NameBudget {
+        left: r.len().saturating_mul(NAME_BUDGET_FACTOR),
+    };
+    let sections = read_sections(&r, version, shtab, shoff, &strtab, &mut names)?;
+    let symtab = SymbolArea {
+        r: &r,
+        entries,
+        ptr: symptr,
+        strtab: &strtab,
+    };
+    let symbols = read_symbols(&symtab, &sections, &mut names)?;
+
+    Ok(Coff {
+        header,
+        optional,
+        sections,
+        symbols,
+    })
+}
+
+/// The flavour and header byte order from bytes 0–1 (reference §1.1): the magic tells the
+/// version; little-endian headers are tried first (TI's PC tools, bfd's default vectors), then
+/// big-endian ones (TI's SPARC tools, bfd's *-beh-c4x; §1.9).
+fn detect_version(bytes: &[u8]) -> Result<(Version, ByteOrder), ReadError> {
     let len = bytes.len() as u64;
     if bytes.len() < 2 {
         return Err(malformed(
@@ -221,8 +273,6 @@ pub fn parse(bytes: &[u8]) -> Result<Coff, ReadError> {
             format!("the file is {len} bytes long, too short for a COFF file header"),
         ));
     }
-    // Reference §1.1: the magic tells the version; try little-endian headers (TI's PC tools,
-    // bfd's default vectors), then big-endian ones (TI's SPARC tools, bfd's *-beh-c4x).
     let magic_le = u16::from_le_bytes([bytes[0], bytes[1]]);
     let magic_be = u16::from_be_bytes([bytes[0], bytes[1]]);
     let version_of = |m: u16| match m {
@@ -231,12 +281,22 @@ pub fn parse(bytes: &[u8]) -> Result<Coff, ReadError> {
         TARGET_ID_C4X => Some(Version::V0),
         _ => None,
     };
-    let (version, order) = match (version_of(magic_le), version_of(magic_be)) {
-        (Some(v), _) => (v, ByteOrder::Little),
-        (None, Some(v)) => (v, ByteOrder::Big),
-        (None, None) => return Err(ReadError::NotTiCoff { magic: magic_le }),
-    };
-    let r = Bytes { b: bytes, order };
+    match (version_of(magic_le), version_of(magic_be)) {
+        (Some(v), _) => Ok((v, ByteOrder::Little)),
+        (None, Some(v)) => Ok((v, ByteOrder::Big)),
+        (None, None) => Err(ReadError::NotTiCoff { magic: magic_le }),
+    }
+}
+
+/// The file header (reference §1.2): 20 (COFF0) or 22 bytes, the first 20 laid out like PE's
+/// COFF header (machine = f_magic), then the target ID for COFF1/2. Also returns goblin's view
+/// for the counts and pointers the later steps need.
+fn read_file_header(
+    r: &Bytes<'_>,
+    version: Version,
+) -> Result<(FileHeader, goblin::pe::header::CoffHeader), ReadError> {
+    let len = r.len();
+    let order = r.order;
     let fhsz = version.file_header_size() as u64;
     if len < fhsz {
         return Err(malformed(
@@ -248,13 +308,12 @@ pub fn parse(bytes: &[u8]) -> Result<Coff, ReadError> {
             ),
         ));
     }
-    // The first 20 bytes are laid out like PE's COFF header (machine = f_magic).
-    let fh: goblin::pe::header::CoffHeader = bytes
-        .pread_with(0, order.scroll())
-        .map_err(|e: scroll::Error| malformed("file header", 0, e.to_string()))?;
+    let fh: goblin::pe::header::CoffHeader =
+        r.b.pread_with(0, order.scroll())
+            .map_err(|e: scroll::Error| malformed("file header", 0, e.to_string()))?;
     let target_id = match version {
         Version::V0 => TARGET_ID_C4X,
-        _ => r.u16_at(bytes, 20),
+        _ => r.u16_at(r.b, 20),
     };
     if target_id != TARGET_ID_C4X {
         return Err(ReadError::WrongTarget { found: target_id });
@@ -267,11 +326,18 @@ pub fn parse(bytes: &[u8]) -> Result<Coff, ReadError> {
         target_id,
         symptr: fh.pointer_to_symbol_table,
     };
+    Ok((header, fh))
+}
 
-    // Optional header: 0 or 28 bytes (ti.h AOUTSZ; reference §1.3).
-    let opthdr = fh.size_of_optional_header as u64;
-    let optional = match opthdr {
-        0 => None,
+/// The optional ("a.out") header at byte `fhsz`: 0 or 28 bytes (ti.h AOUTSZ; reference §1.3).
+fn read_optional_header(
+    r: &Bytes<'_>,
+    fhsz: u64,
+    opthdr: u64,
+) -> Result<Option<OptionalHeader>, ReadError> {
+    let len = r.len();
+    match opthdr {
+        0 => Ok(None),
         28 => {
             let s = r.get(fhsz, AOUT_SIZE as u64).ok_or_else(|| {
                 malformed(
@@ -288,7 +354,7 @@ pub fn parse(bytes: &[u8]) -> Result<Coff, ReadError> {
                     format!("{magic:#06x}, expected {AOUT_MAGIC:#06x}"),
                 ));
             }
-            Some(OptionalHeader {
+            Ok(Some(OptionalHeader {
                 magic,
                 vstamp: r.u16_at(s, 2),
                 tsize: r.u32_at(s, 4),
@@ -297,36 +363,25 @@ pub fn parse(bytes: &[u8]) -> Result<Coff, ReadError> {
                 entry: r.u32_at(s, 16),
                 text_start: r.u32_at(s, 20),
                 data_start: r.u32_at(s, 24),
-            })
+            }))
         }
-        n => {
-            return Err(malformed(
-                "f_opthdr",
-                16,
-                format!("{n}: a TI COFF optional header is 0 or 28 bytes"),
-            ))
-        }
-    };
+        n => Err(malformed(
+            "f_opthdr",
+            16,
+            format!("{n}: a TI COFF optional header is 0 or 28 bytes"),
+        )),
+    }
+}
 
-    // Section table: right after the optional header (22 + opthdr for COFF1/2, not PE's
-    // 20 + opthdr).
-    let shoff = fhsz + opthdr;
-    let scnhsz = version.section_header_size() as u64;
-    let nscns = fh.number_of_sections as u64;
-    let shtab = r.area(
-        &|| "f_nscns (section header table)".to_string(),
-        2,
-        shoff,
-        nscns,
-        scnhsz,
-    )?;
-
-    // Symbol table and string table (reference §1.7: the string table follows the last
-    // symbol entry; its first 4 bytes are its length including themselves).
-    let symptr = fh.pointer_to_symbol_table as u64;
-    let nsyms = fh.number_of_symbol_table as u64;
+/// The symbol entries and the string table (reference §1.7: the string table follows the last
+/// symbol entry; its first 4 bytes are its length including themselves).
+fn read_symbol_area<'a>(
+    r: &Bytes<'a>,
+    symptr: u64,
+    nsyms: u64,
+) -> Result<(&'a [u8], StringTable<'a>), ReadError> {
     let symtab = if nsyms == 0 {
-        &bytes[..0]
+        &r.b[..0]
     } else {
         if symptr == 0 {
             return Err(malformed(
@@ -351,163 +406,35 @@ pub fn parse(bytes: &[u8]) -> Result<Coff, ReadError> {
         }
     } else {
         let off = symptr + nsyms * SYMESZ; // in range: checked by `area` above
-        read_strtab(&r, off)?
+        read_strtab(r, off)?
     };
-    let mut names = NameBudget {
-        left: len.saturating_mul(NAME_BUDGET_FACTOR),
-    };
+    Ok((symtab, strtab))
+}
 
-    // Sections.
-    let mut sections = Vec::with_capacity(nscns as usize);
-    let mut area_budget = len; // bytes of raw data + relocations + line numbers, all sections
-    for i in 0..nscns as usize {
-        let off = shoff + i as u64 * scnhsz;
-        let h = &shtab[i * scnhsz as usize..(i + 1) * scnhsz as usize];
-        let mut raw_name = [0u8; 8];
-        raw_name.copy_from_slice(&h[..8]);
-        let name = name8(
-            &raw_name,
-            order,
-            &strtab,
-            &|| format!("section {i} s_name"),
-            off,
-        )?;
-        names.take(name, &|| format!("section {i} s_name"), off)?;
-        let name = name.to_string();
-        let paddr = r.u32_at(h, 8);
-        let vaddr = r.u32_at(h, 12);
-        let size = r.u32_at(h, 16);
-        let scnptr = r.u32_at(h, 20);
-        let relptr = r.u32_at(h, 24);
-        let lnnoptr = r.u32_at(h, 28);
-        // ti.h external_scnhdr (COFF2) vs external_scnhdr_v01 (COFF0/1).
-        let (nreloc, nlnno, flags, reserved, page) = match version {
-            Version::V2 => (
-                r.u32_at(h, 32),
-                r.u32_at(h, 36),
-                r.u32_at(h, 40),
-                r.u16_at(h, 44),
-                r.u16_at(h, 46),
-            ),
-            _ => (
-                r.u16_at(h, 32) as u32,
-                r.u16_at(h, 34) as u32,
-                r.u16_at(h, 36) as u32,
-                h[38] as u16,
-                h[39] as u16,
-            ),
-        };
-        let sec_field = |f: &str| format!("section {i} ({name}) {f}");
-        let mut take_area = |bytes: u64, f: &str, at: u64| -> Result<(), ReadError> {
-            if bytes > area_budget {
-                return Err(malformed(
-                    sec_field(f),
-                    at,
-                    format!(
-                        "the raw data, relocation and line-number areas of the sections add up to \
-                         more than the file's {len} bytes (overlapping areas?)"
-                    ),
-                ));
-            }
-            area_budget -= bytes;
-            Ok(())
-        };
+/// The symbol table's bytes and what decoding its entries needs (reference §1.7).
+struct SymbolArea<'s, 'a> {
+    r: &'s Bytes<'a>,
+    /// The `f_nsyms` 18-byte entries, aux entries included.
+    entries: &'a [u8],
+    /// `f_symptr`: byte offset of `entries` in the file, for messages.
+    ptr: u64,
+    strtab: &'s StringTable<'a>,
+}
 
-        // Raw data: `size` words of 4 bytes (ti.h: s_size in words), little-endian words.
-        let mut data = Vec::new();
-        if scnptr != 0 && size != 0 {
-            let d = r.area(
-                &|| sec_field("s_scnptr/s_size (raw data)"),
-                off + 20,
-                scnptr as u64,
-                size as u64,
-                4,
-            )?;
-            take_area(d.len() as u64, "s_size", off + 16)?;
-            data = d
-                .chunks_exact(4)
-                .map(|c| u32::from_le_bytes([c[0], c[1], c[2], c[3]]))
-                .collect();
-        }
-
-        let mut relocs = Vec::new();
-        if nreloc != 0 {
-            let relsz = version.reloc_size() as u64;
-            let d = r.area(
-                &|| sec_field("s_relptr/s_nreloc (relocations)"),
-                off + 24,
-                relptr as u64,
-                nreloc as u64,
-                relsz,
-            )?;
-            take_area(d.len() as u64, "s_nreloc", off + 32)?;
-            relocs = d
-                .chunks_exact(relsz as usize)
-                .map(|e| match version {
-                    // external_reloc_v0: vaddr u32, symndx i16, reserved u16, type u16.
-                    Version::V0 => Reloc {
-                        vaddr: r.u32_at(e, 0),
-                        symndx: r.u16_at(e, 4) as i16 as i32,
-                        reserved: r.u16_at(e, 6),
-                        kind: RelocType(r.u16_at(e, 8)),
-                    },
-                    // external_reloc: vaddr u32, symndx i32, reserved u16, type u16.
-                    _ => Reloc {
-                        vaddr: r.u32_at(e, 0),
-                        symndx: r.u32_at(e, 4) as i32,
-                        reserved: r.u16_at(e, 8),
-                        kind: RelocType(r.u16_at(e, 10)),
-                    },
-                })
-                .collect();
-        }
-
-        let mut lines = Vec::new();
-        if nlnno != 0 {
-            let nl_off = off + if version == Version::V2 { 36 } else { 34 };
-            let d = r.area(
-                &|| sec_field("s_lnnoptr/s_nlnno (line numbers)"),
-                off + 28,
-                lnnoptr as u64,
-                nlnno as u64,
-                LINESZ,
-            )?;
-            take_area(d.len() as u64, "s_nlnno", nl_off)?;
-            lines = d
-                .chunks_exact(LINESZ as usize)
-                .map(|e| LineNumber {
-                    addr: r.u32_at(e, 0),
-                    line: r.u16_at(e, 4),
-                })
-                .collect();
-        }
-
-        sections.push(Section {
-            name,
-            paddr,
-            vaddr,
-            size,
-            data,
-            relocs,
-            lines,
-            flags,
-            reserved,
-            page,
-            placement: Placement {
-                data_ptr: scnptr,
-                reloc_ptr: relptr,
-                lnno_ptr: lnnoptr,
-            },
-        });
-    }
-
-    // Symbols.
+/// All symbols (reference §1.7): 18-byte entries, each followed by its `n_numaux` aux entries.
+fn read_symbols(
+    t: &SymbolArea<'_, '_>,
+    sections: &[Section],
+    names: &mut NameBudget,
+) -> Result<Vec<Symbol>, ReadError> {
+    let nsyms = t.entries.len() as u64 / SYMESZ;
     let mut symbols = Vec::with_capacity(nsyms as usize);
     let mut i = 0u64;
     while i < nsyms {
-        let off = symptr + i * SYMESZ;
-        let sym: goblin::pe::symbol::Symbol = symtab
-            .pread_with((i * SYMESZ) as usize, order.scroll())
+        let off = t.ptr + i * SYMESZ;
+        let sym: goblin::pe::symbol::Symbol = t
+            .entries
+            .pread_with((i * SYMESZ) as usize, t.r.order.scroll())
             .map_err(|e: scroll::Error| malformed(format!("symbol {i}"), off, e.to_string()))?;
         let numaux = sym.number_of_aux_symbols as u64;
         if i + 1 + numaux > nsyms {
@@ -520,52 +447,61 @@ pub fn parse(bytes: &[u8]) -> Result<Coff, ReadError> {
             ));
         }
         let field = || format!("symbol {i} n_name");
-        let name = name8(&sym.name, order, &strtab, &field, off)?;
+        let name = name8(&sym.name, t.r.order, t.strtab, &field, off)?;
         names.take(name, &field, off)?;
-        let class = StorageClass(sym.storage_class);
-        let mut aux = Vec::with_capacity(numaux as usize);
-        for k in 0..numaux {
-            let a = (i + 1 + k) * SYMESZ;
-            let mut raw = [0u8; 18];
-            raw.copy_from_slice(&symtab[a as usize..a as usize + 18]);
-            let decoded = if k == 0 {
-                let at = symptr + a;
-                decode_aux(
-                    &raw,
-                    name,
-                    sym.section_number,
-                    class,
-                    &sections,
-                    &r,
-                    &strtab,
-                    &|| format!("symbol {i} aux x_fname"),
-                    at,
-                )?
-            } else {
-                None
-            };
-            if let Some(Aux::File { name: f }) = &decoded {
-                names.take(f, &|| format!("symbol {i} aux x_fname"), symptr + a)?;
-            }
-            aux.push(decoded.unwrap_or(Aux::Raw(raw)));
-        }
+        let aux = read_aux(t, i, &sym, name, sections, names)?;
         symbols.push(Symbol {
             name: name.to_string(),
             value: sym.value,
             section: sym.section_number,
             typ: sym.typ,
-            class,
+            class: StorageClass(sym.storage_class),
             aux,
         });
         i += 1 + numaux;
     }
+    Ok(symbols)
+}
 
-    Ok(Coff {
-        header,
-        optional,
-        sections,
-        symbols,
-    })
+/// The aux entries of symbol `i`: the first one decoded where [`decode_aux`] knows its layout,
+/// the others kept raw.
+fn read_aux(
+    t: &SymbolArea<'_, '_>,
+    i: u64,
+    sym: &goblin::pe::symbol::Symbol,
+    name: &str,
+    sections: &[Section],
+    names: &mut NameBudget,
+) -> Result<Vec<Aux>, ReadError> {
+    let numaux = sym.number_of_aux_symbols as u64;
+    let class = StorageClass(sym.storage_class);
+    let mut aux = Vec::with_capacity(numaux as usize);
+    for k in 0..numaux {
+        let a = (i + 1 + k) * SYMESZ;
+        let mut raw = [0u8; 18];
+        raw.copy_from_slice(&t.entries[a as usize..a as usize + 18]);
+        let decoded = if k == 0 {
+            let at = t.ptr + a;
+            decode_aux(
+                &raw,
+                name,
+                sym.section_number,
+                class,
+                sections,
+                t.r,
+                t.strtab,
+                &|| format!("symbol {i} aux x_fname"),
+                at,
+            )?
+        } else {
+            None
+        };
+        if let Some(Aux::File { name: f }) = &decoded {
+            names.take(f, &|| format!("symbol {i} aux x_fname"), t.ptr + a)?;
+        }
+        aux.push(decoded.unwrap_or(Aux::Raw(raw)));
+    }
+    Ok(aux)
 }
 
 fn read_strtab<'a>(r: &Bytes<'a>, off: u64) -> Result<StringTable<'a>, ReadError> {
