@@ -16,7 +16,7 @@
 //! written too (used to test the reader), with range checks for their narrower fields.
 
 use super::header::{ByteOrder, Version, AOUT_SIZE, MAGIC_COFF1, MAGIC_COFF2};
-use super::section::Placement;
+use super::section::{Placement, Section};
 use super::symbol::Aux;
 use super::Coff;
 use scroll::Pwrite;
@@ -149,13 +149,45 @@ pub fn to_bytes(c: &Coff) -> Result<Vec<u8>, WriteError> {
     encode(c).map(|(b, _)| b)
 }
 
-fn encode(c: &Coff) -> Result<(Vec<u8>, Layout), WriteError> {
-    let h = &c.header;
-    let v = h.version;
-    let order = h.byte_order;
-    let narrow = v != Version::V2; // COFF0/1: 16-bit counts and flags, 8-bit reserved/page
+/// The 8-byte name fields and the string table, built before the layout because the layout
+/// needs the table's length (module doc, step 8: long section names first, then symbol
+/// names and long file names in symbol order).
+struct Names {
+    st: Strtab,
+    sections: Vec<[u8; 8]>,
+    symbols: Vec<[u8; 8]>,
+    /// String-table offsets of the file names longer than 14 bytes, in symbol order.
+    long_files: Vec<u32>,
+}
 
-    // Validate and build the string table first: the layout needs its length.
+/// Serialize `c` in the module doc's order, returning the bytes and the layout they follow.
+fn encode(c: &Coff) -> Result<(Vec<u8>, Layout), WriteError> {
+    let order = c.header.byte_order;
+    let mut names = build_names(c)?;
+    let strtab_len = names.st.bytes.len() as u64;
+    let len_field = to_u32(strtab_len, "string table length")?;
+    names.st.bytes[..4].copy_from_slice(&order.put_u32(len_field));
+    let lay = layout(c, strtab_len)?;
+    let nsyms = to_u32(c.symbol_entries() as u64, "symbol count")?;
+
+    let mut out = Vec::with_capacity(lay.total as usize);
+    put_file_header(&mut out, c, &lay, nsyms)?;
+    put_optional_header(&mut out, c);
+    put_section_headers(&mut out, c, &lay, &names.sections);
+    put_section_areas(&mut out, c);
+    if lay.symptr != 0 {
+        put_symbols(&mut out, c, &names)?;
+        // 8. String table.
+        out.extend_from_slice(&names.st.bytes);
+    }
+    debug_assert_eq!(out.len() as u64, lay.total);
+    Ok((out, lay))
+}
+
+/// Validate every name and count against the fields of the model's COFF version and give each
+/// name its 8-byte field, filling the string table.
+fn build_names(c: &Coff) -> Result<Names, WriteError> {
+    let order = c.header.byte_order;
     if c.sections.len() > u16::MAX as usize {
         return Err(bad(format!(
             "{} sections; f_nscns holds at most 65535",
@@ -165,42 +197,7 @@ fn encode(c: &Coff) -> Result<(Vec<u8>, Layout), WriteError> {
     let mut st = Strtab::new();
     let mut sec_names = Vec::with_capacity(c.sections.len());
     for (i, s) in c.sections.iter().enumerate() {
-        let what = || format!("section {i} ({})", s.name);
-        check_name(&s.name, &|| format!("{} name", what()))?;
-        if !s.data.is_empty() && s.data.len() as u64 != s.size as u64 {
-            return Err(bad(format!(
-                "{}: {} data words but s_size = {}",
-                what(),
-                s.data.len(),
-                s.size
-            )));
-        }
-        if narrow {
-            let max16 = u16::MAX as usize;
-            if s.relocs.len() > max16 || s.lines.len() > max16 || s.flags > 0xFFFF {
-                return Err(bad(format!(
-                    "{}: COFF{} holds at most 65535 relocations/line numbers and 16-bit flags",
-                    what(),
-                    v.number()
-                )));
-            }
-            if s.reserved > 0xFF || s.page > 0xFF {
-                return Err(bad(format!(
-                    "{}: COFF{} s_reserved and s_page are 8 bits",
-                    what(),
-                    v.number()
-                )));
-            }
-        }
-        if v == Version::V0 {
-            if let Some(r) = s.relocs.iter().find(|r| i16::try_from(r.symndx).is_err()) {
-                return Err(bad(format!(
-                    "{}: symbol index {} does not fit COFF0's 16 bits",
-                    what(),
-                    r.symndx
-                )));
-            }
-        }
+        check_section(c.header.version, i, s)?;
         sec_names.push(name8(&s.name, order, &mut st)?);
     }
     let mut sym_names = Vec::with_capacity(c.symbols.len());
@@ -224,17 +221,72 @@ fn encode(c: &Coff) -> Result<(Vec<u8>, Layout), WriteError> {
             }
         }
     }
-    let strtab_len = st.bytes.len() as u64;
-    let len_field = to_u32(strtab_len, "string table length")?;
-    st.bytes[..4].copy_from_slice(&order.put_u32(len_field));
-    let lay = layout(c, strtab_len)?;
-    let nsyms = to_u32(c.symbol_entries() as u64, "symbol count")?;
+    Ok(Names {
+        st,
+        sections: sec_names,
+        symbols: sym_names,
+        long_files: file_names,
+    })
+}
 
-    let mut out = Vec::with_capacity(lay.total as usize);
-    let e = order.scroll();
-    let pw = |what: &str, err: scroll::Error| bad(format!("{what}: {err}"));
+/// Section `i` fits its header (reference §1.4): data matches `s_size`; COFF0/1 have 16-bit
+/// counts and flags and 8-bit reserved/page; COFF0 relocations have 16-bit symbol indices
+/// (§1.6).
+fn check_section(v: Version, i: usize, s: &Section) -> Result<(), WriteError> {
+    let narrow = v != Version::V2;
+    let what = || format!("section {i} ({})", s.name);
+    check_name(&s.name, &|| format!("{} name", what()))?;
+    if !s.data.is_empty() && s.data.len() as u64 != s.size as u64 {
+        return Err(bad(format!(
+            "{}: {} data words but s_size = {}",
+            what(),
+            s.data.len(),
+            s.size
+        )));
+    }
+    if narrow {
+        let max16 = u16::MAX as usize;
+        if s.relocs.len() > max16 || s.lines.len() > max16 || s.flags > 0xFFFF {
+            return Err(bad(format!(
+                "{}: COFF{} holds at most 65535 relocations/line numbers and 16-bit flags",
+                what(),
+                v.number()
+            )));
+        }
+        if s.reserved > 0xFF || s.page > 0xFF {
+            return Err(bad(format!(
+                "{}: COFF{} s_reserved and s_page are 8 bits",
+                what(),
+                v.number()
+            )));
+        }
+    }
+    if v == Version::V0 {
+        if let Some(r) = s.relocs.iter().find(|r| i16::try_from(r.symndx).is_err()) {
+            return Err(bad(format!(
+                "{}: symbol index {} does not fit COFF0's 16 bits",
+                what(),
+                r.symndx
+            )));
+        }
+    }
+    Ok(())
+}
 
-    // 1. File header: the PE-shaped first 20 bytes via goblin, then the TI target ID.
+fn pw(what: &str, err: scroll::Error) -> WriteError {
+    bad(format!("{what}: {err}"))
+}
+
+/// 1. File header (reference §1.2): the PE-shaped first 20 bytes via goblin, then the TI
+/// target ID (not in COFF0, whose f_magic is the target ID).
+fn put_file_header(
+    out: &mut Vec<u8>,
+    c: &Coff,
+    lay: &Layout,
+    nsyms: u32,
+) -> Result<(), WriteError> {
+    let h = &c.header;
+    let v = h.version;
     let fh = goblin::pe::header::CoffHeader {
         machine: match v {
             Version::V0 => h.target_id,
@@ -253,14 +305,18 @@ fn encode(c: &Coff) -> Result<(Vec<u8>, Layout), WriteError> {
         characteristics: h.flags,
     };
     let mut buf = [0u8; 20];
-    buf.pwrite_with(fh, 0, e)
+    buf.pwrite_with(fh, 0, h.byte_order.scroll())
         .map_err(|x| pw("file header", x))?;
     out.extend_from_slice(&buf);
     if v != Version::V0 {
-        out.extend_from_slice(&order.put_u16(h.target_id));
+        out.extend_from_slice(&h.byte_order.put_u16(h.target_id));
     }
+    Ok(())
+}
 
-    // 2. Optional header.
+/// 2. Optional header, 28 bytes, if the model has one (reference §1.3).
+fn put_optional_header(out: &mut Vec<u8>, c: &Coff) {
+    let order = c.header.byte_order;
     if let Some(o) = &c.optional {
         out.extend_from_slice(&order.put_u16(o.magic));
         out.extend_from_slice(&order.put_u16(o.vstamp));
@@ -275,9 +331,13 @@ fn encode(c: &Coff) -> Result<(Vec<u8>, Layout), WriteError> {
             out.extend_from_slice(&order.put_u32(w));
         }
     }
+}
 
-    // 3. Section headers.
-    for ((s, p), name) in c.sections.iter().zip(&lay.sections).zip(&sec_names) {
+/// 3. Section headers: 40 bytes for COFF0/1, 48 for COFF2 (reference §1.4).
+fn put_section_headers(out: &mut Vec<u8>, c: &Coff, lay: &Layout, names: &[[u8; 8]]) {
+    let order = c.header.byte_order;
+    let narrow = c.header.version != Version::V2; // 16-bit counts and flags, 8-bit reserved/page
+    for ((s, p), name) in c.sections.iter().zip(&lay.sections).zip(names) {
         out.extend_from_slice(name);
         for w in [
             s.paddr,
@@ -303,7 +363,13 @@ fn encode(c: &Coff) -> Result<(Vec<u8>, Layout), WriteError> {
             out.extend_from_slice(&order.put_u16(s.page));
         }
     }
+}
 
+/// 4.–6. Raw data, relocations (reference §1.6) and line numbers (§1.7) of all sections, each
+/// kind in section order.
+fn put_section_areas(out: &mut Vec<u8>, c: &Coff) {
+    let order = c.header.byte_order;
+    let v = c.header.version;
     // 4. Raw data: little-endian words whatever the header byte order (bfd tic4x vectors).
     for s in &c.sections {
         for w in &s.data {
@@ -330,53 +396,58 @@ fn encode(c: &Coff) -> Result<(Vec<u8>, Layout), WriteError> {
             out.extend_from_slice(&order.put_u16(l.line));
         }
     }
-    // 7. Symbols (18-byte entries via goblin's PE symbol struct) and aux entries.
-    if lay.symptr != 0 {
-        let mut long_files = file_names.into_iter();
-        for (s, name) in c.symbols.iter().zip(&sym_names) {
-            let gs = goblin::pe::symbol::Symbol {
-                name: *name,
-                value: s.value,
-                section_number: s.section,
-                typ: s.typ,
-                storage_class: s.class.0,
-                number_of_aux_symbols: s.aux.len() as u8,
-            };
-            let mut buf = [0u8; 18];
-            buf.pwrite_with(gs, 0, e).map_err(|x| pw("symbol", x))?;
-            out.extend_from_slice(&buf);
-            for a in &s.aux {
-                let mut raw = [0u8; 18];
-                match a {
-                    Aux::Section {
-                        scnlen,
-                        nreloc,
-                        nlnno,
-                        rest,
-                    } => {
-                        raw[..4].copy_from_slice(&order.put_u32(*scnlen));
-                        raw[4..6].copy_from_slice(&order.put_u16(*nreloc));
-                        raw[6..8].copy_from_slice(&order.put_u16(*nlnno));
-                        raw[8..].copy_from_slice(rest);
-                    }
-                    Aux::File { name } if name.len() <= 14 => {
-                        raw[..name.len()].copy_from_slice(name.as_bytes())
-                    }
-                    Aux::File { .. } => {
-                        // Offsets were handed out in this same order above.
-                        let o = long_files.next().unwrap_or(0);
-                        raw[4..8].copy_from_slice(&order.put_u32(o));
-                    }
-                    Aux::Raw(b) => raw = *b,
-                }
-                out.extend_from_slice(&raw);
-            }
+}
+
+/// 7. Symbols (18-byte entries via goblin's PE symbol struct) and their aux entries
+/// (reference §1.7).
+fn put_symbols(out: &mut Vec<u8>, c: &Coff, names: &Names) -> Result<(), WriteError> {
+    let e = c.header.byte_order.scroll();
+    let mut long_files = names.long_files.iter().copied();
+    for (s, name) in c.symbols.iter().zip(&names.symbols) {
+        let gs = goblin::pe::symbol::Symbol {
+            name: *name,
+            value: s.value,
+            section_number: s.section,
+            typ: s.typ,
+            storage_class: s.class.0,
+            number_of_aux_symbols: s.aux.len() as u8,
+        };
+        let mut buf = [0u8; 18];
+        buf.pwrite_with(gs, 0, e).map_err(|x| pw("symbol", x))?;
+        out.extend_from_slice(&buf);
+        for a in &s.aux {
+            out.extend_from_slice(&aux_entry(a, c.header.byte_order, &mut long_files));
         }
-        // 8. String table.
-        out.extend_from_slice(&st.bytes);
     }
-    debug_assert_eq!(out.len() as u64, lay.total);
-    Ok((out, lay))
+    Ok(())
+}
+
+/// One 18-byte aux entry (SysV layouts, reference §1.7). `long_files` yields the string-table
+/// offsets of long file names in the order [`build_names`] handed them out.
+fn aux_entry(a: &Aux, order: ByteOrder, long_files: &mut impl Iterator<Item = u32>) -> [u8; 18] {
+    let mut raw = [0u8; 18];
+    match a {
+        Aux::Section {
+            scnlen,
+            nreloc,
+            nlnno,
+            rest,
+        } => {
+            raw[..4].copy_from_slice(&order.put_u32(*scnlen));
+            raw[4..6].copy_from_slice(&order.put_u16(*nreloc));
+            raw[6..8].copy_from_slice(&order.put_u16(*nlnno));
+            raw[8..].copy_from_slice(rest);
+        }
+        Aux::File { name } if name.len() <= 14 => {
+            raw[..name.len()].copy_from_slice(name.as_bytes())
+        }
+        Aux::File { .. } => {
+            let o = long_files.next().unwrap_or(0);
+            raw[4..8].copy_from_slice(&order.put_u32(o));
+        }
+        Aux::Raw(b) => raw = *b,
+    }
+    raw
 }
 
 /// Write `bytes` to `path` atomically: into a temporary file in the same directory, flushed
