@@ -266,7 +266,48 @@ impl BudgetCollector {
         let response = self.response.stats();
         let worst_resp = response.max;
         let headroom = period as i64 - worst_resp as i64;
-        let samples = match board {
+        BudgetReport {
+            clock: cfg.clock.clone(),
+            cycle_ns: cfg.cycle_ns,
+            period_cycles: period,
+            vectors: cfg.vectors.clone(),
+            invocations: self.service.n,
+            unfinished: self.stack.iter().filter(|o| o.counted).count() as u64,
+            latency: self.latency.stats(),
+            service: self.service.stats(),
+            response,
+            latency_histogram: self.latency.histogram(cfg.bin_cycles),
+            service_histogram: self.service.histogram(cfg.bin_cycles),
+            paths: self.path_reports(),
+            overruns: self.overruns[0] + self.overruns[1],
+            headroom_cycles: headroom,
+            headroom_pct: if period > 0 {
+                100.0 * headroom as f64 / period as f64
+            } else {
+                0.0
+            },
+            mean_load_pct: if period > 0 {
+                100.0 * response.mean / period as f64
+            } else {
+                0.0
+            },
+            samples: self.samples_report(board),
+            worst: self.worst_report(),
+            instructions: self.instructions,
+            instruction_cycles: self.icycles,
+            isr_instruction_cycles: self.isr_icycles,
+            functions: self.function_profiles(),
+            lines: self.line_profiles(),
+            rules: self.rule_reports(),
+            reference: self.reference_comparison(),
+            facts: Vec::new(),
+        }
+    }
+
+    /// Sample counts: the board's counters when given (the idle shares from events, capped
+    /// by them), else those counted from events.
+    fn samples_report(&self, board: Option<BoardCounters>) -> Samples {
+        match board {
             Some(b) => Samples {
                 converted: b.samples,
                 late: b.late,
@@ -283,32 +324,44 @@ impl BudgetCollector {
                 lost_isr_idle: self.lost_idle,
                 source: "events",
             },
-        };
-        let paths = (0..2)
+        }
+    }
+
+    /// The two paths' statistics (path 0: the rule matched; path 1: it did not).
+    fn path_reports(&self) -> Vec<PathReport> {
+        (0..2)
             .map(|p| PathReport {
-                name: cfg.path_names[p].clone(),
+                name: self.cfg.path_names[p].clone(),
                 invocations: self.path[p].1.n,
                 latency: self.path[p].0.stats(),
                 service: self.path[p].1.stats(),
                 response: self.path[p].2.stats(),
                 overruns: self.overruns[p],
             })
-            .collect();
-        let fname = |k: usize| -> String {
-            if k < self.funcs.len() {
-                cfg.functions[self.func_order[k]].0.clone()
-            } else {
-                "(other)".into()
-            }
-        };
-        let worst = self.worst.as_ref().map(|(w, prof)| {
+            .collect()
+    }
+
+    /// Name of profile slot `k`: a function in start order, or "(other)" past the table.
+    fn function_name(&self, k: usize) -> String {
+        if k < self.funcs.len() {
+            self.cfg.functions[self.func_order[k]].0.clone()
+        } else {
+            "(other)".into()
+        }
+    }
+
+    /// The worst invocation, its cycles by function (most first) and the named functions'
+    /// shares.
+    fn worst_report(&self) -> Option<Worst> {
+        let cfg = &self.cfg;
+        self.worst.as_ref().map(|(w, prof)| {
             let svc = w.service().max(1) as f64;
             let mut functions: Vec<Share> = prof
                 .iter()
                 .enumerate()
                 .filter(|(_, &c)| c > 0)
                 .map(|(k, &c)| Share {
-                    name: fname(k),
+                    name: self.function_name(k),
                     cycles: c,
                     share: c as f64 / svc,
                     known: true,
@@ -319,8 +372,9 @@ impl BudgetCollector {
                 .named
                 .iter()
                 .map(|n| {
-                    let ks: Vec<usize> =
-                        (0..self.funcs.len()).filter(|&k| &fname(k) == n).collect();
+                    let ks: Vec<usize> = (0..self.funcs.len())
+                        .filter(|&k| &self.function_name(k) == n)
+                        .collect();
                     let c: u64 = ks.iter().map(|&k| prof[k]).sum();
                     Share {
                         name: n.clone(),
@@ -343,10 +397,14 @@ impl BudgetCollector {
                 functions,
                 named,
             }
-        });
-        let functions = (0..self.funcs.len())
+        })
+    }
+
+    /// One profile per function of the table, in start order.
+    fn function_profiles(&self) -> Vec<FunctionProfile> {
+        (0..self.funcs.len())
             .map(|k| {
-                let (name, start, end) = &cfg.functions[self.func_order[k]];
+                let (name, start, end) = &self.cfg.functions[self.func_order[k]];
                 let p = self.fprof[k];
                 FunctionProfile {
                     name: name.clone(),
@@ -357,9 +415,13 @@ impl BudgetCollector {
                     instructions: p.n,
                 }
             })
-            .collect();
-        // One row per source line: a line's code may be in several pieces (a loop's test
-        // after its body); `addr` is its lowest address.
+            .collect()
+    }
+
+    /// One row per source line that ran, by lowest address: a line's code may be in several
+    /// pieces (a loop's test after its body); `addr` is its lowest address.
+    fn line_profiles(&self) -> Vec<LineProfile> {
+        let cfg = &self.cfg;
         let mut by_line: BTreeMap<(&str, u32), LineProfile> = BTreeMap::new();
         for k in (0..self.lines.len()).filter(|&k| self.lprof[k].n > 0) {
             let (addr, file, line) = &cfg.lines[self.line_order[k]];
@@ -379,11 +441,15 @@ impl BudgetCollector {
         }
         let mut lines: Vec<LineProfile> = by_line.into_values().collect();
         lines.sort_by_key(|l| l.addr);
-        let rules = self
-            .rules
+        lines
+    }
+
+    /// The pipeline rules that fired, by id, named from the configuration's rule table.
+    fn rule_reports(&self) -> Vec<RuleReport> {
+        self.rules
             .iter()
             .map(|(&id, c)| {
-                let info = cfg.rules.iter().find(|r| r.id == id);
+                let info = self.cfg.rules.iter().find(|r| r.id == id);
                 RuleReport {
                     id,
                     name: info.map(|r| r.name.clone()).unwrap_or_default(),
@@ -394,53 +460,24 @@ impl BudgetCollector {
                     isr_cycles: c.isr_cycles,
                 }
             })
-            .collect();
-        BudgetReport {
-            clock: cfg.clock.clone(),
-            cycle_ns: cfg.cycle_ns,
-            period_cycles: period,
-            vectors: cfg.vectors.clone(),
-            invocations: self.service.n,
-            unfinished: self.stack.iter().filter(|o| o.counted).count() as u64,
-            latency: self.latency.stats(),
-            service: self.service.stats(),
-            response,
-            latency_histogram: self.latency.histogram(cfg.bin_cycles),
-            service_histogram: self.service.histogram(cfg.bin_cycles),
-            paths,
-            overruns: self.overruns[0] + self.overruns[1],
-            headroom_cycles: headroom,
-            headroom_pct: if period > 0 {
-                100.0 * headroom as f64 / period as f64
-            } else {
-                0.0
-            },
-            mean_load_pct: if period > 0 {
-                100.0 * response.mean / period as f64
-            } else {
-                0.0
-            },
-            samples,
-            worst,
-            instructions: self.instructions,
-            instruction_cycles: self.icycles,
-            isr_instruction_cycles: self.isr_icycles,
-            functions,
-            lines,
-            rules,
-            reference: cfg.reference.clone().map(|figure| {
-                let d = &self.path[0].1;
-                let below: u64 = d.m.range(..=figure.cycles).map(|(_, &c)| c).sum();
-                ReferenceComparison {
-                    service: self.service.stats(),
-                    path: cfg.path_names[0].clone(),
-                    path_service: d.stats(),
-                    path_at_or_below: if d.n > 0 { below as f64 / d.n as f64 } else { 0.0 },
-                    figure,
-                }
-            }),
-            facts: Vec::new(),
-        }
+            .collect()
+    }
+
+    /// This run's service cycles beside the configured reference figure, if any: all
+    /// invocations, and path 0 with the share at or below the figure.
+    fn reference_comparison(&self) -> Option<ReferenceComparison> {
+        let cfg = &self.cfg;
+        cfg.reference.clone().map(|figure| {
+            let d = &self.path[0].1;
+            let below: u64 = d.m.range(..=figure.cycles).map(|(_, &c)| c).sum();
+            ReferenceComparison {
+                service: self.service.stats(),
+                path: cfg.path_names[0].clone(),
+                path_service: d.stats(),
+                path_at_or_below: if d.n > 0 { below as f64 / d.n as f64 } else { 0.0 },
+                figure,
+            }
+        })
     }
 }
 
