@@ -500,6 +500,83 @@ fn mean(vals: impl Iterator<Item = f32>) -> Option<f64> {
     (n > 0).then(|| sum / n as f64)
 }
 
+/// The stored points a summary reads: the last one and the averaged window `from ..= last`.
+struct Points<'a> {
+    r: &'a Received,
+    /// Points per array (the shortest array's length).
+    n: usize,
+    last: usize,
+    from: usize,
+}
+
+impl<'a> Points<'a> {
+    /// `average_from` is a C index; `None`: the second half, BUF_SIZE/2 …; never before
+    /// point 1 (element 0 is not stored in the .dat files) when there is one.
+    fn new(r: &'a Received, average_from: Option<usize>) -> Self {
+        let n = r.arrays.iter().map(|a| a.len()).min().unwrap_or(0);
+        let last = n.saturating_sub(1);
+        let from = average_from
+            .unwrap_or(n / 2)
+            .min(last)
+            .max(if n > 1 { 1 } else { 0 });
+        Points { r, n, last, from }
+    }
+
+    fn at_last(&self, a: &[f32]) -> Option<f64> {
+        a.get(self.last).copied().and_then(finite)
+    }
+
+    fn avg(&self, a: &[f32]) -> Option<f64> {
+        mean(
+            a[self.from.min(a.len())..=self.last.min(a.len().saturating_sub(1))]
+                .iter()
+                .copied(),
+        )
+    }
+
+    /// `f` of the array holding `q`, if the program has one.
+    fn pick(&self, q: Quantity, f: &dyn Fn(&[f32]) -> Option<f64>) -> Option<f64> {
+        let spec = self.r.spec();
+        spec.arrays
+            .iter()
+            .position(|a| a.quantity == q)
+            .and_then(|k| f(&self.r.arrays[k]))
+    }
+
+    fn params(&self, m: u8, f: &dyn Fn(&[f32]) -> Option<f64>) -> ModalParameters {
+        let omega = self.pick(Quantity::Omega(m), f);
+        ModalParameters {
+            omega_rad_s: omega,
+            f_hz: omega.map(|w| w / std::f64::consts::TAU),
+            zeta: self.pick(Quantity::Zeta(m), f),
+            modal_constant: self.pick(Quantity::ModalConstant(m), f),
+        }
+    }
+
+    /// Mean of the values in the window that exist.
+    fn mean_opt(&self, v: &[Option<f64>]) -> Option<f64> {
+        let xs: Vec<f64> = v
+            .get(self.from..=self.last)
+            .unwrap_or(&[])
+            .iter()
+            .flatten()
+            .copied()
+            .collect();
+        (!xs.is_empty()).then(|| xs.iter().sum::<f64>() / xs.len() as f64)
+    }
+
+    /// Points in the window with a finite value in every array.
+    fn finite_points(&self) -> usize {
+        if self.n == 0 {
+            0
+        } else {
+            (self.from..=self.last)
+                .filter(|&i| self.r.arrays.iter().all(|a| a[i].is_finite()))
+                .count()
+        }
+    }
+}
+
 /// The summary of a run. The averages cover the stored points from `average_from` (C
 /// index; `None`: the second half, BUF_SIZE/2 …) to the last.
 pub fn summary(
@@ -509,112 +586,15 @@ pub fn summary(
     average_from: Option<usize>,
 ) -> Summary {
     let spec = r.spec();
-    let n = r.arrays.iter().map(|a| a.len()).min().unwrap_or(0);
-    let last = n.saturating_sub(1);
-    let from = average_from
-        .unwrap_or(n / 2)
-        .min(last)
-        .max(if n > 1 { 1 } else { 0 });
-    let find = |q: Quantity| spec.arrays.iter().position(|a| a.quantity == q);
-    let pick =
-        |q: Quantity, f: &dyn Fn(&[f32]) -> Option<f64>| find(q).and_then(|k| f(&r.arrays[k]));
-    let at_last = |a: &[f32]| a.get(last).copied().and_then(finite);
-    let avg = |a: &[f32]| {
-        mean(
-            a[from.min(a.len())..=last.min(a.len().saturating_sub(1))]
-                .iter()
-                .copied(),
-        )
-    };
-    let params = |m: u8, f: &dyn Fn(&[f32]) -> Option<f64>| {
-        let omega = pick(Quantity::Omega(m), f);
-        ModalParameters {
-            omega_rad_s: omega,
-            f_hz: omega.map(|w| w / std::f64::consts::TAU),
-            zeta: pick(Quantity::Zeta(m), f),
-            modal_constant: pick(Quantity::ModalConstant(m), f),
-        }
-    };
-    let modes = (1..=r.program.modes())
-        .map(|m| ModeSummary {
-            mode: m,
-            last: params(m, &at_last),
-            average: params(m, &avg),
-        })
-        .collect();
-    let weights = (r.program == Program::Pcsdof).then(|| WeightsSummary {
-        last: (1..=3)
-            .map(|k| pick(Quantity::Weight(k), &at_last))
-            .collect(),
-        average: (1..=3).map(|k| pick(Quantity::Weight(k), &avg)).collect(),
-    });
-    let mean_opt = |v: &[Option<f64>]| {
-        let xs: Vec<f64> = v
-            .get(from..=last)
-            .unwrap_or(&[])
-            .iter()
-            .flatten()
-            .copied()
-            .collect();
-        (!xs.is_empty()).then(|| xs.iter().sum::<f64>() / xs.len() as f64)
-    };
-    let value = |w: Option<f64>, z: Option<f64>| CorrectedValue {
-        omega_rad_s: w,
-        f_hz: w.map(|w| w / std::f64::consts::TAU),
-        zeta: z,
-    };
-    let corrected = CorrectedSummary {
-        method: correction_method(r.program).to_string(),
-        fs_hz: axis.kernel_rate_hz(),
-        modes: corrected_series(r, axis)
-            .iter()
-            .map(|c| CorrectedMode {
-                mode: c.mode,
-                last: value(
-                    c.omega.get(last).copied().flatten(),
-                    c.zeta.get(last).copied().flatten(),
-                ),
-                average: value(mean_opt(&c.omega), mean_opt(&c.zeta)),
-                points_with_value: c
-                    .omega
-                    .get(from..=last)
-                    .unwrap_or(&[])
-                    .iter()
-                    .filter(|v| v.is_some())
-                    .count(),
-            })
-            .collect(),
-    };
-    let finite_points = if n == 0 {
-        0
-    } else {
-        (from..=last)
-            .filter(|&i| r.arrays.iter().all(|a| a[i].is_finite()))
-            .count()
-    };
+    let p = Points::new(r, average_from);
+    let (from, last) = (p.from, p.last);
     Summary {
         program: spec.name.to_string(),
         source: spec.source.to_string(),
         c40_file: spec.c40_file.to_string(),
-        buf_size: n,
+        buf_size: p.n,
         count_words: r.counts.to_vec(),
-        dat_files: spec
-            .files
-            .iter()
-            .map(|f| DatFileSummary {
-                name: f.name.to_string(),
-                arrays: f
-                    .arrays
-                    .iter()
-                    .map(|&k| spec.arrays[k].host.to_string())
-                    .collect(),
-                lines: f
-                    .arrays
-                    .iter()
-                    .map(|&k| r.arrays[k].len().saturating_sub(1))
-                    .sum(),
-            })
-            .collect(),
+        dat_files: dat_file_summaries(r),
         time_axis: TimeAxisSummary {
             axis: *axis,
             point_rate_hz: axis.point_rate_hz(),
@@ -626,26 +606,104 @@ pub fn summary(
             to_index: last,
             from_s: axis.t(from),
             to_s: axis.t(last),
-            finite_points,
+            finite_points: p.finite_points(),
         },
-        modes,
-        weights,
-        corrected,
-        read_failures: r
-            .read_failures
-            .iter()
-            .map(|f| ReadFailureSummary {
-                array: spec.arrays[f.array].host.to_string(),
-                function: f.function.to_string(),
-                code: f.error.rc.code(),
-                name: f.error.rc.name().to_string(),
-                detail: f.error.detail.clone(),
-                words_received: f.error.transferred,
-                dsp: f.error.dsp.as_ref().map(|d| d.to_string()),
-            })
-            .collect(),
+        modes: mode_summaries(&p),
+        weights: weights_summary(&p),
+        corrected: corrected_summary(&p, axis),
+        read_failures: read_failure_summaries(r),
         run: facts.clone(),
     }
+}
+
+/// Each mode's ω, f, ζ and modal constant at the last point and averaged.
+fn mode_summaries(p: &Points<'_>) -> Vec<ModeSummary> {
+    (1..=p.r.program.modes())
+        .map(|m| ModeSummary {
+            mode: m,
+            last: p.params(m, &|a| p.at_last(a)),
+            average: p.params(m, &|a| p.avg(a)),
+        })
+        .collect()
+}
+
+/// PCSDOF's three weights at the last point and averaged; `None` for the other programs.
+fn weights_summary(p: &Points<'_>) -> Option<WeightsSummary> {
+    let pick = |k: u8, f: &dyn Fn(&[f32]) -> Option<f64>| p.pick(Quantity::Weight(k), f);
+    (p.r.program == Program::Pcsdof).then(|| WeightsSummary {
+        last: (1..=3).map(|k| pick(k, &|a| p.at_last(a))).collect(),
+        average: (1..=3).map(|k| pick(k, &|a| p.avg(a))).collect(),
+    })
+}
+
+/// §5.5's z-domain correction of every mode (eq. 5.6–5.8) at the last point and averaged.
+fn corrected_summary(p: &Points<'_>, axis: &TimeAxis) -> CorrectedSummary {
+    let (from, last) = (p.from, p.last);
+    let value = |w: Option<f64>, z: Option<f64>| CorrectedValue {
+        omega_rad_s: w,
+        f_hz: w.map(|w| w / std::f64::consts::TAU),
+        zeta: z,
+    };
+    CorrectedSummary {
+        method: correction_method(p.r.program).to_string(),
+        fs_hz: axis.kernel_rate_hz(),
+        modes: corrected_series(p.r, axis)
+            .iter()
+            .map(|c| CorrectedMode {
+                mode: c.mode,
+                last: value(
+                    c.omega.get(last).copied().flatten(),
+                    c.zeta.get(last).copied().flatten(),
+                ),
+                average: value(p.mean_opt(&c.omega), p.mean_opt(&c.zeta)),
+                points_with_value: c
+                    .omega
+                    .get(from..=last)
+                    .unwrap_or(&[])
+                    .iter()
+                    .filter(|v| v.is_some())
+                    .count(),
+            })
+            .collect(),
+    }
+}
+
+/// The seed's .dat files: the host arrays each holds and its line count.
+fn dat_file_summaries(r: &Received) -> Vec<DatFileSummary> {
+    let spec = r.spec();
+    spec.files
+        .iter()
+        .map(|f| DatFileSummary {
+            name: f.name.to_string(),
+            arrays: f
+                .arrays
+                .iter()
+                .map(|&k| spec.arrays[k].host.to_string())
+                .collect(),
+            lines: f
+                .arrays
+                .iter()
+                .map(|&k| r.arrays[k].len().saturating_sub(1))
+                .sum(),
+        })
+        .collect()
+}
+
+/// The array reads that failed, with the NetAPI return code and what arrived.
+fn read_failure_summaries(r: &Received) -> Vec<ReadFailureSummary> {
+    let spec = r.spec();
+    r.read_failures
+        .iter()
+        .map(|f| ReadFailureSummary {
+            array: spec.arrays[f.array].host.to_string(),
+            function: f.function.to_string(),
+            code: f.error.rc.code(),
+            name: f.error.rc.name().to_string(),
+            detail: f.error.detail.clone(),
+            words_received: f.error.transferred,
+            dsp: f.error.dsp.as_ref().map(|d| d.to_string()),
+        })
+        .collect()
 }
 
 /// The summary as pretty JSON with a final newline (non-finite numbers become `null`).
