@@ -65,58 +65,14 @@ impl<W: Write> TextSink<W> {
         self
     }
 
+    /// The line for `e` in `self.line`, newline-terminated, trailing spaces trimmed.
     fn format(&mut self, e: &Event) {
         let l = &mut self.line;
         l.clear();
         let _ = write!(l, "{:>12} ", e.cycle());
         match e {
-            Event::Instr(i) => {
-                let _ = write!(l, "{:08x} {:08x}", i.pc, i.word);
-                if let Some(d) = &mut self.disasm {
-                    l.push_str("  ");
-                    let start = l.len();
-                    d(i.word, i.pc, l);
-                    let used = l[start..].chars().count();
-                    for _ in used..Self::TEXT_WIDTH {
-                        l.push(' ');
-                    }
-                }
-                for (r, v) in i.regs.iter() {
-                    let name = (self.reg_name)(r);
-                    if reg_is_ext(r) {
-                        let _ = write!(l, " {name}={v:010x}");
-                    } else {
-                        let _ = write!(l, " {name}={:08x}", v as u32);
-                    }
-                }
-                if i.regs.dropped() > 0 {
-                    let _ = write!(l, " +{}", i.regs.dropped());
-                }
-                if i.stall > 0 {
-                    let _ = write!(l, " ; +{} {}", i.stall, i.cause.name());
-                    if i.rule != NO_RULE {
-                        let _ = write!(l, " rule {}", i.rule);
-                    }
-                }
-            }
-            Event::Bus(b) => {
-                let _ = write!(
-                    l,
-                    "; bus {} {} {:08x} = {:08x} wait {} by ",
-                    rw(b.dir),
-                    b.strobe.name(),
-                    b.addr,
-                    b.value,
-                    b.wait
-                );
-                match b.by {
-                    Initiator::Cpu => l.push_str("cpu"),
-                    Initiator::Fetch => l.push_str("fetch"),
-                    Initiator::Dma(c) => {
-                        let _ = write!(l, "dma{c}");
-                    }
-                }
-            }
+            Event::Instr(i) => Self::instr_line(l, i, self.disasm.as_mut(), self.reg_name),
+            Event::Bus(b) => bus_line(l, b),
             Event::Pin(p) => {
                 let _ = write!(
                     l,
@@ -157,33 +113,12 @@ impl<W: Write> TextSink<W> {
                 let d = if c.dir == Dir::Read { "in" } else { "out" };
                 let _ = write!(l, "; comm{} {} {:08x}", c.port, d, c.value);
             }
-            Event::Dsplink(d) => {
-                let _ = write!(
-                    l,
-                    "; dsplink {} {:08x} = {:08x} wait {}",
-                    rw(d.dir),
-                    d.addr,
-                    d.value,
-                    d.wait
-                );
-            }
-            Event::DmSample(s) => {
-                let _ = write!(l, "; dm sample {} codes {} {}", s.k, s.codes[0], s.codes[1]);
-                if s.late {
-                    let _ = write!(l, " late");
-                }
-            }
+            Event::Dsplink(d) => dsplink_line(l, d),
+            Event::DmSample(s) => dm_sample_line(l, s),
             Event::DmLost(s) => {
                 let _ = write!(l, "; dm lost sample {}", s.k);
             }
-            Event::Lia(w) => {
-                let d = if w.dir == Dir::Write {
-                    "to host"
-                } else {
-                    "from host"
-                };
-                let _ = write!(l, "; lia {} {:08x}", d, w.value);
-            }
+            Event::Lia(w) => lia_line(l, w),
             Event::Marker(m) => {
                 let _ = write!(l, "; marker {} arg {}", m.id, m.arg);
             }
@@ -192,6 +127,93 @@ impl<W: Write> TextSink<W> {
         l.truncate(t);
         l.push('\n');
     }
+
+    /// An instruction line after the cycle (module doc): PC and word, the disassembly padded
+    /// to [`Self::TEXT_WIDTH`], the registers changed, then the stall and its rule.
+    fn instr_line(
+        l: &mut String,
+        i: &Instr,
+        disasm: Option<&mut Disasm>,
+        reg_name: fn(u8) -> &'static str,
+    ) {
+        let _ = write!(l, "{:08x} {:08x}", i.pc, i.word);
+        if let Some(d) = disasm {
+            l.push_str("  ");
+            let start = l.len();
+            d(i.word, i.pc, l);
+            let used = l[start..].chars().count();
+            for _ in used..Self::TEXT_WIDTH {
+                l.push(' ');
+            }
+        }
+        for (r, v) in i.regs.iter() {
+            let name = reg_name(r);
+            if reg_is_ext(r) {
+                let _ = write!(l, " {name}={v:010x}");
+            } else {
+                let _ = write!(l, " {name}={:08x}", v as u32);
+            }
+        }
+        if i.regs.dropped() > 0 {
+            let _ = write!(l, " +{}", i.regs.dropped());
+        }
+        if i.stall > 0 {
+            let _ = write!(l, " ; +{} {}", i.stall, i.cause.name());
+            if i.rule != NO_RULE {
+                let _ = write!(l, " rule {}", i.rule);
+            }
+        }
+    }
+}
+
+/// An external-bus access: direction, strobe, address, value, wait states and who asked.
+fn bus_line(l: &mut String, b: &BusAccess) {
+    let _ = write!(
+        l,
+        "; bus {} {} {:08x} = {:08x} wait {} by ",
+        rw(b.dir),
+        b.strobe.name(),
+        b.addr,
+        b.value,
+        b.wait
+    );
+    match b.by {
+        Initiator::Cpu => l.push_str("cpu"),
+        Initiator::Fetch => l.push_str("fetch"),
+        Initiator::Dma(c) => {
+            let _ = write!(l, "dma{c}");
+        }
+    }
+}
+
+/// A DSPLINK access: direction, address, value and wait states.
+fn dsplink_line(l: &mut String, d: &Dsplink) {
+    let _ = write!(
+        l,
+        "; dsplink {} {:08x} = {:08x} wait {}",
+        rw(d.dir),
+        d.addr,
+        d.value,
+        d.wait
+    );
+}
+
+/// A daughter-module sample: its number, both channels' codes, and whether it was late.
+fn dm_sample_line(l: &mut String, s: &DmSample) {
+    let _ = write!(l, "; dm sample {} codes {} {}", s.k, s.codes[0], s.codes[1]);
+    if s.late {
+        let _ = write!(l, " late");
+    }
+}
+
+/// A LIA word, named by the host's side of the transfer.
+fn lia_line(l: &mut String, w: &LiaWord) {
+    let d = if w.dir == Dir::Write {
+        "to host"
+    } else {
+        "from host"
+    };
+    let _ = write!(l, "; lia {} {:08x}", d, w.value);
 }
 
 fn rw(d: Dir) -> &'static str {
