@@ -27,7 +27,9 @@
 //! read with its code and the DSP's state and writes no file. Each file is written whole
 //! and atomically (temporary file + rename) into [`HostOptions::out_dir`].
 
-use crate::netapi::{check_return_code, CheckError, LoadInfo, NetApi, NetError, Rc, Target};
+use crate::netapi::{
+    check_return_code, CheckError, LoadInfo, NetApi, NetError, ProcId, Rc, Target,
+};
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
@@ -421,91 +423,19 @@ pub fn run_program<T: Target>(
     console: &mut dyn Write,
 ) -> Result<Received, HostError> {
     let spec = program.spec();
-    let mut say = |s: String| {
-        let _ = console.write_all(s.as_bytes());
-    };
-
-    // /***** Reboot the C40 system *****/
     let m = &spec.messages;
-    say(m.reboot.to_string());
-    let r = api.global_network_reboot();
-    let ret = crate::netapi::rc_of(&r).code();
-    check("Global_Network_Reboot", r.as_ref().map(|_| ()), ret)?;
-
-    // /***** Open Processor on Site A *****/
-    say(m.open.to_string());
-    let r = api.open_processor_id(spec.processor, None);
-    let ret = crate::netapi::rc_of(&r).code();
-    check("Open_Processor_ID", r.as_ref().map(|_| ()), ret)?;
-    let handle = r.expect("checked");
-
-    // /***** Download executable C40 code onto processor *****/
-    let shown = match exe {
-        Executable::File(p) => p.display().to_string(),
-        Executable::Bytes { name, .. } => name.to_string(),
-    };
-    say(m.load.replace("%s", &shown));
-    let r = match exe {
-        Executable::File(p) => api.load_and_run_file_lia(&handle, p),
-        Executable::Bytes { name, bytes } => api.load_and_run_bytes_lia(&handle, bytes, name),
-    };
-    let ret = crate::netapi::rc_of(&r).code();
-    check("Load_And_Run_File_LIA", r.as_ref().map(|_| ()), ret)?;
-    let load = r.expect("checked");
+    let (handle, load) = start_on_site_a(api, spec, exe, console)?;
 
     // /* Wait for data to arrive and receive when ready */
-    say(m.training.to_string());
-    let mut counts = [0u32; 6];
-    let mut arrays = vec![vec![0f32; opts.buf_size.unwrap_or(spec.buf_size)]; 6]; // calloc
-    let mut read_failures = Vec::new();
-    for (k, a) in spec.arrays.iter().enumerate() {
-        api.set_read_context(format!("{} ({})", a.host, a.dsp));
-        let mut num = [0u32; 1];
-        let r = api.read_lia_words_32(&handle, &mut num);
-        counts[k] = num[0];
-        if let Err(error) = r {
-            match opts.read_policy {
-                ReadPolicy::Strict => {
-                    return Err(HostError::Read {
-                        function: "Read_LIA_Words_32",
-                        array: a.host,
-                        dsp: a.dsp,
-                        error: Box::new(error),
-                    })
-                }
-                ReadPolicy::AsPrinted => read_failures.push(ReadFailure {
-                    array: k,
-                    function: "Read_LIA_Words_32",
-                    error,
-                }),
-            }
-        }
-        let r = api.read_lia_floats_32(&handle, &mut arrays[k]);
-        if let Err(error) = r {
-            match opts.read_policy {
-                ReadPolicy::Strict => {
-                    return Err(HostError::Read {
-                        function: "Read_LIA_Floats_32",
-                        array: a.host,
-                        dsp: a.dsp,
-                        error: Box::new(error),
-                    })
-                }
-                ReadPolicy::AsPrinted => read_failures.push(ReadFailure {
-                    array: k,
-                    function: "Read_LIA_Floats_32",
-                    error,
-                }),
-            }
-        }
-    }
-    say(m.received.to_string());
+    say(console, m.training);
+    let (counts, arrays, read_failures) = receive_arrays(api, &handle, spec, opts)?;
+    say(console, m.received);
 
     // /* Write results to data files */
     let dat_files = match &opts.out_dir {
         Some(dir) => {
             std::fs::create_dir_all(dir).map_err(|error| HostError::Io { path: dir.clone(), error })?;
-            write_dat(dir, program, &arrays).inspect_err(|_| say(m.file_error.to_string()))?
+            write_dat(dir, program, &arrays).inspect_err(|_| say(console, m.file_error))?
         }
         None => Vec::new(),
     };
@@ -525,6 +455,104 @@ pub fn run_program<T: Target>(
         load,
         dat_files,
     })
+}
+
+/// A console message of the C program (its `printf`); a console that cannot be written to
+/// does not stop the run.
+fn say(console: &mut dyn Write, s: &str) {
+    let _ = console.write_all(s.as_bytes());
+}
+
+/// The C program's first three steps, each checked as it checks them: reboot the network,
+/// open the processor on site A, and download and start the executable.
+fn start_on_site_a<T: Target>(
+    api: &mut NetApi<T>,
+    spec: &ProgramSpec,
+    exe: Executable<'_>,
+    console: &mut dyn Write,
+) -> Result<(ProcId, LoadInfo), HostError> {
+    // /***** Reboot the C40 system *****/
+    let m = &spec.messages;
+    say(console, m.reboot);
+    let r = api.global_network_reboot();
+    let ret = crate::netapi::rc_of(&r).code();
+    check("Global_Network_Reboot", r.as_ref().map(|_| ()), ret)?;
+
+    // /***** Open Processor on Site A *****/
+    say(console, m.open);
+    let r = api.open_processor_id(spec.processor, None);
+    let ret = crate::netapi::rc_of(&r).code();
+    check("Open_Processor_ID", r.as_ref().map(|_| ()), ret)?;
+    let handle = r.expect("checked");
+
+    // /***** Download executable C40 code onto processor *****/
+    let shown = match exe {
+        Executable::File(p) => p.display().to_string(),
+        Executable::Bytes { name, .. } => name.to_string(),
+    };
+    say(console, &m.load.replace("%s", &shown));
+    let r = match exe {
+        Executable::File(p) => api.load_and_run_file_lia(&handle, p),
+        Executable::Bytes { name, bytes } => api.load_and_run_bytes_lia(&handle, bytes, name),
+    };
+    let ret = crate::netapi::rc_of(&r).code();
+    check("Load_And_Run_File_LIA", r.as_ref().map(|_| ()), ret)?;
+    Ok((handle, r.expect("checked")))
+}
+
+/// The six arrays in read order, each a count word (`NumToRec1`) then BUF_SIZE floats into
+/// the calloc'd buffer; a failed read stops the run or is kept, by `opts.read_policy`.
+fn receive_arrays<T: Target>(
+    api: &mut NetApi<T>,
+    handle: &ProcId,
+    spec: &ProgramSpec,
+    opts: &HostOptions,
+) -> Result<([u32; 6], Vec<Vec<f32>>, Vec<ReadFailure>), HostError> {
+    let mut counts = [0u32; 6];
+    let mut arrays = vec![vec![0f32; opts.buf_size.unwrap_or(spec.buf_size)]; 6]; // calloc
+    let mut read_failures = Vec::new();
+    for (k, a) in spec.arrays.iter().enumerate() {
+        api.set_read_context(format!("{} ({})", a.host, a.dsp));
+        let mut num = [0u32; 1];
+        let r = api.read_lia_words_32(handle, &mut num);
+        counts[k] = num[0];
+        if let Err(error) = r {
+            read_failed(opts, k, a, "Read_LIA_Words_32", error, &mut read_failures)?;
+        }
+        let r = api.read_lia_floats_32(handle, &mut arrays[k]);
+        if let Err(error) = r {
+            read_failed(opts, k, a, "Read_LIA_Floats_32", error, &mut read_failures)?;
+        }
+    }
+    Ok((counts, arrays, read_failures))
+}
+
+/// A failed read of array `k` by `function`: the error under [`ReadPolicy::Strict`], else
+/// kept in `failures` and the run goes on as the C program's does.
+fn read_failed(
+    opts: &HostOptions,
+    k: usize,
+    a: &ArraySpec,
+    function: &'static str,
+    error: NetError,
+    failures: &mut Vec<ReadFailure>,
+) -> Result<(), HostError> {
+    match opts.read_policy {
+        ReadPolicy::Strict => Err(HostError::Read {
+            function,
+            array: a.host,
+            dsp: a.dsp,
+            error: Box::new(error),
+        }),
+        ReadPolicy::AsPrinted => {
+            failures.push(ReadFailure {
+                array: k,
+                function,
+                error,
+            });
+            Ok(())
+        }
+    }
 }
 
 /// The program's two .dat files from `r`'s arrays, into `dir` (created if missing), each

@@ -32,6 +32,7 @@
 pub mod boot;
 pub mod cfg;
 pub mod emulated;
+mod load;
 pub mod mock;
 pub mod modules;
 pub mod rc;
@@ -41,10 +42,8 @@ pub use cfg::{NetConfig, SEED_BOARD000_CFG, SEED_NETAPI_CFG};
 pub use rc::{check_return_code, CheckError, Rc};
 pub use target::{BootDone, BootFailure, DspState, DspStatus, RunStop, Target, TargetError};
 
-use crate::coff::Coff;
 use c40_emulator::float::{frieee, toieee, F40};
 use std::fmt;
-use std::path::Path;
 
 /// Word address of the C40's global memory interface control register (GMCR).
 pub const GMCR_ADDR: u32 = 0x0010_0000;
@@ -428,195 +427,6 @@ impl<T: Target> NetApi<T> {
             function: "Clear_All_Lib_Memory",
             rc: Rc::NoError,
         });
-    }
-
-    /// `Load_And_Run_File_LIA(handle, file)`: read the COFF executable `path` and
-    /// [load and run](Self::load_and_run_coff_lia) it. RC_CANNOT_OPEN_FILE when it cannot be
-    /// read.
-    pub fn load_and_run_file_lia(
-        &mut self,
-        id: &ProcId,
-        path: &Path,
-    ) -> Result<LoadInfo, NetError> {
-        let r = match std::fs::read(path) {
-            Ok(b) => self.load_bytes_inner(id, &b, &path.display().to_string()),
-            Err(e) => Err(NetError::new(
-                Rc::CannotOpenFile,
-                format!("{}: {e}", path.display()),
-            )),
-        };
-        self.log("Load_And_Run_File_LIA", r)
-    }
-
-    /// As [`Self::load_and_run_file_lia`] for a file already in memory (an embedded
-    /// kernel); `name` is used in messages.
-    pub fn load_and_run_bytes_lia(
-        &mut self,
-        id: &ProcId,
-        bytes: &[u8],
-        name: &str,
-    ) -> Result<LoadInfo, NetError> {
-        let r = self.load_bytes_inner(id, bytes, name);
-        self.log("Load_And_Run_File_LIA", r)
-    }
-
-    /// As [`Self::load_and_run_file_lia`] for a parsed executable.
-    pub fn load_and_run_coff_lia(
-        &mut self,
-        id: &ProcId,
-        coff: &Coff,
-    ) -> Result<LoadInfo, NetError> {
-        let r = self.load_coff_inner(id, coff, "COFF image");
-        self.log("Load_And_Run_File_LIA", r)
-    }
-
-    fn load_bytes_inner(
-        &mut self,
-        id: &ProcId,
-        bytes: &[u8],
-        name: &str,
-    ) -> Result<LoadInfo, NetError> {
-        self.handle(id)?;
-        let coff = crate::coff::parse(bytes)
-            .map_err(|e| NetError::new(Rc::InvalidFormat, format!("{name}: {e}")))?;
-        self.load_coff_inner(id, &coff, name)
-    }
-
-    /// The load: every loadable section's words to its load address (`s_paddr`), then GMCR
-    /// and LMCR (the handle's [`MemCntrlRegs`]) at 0x100000/0x100004 ("It then sets up the
-    /// internal C40 Global and Local Memory Interface Control Register values before
-    /// starting the program", seed §4.2.3.2), then the CPU starts at the entry point.
-    ///
-    /// Errors, checked before anything is written: RC_INVALID_PROCESSOR_ID (closed handle),
-    /// RC_INVALID_PATH_TO_DSP (no reboot since the session began or was cleared),
-    /// RC_PATH_ALREADY_LOADED (loaded since the last reboot), RC_INVALID_FUNCTION (a board
-    /// without LIA), RC_INVALID_FORMAT (not an executable: no optional header),
-    /// RC_ZERO_BLOCK_SIZE (a section with raw data of size 0), RC_INVALID_ADDRESS (a section
-    /// outside the processor's netapi.cfg memory map); while writing: RC_MEM_ACCESS_ERROR
-    /// (the target has no memory there), RC_TARGET_ERROR (the target failed).
-    fn load_coff_inner(
-        &mut self,
-        id: &ProcId,
-        coff: &Coff,
-        name: &str,
-    ) -> Result<LoadInfo, NetError> {
-        let h = self.handle(id)?;
-        if !self.rebooted {
-            return Err(NetError::new(
-                Rc::InvalidPathToDsp,
-                "Global_Network_Reboot has not been called",
-            ));
-        }
-        if self.loaded {
-            return Err(NetError::new(
-                Rc::PathAlreadyLoaded,
-                "a program was loaded since the last Global_Network_Reboot",
-            ));
-        }
-        let p = self
-            .cfg
-            .processor(&id.name)
-            .expect("open handles name configured processors");
-        if !p.board.kind().has_lia() || p.board.lia_block().is_none() {
-            return Err(NetError::new(
-                Rc::InvalidFunction,
-                format!(
-                    "Board_Type {} has no Link Interface Adapter (third Host_Connection)",
-                    p.board.board_type
-                ),
-            ));
-        }
-        let Some(entry) = coff.entry() else {
-            return Err(NetError::new(
-                Rc::InvalidFormat,
-                format!("{name}: no optional header (not an executable)"),
-            ));
-        };
-        for s in &coff.sections {
-            if s.placement.data_ptr != 0 && s.size == 0 && !s.is_bss() {
-                return Err(NetError::new(
-                    Rc::ZeroBlockSize,
-                    format!("{name}: section {} has raw data of size 0", s.name),
-                ));
-            }
-        }
-        let segs: Vec<_> = coff.loadable_sections().collect();
-        for s in &segs {
-            if !p.processor.covers(s.load_addr, s.words.len() as u64) {
-                return Err(NetError::new(
-                    Rc::InvalidAddress,
-                    format!(
-                        "{name}: section {} (0x{:08X}, {} words) lies outside the memory map of {}",
-                        s.name,
-                        s.load_addr,
-                        s.words.len(),
-                        id.name
-                    ),
-                ));
-            }
-        }
-        let werr = |e: TargetError| match e {
-            TargetError::NoMemory(_) => NetError::new(Rc::MemAccessError, e.to_string()),
-            TargetError::Failed(_) => NetError::new(Rc::TargetError, e.to_string()),
-        };
-        let sections: Vec<(String, u32, usize)> = segs.iter().map(|s| (s.name.to_string(), s.load_addr, s.words.len())).collect();
-        let trailer = boot::NETAPI_TRAILER;
-        let processor = p.processor.clone();
-        let boot = match self.load_mode {
-            LoadMode::Direct => {
-                for s in &segs {
-                    self.target.write_memory(s.load_addr, s.words).map_err(werr)?;
-                }
-                self.target.write_memory(GMCR_ADDR, &[h.regs.gmcr]).map_err(werr)?;
-                self.target.write_memory(LMCR_ADDR, &[h.regs.lmcr]).map_err(werr)?;
-                self.target
-                    .set_vector_pointers(trailer.ivtp, trailer.tvtp)
-                    .map_err(|e| NetError::new(Rc::TargetError, e.to_string()))?;
-                self.target.start(entry).map_err(|e| NetError::new(Rc::TargetError, e.to_string()))?;
-                None
-            }
-            LoadMode::CommBoot => Some(self.comm_boot(&h, &segs, entry, trailer, name, &processor)?),
-        };
-        self.loaded = true;
-        Ok(LoadInfo { entry, sections, regs: h.regs, trailer, mode: self.load_mode, boot })
-    }
-
-    /// The comm-port boot of [`LoadMode::CommBoot`]: the boot table, checked as the boot
-    /// loader will take it (an error names the word), streamed through the LIA. A boot that
-    /// stops names the table word it stopped at.
-    fn comm_boot(
-        &mut self,
-        h: &Handle,
-        segs: &[crate::coff::LoadSegment<'_>],
-        entry: u32,
-        trailer: boot::Trailer,
-        name: &str,
-        processor: &cfg::Processor,
-    ) -> Result<BootDone, NetError> {
-        let secs: Vec<(u32, &[u32])> = segs.iter().map(|s| (s.load_addr, s.words)).collect();
-        let table = boot::BootTable::from_sections(&secs, entry, h.regs, trailer)
-            .map_err(|e| NetError::new(Rc::InvalidFormat, format!("{name}: {e}")))?;
-        let words = table.to_words();
-        boot::BootTable::parse(&words, |a, n| processor.covers(a, n))
-            .map_err(|e| NetError::new(Rc::InvalidAddress, format!("{name}: {e}")))?;
-        let deadline = self.target.now().saturating_add((self.read_timeout_s * h.h1_hz as f64) as u64);
-        self.target.comm_boot(h.port, &words, entry, deadline).map_err(|f| {
-            let at = f.consumed.max(1);
-            let mut e = NetError::new(
-                Rc::TargetError,
-                format!(
-                    "{name}: the C40's boot loader stopped after taking {} of the {} boot-table words from comm port {} (the last: {}): {}",
-                    f.consumed,
-                    words.len(),
-                    h.port,
-                    boot::describe_word(&words, at),
-                    f.reason
-                ),
-            );
-            e.dsp = Some(f.dsp);
-            e.transferred = f.consumed;
-            e
-        })
     }
 
     /// `Read_LIA_Words_32(handle, len, data)`: `data.len()` words the DSP sends on the
