@@ -1,7 +1,7 @@
 //! Wait states on the chip: the board's RDY timing ([`Board::wait_states`]) and the
 //! memory-interface control registers reach the pipeline through `Bus::access_timing`
 //! and are counted exactly once.
-mod chip_common;
+use crate::chip_common;
 use c40_emulator::bus::Bus;
 use c40_emulator::chip::{Stop, C40};
 use c40_emulator::cpu::RuleId;

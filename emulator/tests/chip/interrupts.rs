@@ -9,7 +9,7 @@
 //! Main here runs from external local memory (zero-wait, cache off): one cycle per ADDI,
 //! instruction k of a straight line (k = 0, 1, …) in E at cycle k + 1 and fetched at k − 2;
 //! `BR` costs 4 (rule flow.standard). `run_until(L)` runs the steps fetched before L.
-mod chip_common;
+use crate::chip_common;
 use c40_emulator::chip::{Stop, C40};
 use chip_common::*;
 

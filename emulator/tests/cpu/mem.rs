@@ -1,6 +1,6 @@
 //! Addressing modes (reference §5) and loads, stores, stack, partial-word loads
 //! (§7.4, §7.5). Expected addresses/values worked out by hand in the comments.
-mod common;
+use crate::common;
 use c40_emulator::bus::{Bus, FlatBus};
 use c40_emulator::cpu::{Access, Fault};
 use c40_emulator::isa::{Cond, Instr, Op, Src};

@@ -5,8 +5,7 @@
 //! scheduler memo alone and with every fast path off, in one call, in several calls
 //! around an interrupt, and in random cycle slices, must give the same cycles, rule
 //! counters, registers and memory.
-mod common;
-#[path = "timing_replay/nested.rs"]
+use crate::common;
 mod nested;
 use c40_emulator::bus::{port_of, AccessKind, AccessTiming, Bus, BusError, FlatBus, Port};
 use c40_emulator::cpu::{Cpu, StopReason};

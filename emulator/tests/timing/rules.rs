@@ -1,6 +1,6 @@
 //! The rule table: one row per rule id, in id order, unique names, and the report of
 //! unconfirmed rules that contributed cycles.
-mod common;
+use crate::common;
 use c40_emulator::cpu::{Confirmation, RuleId, N_RULES, RULES};
 use c40_emulator::isa::Op;
 use common::*;

@@ -1,5 +1,5 @@
 //! Interrupt acceptance basics (timing reference §6.1–6.5).
-mod common;
+use crate::common;
 use c40_emulator::cpu::interrupts::{NMI, TINT0};
 use c40_emulator::cpu::{StepEvent, StopReason};
 use c40_emulator::isa::{Cond, Instr, Op};

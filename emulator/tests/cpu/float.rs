@@ -2,7 +2,7 @@
 //! how each instruction applies the flags (reference §7.6). Values are the reference's
 //! §3.4 worked words: 1.0 = e 0 m 0, −1.0 = e −1 m 80000000, 2.0 = e 1 m 0,
 //! −2.0 = e 0 m 80000000, 1.5 = e 0 m 40000000, 3.0 = e 1 m 40000000, 0.5 = e −1 m 0.
-mod common;
+use crate::common;
 use c40_emulator::float::F40;
 use c40_emulator::isa::{Cond, Instr, Op, Src};
 use common::*;

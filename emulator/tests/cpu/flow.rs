@@ -1,7 +1,7 @@
 //! Conditions, branches (standard, delayed, annulled), DBcond, calls, returns, traps,
 //! link-and-jump, repeat modes, IDLE/SWI and the run loop's stop reasons (reference §4.5,
 //! §6, §7.7, §7.8). Traces are the PCs of the executed steps.
-mod common;
+use crate::common;
 use c40_emulator::cpu::{condition, Fault, SequenceFault, StepEvent, StopReason};
 use c40_emulator::isa::{Cond, Instr, Op, Target};
 use common::*;

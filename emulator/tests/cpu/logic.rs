@@ -1,6 +1,6 @@
 //! Logical operations, shifts and rotates (reference §7.2, §7.3): result and every flag,
 //! derived by hand.
-mod common;
+use crate::common;
 use c40_emulator::isa::Op;
 use common::*;
 

@@ -1,8 +1,8 @@
 //! Idle fast-forward on vs off: a seed-like busy loop (`while (index <= 3000)` on a global
 //! the ISR changes) with a 4 kHz level interrupt on IIOF1, 10 emulated seconds. Both runs
 //! must end in the same state; the wall times are printed (`cargo test --release -p
-//! c40-emulator --test chip_fast_forward -- --nocapture`).
-mod chip_common;
+//! c40-emulator --test chip fast_forward:: -- --nocapture`).
+use crate::chip_common;
 use c40_emulator::chip::sched::Rate;
 use c40_emulator::chip::{Stop, C40};
 use c40_emulator::isa::{Ind, Op, Src};

@@ -2,7 +2,7 @@
 //! write; operand roles (the register operand of `op3 ∥ st` is the second operand: SUBI3
 //! gives memory − register, ASH3 shifts the memory operand by the register count — MAME
 //! `subi3sti`, `ash3sti`); which AR update survives when two operands use the same AR.
-mod common;
+use crate::common;
 use c40_emulator::isa::{Ind, Instr, Op, PSrc, Src};
 use common::*;
 

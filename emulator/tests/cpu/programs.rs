@@ -1,6 +1,6 @@
 //! Real instruction words end to end (fetch → decode → cache → execute), and the
 //! remaining mnemonics not covered elsewhere.
-mod common;
+use crate::common;
 use c40_emulator::cpu::StopReason;
 use c40_emulator::float::F40;
 use c40_emulator::isa::{Cond, Instr, Op, Src, Target};

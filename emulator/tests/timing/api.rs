@@ -1,5 +1,5 @@
 //! The CPU-side API the chip consumes: `Cpu::run_cycles` and the bus timing view.
-mod common;
+use crate::common;
 use c40_emulator::bus::{port_of, ram_block, AccessKind, AccessTiming, Bus, FlatBus, Port, Strobe};
 use c40_emulator::cpu::StopReason;
 use c40_emulator::isa::Op;

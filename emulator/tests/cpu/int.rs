@@ -2,7 +2,7 @@
 //! derived by hand (comments) from the reference `c4x-cpu.md` §7.1 and the C4x guide's
 //! flag rule (§14.2, PDF p.417: flags from the infinitely precise result when the
 //! operation overflows; from the written value otherwise).
-mod common;
+use crate::common;
 use c40_emulator::isa::Op;
 use common::*;
 

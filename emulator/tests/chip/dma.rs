@@ -1,6 +1,6 @@
 //! DMA memory → comm port 1 as prts40's send_msg programs it (count word by the CPU, then
 //! DMA control 0x00C00084 with DIE write sync OCRDY1), against a slow reader.
-mod chip_common;
+use crate::chip_common;
 use c40_emulator::bus::Bus;
 use c40_emulator::chip::rules::COMM_WORD_CYCLES;
 use c40_emulator::chip::{Stop, C40};

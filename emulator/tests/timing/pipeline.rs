@@ -7,7 +7,7 @@
 //!
 //! Convention (reference §2.7): code in RAM block 1 (0x2FFC00), data in RAM block 0
 //! (0x2FF800), unless a test says otherwise.
-mod common;
+use crate::common;
 use c40_emulator::bus::{AccessKind, AccessTiming, Bus, BusError, FlatBus};
 use c40_emulator::cpu::{Cpu, RuleId, StepEvent, StopReason};
 use c40_emulator::float::F40;

@@ -3,7 +3,7 @@
 //! parallel operations, delayed and standard branches, RPTS, calls, an interrupt),
 //! executed by `step`, by `run` and by `run_cycles` in random cycle slices, must give the
 //! same cycles, state and rule counters.
-mod common;
+use crate::common;
 use c40_emulator::bus::{port_of, AccessKind, AccessTiming, Bus, BusError, FlatBus, Port};
 use c40_emulator::cpu::{Cpu, StopReason};
 use c40_emulator::encode::encode;

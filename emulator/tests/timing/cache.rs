@@ -2,7 +2,7 @@
 //! memory with wait states runs slowly on its first pass and at internal speed afterwards
 //! when it fits in 128 words; CF freezes the cache, CC clears it, CE = 0 sends every
 //! fetch to the bus.
-mod common;
+use crate::common;
 use c40_emulator::bus::{port_of, AccessKind, AccessTiming, Bus, BusError, FlatBus};
 use c40_emulator::cpu::{Cpu, RuleId};
 use c40_emulator::isa::{Instr, Op};
