@@ -1,7 +1,7 @@
 //! The PC/DMCB + AMELIA + Crystal DM as the ISR sees it through DSPLINK: codes, sample
 //! timing for the seed's eight register sets, IIOF1, lost samples, warnings, reset.
 
-mod board_common;
+use crate::board_common;
 use board_common::*;
 
 use c40_peripherals::amelia::SEED_SETS;

@@ -1,7 +1,7 @@
 //! DSPLINK decoding: spaces, wait states, the PC/DMCB's 8 registers in space 4, unmapped
 //! accesses (fault by default, warn mode).
 
-mod board_common;
+use crate::board_common;
 use board_common::*;
 
 use c40_peripherals::dmcb::DmConfig;

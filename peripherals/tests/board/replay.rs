@@ -1,7 +1,7 @@
 //! `--record-adc`: every produced sample goes to the recording (read by the CPU or not), and
 //! a run replayed from its own recording reads identical codes.
 
-mod board_common;
+use crate::board_common;
 use board_common::*;
 
 use std::path::PathBuf;
