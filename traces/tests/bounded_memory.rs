@@ -2,6 +2,10 @@
 //! with a disassembler, JSON Lines, VCD, Perfetto), the budget collector and the ISR
 //! counter. A counting global allocator shows that after a short warm-up the sinks
 //! allocate nothing per event and the live heap does not grow.
+//!
+//! A test binary of its own (not a module of `tests/traces/`): the `#[global_allocator]`
+//! below replaces the allocator of the whole process, and its live-heap and allocation
+//! counters are process-wide statics, so it must not share a binary with other tests.
 
 use c40_traces::budget::{isr_cycles_from_instructions, IsrCounter};
 use c40_traces::*;

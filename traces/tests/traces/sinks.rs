@@ -1,6 +1,6 @@
 //! Each sink on the synthetic stream of `common`.
 
-mod common;
+use crate::common;
 
 use c40_traces::*;
 use std::collections::{BTreeMap, HashMap};
@@ -379,6 +379,7 @@ fn io_errors_are_kept_for_finish() {
 #[test]
 fn insta_workspace_root_is_fixed_at_compile_time() {
     let root = env!("INSTA_WORKSPACE_ROOT");
-    let snap = std::path::Path::new(root).join("traces/tests/snapshots/sinks__text.snap");
+    let snap =
+        std::path::Path::new(root).join("traces/tests/traces/snapshots/traces__sinks__text.snap");
     assert!(snap.is_file(), "{}", snap.display());
 }
