@@ -15,7 +15,7 @@
 //! - With `T = NoTrace` (`ENABLED = false`), `emit_with` is `if false && .. {}`: the
 //!   closure, the event construction and any bookkeeping done only to fill it vanish at
 //!   compile time. The CPU's fast loop should be monomorphised with `NoTrace` when the
-//!   user asked for no trace (the `disabled` bench and `tests/zero_cost.rs` show it costs
+//!   user asked for no trace (the `disabled` bench and `tests/traces/zero_cost.rs` show it costs
 //!   nothing measurable).
 //! - With `T = Tracer` the cost when it has no sinks is one predictable branch on a
 //!   `bool` (`Tracer::on`), so a single monomorphisation can also be used and tracing
