@@ -5,7 +5,9 @@
 //! more than a fixed multiple of the input size (counted by a global allocator wrapper), and
 //! every accepted input, written back by the writer, reads back as the same model.
 //!
-//! This file holds a single test so that the allocation counter sees only the reader.
+//! This file holds a single test so that the allocation counter sees only the reader, and it
+//! stays its own test binary (not a module of `coff`): its `#[global_allocator]` is
+//! process-wide, so tests of other modules running in parallel threads would be counted.
 
 use c40_loader::coff::{self, ByteOrder, Version};
 use std::alloc::{GlobalAlloc, Layout, System};

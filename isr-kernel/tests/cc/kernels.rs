@@ -5,7 +5,7 @@
 //! model of its ISR gives (the runtime's `DIV_F40` and `sqrt`, run on the emulator, serve
 //! as oracles there: the model reproduces the compiled code, not the library routines).
 
-mod cc_common;
+use crate::cc_common;
 use c40_emulator::bus::FlatBus;
 use c40_emulator::cpu::{Cpu, StopReason};
 use c40_emulator::float::F40;
@@ -16,10 +16,10 @@ use c40_isr_kernel::link::LinkOutput;
 use cc_common::{add, c, fl, ld, mem, mul, neg, st, sub};
 
 const KERNELS: [(&str, &str, &str); 4] = [
-    ("C40SDOF", include_str!("../kernels/C40SDOF.C"), include_str!("../cmd/C40SDOF.CMD")),
-    ("C40DDOF", include_str!("../kernels/C40DDOF.C"), include_str!("../cmd/C40DDOF.CMD")),
-    ("C40DDOFF", include_str!("../kernels/C40DDOFF.C"), include_str!("../cmd/C40DDOFF.CMD")),
-    ("C40DDOF_PRINTED", include_str!("../kernels/C40DDOF_PRINTED.C"), include_str!("../cmd/C40DDOF.CMD")),
+    ("C40SDOF", include_str!("../../kernels/C40SDOF.C"), include_str!("../../cmd/C40SDOF.CMD")),
+    ("C40DDOF", include_str!("../../kernels/C40DDOF.C"), include_str!("../../cmd/C40DDOF.CMD")),
+    ("C40DDOFF", include_str!("../../kernels/C40DDOFF.C"), include_str!("../../cmd/C40DDOFF.CMD")),
+    ("C40DDOF_PRINTED", include_str!("../../kernels/C40DDOF_PRINTED.C"), include_str!("../../cmd/C40DDOF.CMD")),
 ];
 
 fn build(name: &str, src: &str, cmd: &str) -> LinkOutput {

@@ -11,7 +11,7 @@
 //! - so the file is bfd's byte for byte up to the first global symbol, except `f_nsyms`
 //!   (25 entries, bfd 22); checked in `file_bytes_match_up_to_the_globals`.
 
-mod link_common;
+use crate::link_common;
 use c40_isr_kernel::link::{self, driver};
 use c40_loader::coff::{self, fflags, StorageClass};
 use link_common::*;

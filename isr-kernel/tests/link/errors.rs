@@ -1,7 +1,7 @@
 //! Every error is a clear message with file:line:col (command files) or the file name
 //! (objects), never a panic.
 
-mod link_common;
+use crate::link_common;
 use c40_isr_kernel::link::{self, cmdfile, driver, Input, LinkOptions};
 use c40_loader::coff::RelocType;
 use link_common::*;

@@ -2,7 +2,7 @@
 //! section lists, unlisted sections, align/block/fill, -heap, DSECT, -u, libraries made by
 //! GNU ar, nested command files, TI internal relocations.
 
-mod link_common;
+use crate::link_common;
 use c40_isr_kernel::link::{self, cmdfile, driver, AutoInit, Input, LinkOptions};
 use c40_loader::coff::{styp, RelocType, StorageClass, Symbol, N_UNDEF};
 use link_common::*;

@@ -1,7 +1,7 @@
 //! rts40 `c_int00`: stack, frame pointer, data page, `.cinit` processing, the halt after
 //! `main`; linked with the seed's command-file layout and run on the emulator.
 
-mod runtime_common;
+use crate::runtime_common;
 use runtime_common::*;
 
 /// A main that records what it finds: the initialised globals, SP, AR3, DP, ST, then
@@ -123,7 +123,7 @@ _main:  LDI     7,R0
 fn boot_rom_source_matches_the_embedded_words() {
     use c40_isr_kernel::asm::{self, AsmOptions};
     use c40_isr_kernel::link::{self, cmdfile, Input};
-    let src = include_str!("../../emulator/src/chip/bootrom.asm");
+    let src = include_str!("../../../emulator/src/chip/bootrom.asm");
     let obj = asm::assemble(src, "bootrom.asm", &AsmOptions::default()).unwrap_or_else(|d| panic!("{d:?}"));
     let cmd = "-o BOOTROM.OUT\nMEMORY { ROM: origin = 0h length = 1000h }\nSECTIONS { bootrom : { } > ROM }\n";
     let cf = cmdfile::parse(cmd, "bootrom.cmd").unwrap();

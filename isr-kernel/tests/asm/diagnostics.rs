@@ -136,7 +136,7 @@ proptest! {
         del in 0usize..8,
         ins in "[ -~\t\n|*@$%()\"']{0,6}",
     ) {
-        const PROG: &str = include_str!("fixtures/prog1.asm");
+        const PROG: &str = include_str!("../fixtures/prog1.asm");
         let extra = "\n\tldf 1.0e-3,r0\n$1:\tb $1\n\t.field 3,4\n\t.float -1.5e2\n\taddf3 *+ar0(5),r1,r2\n\
                      \tmpyf3 *ar0++,r1,r0 || addf3 r2,*ar1--,r2\n\t.set x, 1\n";
         let base = format!("{PROG}{extra}");

@@ -2,7 +2,7 @@
 //! and read back, that a program referencing everything the seed's kernels reference links
 //! into the seed's memory map, and the instruction counts of the helpers.
 
-mod runtime_common;
+use crate::runtime_common;
 use runtime_common::*;
 
 use c40_isr_kernel::link::{self, Archive, Input};

@@ -3,7 +3,7 @@
 //! two's-complement wrap for INT_MIN / -1, and the documented division-by-zero results
 //! (the RISC-V rule: x/0 = all ones (unsigned) / -1 (signed), x%0 = x).
 
-mod runtime_common;
+use crate::runtime_common;
 use runtime_common::*;
 
 use proptest::prelude::*;

@@ -8,7 +8,7 @@
 //! words by proptest. Printed report:
 //! `cargo test --release -p c40-isr-kernel --test runtime_sqrt -- --nocapture`.
 
-mod runtime_common;
+use crate::runtime_common;
 use runtime_common::*;
 
 use num_bigint::BigInt;

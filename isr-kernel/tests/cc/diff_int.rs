@@ -2,7 +2,7 @@
 //! linked with the test runtime, run on the emulator, and its globals compared with the
 //! same computation in Rust (32-bit wrap-around, C's truncating division).
 
-mod cc_common;
+use crate::cc_common;
 use cc_common::*;
 
 fn ints(m: &Machine, sym: &str, n: u32) -> Vec<i32> {

@@ -3,7 +3,7 @@
 //! hand from the printed text), and links a test program with .text/.data/.bss/.vector/
 //! .cinit/.stack sections plus stand-ins for rts40.lib and prts40.lib.
 
-mod link_common;
+use crate::link_common;
 use c40_isr_kernel::link::cmdfile::{self, Alloc, Item, Opt, SecType};
 use c40_isr_kernel::link::{driver, Archive};
 use c40_loader::coff::{self, Coff, RelocType};

@@ -3,7 +3,7 @@
 //! follows the compiler's documented semantics: singles in memory, 40-bit values in
 //! registers, left-to-right evaluation, DIV_F40/sqrt as the test runtime computes them.
 
-mod cc_common;
+use crate::cc_common;
 use c40_emulator::float::F40;
 use cc_common::*;
 

@@ -3,7 +3,7 @@
 //! known 40-bit pattern first — the routine must do its work and hand back every register
 //! (and ST's flags, DP, SP, FP) exactly as it found them.
 
-mod cc_common;
+use crate::cc_common;
 use c40_emulator::regs::num;
 use cc_common::*;
 

@@ -2,7 +2,7 @@
 //! diagnostic or assembly, and its assembly always assembles); random integer and float
 //! expression programs compute, on the emulator, exactly what the C40 model computes.
 
-mod cc_common;
+use crate::cc_common;
 use c40_emulator::float::F40;
 use c40_isr_kernel::asm::{self, AsmOptions};
 use c40_isr_kernel::cc::{self, CcOptions};
@@ -10,9 +10,9 @@ use cc_common::*;
 use proptest::prelude::*;
 
 const KERNELS: [&str; 3] = [
-    include_str!("../kernels/C40SDOF.C"),
-    include_str!("../kernels/C40DDOF.C"),
-    include_str!("../kernels/C40DDOFF.C"),
+    include_str!("../../kernels/C40SDOF.C"),
+    include_str!("../../kernels/C40DDOF.C"),
+    include_str!("../../kernels/C40DDOFF.C"),
 ];
 
 const FRAGMENTS: &[&str] = &[

@@ -3,7 +3,7 @@
 //! interrupt it enables; set_iie/reset_iie; send_msg/chk_dma/out_msg register effects on a
 //! bus that records the on-chip peripheral writes (the emulator has no DMA yet).
 
-mod runtime_common;
+use crate::runtime_common;
 use runtime_common::*;
 
 use c40_emulator::bus::{Bus, BusError, FlatBus};

@@ -9,7 +9,7 @@
 //! 24 000 pairs (half of them over the whole range, with saturation and underflow). The
 //! printed report: `cargo test --release -p c40-isr-kernel --test runtime_divf -- --nocapture`.
 
-mod runtime_common;
+use crate::runtime_common;
 use runtime_common::*;
 
 use num_rational::BigRational;

@@ -1,0 +1,10 @@
+//! The assembler's integration tests in one binary (build time is dominated by linking
+//! test binaries): diagnostics, directives and features, float constants, the binutils
+//! golden data, prog1, and the encode/decode round trip.
+
+mod diagnostics;
+mod features;
+mod float;
+mod golden;
+mod prog1;
+mod roundtrip;

@@ -1,0 +1,12 @@
+//! The C compiler's integration tests in one binary: diagnostics, the differential integer
+//! and float tests, interrupt functions, the seed's kernels, and generated programs.
+//! `cc_common` is their shared compile-link-run helper.
+
+mod cc_common;
+
+mod diagnostics;
+mod diff_float;
+mod diff_int;
+mod isr;
+mod kernels;
+mod proptests;
