@@ -1,7 +1,7 @@
 ; The C40's on-chip boot loader as this emulator models it (c40emu's own code, written from
 ; the behaviour the TMS320C4x User's Guide describes; TI's ROM image is not public).
 ; Assembled and linked at address 0 this gives chip::bootrom::ROM word for word (test
-; isr-kernel/tests/runtime_boot.rs, boot_rom_source_matches_the_embedded_words).
+; isr-kernel/tests/runtime/boot.rs, boot_rom_source_matches_the_embedded_words).
 ;
 ; Behaviour (C4x guide §10.3 "Bootloading Sequence", p.10-5 = PDF p.282; §10.4, p.10-10 =
 ; PDF p.287; the comm-port stream as Helios' tload.c and Ariel's boot files send it,

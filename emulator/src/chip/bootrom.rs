@@ -4,7 +4,7 @@
 //!
 //! [`ROM`] is `bootrom.asm` (next to this file) assembled and linked at 0 with this
 //! project's assembler; a test assembles the source again and compares
-//! (`isr-kernel/tests/runtime_boot.rs`). The source says what the loader does and where
+//! (`isr-kernel/tests/runtime/boot.rs`). The source says what the loader does and where
 //! each behaviour comes from (C4x guide §10.3, PDF p.282; the stream format of Helios'
 //! `tload.c` and Ariel's boot files). TI's own ROM image is not public; this is not it.
 //!

@@ -33,7 +33,7 @@
 *                                          ~2^-30 (relative) of a rounding boundary.
 *   4. result exponent = e_q + k: > 127 saturates, < -127 gives 0; else the exponent field
 *      of q is replaced (exact), and the sign applied with NEGF (exact).
-* Accuracy (tests/runtime_divf.rs, exact rational reference): max error 0.5055 ulp of
+* Accuracy (tests/runtime/divf.rs, exact rational reference): max error 0.5055 ulp of
 * single over 400 000 random pairs (99.82 % correctly rounded; every other result is the
 * neighbour of a near-halfway quotient), 0.5 ulp over 12 585 mantissa/exponent edge pairs.
 * Cost: 58 instructions per call including CALL and RETS (in-range operands).

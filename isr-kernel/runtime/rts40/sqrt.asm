@@ -14,7 +14,7 @@
 *   s  = RND(s0 + (x' - s0*s0) * y / 2)      (one correction with the remainder; s0*s0 is
 *                                            the exact product cut to 32 bits)
 *   result = s with exponent e_s + h (in range for every single x > 0).
-* Accuracy (tests/runtime_sqrt.rs, exact reference): max error 0.5021 ulp over 200 000
+* Accuracy (tests/runtime/sqrt.rs, exact reference): max error 0.5021 ulp over 200 000
 * positive singles of every exponent (99.90 % correctly rounded).
 * Cost: 50 instructions per call including CALL and RETS (x > 0).
 

@@ -10,7 +10,7 @@
 //! `nearest_short_hex` truth column of the golden float table (golden README "How gas
 //! rounds"); gas itself rounds ties away from zero and is sometimes 1 ulp low, so our words
 //! differ from gas's `float_hex`/`short_hex` exactly on those rows (tested in
-//! `tests/asm_float.rs`). Values whose rounded exponent does not fit are errors, never
+//! `tests/asm/float.rs`). Values whose rounded exponent does not fit are errors, never
 //! clamped (gas: "Cannot represent exponent").
 //!
 //! The arithmetic is exact: a small unsigned big integer is enough (the literals are at most
