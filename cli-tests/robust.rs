@@ -461,6 +461,77 @@ fn defect10_messages_state_ranges_and_name_files() {
     rejected_up_front(&o, "junk.wav: not a readable WAV file: the file is not a valid WAV file", "junk WAV");
 }
 
+// --------------------------------------------------------------------- session 9's cases
+
+/// A debugger script line of 100 000 `(` (or `[`) used to overflow the main thread's stack
+/// (abort 134): nesting through parentheses and brackets restarted the depth count.
+#[test]
+fn robust9_deep_debugger_expressions_are_an_error_not_a_stack_overflow() {
+    let d = dir("r9dbg");
+    let script = format!("? {}1{}\n? W1{}{}\n? 1+2\nquit\n", "(".repeat(100_000), ")".repeat(100_000), "[W1".repeat(50_000), "]".repeat(50_000));
+    std::fs::write(d.join("deep.txt"), script).unwrap();
+    let o = capped(&d, &["debug", "--kernel", "sdof", "--script", "deep.txt", "--batch", "--no-plots", "--no-progress", "--points", "40", "--out", "o"], None);
+    clean(&o, "debug deep.txt");
+    assert_eq!(o.code, Some(0), "{}", o.stderr);
+    assert_eq!(o.stdout.matches("nested too deeply (more than 200 levels)").count(), 2, "{}", &o.stdout[o.stdout.len().saturating_sub(2000)..]);
+    // The session went on after the errors.
+    assert!(o.stdout.contains("1+2 = 0x00000003"), "{}", &o.stdout[o.stdout.len().saturating_sub(2000)..]);
+}
+
+/// `--axis seed=i64::MIN..i64::MAX` wrapped the size check and panicked ("capacity
+/// overflow", exit 101); `--jobs 100000` spent minutes starting threads.
+#[test]
+fn robust9_sweep_ranges_and_jobs_are_bounded() {
+    let d = dir("r9sweep");
+    let o = capped(&d, &["sweep", "--axis", "seed=-9223372036854775808..9223372036854775807", "--out", "sw", "--no-plots", "--no-progress"], None);
+    rejected(&o, "too many values", "full i64 range");
+    for args in [&["sweep", "--axis", "seed=1..2", "--jobs", "100000", "--out", "sw"][..], &["reproduce", "ch3", "--jobs", "100000", "--out", "rp"]] {
+        let o = capped(&d, args, None);
+        rejected(&o, "--jobs 100000: 1 to 1024", args[0]);
+    }
+    assert!(!d.join("sw").exists() && !d.join("rp").exists(), "nothing written");
+}
+
+/// `--probe-at 0xFFFFFFFF` (no code there) ran and wrote an empty probes.csv, `--probe
+/// e[4000000000]` probed a word outside the program; `--fs 1e308` ran at "the nearest"
+/// rate, 4 kHz, and `--fs 100000` at 48 kHz until the DSP faulted: all refused up front
+/// now. Large numbers are shown in exponent form, not as 309 digits.
+#[test]
+fn robust9_probe_addresses_rates_and_huge_numbers_are_refused_before_the_run() {
+    let d = dir("r9probe");
+    let base = ["--kernel", "sdof", "--points", "40", "--adc-lag", "0.01", "--out", "o"];
+    let with = |extra: &[&str]| {
+        let mut a = base.to_vec();
+        a.extend_from_slice(extra);
+        run(&d, &a)
+    };
+    rejected_up_front(&with(&["--probe", "e", "--probe-at", "0xFFFFFFFF"]), "--probe-at 0xFFFFFFFF: PC 0xFFFFFFFF is in no loaded section", "probe-at");
+    rejected_up_front(&with(&["--probe", "e[4000000000]"]), "is in no section of the executable", "probe index");
+    for fs in ["1e308", "100000", "0.5", "1e-300"] {
+        rejected_up_front(&with(&["--fs", fs]), "outside 1..48000 Hz", fs);
+    }
+    rejected_up_front(&with(&["--fs", "-5"]), "--fs -5: must be a positive rate", "negative fs");
+    let o = with(&["--seconds", "1e308"]);
+    rejected_up_front(&o, "--seconds 1e308: must be a number in (0, 1000000] s", "seconds");
+    let o = with(&["--bench-set", "excitation.force_rms_n=1e308"]);
+    rejected_up_front(&o, "`excitation.force_rms_n` = 1e308: must be in [0, 10000] N", "bench value");
+    assert!(!d.join("o").exists(), "a refused run wrote its --out");
+}
+
+/// `c40emu run --fs 64` (the kernel not named) took the first-hour default's --decimate 40
+/// and was refused with "decimate and fs exclude each other", options never given.
+#[test]
+fn robust9_fs_alone_leaves_the_first_hour_defaults() {
+    let d = dir("r9fs");
+    let o = run(&d, &["--fs", "64", "--points", "40", "--adc-lag", "0.01", "--out", "o", "--dump-config", "-"]);
+    clean(&o, "--fs 64");
+    assert_eq!(o.code, Some(0), "{}", o.stderr);
+    let j: serde_json::Value = serde_json::from_str(&o.stdout).expect("--dump-config - prints JSON");
+    assert_eq!(j["fs"], 64.0);
+    assert_eq!(j["decimate"], serde_json::Value::Null);
+    assert_eq!(j["bench_set"], serde_json::json!([]));
+}
+
 // --------------------------------------------------------------------- the suite
 
 /// xorshift64*: fixed seed, so every run of the suite feeds the same inputs.

@@ -25,7 +25,7 @@ pub struct Args {
     /// Output directory (REPRODUCTION.md, reproduction.csv/.json, summary.md, runs.json, plots/).
     #[arg(long, default_value = "reproduce-out")]
     pub out: PathBuf,
-    /// Runs at once (default: one per core).
+    /// Runs at once, 1 to 1024 (default: one per core).
     #[arg(long, value_name = "N")]
     pub jobs: Option<usize>,
     /// Seeds per case: 1..=K (default: the cases file's default_seeds).
@@ -99,7 +99,7 @@ pub fn run(a: Args) -> Result<(), super::Error> {
         Some(s) => Some(shard::parse(s, a.shard_count, &|n| std::env::var(n).ok()).map_err(e)?),
     };
     let threads = match a.jobs {
-        Some(0) => return Err("reproduce: --jobs 0: at least 1".into()),
+        Some(j) if !(1..=c40emu::sweep::MAX_JOBS).contains(&j) => return Err(format!("reproduce: --jobs {j}: 1 to {}", c40emu::sweep::MAX_JOBS).into()),
         Some(j) => j,
         None => std::thread::available_parallelism().map_or(1, |n| n.get()),
     };

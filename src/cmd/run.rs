@@ -104,7 +104,7 @@ pub struct Args {
     /// patching the seed kernel's AMELIA/User Control writes, `counter ==` and `fs`; if no
     /// combination is exact, the nearest achievable rate, with a message. Only for the
     /// embedded kernels.
-    #[arg(long, value_name = "HZ", conflicts_with_all = ["file", "decimate"])]
+    #[arg(long, value_name = "HZ", conflicts_with_all = ["file", "decimate"], allow_negative_numbers = true)]
     pub fs: Option<f64>,
     /// A build option of the embedded kernel (repeatable): `filter=off` (no Butterworth
     /// pre-filter: Table 5.1 Cases 2, 4), `record_points=N` (BUF_SIZE), `store_every=N`
@@ -283,13 +283,14 @@ pub const FIRST_HOUR_DECIMATE: u32 = 40;
 pub const FIRST_HOUR_FORCE: &str = "sensors.force_v_per_n=0.1";
 
 /// A bare `c40emu run` (the embedded kernel not named, the beam, no bench option, no
-/// recording, no decimation): the first-hour run, in which the report's identification
+/// recording, no decimation or rate): the first-hour run, in which the report's identification
 /// works. Naming the kernel (`--kernel sdof`, `--printed`) or any of those options runs
 /// exactly what is named.
 fn first_hour(d: &RunDescription) -> bool {
     d.kernel.is_none()
         && d.file.is_none()
         && d.decimate.is_none()
+        && d.fs.is_none()
         && d.input.is_none()
         && d.bench.eq_ignore_ascii_case("beam")
         && d.bench_config.is_none()

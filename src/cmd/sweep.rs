@@ -32,7 +32,7 @@ pub struct Args {
     /// Output directory (sweep.csv, sweep.json, stability and spread plots).
     #[arg(long, default_value = "sweep-out")]
     pub out: PathBuf,
-    /// Runs at once (default: one per core).
+    /// Runs at once, 1 to 1024 (default: one per core).
     #[arg(long, value_name = "N")]
     pub jobs: Option<usize>,
     /// Keep the rows a previous, interrupted run of the same sweep left in --out and run
@@ -107,7 +107,7 @@ pub fn run(a: Args) -> Result<(), super::Error> {
     let n = spec.len();
     let order: Vec<usize> = shard.map_or_else(|| (0..n).collect(), |s| s.points(n));
     let threads = match a.jobs {
-        Some(0) => return Err("sweep: --jobs 0: at least 1".into()),
+        Some(j) if !(1..=c40emu::sweep::MAX_JOBS).contains(&j) => return Err(format!("sweep: --jobs {j}: 1 to {}", c40emu::sweep::MAX_JOBS).into()),
         Some(j) => j,
         None => std::thread::available_parallelism().map_or(1, |n| n.get()),
     };

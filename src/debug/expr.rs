@@ -146,12 +146,15 @@ fn run(text: &str, env: &dyn Env, addr: bool) -> Result<Val, String> {
     }
     let toks = lex(text)?;
     let mut p = Parser { toks, i: 0, env, addr, text };
-    let v = p.binary(0)?;
+    let v = p.binary(0, 0)?;
     if p.i != p.toks.len() {
         return Err(format!("`{text}`: unexpected `{}`", p.show(p.i)));
     }
     Ok(v)
 }
+
+/// The deepest nesting of an expression (unary operators, parentheses, brackets).
+const MAX_DEPTH: usize = 200;
 
 /// Binary operators by precedence level (lowest first).
 const LEVELS: [&[&str]; 6] = [&["|"], &["^"], &["&"], &["<<", ">>"], &["+", "-"], &["*", "/", "%"]];
@@ -183,14 +186,17 @@ impl Parser<'_> {
         }
     }
 
-    fn binary(&mut self, level: usize) -> Result<Val, String> {
+    /// `depth` counts every nesting (unary operators, parentheses, brackets), so that no
+    /// input can recurse more than [`MAX_DEPTH`] levels: a script line of 100 000 `(` is an
+    /// error, not a stack overflow.
+    fn binary(&mut self, level: usize, depth: usize) -> Result<Val, String> {
         if level == LEVELS.len() {
-            return self.unary(0);
+            return self.unary(depth);
         }
-        let mut v = self.binary(level + 1)?;
+        let mut v = self.binary(level + 1, depth)?;
         while let Some(op) = self.peek_op().filter(|o| LEVELS[level].contains(o)) {
             self.i += 1;
-            let r = self.binary(level + 1)?;
+            let r = self.binary(level + 1, depth)?;
             let (a, b) = (v.int()?, r.int()?);
             let x = match op {
                 "|" => a | b,
@@ -211,8 +217,8 @@ impl Parser<'_> {
     }
 
     fn unary(&mut self, depth: usize) -> Result<Val, String> {
-        if depth > 200 {
-            return Err(format!("`{}`: nested too deeply", self.text));
+        if depth > MAX_DEPTH {
+            return Err(format!("`{}`: nested too deeply (more than {MAX_DEPTH} levels)", self.text));
         }
         match self.peek_op() {
             Some("-") => {
@@ -265,14 +271,14 @@ impl Parser<'_> {
             Some(Tok::Num(n)) => Ok(Val::word(n as u32)),
             Some(Tok::Float(f)) => Ok(Val::Float(f)),
             Some(Tok::Op("(")) => {
-                let v = self.binary(0)?;
+                let v = self.binary(0, depth + 1)?;
                 self.expect(")")?;
                 Ok(v)
             }
             Some(Tok::Ident(n)) => {
                 if self.peek_op() == Some("[") {
                     self.i += 1;
-                    let k = self.binary(0)?.int()?;
+                    let k = self.binary(0, depth + 1)?.int()?;
                     self.expect("]")?;
                     let (a, _) = self.symbol(&n)?;
                     let at = a.wrapping_add(k as u32);
@@ -289,7 +295,6 @@ impl Parser<'_> {
                 }
             }
             _ => {
-                let _ = depth;
                 Err(format!("`{}`: expected a value at `{}`", self.text, self.show(self.i - 1)))
             }
         }
@@ -373,6 +378,9 @@ mod tests {
             ("4294967296", "does not fit"),
             ("", "expected an expression"),
             ("1 @ 2", "unexpected `@`"),
+            (format!("{}1{}", "(".repeat(100_000), ")".repeat(100_000)).as_str(), "nested too deeply"),
+            (format!("W1{}{}", "[W1".repeat(50_000), "]".repeat(50_000)).as_str(), "nested too deeply"),
+            (format!("{}1", "-".repeat(100_000)).as_str(), "nested too deeply"),
         ] {
             let m = eval(e, &E).unwrap_err();
             assert!(m.contains(want), "{e}: {m}");

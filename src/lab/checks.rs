@@ -20,7 +20,7 @@ pub fn float_in(option: &str, v: Option<f64>, lo: f64, hi: f64, open_lo: bool, u
         return Ok(());
     }
     let l = if open_lo { "(" } else { "[" };
-    Err(format!("{option} {v}: must be a number in {l}{lo}, {hi}]{unit}"))
+    Err(format!("{option} {}: must be a number in {l}{lo}, {hi}]{unit}", crate::lab::num(v)))
 }
 
 /// The nearest ancestor of `p` that exists (`.` for a relative path with none).

@@ -195,6 +195,12 @@ pub fn choose_rate(fs: f64) -> Result<RateChoice, String> {
     if !(fs.is_finite() && fs > 0.0) {
         return Err(format!("--fs {fs}: must be a positive rate in Hz"));
     }
+    // Outside the table's span no rate is near: 1e308 would get "the nearest", 4 kHz.
+    let lo = f64::from(SEED_SETS.iter().map(|s| s.0).min().unwrap_or(4000)) / 4000.0;
+    let hi = f64::from(SEED_SETS.iter().map(|s| s.0).max().unwrap_or(48000));
+    if fs < lo * (1.0 - 1e-9) || fs > hi * (1.0 + 1e-9) {
+        return Err(format!("--fs {}: outside {lo}..{hi} Hz (the DM's rates of §4.1.4, 4 to 48 kHz, with a counter 1..=4000)", crate::lab::num(fs)));
+    }
     // The best counter for each DM rate, in table order (ascending rate).
     let mut per_rate: Vec<(f64, RateChoice)> = Vec::new();
     for &(dm, control, user_control) in SEED_SETS.iter() {
@@ -267,7 +273,7 @@ pub fn apply_set(coff: &mut Coff, spec: &str) -> Result<(), String> {
     let as_float = basic == 6 || basic == 7 || (basic == 0 && value.contains(['.', 'e', 'E']));
     let word = if as_float {
         let x: f64 = value.parse().map_err(|_| format!("--set {spec}: `{value}` is not a number"))?;
-        c40_emulator::float::single_from_f64(x).ok_or_else(|| format!("--set {spec}: {x} has no C40 single value"))?
+        c40_emulator::float::single_from_f64(x).ok_or_else(|| format!("--set {spec}: {} has no C40 single value", super::num(x)))?
     } else {
         let v = value.trim_start_matches('+');
         let x: i64 = if let Some(h) = v.strip_prefix("0x").or_else(|| v.strip_prefix("0X")) {
@@ -347,8 +353,13 @@ mod tests {
         let c = choose_rate(110.0).unwrap();
         assert!(!c.exact(110.0));
         assert_eq!((c.dm_hz, c.decimation), (12000, 109));
-        // 0.9 Hz is below 4000/4000 = 1 Hz at every rate: the nearest, 1 Hz.
-        assert_eq!(choose_rate(0.9).unwrap().fs_hz, 1.0);
+        // 1 Hz = 4000/4000 and 48 kHz = 48000/1 are the ends; beyond them nothing is near.
+        assert_eq!(choose_rate(1.0).unwrap().fs_hz, 1.0);
+        assert_eq!(choose_rate(48000.0).unwrap().fs_hz, 48000.0);
+        for fs in [0.9, 48001.0, 1e308, 1e-300] {
+            let e = choose_rate(fs).unwrap_err();
+            assert!(e.contains("outside 1..48000 Hz"), "{e}");
+        }
         assert!(choose_rate(0.0).is_err() && choose_rate(f64::NAN).is_err());
         let src = "x = 0xB30000;\ny = 0xF30000;\nz = 0xA8E00000;\nfloat a=1, fs=200;\nif(counter == 20){}";
         let out = set_rate(src, "K.C", &choose_rate(64.0).unwrap()).unwrap();

@@ -47,6 +47,8 @@ use c40_traces::{BudgetReport, Sink};
 
 pub use desc::{Filter, InputEnd, InputSpec, KernelOpts, LagFrames, Load, ObserveSpec, ProbeSpec, RunDescription, SetValue, Symbols, Unmapped};
 pub use kernel::{KernelRate, RateChoice};
+/// Numbers in messages: exponent form beyond 1e15 and below 1e-9.
+pub use c40_peripherals::bench::limits::shown as num;
 pub use figures::{Figures, Status};
 pub use prepare::{default_read_timeout, prepare, prepare_with, KernelCache, Prepared, MAX_ADC_LAG_S, MAX_SECONDS};
 

@@ -135,6 +135,15 @@ fn cinit_word(coff: &Coff, addr: u32) -> Option<u32> {
     None
 }
 
+/// `addr` lies in one of `coff`'s sections (by run address; with `loaded`, only sections
+/// with raw data, i.e. words the loader puts in memory).
+fn in_section(coff: &Coff, addr: u32, loaded: bool) -> bool {
+    coff.sections
+        .iter()
+        .filter(|s| !loaded || !s.data.is_empty())
+        .any(|s| addr >= s.vaddr && u64::from(addr) < u64::from(s.vaddr) + u64::from(s.size))
+}
+
 /// Resolves `a`'s probes on `coff`; `None` when no probe was asked for. Errors name the
 /// probe (`--probe e:q: format …`, `no symbol …`).
 pub fn plan(a: &ProbeSpec, coff: &Coff) -> Result<Option<ProbePlan>, String> {
@@ -170,7 +179,13 @@ pub fn plan(a: &ProbeSpec, coff: &Coff) -> Result<Option<ProbePlan>, String> {
             None => ProbeFormat::F,
         };
         let shown = if index > 0 { format!("{name}[{index}]") } else { name.trim_start_matches('_').to_string() };
-        probes.push(Probe { name: shown, addr: sym.value.wrapping_add(index), format });
+        let addr = sym.value.wrapping_add(index);
+        // An element past every section of the program reads nothing the kernel keeps (and
+        // may lie outside the board's map): refused here rather than probed as zeros.
+        if index > 0 && !in_section(coff, addr, false) {
+            return Err(format!("--probe {spec}: 0x{addr:08X} (`{name}` + {index}) is in no section of the executable"));
+        }
+        probes.push(Probe { name: shown, addr, format });
     }
     let lo = probes.iter().map(|p| p.addr).min().unwrap_or(0);
     let hi = probes.iter().map(|p| p.addr).max().unwrap_or(0);
@@ -180,7 +195,14 @@ pub fn plan(a: &ProbeSpec, coff: &Coff) -> Result<Option<ProbePlan>, String> {
     let at_pc = match &a.at {
         None => None,
         Some(s) => Some(match s.strip_prefix("0x").or_else(|| s.strip_prefix("0X")) {
-            Some(h) => u32::from_str_radix(h, 16).map_err(|_| format!("--probe-at {s}: not a hex address"))?,
+            Some(h) => {
+                let pc = u32::from_str_radix(h, 16).map_err(|_| format!("--probe-at {s}: not a hex address"))?;
+                // A PC where the program has no code is never executed: no row would be taken.
+                if !in_section(coff, pc, true) {
+                    return Err(format!("--probe-at {s}: PC 0x{pc:08X} is in no loaded section of the executable (no code there)"));
+                }
+                pc
+            }
             None => find_symbol(coff, s).ok_or_else(|| format!("--probe-at {s}: no symbol `{s}` and not 0x…"))?.value,
         }),
     };

@@ -364,6 +364,7 @@ impl RowDef {
 
 /// Reads a cases file (TOML) and checks it: errors carry `name:line:col` or the case and row.
 pub fn parse(text: &str, name: &str) -> Result<CaseFile, String> {
+    crate::sweep::spec::toml_finite(text, name)?;
     let mut f: CaseFile = toml::from_str(text).map_err(|e| crate::sweep::spec::toml_error(text, name, &e))?;
     f.resolve_same_run().map_err(|e| format!("{name}: {e}"))?;
     f.check().map_err(|e| format!("{name}: {e}"))?;

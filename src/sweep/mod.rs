@@ -77,6 +77,10 @@ pub fn run_all(list: &[Job], threads: usize, cache: &KernelCache, done: &(dyn Fn
     run_all_with(list, threads, cache, &|j, r| row_of(j.index, j.values.clone(), r), done)
 }
 
+/// The most runs at once (`--jobs`): each is a thread with its own emulated lab; 100 000
+/// threads took minutes to start and as many stacks before the first run.
+pub const MAX_JOBS: usize = 1024;
+
 /// [`run_all`] for callers that want more of each run than its [`Row`] (the arrays, the
 /// budget report): `map` turns each job's outcome (or error) into a `T` on the worker
 /// thread, so outcomes are not kept; `done` sees each `T` as it finishes. The results come

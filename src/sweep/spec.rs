@@ -109,7 +109,8 @@ fn range(name: &str, s: &str) -> Result<Vec<Value>, String> {
     if step <= 0 {
         return Err(bad("the step must be positive"));
     }
-    if (b - a) / step >= MAX_POINTS as i64 {
+    // In i128: `i64::MIN..i64::MAX` would wrap in i64 and pass the check.
+    if (b as i128 - a as i128) / step as i128 >= MAX_POINTS as i128 {
         return Err(bad("too many values"));
     }
     Ok((a..=b).step_by(step as usize).map(Value::from).collect())
@@ -151,11 +152,28 @@ pub(crate) fn toml_error(text: &str, name: &str, e: &toml::de::Error) -> String 
     }
 }
 
+/// TOML has `nan` and `inf`, JSON (the run description's form) does not: converted, they
+/// became `null`, i.e. the field's default (`seconds = nan` ran with the default read
+/// limit). Refused here with the key's path.
+pub(crate) fn toml_finite(text: &str, name: &str) -> Result<(), String> {
+    fn walk(v: &toml::Value, path: &str) -> Result<(), String> {
+        match v {
+            toml::Value::Float(f) if !f.is_finite() => Err(format!("`{path}` = {f}: not a finite number")),
+            toml::Value::Array(a) => a.iter().enumerate().try_for_each(|(i, x)| walk(x, &format!("{path}.{i}"))),
+            toml::Value::Table(t) => t.iter().try_for_each(|(k, x)| walk(x, &if path.is_empty() { k.clone() } else { format!("{path}.{k}") })),
+            _ => Ok(()),
+        }
+    }
+    let t: toml::Table = toml::from_str(text).map_err(|e| toml_error(text, name, &e))?;
+    t.iter().try_for_each(|(k, v)| walk(v, k)).map_err(|e| format!("{name}: {e}"))
+}
+
 impl SweepSpec {
     /// Reads a sweep file: TOML for `.toml`, JSON otherwise; errors carry the file, line and
     /// column.
     pub fn from_file_text(text: &str, name: &str) -> Result<SweepSpec, String> {
         let s: SweepSpec = if name.to_ascii_lowercase().ends_with(".toml") {
+            toml_finite(text, name)?;
             toml::from_str(text).map_err(|e| toml_error(text, name, &e))?
         } else {
             serde_json::from_str(text).map_err(|e| format!("{name}:{}:{}: {e}", e.line(), e.column()))?
@@ -301,6 +319,15 @@ mod tests {
         let s = SweepSpec { axes: vec![parse_axis_flag("decimate=ten").unwrap()], ..Default::default() };
         assert!(s.point(0).unwrap_err().contains("axis decimate=\"ten\""));
         assert!(parse_axis_flag("seed=1..x").unwrap_err().contains("end is not an integer"));
+        // TOML's nan/inf would reach the description as null, the field's default.
+        let e = SweepSpec::from_file_text("[base]\nseconds = nan\n[axes]\nseed = [1]\n", "s.toml").unwrap_err();
+        assert_eq!(e, "s.toml: `base.seconds` = NaN: not a finite number");
+        let e = SweepSpec::from_file_text("[axes]\nalpha = [0.1, -inf]\n", "s.toml").unwrap_err();
+        assert!(e.contains("`axes.alpha.1` = -inf"), "{e}");
+        // The full i64 span: too many values, not a wrapped difference and a capacity panic.
+        let e = parse_axis_flag("seed=-9223372036854775808..9223372036854775807").unwrap_err();
+        assert!(e.contains("too many values"), "{e}");
+        assert_eq!(parse_axis_flag("seed=9223372036854775806..9223372036854775807:5").unwrap().values.len(), 1);
         assert_eq!(parse_axis_flag("bench=sdof,beam").unwrap().values, [Value::from("sdof"), Value::from("beam")]);
         let e = SweepSpec::from_file_text("[axes]\nseed = [1]\n[plot]\nx = \"alpha\"\n", "s.toml").unwrap_err();
         assert!(e.contains("plot axis `alpha`"), "{e}");

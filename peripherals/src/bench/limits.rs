@@ -25,6 +25,17 @@ pub const MAX_VOLTS: f64 = 10.0;
 /// Largest RMS shaker force (N).
 pub const MAX_FORCE_N: f64 = 1e4;
 
+/// A number as a message shows it: Rust's shortest round-trip text, in exponent form
+/// beyond 1e15 and below 1e-9 (`1e308`, not a line of 309 digits).
+pub fn shown(v: f64) -> String {
+    let a = v.abs();
+    if v.is_finite() && a != 0.0 && !(1e-9..1e15).contains(&a) {
+        format!("{v:e}")
+    } else {
+        format!("{v}")
+    }
+}
+
 fn bad(key: &str, v: impl std::fmt::Display, range: &str) -> BenchError {
     BenchError::Config(format!("`{key}` = {v}: must be {range}"))
 }
@@ -35,20 +46,20 @@ fn within(key: &str, v: f64, lo: f64, hi: f64, open_lo: bool, unit: &str) -> Res
         return Ok(());
     }
     let l = if open_lo { "(" } else { "[" };
-    Err(bad(key, v, &format!("in {l}{lo}, {hi}]{unit}")))
+    Err(bad(key, shown(v), &format!("in {l}{lo}, {hi}]{unit}")))
 }
 
 fn nonzero(key: &str, v: f64, max: f64, unit: &str) -> Result<(), BenchError> {
     if v.is_finite() && v != 0.0 && v.abs() <= max {
         return Ok(());
     }
-    Err(bad(key, v, &format!("non-zero and within ±{max}{unit}")))
+    Err(bad(key, shown(v), &format!("non-zero and within ±{max}{unit}")))
 }
 
 fn mode(key: &str, f: f64, zeta: f64) -> Result<(), BenchError> {
     within(&format!("{key}freq_hz"), f, 0.0, MAX_FREQ_HZ, true, " Hz")?;
     if !(zeta.is_finite() && zeta > 0.0 && zeta < 1.0) {
-        return Err(bad(&format!("{key}zeta"), zeta, "in (0, 1) (an underdamped, stable mode)"));
+        return Err(bad(&format!("{key}zeta"), shown(zeta), "in (0, 1) (an underdamped, stable mode)"));
     }
     Ok(())
 }
@@ -157,6 +168,10 @@ mod tests {
         assert!(e.contains("`oversample` = 0"), "{e}");
         let e = with(&|c| c.sensors.noise_rms_v[1] = f64::NAN);
         assert!(e.contains("`sensors.noise_rms_v.1` = NaN"), "{e}");
+        // A huge value is shown in exponent form, not as 309 digits.
+        let e = with(&|c| c.excitation.force_rms_n = 1e308);
+        assert!(e.contains("`excitation.force_rms_n` = 1e308: must be in [0, 10000] N"), "{e}");
+        assert_eq!((shown(0.5), shown(-1.0), shown(1e-300), shown(0.0), shown(f64::INFINITY)), ("0.5".into(), "-1".into(), "1e-300".into(), "0".into(), "inf".into()));
         let e = with(&|c| c.sensors.force_v_per_n = 0.0);
         assert!(e.contains("`sensors.force_v_per_n` = 0: must be non-zero"), "{e}");
         let e = with(&|c| c.response_point = Some(3));
