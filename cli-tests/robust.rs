@@ -489,6 +489,10 @@ fn robust9_sweep_ranges_and_jobs_are_bounded() {
         let o = capped(&d, args, None);
         rejected(&o, "--jobs 100000: 1 to 1024", args[0]);
     }
+    // TOML's nan became JSON's null, i.e. the default: the run went ahead.
+    std::fs::write(d.join("nan.toml"), "[base]\nseconds = nan\n[axes]\nseed = [1]\n").unwrap();
+    let o = capped(&d, &["sweep", "nan.toml", "--out", "sw", "--no-plots", "--no-progress"], None);
+    rejected(&o, "nan.toml: `base.seconds` = NaN: not a finite number", "seconds = nan");
     assert!(!d.join("sw").exists() && !d.join("rp").exists(), "nothing written");
 }
 
@@ -516,6 +520,30 @@ fn robust9_probe_addresses_rates_and_huge_numbers_are_refused_before_the_run() {
     let o = with(&["--bench-set", "excitation.force_rms_n=1e308"]);
     rejected_up_front(&o, "`excitation.force_rms_n` = 1e308: must be in [0, 10000] N", "bench value");
     assert!(!d.join("o").exists(), "a refused run wrote its --out");
+}
+
+/// 1 M instruction lines (16 MB, under the 64 MiB input limit) took about 1 GB and
+/// aborted under the suite's 1 GiB cap (3 M lines: 3 GB, 48 s); 8 M `.word` items (21 MB)
+/// took 980 MB. Now at most 256 Ki words of instructions and data per file, an error past it.
+#[test]
+fn robust9_the_assembler_keeps_a_bounded_number_of_words() {
+    let d = dir("r9asm");
+    let mut big = String::from("\t.text\n");
+    for _ in 0..1_000_000 {
+        big.push_str("\taddi3 r1,r2,r3\n");
+    }
+    std::fs::write(d.join("big.asm"), &big).unwrap();
+    let o = capped(&d, &["asm", "big.asm", "-o", "big.obj"], None);
+    rejected(&o, "big.asm:262146:2: error: more than 262144 words of instructions and data in one file", "1 M lines");
+    assert_eq!(o.stderr.matches("error:").count(), 1, "one error, not one per line: {}", &o.stderr[..o.stderr.len().min(2000)]);
+    let words = format!("\t.data\n{}", format!("\t.word {}\n", vec!["1"; 10].join(",")).repeat(800_000));
+    std::fs::write(d.join("words.asm"), &words).unwrap();
+    rejected(&capped(&d, &["asm", "words.asm", "-o", "words.obj"], None), "more than 262144 words", "8 M .word items");
+    // 262144 words still assemble.
+    std::fs::write(d.join("ok.asm"), format!("\t.text\n{}", "\tnop\n".repeat(1 << 18))).unwrap();
+    let o = capped(&d, &["asm", "ok.asm", "-o", "ok.obj"], None);
+    assert_eq!(o.code, Some(0), "{}", o.stderr);
+    assert!(!d.join("big.obj").exists() && !d.join("words.obj").exists());
 }
 
 /// `c40emu run --fs 64` (the kernel not named) took the first-hour default's --decimate 40

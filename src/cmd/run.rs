@@ -102,8 +102,8 @@ pub struct Args {
     /// The kernel's identification rate (Hz): picks a DM rate from §4.1.4's table (4, 6, 8,
     /// 12, 16, 24, 32, 48 kHz; the lowest that gives HZ exactly) and the decimation counter,
     /// patching the seed kernel's AMELIA/User Control writes, `counter ==` and `fs`; if no
-    /// combination is exact, the nearest achievable rate, with a message. Only for the
-    /// embedded kernels.
+    /// combination is exact, the nearest achievable rate, with a message. HZ is 1..=48000
+    /// (4000/4000 to 48000/1). Only for the embedded kernels.
     #[arg(long, value_name = "HZ", conflicts_with_all = ["file", "decimate"], allow_negative_numbers = true)]
     pub fs: Option<f64>,
     /// A build option of the embedded kernel (repeatable): `filter=off` (no Butterworth

@@ -298,7 +298,15 @@ pub struct Asm<'o> {
     diag_seen: std::collections::HashSet<(u32, u32, String, String)>,
     /// (file, line) → first listing line (pass-2 diagnostic order), built on first use.
     line_seq: HashMap<(usize, u32), u64>,
+    /// Words of instructions and data items kept so far (not `.space` fills): bounded by
+    /// [`MAX_SOURCE_WORDS`].
+    source_words: u64,
 }
+
+/// The most instruction and data words one assembly keeps (each costs up to ~1 KB until
+/// pass 2; 3 M instruction lines, a 48 MB file, took 3 GB): 256 Ki words, twice the lab
+/// board's whole TIM-40 memory (128 Ki words, `c40_peripherals::tim40::REGIONS`).
+pub const MAX_SOURCE_WORDS: u64 = 1 << 18;
 
 impl<'o> Asm<'o> {
     fn new(opts: &'o AsmOptions, file_name: &str) -> Self {
@@ -323,6 +331,7 @@ impl<'o> Asm<'o> {
             c3x: false,
             diag_seen: Default::default(),
             line_seq: HashMap::new(),
+            source_words: 0,
         }
     }
 
@@ -681,6 +690,16 @@ impl<'o> Asm<'o> {
     }
 
     pub fn push_stmt(&mut self, loc: Loc, size: u32, kind: SKind, li: usize) {
+        if !matches!(kind, SKind::Fill { .. }) {
+            let before = self.source_words;
+            self.source_words += u64::from(size.max(1));
+            if self.source_words > MAX_SOURCE_WORDS {
+                if before <= MAX_SOURCE_WORDS {
+                    self.error(loc, format!("more than {MAX_SOURCE_WORDS} words of instructions and data in one file; the rest is not assembled"));
+                }
+                return;
+            }
+        }
         let addr = self.sections.cur_addr(self.cur);
         self.sections.close_field(self.cur);
         self.sections.get_mut(self.cur).size += size;
