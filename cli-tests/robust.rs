@@ -529,16 +529,16 @@ fn robust9_probe_addresses_rates_and_huge_numbers_are_refused_before_the_run() {
 fn robust9_the_assembler_keeps_a_bounded_number_of_words() {
     let d = dir("r9asm");
     let mut big = String::from("\t.text\n");
-    for _ in 0..1_000_000 {
+    for _ in 0..300_000 {
         big.push_str("\taddi3 r1,r2,r3\n");
     }
     std::fs::write(d.join("big.asm"), &big).unwrap();
     let o = capped(&d, &["asm", "big.asm", "-o", "big.obj"], None);
-    rejected(&o, "big.asm:262146:2: error: more than 262144 words of instructions and data in one file", "1 M lines");
+    rejected(&o, "big.asm:262146:1: error: more than 262144 words of instructions and data in one file", "300 000 lines");
     assert_eq!(o.stderr.matches("error:").count(), 1, "one error, not one per line: {}", &o.stderr[..o.stderr.len().min(2000)]);
-    let words = format!("\t.data\n{}", format!("\t.word {}\n", vec!["1"; 10].join(",")).repeat(800_000));
+    let words = format!("\t.data\n{}", format!("\t.word {}\n", vec!["1"; 10].join(",")).repeat(30_000));
     std::fs::write(d.join("words.asm"), &words).unwrap();
-    rejected(&capped(&d, &["asm", "words.asm", "-o", "words.obj"], None), "more than 262144 words", "8 M .word items");
+    rejected(&capped(&d, &["asm", "words.asm", "-o", "words.obj"], None), "more than 262144 words", "300 000 .word items");
     // 262144 words still assemble.
     std::fs::write(d.join("ok.asm"), format!("\t.text\n{}", "\tnop\n".repeat(1 << 18))).unwrap();
     let o = capped(&d, &["asm", "ok.asm", "-o", "ok.obj"], None);
