@@ -306,7 +306,15 @@ pub struct Asm<'o> {
     diag_seen: std::collections::HashSet<(u32, u32, String, String)>,
     /// (file, line) → first listing line (pass-2 diagnostic order), built on first use.
     line_seq: HashMap<(usize, u32), u64>,
+    /// Words of instructions and data items kept so far (not `.space` fills): bounded by
+    /// [`MAX_SOURCE_WORDS`].
+    source_words: u64,
 }
+
+/// The most instruction and data words one assembly keeps (each costs up to ~1 KB until
+/// pass 2; 3 M instruction lines, a 48 MB file, took 3 GB): 256 Ki words, twice the lab
+/// board's whole TIM-40 memory (128 Ki words, `c40_peripherals::tim40::REGIONS`).
+pub const MAX_SOURCE_WORDS: u64 = 1 << 18;
 
 impl<'o> Asm<'o> {
     fn new(opts: &'o AsmOptions, file_name: &str) -> Self {
@@ -331,6 +339,7 @@ impl<'o> Asm<'o> {
             c3x: false,
             diag_seen: Default::default(),
             line_seq: HashMap::new(),
+            source_words: 0,
         }
     }
 

@@ -294,6 +294,16 @@ impl Asm<'_> {
     }
 
     pub fn push_stmt(&mut self, loc: Loc, size: u32, kind: SKind, li: usize) {
+        if !matches!(kind, SKind::Fill { .. }) {
+            let before = self.source_words;
+            self.source_words += u64::from(size.max(1));
+            if self.source_words > MAX_SOURCE_WORDS {
+                if before <= MAX_SOURCE_WORDS {
+                    self.error(loc, format!("more than {MAX_SOURCE_WORDS} words of instructions and data in one file; the rest is not assembled"));
+                }
+                return;
+            }
+        }
         let addr = self.sections.cur_addr(self.cur);
         self.sections.close_field(self.cur);
         self.sections.get_mut(self.cur).size += size;
