@@ -304,10 +304,33 @@ pub fn apply_set(coff: &mut Coff, spec: &str) -> Result<(), String> {
         }
         i += 2 + n;
     }
+    // The symbol itself initialized, the index past its words: say so, not "no record".
+    if let Some(n) = initialized_words(d, sym.value).filter(|_| index != 0) {
+        return Err(format!(
+            "--set {spec}: index {index} is past `{}`'s {n} initialized word{} (indices 0..={})",
+            sym.name,
+            if n == 1 { "" } else { "s" },
+            n - 1
+        ));
+    }
     Err(format!(
         "--set {spec}: `{}` (0x{addr:08X}) has no .cinit record (not an initialized global)",
         sym.name
     ))
+}
+
+/// How many words of the `.cinit` records `d` initialize from `addr` on, in the record
+/// holding `addr` (none if no record does).
+fn initialized_words(d: &[u32], addr: u32) -> Option<u32> {
+    let mut i = 0usize;
+    while i + 1 < d.len() && d[i] != 0 {
+        let (n, base) = (d[i], d[i + 1]);
+        if addr >= base && addr - base < n {
+            return Some(n - (addr - base));
+        }
+        i += 2 + n as usize;
+    }
+    None
 }
 
 pub fn program_for_file(path: &Path) -> Program {
@@ -364,6 +387,23 @@ mod tests {
         let src = "x = 0xB30000;\ny = 0xF30000;\nz = 0xA8E00000;\nfloat a=1, fs=200;\nif(counter == 20){}";
         let out = set_rate(src, "K.C", &choose_rate(64.0).unwrap()).unwrap();
         assert_eq!(out, "x = 0xB30000;\ny = 0xF30000;\nz = 0xA8A00000;\nfloat a=1, fs=64;\nif(counter == 125){}");
+    }
+
+    #[test]
+    fn set_names_an_index_past_an_initialized_global() {
+        use c40_isr_kernel::cc::{self, BuildOptions};
+        let s = seed_kernel("sdof").unwrap();
+        let src = "float coef[3] = {1.0, 2.0, 3.0};\nint uninit[4];\nint main(void) { return (int)coef[0] + uninit[0]; }\n";
+        let mut coff = cc::build(src, "T.C", s.cmd, "T.CMD", &BuildOptions::default()).unwrap().coff;
+        // Three words (C: the initializer's count) at indices 0..=2; index 3 is past them.
+        apply_set(&mut coff, "coef[2]=5.0").unwrap();
+        let e = apply_set(&mut coff, "coef[3]=5.0").unwrap_err();
+        assert!(e.contains("index 3 is past `_coef`'s 3 initialized words (indices 0..=2)"), "{e}");
+        let e = apply_set(&mut coff, "coef[99999999]=1").unwrap_err();
+        assert!(e.contains("index 99999999 is past"), "{e}");
+        // An uninitialized array has no record at any index.
+        let e = apply_set(&mut coff, "uninit[1]=1").unwrap_err();
+        assert!(e.contains("has no .cinit record"), "{e}");
     }
 
     #[test]
