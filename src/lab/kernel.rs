@@ -294,18 +294,12 @@ pub fn apply_set(coff: &mut Coff, spec: &str) -> Result<(), String> {
         .find(|s| s.name == ".cinit")
         .ok_or_else(|| format!("--set {spec}: the executable has no .cinit section"))?;
     let d = &mut cinit.data;
-    let mut i = 0usize;
-    while i + 1 < d.len() && d[i] != 0 {
-        let n = d[i] as usize;
-        let base = d[i + 1];
-        if addr >= base && ((addr - base) as usize) < n && i + 2 + n <= d.len() {
-            d[i + 2 + (addr - base) as usize] = word;
-            return Ok(());
-        }
-        i += 2 + n;
+    if let Some((at, _)) = cinit_record(d, addr) {
+        d[at] = word;
+        return Ok(());
     }
     // The symbol itself initialized, the index past its words: say so, not "no record".
-    if let Some(n) = initialized_words(d, sym.value).filter(|_| index != 0) {
+    if let Some((_, n)) = cinit_record(d, sym.value).filter(|_| index != 0) {
         return Err(format!(
             "--set {spec}: index {index} is past `{}`'s {n} initialized word{} (indices 0..={})",
             sym.name,
@@ -319,14 +313,15 @@ pub fn apply_set(coff: &mut Coff, spec: &str) -> Result<(), String> {
     ))
 }
 
-/// How many words of the `.cinit` records `d` initialize from `addr` on, in the record
-/// holding `addr` (none if no record does).
-fn initialized_words(d: &[u32], addr: u32) -> Option<u32> {
+/// The `.cinit` record word that initializes `addr`, as its index in the records `d`
+/// ([count, address, count words]…, ending with a 0 count), and how many words that
+/// record initializes from `addr` on; none if no whole record holds `addr`.
+fn cinit_record(d: &[u32], addr: u32) -> Option<(usize, u32)> {
     let mut i = 0usize;
     while i + 1 < d.len() && d[i] != 0 {
         let (n, base) = (d[i], d[i + 1]);
-        if addr >= base && addr - base < n {
-            return Some(n - (addr - base));
+        if addr >= base && addr - base < n && i + 2 + n as usize <= d.len() {
+            return Some((i + 2 + (addr - base) as usize, n - (addr - base)));
         }
         i += 2 + n as usize;
     }
