@@ -14,29 +14,7 @@ use c40_peripherals::lab_board::{seed_chip, set_record_adc, LabConfig};
 
 const N: u32 = 400;
 
-const CMD: &str = r"
--x
--c
--o TEST.OUT
--e c_int00
-MEMORY
-{
-    IRAM0: origin = 002FF800h    length = 0400h
-    IRAM1: origin = 002FFC00h    length = 0400h
-    ERAM0: origin = 00300000h    length = 10000h
-    PEROM: origin = 40000000h    length = 8000h
-    ERAM2: origin = 80000000h    length = 8000h
-}
-SECTIONS
-{
-    .text      : { } > ERAM2
-    .data      : { } > ERAM0
-    .vector align=512 : { } > IRAM1
-    .cinit     : { } > IRAM1
-    .bss       : { } > ERAM0
-    .stack     : { } > IRAM0
-}
-";
+use crate::SEED_MAP_CMD as CMD;
 
 fn kernel() -> String {
     format!(
