@@ -488,12 +488,18 @@ fn finite(v: f32) -> Option<f64> {
     v.is_finite().then_some(v as f64)
 }
 
+/// A magnitude at or above this is an overflow, not data (the C40's float saturates at
+/// 3.4028·10³⁸): the summary's means leave such values out, the plots' axes ignore them
+/// (`plot::axis`) and the lab's divergence test (`c40emu::lab::figures::OVERFLOW`) is this
+/// constant.
+pub const SATURATED: f64 = 1e30;
+
 /// The mean of the values that are estimates: not ±∞/NaN and below the C40's saturated
-/// float ([`super::plot::axis::SATURATED`]: a kernel's division by ω = 0 returns the largest
-/// number, §5.4.2), so a few overflowed points do not make the mean 10³⁷.
+/// float ([`SATURATED`]: a kernel's division by ω = 0 returns the largest number, §5.4.2),
+/// so a few overflowed points do not make the mean 10³⁷.
 fn mean(vals: impl Iterator<Item = f32>) -> Option<f64> {
     let (mut sum, mut n) = (0f64, 0usize);
-    for v in vals.filter(|v| v.is_finite() && f64::from(v.abs()) < super::plot::axis::SATURATED) {
+    for v in vals.filter(|v| v.is_finite() && f64::from(v.abs()) < SATURATED) {
         sum += v as f64;
         n += 1;
     }

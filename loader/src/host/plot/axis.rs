@@ -18,10 +18,8 @@
 //! Values outside the range are counted (`below`, `above`) and drawn as markers on the
 //! axis edge with a note, instead of being plotted.
 
-/// A magnitude at or above this is an overflow, not data (the C40's float saturates at
-/// 3.4028·10³⁸): the summary's means leave such values out and the lab's divergence test
-/// (`c40emu::lab::figures::OVERFLOW`) is this constant.
-pub const SATURATED: f64 = 1e30;
+/// (Defined with the summary, which needs it without the `plot` feature.)
+pub use crate::host::output::SATURATED;
 /// Core widths beyond the 1st–99th percentile core within which values stay in range.
 pub const KEEP_SPANS: f64 = 2.0;
 /// Padding each side, as a fraction of the range.

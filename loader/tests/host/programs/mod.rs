@@ -170,8 +170,7 @@ fn run(
 /// A PCSDOF run whose arrays are replaced by designed ones: ω around 2π·11.44 rad/s, ζ
 /// around 0.012 with two of the kernel's ω = 0 spikes (f32::MAX, as C40SDOF.C's division
 /// gives them), modal constant around 0.3; the bench mode is Table 5.1's beam mode at the
-/// kernel's 333 Hz (4 kHz / 12).
-#[cfg(feature = "plot")]
+/// kernel's 333 Hz (4 kHz / 12). (Not `plot`-gated: the summary tests use it too.)
 fn designed_sdof(tag: &str) -> (PathBuf, host::Received, TimeAxis, RunFacts, Vec<usize>) {
     use c40_loader::host::output::{BenchFacts, ExpectedMode};
     let dir = tmpdir(tag);
