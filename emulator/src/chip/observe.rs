@@ -35,7 +35,8 @@ use crate::regs::num;
 use super::system::Logged;
 use c40_traces::{CommWord, Dir, DmaState, DmaWord, Dsplink, Event, Instr, IrqTaken, Pin, PinChange, RegWrites, Reti, StallCause, Trace, Tracer};
 
-/// The registers, their extended-precision bytes and the rule counters before a traced step.
+/// The registers, their extended-precision bytes and the rule counters before a traced step
+/// (`Cpu::rule_counters`: `base` is not among them, and `stall_rules` skips it).
 type Before = ([u32; 32], [i8; 32], [u64; N_RULES]);
 
 /// Count, min, max and sum of a cycle quantity.
@@ -334,7 +335,8 @@ impl<B: Board> C40<B> {
             let iie = self.cpu.r[num::IIE as usize];
             // Build events only when a sink listens (a sinkless tracer costs the stepping).
             let on = trace.as_ref().is_some_and(|t| t.tracer.on());
-            let before = on.then_some((self.cpu.r, self.cpu.exp, self.cpu.rule_cycles()));
+            // (Built in place and passed by reference: this runs every traced step.)
+            let before = if on { Some((self.cpu.r, self.cpu.exp, *self.cpu.rule_counters())) } else { None };
             let out = self.cpu.step(&mut self.sys);
             let stall = self.sys.take_stall();
             if stall != 0 {
@@ -359,7 +361,7 @@ impl<B: Board> C40<B> {
                 }
             }
             if let Some(t) = trace.as_deref_mut().filter(|_| on) {
-                self.emit_step(t, &out, before, (c0, end), stall);
+                self.emit_step(t, &out, before.as_ref(), (c0, end), stall);
             }
             let returned = self.isr_step_return(trace.as_deref_mut(), &out, end);
             if trace.is_some() {
@@ -387,19 +389,21 @@ impl<B: Board> C40<B> {
     /// Emits a traced step to `t`: its DSP-link accesses and its [`Instr`] (the registers
     /// it changed against `before`, the stall and its cause from the rule counters); `span`
     /// is its first and end cycle, `stall` the wait states the system added.
-    fn emit_step(&mut self, t: &mut ChipTrace, out: &StepOutcome, before: Option<Before>, span: (u64, u64), stall: u64) {
+    fn emit_step(&mut self, t: &mut ChipTrace, out: &StepOutcome, before: Option<&Before>, span: (u64, u64), stall: u64) {
         let (c0, end) = span;
         let mut regs = RegWrites::EMPTY;
         let mut rules_before = None;
         if let Some((r, e, k)) = before {
             rules_before = Some(k);
-            for i in 0..32 {
-                if r[i] != self.cpu.r[i] || e[i] != self.cpu.exp[i] {
-                    let v = if !(8..0x1C).contains(&i) {
-                        ((self.cpu.exp[i] as u8 as u64) << 32) | self.cpu.r[i] as u64
-                    } else {
-                        self.cpu.r[i] as u64
-                    };
+            // Eight registers at a time: a step writes one or two, so most groups are
+            // equal and one wide compare skips them (a traced run does this every step).
+            let (cr, ce) = (&self.cpu.r, &self.cpu.exp);
+            for g in (0..32).step_by(8) {
+                if r[g..g + 8] == cr[g..g + 8] && e[g..g + 8] == ce[g..g + 8] {
+                    continue;
+                }
+                for i in (g..g + 8).filter(|&i| r[i] != cr[i] || e[i] != ce[i]) {
+                    let v = if !(8..0x1C).contains(&i) { ((ce[i] as u8 as u64) << 32) | cr[i] as u64 } else { cr[i] as u64 };
                     regs.push(i as u8, v);
                 }
             }
@@ -415,7 +419,7 @@ impl<B: Board> C40<B> {
             }
         }
         // Stall cycles and their cause from the pipeline model's rule counters.
-        let (pipe_stall, rule) = rules_before.map_or((0, 0), |k| stall_rules(&k, &self.cpu.rule_cycles()));
+        let (pipe_stall, rule) = rules_before.map_or((0, 0), |k| stall_rules(k, self.cpu.rule_counters()));
         let total_stall = pipe_stall + stall;
         let cause = if stall > 0 && stall >= pipe_stall {
             StallCause::WaitState
@@ -523,6 +527,10 @@ fn flush_pins<B: Board>(t: Option<&mut ChipTrace>, sys: &mut super::System<B>) {
 /// The cycles the rules other than `base` added between two counter snapshots, and the
 /// rule that added most (its [`RuleId`] index; 0 = none).
 fn stall_rules(before: &[u64; N_RULES], after: &[u64; N_RULES]) -> (u64, usize) {
+    // Most steps add to no rule but `base` (one compare instead of the loop).
+    if before[1..] == after[1..] {
+        return (0, 0);
+    }
     let mut total = 0;
     let mut best = (0u64, 0usize);
     for i in 1..N_RULES {

@@ -440,6 +440,13 @@ impl Cpu {
         c
     }
 
+    /// [`Cpu::rule_cycles`] without the copy, for a per-step comparison: every entry but
+    /// `base` (index 0, which is not kept here) is the same.
+    #[inline]
+    pub(crate) fn rule_counters(&self) -> &[u64; N_RULES] {
+        &self.pipe.counters
+    }
+
     /// Rules that contributed cycles and are not confirmed by the C4x guide, with their
     /// cycles (for the cycle-budget report).
     pub fn unconfirmed_contributions(&self) -> Vec<(&'static TimingRule, u64)> {

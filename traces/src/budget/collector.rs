@@ -44,6 +44,8 @@ pub struct BudgetCollector {
     /// Line table sorted by address, with the end of each entry's extent.
     lines: Vec<(u32, u32)>,
     line_order: Vec<usize>,
+    /// The last `funcs` and `lines` entries found (tried first: see `find_from`).
+    last_at: (usize, usize),
     fprof: Vec<Prof>,
     lprof: Vec<Prof>,
     /// Self cycles per function (+1 for "other") of the open outermost invocation.
@@ -102,6 +104,7 @@ impl BudgetCollector {
             func_order,
             lines,
             line_order,
+            last_at: (0, 0),
             fprof: vec![Prof::default(); nf],
             lprof: vec![Prof::default(); nl],
             cur: vec![0; nf + 1],
@@ -171,7 +174,7 @@ impl BudgetCollector {
         if in_isr {
             self.isr_icycles += c;
         }
-        let f = find(&self.funcs, i.pc);
+        let f = find_from(&self.funcs, i.pc, &mut self.last_at.0);
         if let Some(f) = f {
             let p = &mut self.fprof[f];
             p.cycles += c;
@@ -180,7 +183,7 @@ impl BudgetCollector {
                 p.isr += c;
             }
         }
-        if let Some(l) = find(&self.lines, i.pc) {
+        if let Some(l) = find_from(&self.lines, i.pc, &mut self.last_at.1) {
             let p = &mut self.lprof[l];
             p.cycles += c;
             p.n += 1;
@@ -499,6 +502,21 @@ fn find(t: &[(u32, u32)], a: u32) -> Option<usize> {
     (k > 0 && a < t[k - 1].1).then(|| k - 1)
 }
 
+/// [`find`] trying entry `*last` first, which answers when it is the last entry starting at
+/// or below `a` (consecutive instructions mostly stay in one function and one line);
+/// `*last` follows the answers.
+fn find_from(t: &[(u32, u32)], a: u32, last: &mut usize) -> Option<usize> {
+    let k = *last;
+    if k < t.len() && t[k].0 <= a && t.get(k + 1).is_none_or(|n| n.0 > a) {
+        return (a < t[k].1).then_some(k);
+    }
+    let r = find(t, a);
+    if let Some(k) = r {
+        *last = k;
+    }
+    r
+}
+
 impl Sink for BudgetCollector {
     fn event(&mut self, e: &Event) {
         if !self.stack.is_empty() && self.path_hit(e) {
@@ -559,5 +577,17 @@ mod tests {
         assert_eq!(find(&t, 25), None);
         assert_eq!(find(&t, 39), Some(2));
         assert_eq!(find(&t, 40), None);
+    }
+
+    #[test]
+    fn find_from_agrees_with_find_whatever_it_tried_first() {
+        // Overlapping and equal starts too: the answer is the last entry starting at or below.
+        let t = [(10, 20), (10, 30), (20, 25), (30, 40), (35, 36)];
+        for last in 0..t.len() + 1 {
+            for a in 0..45 {
+                let mut l = last;
+                assert_eq!(find_from(&t, a, &mut l), find(&t, a), "a = {a}, last = {last}");
+            }
+        }
     }
 }
