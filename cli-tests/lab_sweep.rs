@@ -341,3 +341,29 @@ fn issue_18_options_are_description_fields_a_sweep_can_vary() {
     let (code, _, se) = c40emu(&d, &["sweep", "--base", "base.json", "--axis", "spectrum=true,false", "--no-progress", "--out", "x"]);
     assert!(code != Some(0) && se.contains("per-run data"), "{se}");
 }
+
+/// The ISR service p99 and the overrun count come from the chip's own measurement of every
+/// ISR, so a sweep has them without a budget collector; they are the budget collector's
+/// numbers (two collectors of the same invocations: the collector builds its own from the
+/// event stream). Only `lost_in_isr` needs `observe.budget`.
+#[test]
+fn isr_p99_and_overruns_need_no_budget_collector() {
+    let d = dir("p99");
+    std::fs::write(d.join("base.json"), r#"{"kernel": "sdof", "bench": "sdof", "points": 150, "adc_lag": 0.1, "decimate": 10}"#).unwrap();
+    ok(&d, &["sweep", "--base", "base.json", "--axis", "observe.budget=false,true", "--no-plots", "--no-progress", "--out", "sw"]);
+    let rows = csv_rows(&d.join("sw/sweep.csv"));
+    let h = &rows[0];
+    let col = |name: &str| h.iter().position(|c| c == name).unwrap_or_else(|| panic!("no column {name} in {h:?}"));
+    let (plain, budget) = (&rows[1], &rows[2]);
+    assert_eq!((plain[col("observe.budget")].as_str(), budget[col("observe.budget")].as_str()), ("false", "true"));
+    for c in ["isr_min", "isr_mean", "isr_p99", "isr_max", "overruns"] {
+        assert!(!plain[col(c)].is_empty(), "{c} empty without a budget: {plain:?}");
+        assert_eq!(plain[col(c)], budget[col(c)], "{c}: {plain:?} vs {budget:?}");
+    }
+    let n = |r: &Vec<String>, c: &str| r[col(c)].parse::<f64>().unwrap();
+    // Nearest rank: the p99 is one of the measured values.
+    assert!(n(plain, "isr_p99") >= n(plain, "isr_min") && n(plain, "isr_p99") <= n(plain, "isr_max"), "{plain:?}");
+    // Every response of this kernel fits the 6250-cycle period of the 4 kHz DM.
+    assert_eq!(n(plain, "overruns"), 0.0);
+    assert!(plain[col("lost_in_isr")].is_empty() && !budget[col("lost_in_isr")].is_empty(), "{plain:?} / {budget:?}");
+}

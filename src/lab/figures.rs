@@ -24,7 +24,7 @@
 //!   without, the worst response above the period.
 //! - status: `diverged` before `overrun` before `ok` (a failed run is `fault`, see the sweep).
 
-use c40_emulator::chip::IsrStats;
+use c40_emulator::chip::{IsrDist, IsrStats};
 use c40_loader::host::{Quantity, Received, RunFacts, TimeAxis};
 use c40_peripherals::lab_board::BoardReport;
 use c40_traces::BudgetReport;
@@ -107,13 +107,16 @@ pub struct IsrFigures {
     pub calls: u64,
     pub min: u64,
     pub mean: f64,
-    /// Service p99: only with a budget collector (`observe.budget`).
+    /// Service p99 (nearest rank). From the budget collector when the run has one
+    /// (`observe.budget`: over the vectors it measures, all by default), else from the
+    /// chip's own distribution of this vector (the same values for a one-vector kernel).
     pub p99: Option<u64>,
     pub max: u64,
     pub period: u64,
     /// Period − worst response.
     pub headroom_cycles: i64,
-    /// Invocations whose response exceeded the period (budget collector only).
+    /// Invocations whose response exceeded the period (the budget collector's count when
+    /// the run has one, else the chip's, as `p99`).
     pub overruns: Option<u64>,
 }
 
@@ -145,6 +148,8 @@ pub struct Inputs<'a> {
     pub facts: &'a RunFacts,
     pub average_from: usize,
     pub isr: Option<&'a IsrStats>,
+    /// The distributions behind `isr` (the chip's, measured on every run).
+    pub isr_dist: Option<&'a IsrDist>,
     pub budget: Option<&'a BudgetReport>,
     pub board: &'a BoardReport,
     /// Samples played as 0 V after an `--input` ended.
@@ -342,11 +347,11 @@ fn isr_figures(i: &Inputs<'_>) -> Option<IsrFigures> {
         calls: c.calls,
         min: c.min,
         mean: c.mean,
-        p99: i.budget.map(|b| b.service.p99),
+        p99: i.budget.map(|b| b.service.p99).or_else(|| i.isr_dist.and_then(|d| d.service.percentile(99.0))),
         max: c.max,
         period,
         headroom_cycles: period as i64 - worst as i64,
-        overruns: i.budget.map(|b| b.overruns),
+        overruns: i.budget.map(|b| b.overruns).or_else(|| i.isr_dist.map(|d| d.response.count_above(period))),
     })
 }
 

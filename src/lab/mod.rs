@@ -312,13 +312,15 @@ impl Prepared {
             (Some(n), Some(d)) if d.produced > n as u64 => Some(d.produced - n as u64),
             _ => None,
         };
-        let stats = observe::isr_cycles(target.chip()).map(|(v, _)| target.chip().isr_stats(v));
+        let busiest = observe::isr_cycles(target.chip()).map(|(v, _)| v);
+        let stats = busiest.map(|v| target.chip().isr_stats(v));
         let figures = figures::compute(&figures::Inputs {
             received: &received,
             axis: &axis,
             facts: &facts,
             average_from,
             isr: stats,
+            isr_dist: busiest.map(|v| target.chip().isr_dist(v)),
             budget: budget.as_ref(),
             board: &board,
             input_zero,

@@ -37,7 +37,7 @@
 //! | `f1_corr_med_hz`, `zeta1_corr_med` | §5.5 (eq. 5.6–5.8) on PCSDOF's stored weights, median over the last 10 % |
 //! | `flat_points`, `flat_s` | the first stored points (from index 1) whose ω equals the first one: the flat region of §5.4.1 |
 //! | `fs_hz`, `point_rate_hz` | the kernel's identification rate (DM rate / decimation) and the stored-point rate |
-//! | `isr_min`, `isr_mean`, `isr_max`, `isr_p99`, `calls` | service cycles per ISR (H1; p99 with a budget collector) |
+//! | `isr_min`, `isr_mean`, `isr_max`, `isr_p99`, `calls` | service cycles per ISR (H1; p99 nearest rank: the chip's, or the budget collector's when the run has one) |
 //! | `isr_period`, `response_max`, `headroom` | the sample period, the worst response and period − worst response (H1) |
 //! | `id_{min,mean,p99,max,count}`, `filter_{…}` | service per path (with `observe.budget_paths`): invocations that call `_sqrt` (identification) and the others |
 //! | `overruns`, `lost_in_isr`, `samples_lost` | the budget's overruns, samples lost while an ISR ran, all lost samples |

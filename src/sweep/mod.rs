@@ -50,9 +50,10 @@ pub fn run_outcome(d: &RunDescription, cache: &KernelCache) -> Result<lab::Outco
     })
 }
 
-/// Runs one description (silently) into a row. With `observe.budget` in the description the
-/// row has the ISR service p99, the overrun count and the samples lost while an ISR ran
-/// (that steps every instruction: about twice the run time).
+/// Runs one description (silently) into a row. The ISR service p99 and the overrun count
+/// are the chip's (`chip::isr_dist`); with `observe.budget` in the description they are the
+/// budget collector's, and the row also has the samples lost while an ISR ran (that steps
+/// every instruction: about 6–8 times the run time).
 pub fn run_point(index: usize, values: Vec<Value>, d: &RunDescription, cache: &KernelCache) -> Row {
     row_of(index, values, run_outcome(d, cache))
 }

@@ -59,6 +59,7 @@ pub mod comm;
 pub mod debug;
 pub mod dma;
 pub mod irq;
+pub mod isr_dist;
 pub mod memif;
 pub mod observe;
 mod plain;
@@ -69,6 +70,7 @@ pub mod timer;
 
 pub use board::{AccessKind, Board, CommLink, ExtAccess, ExtBus, PlainBank, Reply};
 pub use debug::{OpenIsr, WatchHit, WatchKind};
+pub use isr_dist::{CycleDist, IsrDist};
 pub use observe::{ChipTrace, CycleStats, IsrStats};
 pub use system::{Blocked, System};
 

@@ -26,6 +26,7 @@
 //! off while a trace listens unless [`ChipTrace::keep_fast_forward`] (skipped passes would
 //! be missing from an instruction trace).
 
+use super::isr_dist::IsrDist;
 use super::{Board, C40};
 use crate::cpu::hooks::RunStop;
 use crate::bus::{AccessKind, Bus};
@@ -103,6 +104,8 @@ struct PendingReti {
 #[derive(Clone, Debug)]
 pub(crate) struct IsrWatch {
     pub(crate) stats: Box<[IsrStats; 64]>,
+    /// Per vector, the distributions behind `stats`' service and response.
+    dists: Vec<IsrDist>,
     open: [Open; MAX_NEST],
     pub(crate) depth: usize,
     overflow: usize,
@@ -117,6 +120,7 @@ impl Default for IsrWatch {
     fn default() -> Self {
         IsrWatch {
             stats: Box::new([IsrStats::default(); 64]),
+            dists: vec![IsrDist::default(); 64],
             open: [Open::default(); MAX_NEST],
             depth: 0,
             overflow: 0,
@@ -199,6 +203,9 @@ impl IsrWatch {
         if lat + svc > s.worst.1 {
             s.worst = (o.first, lat + svc);
         }
+        let d = &mut self.dists[o.vector as usize & 63];
+        d.service.add(svc);
+        d.response.add(lat + svc);
     }
 }
 
@@ -255,6 +262,11 @@ impl<B: Board> C40<B> {
         &self.isr.stats[vector as usize & 63]
     }
 
+    /// The distributions of `vector`'s service and response cycles (as [`C40::isr_stats`]).
+    pub fn isr_dist(&self, vector: u8) -> &IsrDist {
+        &self.isr.dists[vector as usize & 63]
+    }
+
     /// Vectors with at least one interrupt taken.
     pub fn isr_vectors(&self) -> impl Iterator<Item = u8> + '_ {
         (0..64u8).filter(|&v| self.isr.stats[v as usize].taken > 0)
@@ -262,6 +274,7 @@ impl<B: Board> C40<B> {
 
     pub fn reset_isr_stats(&mut self) {
         *self.isr.stats = [IsrStats::default(); 64];
+        self.isr.dists = vec![IsrDist::default(); 64];
     }
 
     /// True while an ISR is open (entered, not yet returned).
