@@ -298,10 +298,8 @@ impl RowDef {
         if n != 1 {
             return Err("give exactly one criterion: value with rel|abs, tan_law with rel, min/max, op with value, or op with than".into());
         }
-        if r.tan_law.is_some() || r.than.is_some() || has(&r.min) || has(&r.max) {
-            if r.value.is_some() {
-                return Err("`value` does not go with tan_law, than or min/max".into());
-            }
+        if (r.tan_law.is_some() || r.than.is_some() || has(&r.min) || has(&r.max)) && r.value.is_some() {
+            return Err("`value` does not go with tan_law, than or min/max".into());
         }
         let positive = |name: &str, v: Option<f64>| match v {
             Some(x) if !(x.is_finite() && x > 0.0) => Err(format!("`{name}` = {x} must be a positive number")),

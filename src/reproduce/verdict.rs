@@ -138,7 +138,8 @@ fn median(v: &[f64]) -> Option<f64> {
     let mut v = v.to_vec();
     v.sort_by(f64::total_cmp);
     let n = v.len();
-    Some(if n % 2 == 1 { v[n / 2] } else if v[n / 2 - 1].is_infinite() || v[n / 2].is_infinite() { v[n / 2] } else { (v[n / 2 - 1] + v[n / 2]) / 2.0 })
+    // (An even count with an infinite middle value: the upper one, not ∞ − ∞.)
+    Some(if n % 2 == 1 || v[n / 2 - 1].is_infinite() || v[n / 2].is_infinite() { v[n / 2] } else { (v[n / 2 - 1] + v[n / 2]) / 2.0 })
 }
 
 /// The values of `metric` in the runs of `case`, by seed (∞ for a convergence never reached

@@ -128,9 +128,9 @@ pub fn csv_row(r: &Row, modes: u8) -> String {
     }
     let isr = f.and_then(|f| f.isr.as_ref());
     let int = |v: Option<u64>| v.map(|x| x.to_string()).unwrap_or_default();
-    let _ = write!(
+    let _ = writeln!(
         s,
-        ",{},{},{},{},{},{},{},{},{},{}\n",
+        ",{},{},{},{},{},{},{},{},{},{}",
         int(isr.map(|i| i.min)),
         opt(isr.map(|i| i.mean)),
         int(isr.and_then(|i| i.p99)),

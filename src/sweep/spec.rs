@@ -247,19 +247,13 @@ impl SpecPlaces {
 }
 
 /// The non-axis part of a sweep file; `axes` is read from the spanned document (below).
-#[derive(Deserialize)]
+#[derive(Default, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 struct BaseAndPlot {
     base: RunDescription,
     #[allow(dead_code)]
     axes: Option<serde::de::IgnoredAny>,
     plot: PlotSpec,
-}
-
-impl Default for BaseAndPlot {
-    fn default() -> Self {
-        BaseAndPlot { base: RunDescription::default(), axes: None, plot: PlotSpec::default() }
-    }
 }
 
 /// A TOML sweep file, every axis with the line and column of its key (the `toml` crate's
