@@ -3,14 +3,11 @@
 //! library made with it serves `.mlib`; bad input is one message naming the file or member,
 //! and a failed command leaves the library as it was.
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::process::Command;
 
-fn temp_dir(tag: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("c40-cli-ar-{tag}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
+fn temp_dir(tag: &str) -> crate::TestDir {
+    crate::test_dir(&format!("c40-cli-ar-{tag}"))
 }
 
 fn c40emu(cwd: &Path, args: &[&str]) -> (bool, String, String) {

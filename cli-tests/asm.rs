@@ -1,16 +1,13 @@
 //! `c40emu asm`: source in, COFF object (and listing) out; errors as file:line:col, no
 //! output file and a non-zero exit.
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::process::Command;
 
 #[path = "robust.rs"]
 mod robust;
 
-fn tmpdir(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("c40emu-cli-asm-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
+fn tmpdir(name: &str) -> crate::TestDir {
+    crate::test_dir(&format!("c40emu-cli-asm-{name}"))
 }
 
 /// The words of an object file's `.text` section.

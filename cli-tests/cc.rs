@@ -1,14 +1,11 @@
 //! `c40emu cc` and `c40emu build` end to end (runs the built binary): outputs by
 //! extension, `-s`, `-I`, `-D`, errors as file:line:col with nothing written, and the
 //! seed's kernel built with its own .cmd file.
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::process::Command;
 
-fn tmpdir(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("c40emu-cli-cc-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
+fn tmpdir(name: &str) -> crate::TestDir {
+    crate::test_dir(&format!("c40emu-cli-cc-{name}"))
 }
 
 fn run(args: &[&std::ffi::OsStr]) -> (bool, String, String) {

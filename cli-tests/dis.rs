@@ -39,10 +39,10 @@ fn figure_4_6_with_addresses() {
 
 #[test]
 fn base_and_file() {
-    let p = std::env::temp_dir().join(format!("c40emu-dis-{}.hex", std::process::id()));
+    let d = crate::test_dir("c40emu-dis");
+    let p = d.join("words.hex");
     std::fs::write(&p, "6a000009\n0c800000\n").unwrap();
     let (ok, out, err) = dis(&[p.to_str().unwrap(), "--base", "0x100"], "");
-    let _ = std::fs::remove_file(&p);
     assert!(ok, "{err}");
     assert_eq!(out, "00000100  6a000009  BU 10aH\n00000101  0c800000  NOP\n");
 }

@@ -1,7 +1,7 @@
 //! `c40emu exec`: programs built with `c40emu asm` + `c40emu link` from the fixtures in
 //! cli-tests/fixtures/exec, run on the chip with the TIM-40's memory.
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::process::Command;
 
 #[path = "ti_corpus.rs"]
@@ -9,13 +9,8 @@ mod ti_corpus;
 
 /// A fresh directory per call: tests run in parallel and several build the same fixture, so a
 /// shared directory let one test's `remove_dir_all` delete another's `sum.out` mid-run.
-fn temp_dir(tag: &str) -> PathBuf {
-    static N: std::sync::atomic::AtomicUsize = std::sync::atomic::AtomicUsize::new(0);
-    let n = N.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
-    let d = std::env::temp_dir().join(format!("c40-cli-exec-{tag}-{}-{n}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
+fn temp_dir(tag: &str) -> crate::TestDir {
+    crate::test_dir(&format!("c40-cli-exec-{tag}"))
 }
 
 fn c40emu(cwd: &Path, args: &[&str]) -> (Option<i32>, String, String) {
@@ -24,7 +19,7 @@ fn c40emu(cwd: &Path, args: &[&str]) -> (Option<i32>, String, String) {
 }
 
 /// Assemble and link fixture `name` in a fresh directory; returns the directory.
-fn build(name: &str) -> PathBuf {
+fn build(name: &str) -> crate::TestDir {
     let d = temp_dir(name);
     let fx = Path::new(env!("CARGO_MANIFEST_DIR")).join("cli-tests/fixtures/exec");
     for ext in ["asm", "cmd"] {

@@ -15,7 +15,7 @@ const SPEC: &str = "[base]\nkernel = \"sdof\"\nbench = \"sdof\"\npoints = 150\na
 /// The files every sweep writes; all must be byte-identical between equivalent sweeps.
 const FILES: [&str; 6] = ["sweep.csv", "sweep.json", "stability.png", "stability.svg", "spread.png", "spread.svg"];
 
-fn dir(tag: &str) -> PathBuf {
+fn dir(tag: &str) -> crate::TestDir {
     super::temp_dir(&format!("sweep-{tag}"))
 }
 
@@ -31,7 +31,7 @@ fn same_files(a: &Path, b: &Path, files: &[&str]) {
 fn reference() -> &'static Path {
     static R: OnceLock<PathBuf> = OnceLock::new();
     R.get_or_init(|| {
-        let d = dir("reference");
+        let d = crate::shared_test_dir("c40-cli-run-sweep-reference");
         std::fs::write(d.join("sweep.toml"), SPEC).unwrap();
         ok(&d, &["sweep", "sweep.toml", "--jobs", "1", "--no-progress", "--out", "j1"]);
         d.join("j1")

@@ -2,14 +2,11 @@
 //! binary; `c40emu asm` + `c40emu link` with the seed's own C40SDOF.CMD then link against
 //! them, and the result runs on the emulator.
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::process::Command;
 
-fn temp_dir(tag: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("c40-cli-lib-{tag}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
+fn temp_dir(tag: &str) -> crate::TestDir {
+    crate::test_dir(&format!("c40-cli-lib-{tag}"))
 }
 
 fn c40emu(cwd: &Path, args: &[&str]) -> (bool, String, String) {

@@ -4,14 +4,11 @@
 use c40_loader::coff::{
     self, styp, Coff, Reloc, RelocType, Section, StorageClass, Symbol, N_UNDEF,
 };
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::process::Command;
 
-fn temp_dir(tag: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("c40-cli-link-{tag}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
+fn temp_dir(tag: &str) -> crate::TestDir {
+    crate::test_dir(&format!("c40-cli-link-{tag}"))
 }
 
 fn c40emu(cwd: &Path, args: &[&str]) -> (bool, String, String) {

@@ -46,3 +46,89 @@ mod run;
 /// `debug` (issue #15).
 #[path = "trace.rs"]
 mod trace;
+
+/// A test's own temporary directory under the system temp dir, removed when the test ends,
+/// pass or fail (the guard drops while a failed assertion unwinds). `prefix` (`c40-cli-run-err`)
+/// names it so a directory kept by a killed run is still recognisable; the random suffix keeps
+/// tests that run in parallel apart. It derefs to its path, so tests use it as a `Path`.
+pub struct TestDir {
+    tmp: tempfile::TempDir,
+    path: std::path::PathBuf,
+}
+
+pub fn test_dir(prefix: &str) -> TestDir {
+    let tmp = tempfile::Builder::new().prefix(&format!("{prefix}-")).tempdir().unwrap();
+    TestDir { path: tmp.path().to_path_buf(), tmp }
+}
+
+impl TestDir {
+    /// The path `sub` inside, the whole directory still removed when it drops: what a helper
+    /// that makes a run's output directory in a fresh one returns (a bare `PathBuf` into the
+    /// directory would outlive it).
+    pub fn into_sub(self, sub: &str) -> TestDir {
+        TestDir { path: self.path.join(sub), tmp: self.tmp }
+    }
+}
+
+impl std::ops::Deref for TestDir {
+    type Target = std::path::Path;
+
+    fn deref(&self) -> &std::path::Path {
+        &self.path
+    }
+}
+
+impl AsRef<std::path::Path> for TestDir {
+    fn as_ref(&self) -> &std::path::Path {
+        &self.path
+    }
+}
+
+impl AsRef<std::ffi::OsStr> for TestDir {
+    fn as_ref(&self) -> &std::ffi::OsStr {
+        self.path.as_os_str()
+    }
+}
+
+/// A directory made once and read by several tests (a `OnceLock` of the run's outputs). A
+/// static is never dropped, so these are removed at process exit by an `atexit` handler: the
+/// test harness leaves through `exit` both when all tests pass and when some fail.
+pub fn shared_test_dir(prefix: &str) -> std::path::PathBuf {
+    static SHARED: std::sync::Mutex<Vec<std::path::PathBuf>> = std::sync::Mutex::new(Vec::new());
+    static HANDLER: std::sync::Once = std::sync::Once::new();
+    extern "C" fn remove_shared() {
+        let dirs = std::mem::take(&mut *SHARED.lock().unwrap_or_else(|e| e.into_inner()));
+        for d in dirs {
+            let _ = std::fs::remove_dir_all(d);
+        }
+    }
+    HANDLER.call_once(|| {
+        // SAFETY: `remove_shared` is a plain `extern "C" fn()` that takes no arguments.
+        assert_eq!(unsafe { libc::atexit(remove_shared) }, 0, "atexit");
+    });
+    let d = test_dir(prefix).tmp.keep();
+    SHARED.lock().unwrap_or_else(|e| e.into_inner()).push(d.clone());
+    d
+}
+
+#[test]
+fn test_dirs_are_removed_when_the_test_ends() {
+    let d = test_dir("c40-cli-selfcheck");
+    let kept = d.to_path_buf();
+    assert!(kept.file_name().unwrap().to_str().unwrap().starts_with("c40-cli-selfcheck-"), "{kept:?}");
+    std::fs::write(d.join("f.txt"), "x").unwrap();
+    assert_ne!(kept, test_dir("c40-cli-selfcheck").to_path_buf(), "two calls share a directory");
+    drop(d);
+    assert!(!kept.exists(), "{kept:?} outlived its test");
+    // A failing test: the guard drops while the panic unwinds.
+    let (tx, rx) = std::sync::mpsc::channel();
+    let failed = std::panic::catch_unwind(move || {
+        let d = test_dir("c40-cli-selfcheck-panic");
+        std::fs::write(d.join("f.txt"), "x").unwrap();
+        tx.send(d.to_path_buf()).unwrap();
+        panic!("a failed assertion");
+    });
+    assert!(failed.is_err());
+    let kept = rx.recv().unwrap();
+    assert!(!kept.exists(), "{kept:?} outlived its failed test");
+}

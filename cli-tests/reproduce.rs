@@ -15,7 +15,7 @@ use std::sync::OnceLock;
 
 use super::{c40emu, ok};
 
-fn dir(tag: &str) -> PathBuf {
+fn dir(tag: &str) -> crate::TestDir {
     super::temp_dir(&format!("repro-{tag}"))
 }
 
@@ -74,7 +74,7 @@ fn verdict(x: f64, value: f64, rel: f64) -> &'static str {
 fn sec_5_5() -> &'static Path {
     static R: OnceLock<PathBuf> = OnceLock::new();
     R.get_or_init(|| {
-        let d = dir("s55");
+        let d = crate::shared_test_dir("c40-cli-run-repro-s55");
         ok(&d, &["reproduce", "sec-5.5", "--seeds", "2", "--jobs", "2", "--no-progress", "--out", "out"]);
         d.join("out")
     })

@@ -7,7 +7,7 @@
 
 use std::io::Write;
 use std::os::unix::process::{CommandExt, ExitStatusExt};
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
@@ -87,11 +87,8 @@ fn clean(o: &Outcome, what: &str) {
     }
 }
 
-fn dir(tag: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("c40emu-robust-{tag}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
+fn dir(tag: &str) -> crate::TestDir {
+    crate::test_dir(&format!("c40emu-robust-{tag}"))
 }
 
 /// An error, quickly, whose message contains `msg`.

@@ -7,11 +7,8 @@ use std::process::Command;
 mod lab_sweep;
 mod reproduce;
 
-fn temp_dir(tag: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("c40-cli-run-{tag}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
+fn temp_dir(tag: &str) -> crate::TestDir {
+    crate::test_dir(&format!("c40-cli-run-{tag}"))
 }
 
 fn bin() -> &'static str {
@@ -30,15 +27,16 @@ fn ok(cwd: &Path, args: &[&str]) -> String {
     so
 }
 
-/// Runs `c40emu run --out OUT extra…` in a fresh directory; returns OUT.
-fn run(tag: &str, extra: &[&str]) -> (PathBuf, String) {
+/// Runs `c40emu run --out OUT extra…` in a fresh directory; returns OUT, whose guard removes
+/// that directory when it drops.
+fn run(tag: &str, extra: &[&str]) -> (crate::TestDir, String) {
     let d = temp_dir(tag);
     let out = d.join("out");
     let mut args = vec!["run", "--out", out.to_str().unwrap()];
     args.extend_from_slice(extra);
     let (code, so, se) = c40emu(&d, &args);
     assert_eq!(code, Some(0), "stdout:\n{so}\nstderr:\n{se}");
-    (out, so)
+    (d.into_sub("out"), so)
 }
 
 #[test]

@@ -1,14 +1,11 @@
 //! `c40emu run`'s bench options (`--bench-config`, `--bench-set`), the kernels' effective
 //! rate (`--decimate`) and the bench's own modal parameters in the summary.
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::process::Command;
 
-fn temp_dir(tag: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("c40-cli-bench-{tag}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
+fn temp_dir(tag: &str) -> crate::TestDir {
+    crate::test_dir(&format!("c40-cli-bench-{tag}"))
 }
 
 /// `c40emu run --out OUT --no-plots extra…` in `d`: (exit code, stdout, stderr).

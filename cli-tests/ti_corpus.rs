@@ -13,7 +13,7 @@ fn corpus() -> PathBuf {
 }
 
 /// Copy the corpus into a fresh directory, write rts40.lib there, assemble `objs`, link `cmd`.
-fn build(tag: &str, objs: &[&str], cmd: &str) -> PathBuf {
+fn build(tag: &str, objs: &[&str], cmd: &str) -> crate::TestDir {
     let d = super::temp_dir(&format!("ti-{tag}"));
     for e in std::fs::read_dir(corpus()).unwrap() {
         let p = e.unwrap().path();
