@@ -12,11 +12,12 @@ use std::path::{Path, PathBuf};
 const SAVE: &str = "SAVE\t.macro reg\n\tpush reg\n\t.endm\n";
 const ADD3: &str = "; three-operand add\nADD3\t.macro a, b, d\n\taddi3 a, b, d\n\t.endm\n";
 
-fn dir(tag: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("c40-asm-mlib-{tag}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
+/// A fresh directory of its own and its path; the directory is removed when the guard (the
+/// first element) drops, pass or fail, so bind the guard to a name, never to `_`.
+fn dir(tag: &str) -> (tempfile::TempDir, PathBuf) {
+    let t = tempfile::Builder::new().prefix(&format!("c40-asm-mlib-{tag}-")).tempdir().unwrap();
+    let d = t.path().to_path_buf();
+    (t, d)
 }
 
 fn library(path: &Path, members: &[(&str, &[u8])]) {
@@ -34,7 +35,7 @@ fn assemble_in(d: &Path, src: &str, opts: &AsmOptions) -> Result<Object, Vec<Str
 
 #[test]
 fn library_macros_assemble_as_inline_ones() {
-    let d = dir("same");
+    let (_d_tmp, d) = dir("same");
     library(&d.join("macs.lib"), &[("SAVE.asm", SAVE.as_bytes()), ("ADD3.asm", ADD3.as_bytes())]);
     let calls = "\t.text\n\tSAVE AR0\n\tADD3 AR2, AR1, AR0\n\tADD3 -5, AR0, AR0\n\tSAVE AR0\n";
     let opts = AsmOptions::default();
@@ -57,7 +58,7 @@ fn library_macros_assemble_as_inline_ones() {
 
 #[test]
 fn entries_replace_earlier_macros_and_later_definitions_replace_entries() {
-    let d = dir("redef");
+    let (_d_tmp, d) = dir("redef");
     library(&d.join("m.lib"), &[("W.asm", b"W\t.macro\n\t.word 2\n\t.endm\n")]);
     let opts = AsmOptions::default();
     // TI: `.mlib` redefines macros of the members' names; a later `.macro` redefines again.
@@ -72,7 +73,7 @@ fn entries_replace_earlier_macros_and_later_definitions_replace_entries() {
 
 #[test]
 fn errors_name_the_member_the_call_and_the_mlib_line() {
-    let d = dir("errs");
+    let (_d_tmp, d) = dir("errs");
     let bad_body = b"BAD\t.macro\n\tfrobnicate r0\n\t.endm\n";
     let stray = b"STRAY\t.macro\n\tnop\n\t.endm\n\tnop\n";
     let none = b"; nothing here\n";
@@ -123,7 +124,7 @@ fn errors_name_the_member_the_call_and_the_mlib_line() {
 
 #[test]
 fn each_member_is_loaded_once_and_other_members_are_no_macros() {
-    let d = dir("once");
+    let (_d_tmp, d) = dir("once");
     // An object member (COFF bytes) and a member not named NAME.asm are no library entries.
     library(&d.join("m.lib"), &[("ONE.asm", b"ONE\t.macro\n\t.word 1\n\t.endm\n"), ("x.obj", &[0xC2, 0x00, 0xFF]), ("notes.txt", b"x")]);
     let opts = AsmOptions::default();
@@ -141,7 +142,7 @@ fn each_member_is_loaded_once_and_other_members_are_no_macros() {
 
 #[test]
 fn a_library_over_the_bound_is_refused_unread() {
-    let d = dir("big");
+    let (_d_tmp, d) = dir("big");
     // Sparse: the size is checked before anything is read.
     let f = std::fs::File::create(d.join("big.lib")).unwrap();
     f.set_len(MAX_LIB_BYTES + 1).unwrap();
@@ -152,7 +153,7 @@ fn a_library_over_the_bound_is_refused_unread() {
 
 #[test]
 fn a_library_macro_may_call_another_one() {
-    let d = dir("nested");
+    let (_d_tmp, d) = dir("nested");
     let outer = b"OUTER\t.macro v\n\t.word v\n\tINNER v+1\n\t.endm\n";
     let inner = b"INNER\t.macro w\n\t.word w*10\n\t.endm\n";
     library(&d.join("n.lib"), &[("OUTER.asm", outer), ("INNER.asm", inner)]);

@@ -8,11 +8,12 @@ use link_common::*;
 use proptest::prelude::*;
 use std::path::PathBuf;
 
-fn temp_dir(tag: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("c40-linkerr-{tag}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
+/// A fresh directory of its own and its path; the directory is removed when the guard (the
+/// first element) drops, pass or fail, so bind the guard to a name, never to `_`.
+fn temp_dir(tag: &str) -> (tempfile::TempDir, PathBuf) {
+    let t = tempfile::Builder::new().prefix(&format!("c40-linkerr-{tag}-")).tempdir().unwrap();
+    let d = t.path().to_path_buf();
+    (t, d)
 }
 
 /// A small object: .text of `text` words defining `_start`, calling `ext` if given.
@@ -36,7 +37,7 @@ const MEM: &str =
 
 /// Run the driver on a .cmd with `text` and the given objects; the error messages.
 fn errors(tag: &str, text: &str, objs: &[(&str, Obj)]) -> Vec<String> {
-    let dir = temp_dir(tag);
+    let (_dir_tmp, dir) = temp_dir(tag);
     for (n, o) in objs {
         std::fs::write(dir.join(n), o.bytes()).unwrap();
     }
@@ -46,7 +47,6 @@ fn errors(tag: &str, text: &str, objs: &[(&str, Obj)]) -> Vec<String> {
         lib_dirs: vec![],
     };
     let r = driver::run(&["t.cmd".to_string()], &cfg);
-    let _ = std::fs::remove_dir_all(&dir);
     match r {
         Ok(_) => vec![],
         Err(e) => e.iter().map(|d| d.to_string()).collect(),
@@ -254,7 +254,7 @@ fn undefined_memory_range_in_sections() {
 
 #[test]
 fn bad_object_file() {
-    let dir = temp_dir("badobj");
+    let (_dir_tmp, dir) = temp_dir("badobj");
     let mut bytes = obj("a.asm", 1, "_start", None).bytes();
     bytes.truncate(40);
     std::fs::write(dir.join("a.obj"), &bytes).unwrap();
@@ -270,7 +270,6 @@ fn bad_object_file() {
         "{}",
         e[0]
     );
-    let _ = std::fs::remove_dir_all(&dir);
 }
 
 fn seed_text() -> String {

@@ -240,11 +240,12 @@ fn internal_relocation_and_minus_u() {
     assert_eq!(r.files, ["a.obj", "x.lib(extra.obj)"]);
 }
 
-fn temp_dir(tag: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("c40-linkfeat-{tag}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
+/// A fresh directory of its own and its path; the directory is removed when the guard (the
+/// first element) drops, pass or fail, so bind the guard to a name, never to `_`.
+fn temp_dir(tag: &str) -> (tempfile::TempDir, PathBuf) {
+    let t = tempfile::Builder::new().prefix(&format!("c40-linkfeat-{tag}-")).tempdir().unwrap();
+    let d = t.path().to_path_buf();
+    (t, d)
 }
 
 #[test]
@@ -256,7 +257,7 @@ fn gnu_ar_reads_our_libraries_and_we_read_its() {
     if !v.status.success() {
         return;
     }
-    let d = temp_dir("ar");
+    let (_d_tmp, d) = temp_dir("ar");
     let lib = link::Archive::from_objects(&[
         ("one.obj".into(), simple("one.asm", vec![0], "_one").c),
         (
@@ -306,12 +307,11 @@ fn gnu_ar_reads_our_libraries_and_we_read_its() {
     )
     .unwrap();
     assert_eq!(r.output.files, ["main.obj", "gnu.lib(x.obj)"]);
-    let _ = std::fs::remove_dir_all(&d);
 }
 
 #[test]
 fn nested_command_files() {
-    let d = temp_dir("nest");
+    let (_d_tmp, d) = temp_dir("nest");
     std::fs::create_dir_all(d.join("sub")).unwrap();
     std::fs::write(
         d.join("sub/a.obj"),
@@ -339,5 +339,4 @@ fn nested_command_files() {
             + &d.join("loop.cmd").display().to_string()[1..]
             + "` includes itself"]
     );
-    let _ = std::fs::remove_dir_all(&d);
 }

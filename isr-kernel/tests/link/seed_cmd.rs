@@ -220,11 +220,12 @@ fn libraries() -> (Archive, Archive) {
     (rts, prts)
 }
 
-pub fn temp_dir(tag: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("c40-link-{tag}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
+/// A fresh directory of its own and its path; the directory is removed when the guard (the
+/// first element) drops, pass or fail, so bind the guard to a name, never to `_`.
+pub fn temp_dir(tag: &str) -> (tempfile::TempDir, PathBuf) {
+    let t = tempfile::Builder::new().prefix(&format!("c40-link-{tag}-")).tempdir().unwrap();
+    let d = t.path().to_path_buf();
+    (t, d)
 }
 
 fn write(p: &Path, b: &[u8]) {
@@ -236,8 +237,8 @@ fn write(p: &Path, b: &[u8]) {
 fn seed_cmd_files_link_a_test_program() {
     let (rts, prts) = libraries();
     for (k, n) in CMDS.iter().enumerate() {
-        let dir = temp_dir(&format!("seed-{n}"));
-        let cwd = temp_dir(&format!("seed-cwd-{n}"));
+        let (_dir_tmp, dir) = temp_dir(&format!("seed-{n}"));
+        let (_cwd_tmp, cwd) = temp_dir(&format!("seed-cwd-{n}"));
         // The .cmd copied verbatim; the object beside it (lower case for one: DOS names).
         std::fs::copy(cmd_path(n), dir.join(format!("{n}.CMD"))).unwrap();
         let obj_file = if k == 0 {
@@ -248,10 +249,13 @@ fn seed_cmd_files_link_a_test_program() {
         write(&dir.join(obj_file), &program(&format!("{n}.C")).bytes());
         // Where the libraries are: 0: a --libdir; 1: `dsptools/` beside the .cmd (the mapped
         // `-i c:\dsptools`); 2: beside the .cmd.
-        let libdir = match k {
-            0 => temp_dir(&format!("seed-lib-{n}")),
-            1 => dir.join("dsptools"),
-            _ => dir.clone(),
+        let (_lib_tmp, libdir) = match k {
+            0 => {
+                let (t, d) = temp_dir(&format!("seed-lib-{n}"));
+                (Some(t), d)
+            }
+            1 => (None, dir.join("dsptools")),
+            _ => (None, dir.clone()),
         };
         write(&libdir.join("rts40.lib"), &rts.to_bytes());
         write(
@@ -359,18 +363,13 @@ fn seed_cmd_files_link_a_test_program() {
             .data
             .is_empty());
         assert_eq!(c.entry(), Some(0x8000_0006));
-        let _ = std::fs::remove_dir_all(&dir);
-        let _ = std::fs::remove_dir_all(&cwd);
-        if k == 0 {
-            let _ = std::fs::remove_dir_all(&libdir);
-        }
     }
 }
 
 #[test]
 fn without_reread_the_late_reference_is_undefined() {
     let (rts, prts) = libraries();
-    let dir = temp_dir("noreread");
+    let (_dir_tmp, dir) = temp_dir("noreread");
     let text = std::fs::read_to_string(cmd_path("C40SDOF"))
         .unwrap()
         .replace("\n-x ", "\n/*-x*/ ");
@@ -385,7 +384,6 @@ fn without_reread_the_late_reference_is_undefined() {
     let e = driver::run(&[dir.join("x.cmd").display().to_string()], &cfg).unwrap_err();
     let msgs: Vec<String> = e.iter().map(|d| d.to_string()).collect();
     assert_eq!(msgs, vec!["prts40.lib(ivtp.obj): error: undefined symbol `_memcpy`, referenced in prts40.lib(ivtp.obj)(.text+0x0)"]);
-    let _ = std::fs::remove_dir_all(&dir);
 }
 
 #[test]

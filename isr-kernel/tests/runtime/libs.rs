@@ -101,13 +101,13 @@ fn libraries_round_trip_through_bytes() {
 
 #[test]
 fn write_libraries_to_a_directory() {
-    let d = std::env::temp_dir().join(format!("c40-runtime-libs-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
+    // `write_libraries` makes the directory itself: `d` does not exist yet.
+    let tmp = tempfile::Builder::new().prefix("c40-runtime-libs-").tempdir().unwrap();
+    let d = tmp.path().join("libs");
     let written = runtime::write_libraries(&d, true).unwrap();
     assert_eq!(written.len(), 6);
     assert_eq!(std::fs::read(d.join("prts40.lib")).unwrap(), runtime::prts40().unwrap().to_bytes());
     assert_eq!(std::fs::read_to_string(d.join("compt40.h")).unwrap(), runtime::header("compt40.h").unwrap());
-    let _ = std::fs::remove_dir_all(&d);
 }
 
 /// Instructions per call (the emulator counts one cycle per instruction until the

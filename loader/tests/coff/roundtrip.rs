@@ -273,8 +273,8 @@ fn executable_round_trip_through_a_file() {
     assert_eq!((o.text_start, o.data_start), (0x8000_0000, 0x0030_0000));
     assert_eq!(c.header.flags, 0x0117);
 
-    let dir = std::env::temp_dir().join(format!("c40-coff-test-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
+    let tmp = tempfile::Builder::new().prefix("c40-coff-test-").tempdir().unwrap();
+    let dir = tmp.path();
     let path = dir.join("prog.out");
     std::fs::write(&path, b"old contents").unwrap();
     write::write_coff_file(&path, &c).unwrap();
@@ -285,7 +285,7 @@ fn executable_round_trip_through_a_file() {
         .map(|e| e.unwrap().file_name())
         .collect();
     assert_eq!(left, vec![std::ffi::OsString::from("prog.out")]);
-    std::fs::remove_dir_all(&dir).unwrap();
+    drop(tmp);
 
     let back = coff::parse(&bytes).unwrap();
     assert_eq!(back.entry(), Some(0x8000_0000));
@@ -304,7 +304,10 @@ fn executable_round_trip_through_a_file() {
 
 #[test]
 fn atomic_write_error_leaves_nothing() {
-    let dir = std::env::temp_dir().join(format!("c40-coff-test-missing-{}", std::process::id()));
+    // A directory that does not exist, inside one of this test's own (removed with its guard
+    // even if the write wrongly made it).
+    let tmp = tempfile::Builder::new().prefix("c40-coff-test-missing-").tempdir().unwrap();
+    let dir = tmp.path().join("missing");
     let err = write::write_file_atomic(&dir.join("x.out"), b"abc").unwrap_err();
     assert_eq!(err.kind(), std::io::ErrorKind::NotFound);
     assert!(!dir.exists());

@@ -224,8 +224,8 @@ fn comm_boot_streams_a_boot_table_with_the_same_result_as_direct() {
 
 #[test]
 fn load_from_a_file() {
-    let dir = std::env::temp_dir().join(format!("c40-host-netapi-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
+    let tmp = tempfile::Builder::new().prefix("c40-host-netapi-").tempdir().unwrap();
+    let dir = tmp.path();
     let p = dir.join("C40SDOF.OUT");
     std::fs::write(&p, exe()).unwrap();
     let mut api = NetApi::with_seed_config(ScriptTarget::new(H1));
@@ -239,7 +239,6 @@ fn load_from_a_file() {
         .load_and_run_file_lia(&h, &dir.join("NONE.OUT"))
         .unwrap_err();
     assert_eq!(missing.rc, Rc::CannotOpenFile);
-    std::fs::remove_dir_all(&dir).unwrap();
 }
 
 #[test]

@@ -55,8 +55,8 @@ proptest! {
 
     #[test]
     fn arbitrary_csv(body in proptest::collection::vec(any::<u8>(), 0..300), header in 0..3usize) {
-        let dir = std::env::temp_dir().join(format!("c40-nopanic-{}", std::process::id()));
-        std::fs::create_dir_all(&dir).unwrap();
+        let tmp = tempfile::Builder::new().prefix("c40-nopanic-").tempdir().unwrap();
+        let dir = tmp.path();
         let path = dir.join("fuzz.csv");
         let head: &[u8] = [&b"sample,cycle,ch0,ch1\n"[..], &b"t,ch0_volts,ch1_volts\n"[..], &b""[..]][header];
         std::fs::write(&path, [head, &body].concat()).unwrap();

@@ -10,11 +10,12 @@ use c40_peripherals::crystal_dm::{adc_code, DmInputs};
 
 const FS: f64 = 4000.0;
 
-fn tmpdir(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("c40-bench-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
+/// A fresh directory of its own and its path; the directory is removed when the guard (the
+/// first element) drops, pass or fail, so bind the guard to a name, never to `_`.
+fn tmpdir(name: &str) -> (tempfile::TempDir, PathBuf) {
+    let t = tempfile::Builder::new().prefix(&format!("c40-bench-{name}-")).tempdir().unwrap();
+    let d = t.path().to_path_buf();
+    (t, d)
 }
 
 fn play_codes(path: &Path, n: u64) -> Result<Vec<[i16; 2]>, BenchError> {
@@ -30,7 +31,7 @@ fn write(path: &Path, text: &str) {
 
 #[test]
 fn recorder_round_trip_wav_and_csv() {
-    let dir = tmpdir("roundtrip");
+    let (_dir_tmp, dir) = tmpdir("roundtrip");
     let (csv, wav) = (dir.join("run.csv"), dir.join("run.wav"));
     // Loud enough to clip sometimes, so the extreme codes are in the file too.
     let mut cfg = BenchConfig::beam_two_modes();
@@ -93,12 +94,11 @@ fn recorder_round_trip_wav_and_csv() {
     for k in (0..n).step_by(7) {
         assert_eq!(dm2.convert(k, 0).unwrap(), codes[k as usize]);
     }
-    std::fs::remove_dir_all(&dir).unwrap();
 }
 
 #[test]
 fn dropped_recorder_leaves_nothing() {
-    let dir = tmpdir("dropped");
+    let (_dir_tmp, dir) = tmpdir("dropped");
     let csv = dir.join("x.csv");
     let wav = dir.join("x.wav");
     {
@@ -108,12 +108,11 @@ fn dropped_recorder_leaves_nothing() {
     }
     assert_eq!(std::fs::read_dir(&dir).unwrap().count(), 0);
     assert!(Recorder::create(Some(&csv), None, 333.33).is_err());
-    std::fs::remove_dir_all(&dir).unwrap();
 }
 
 #[test]
 fn volts_csv_plays_at_the_dm_rate() {
-    let dir = tmpdir("volts");
+    let (_dir_tmp, dir) = tmpdir("volts");
     let p = dir.join("v.csv");
     write(
         &p,
@@ -146,12 +145,11 @@ fn volts_csv_plays_at_the_dm_rate() {
     rec.allow_rate_mismatch = true;
     let mut s = RecordingSource::open(&rec, FS).unwrap();
     assert_eq!(s.volts(1).unwrap(), [0.0, 0.0]);
-    std::fs::remove_dir_all(&dir).unwrap();
 }
 
 #[test]
 fn short_recording_ends_with_an_error_or_holds_zero() {
-    let dir = tmpdir("short");
+    let (_dir_tmp, dir) = tmpdir("short");
     let p = dir.join("r.csv");
     write(&p, "sample,cycle,ch0,ch1\n0,0,100,-200\n1,6250,300,-400\n");
     let mut s = RecordingSource::open(&InputRecording::new(&p), FS).unwrap();
@@ -187,7 +185,6 @@ fn short_recording_ends_with_an_error_or_holds_zero() {
     assert_eq!(s.exhausted_at(), None);
     assert_eq!(s.volts(5).unwrap(), [0.0, 0.0]);
     assert_eq!(s.exhausted_at(), Some(2));
-    std::fs::remove_dir_all(&dir).unwrap();
 }
 
 fn open_err(path: &Path) -> String {
@@ -207,7 +204,7 @@ fn open_err(path: &Path) -> String {
 
 #[test]
 fn malformed_csv_names_file_and_line() {
-    let dir = tmpdir("badcsv");
+    let (_dir_tmp, dir) = tmpdir("badcsv");
     let p = dir.join("bad.csv");
     let cases: &[(&str, &str)] = &[
         ("", "bad.csv:"),
@@ -257,12 +254,11 @@ fn malformed_csv_names_file_and_line() {
     // Missing file: an I/O error naming it.
     let e = open_err(&dir.join("missing.csv"));
     assert!(e.contains("missing.csv"), "{e}");
-    std::fs::remove_dir_all(&dir).unwrap();
 }
 
 #[test]
 fn malformed_wav_names_the_problem() {
-    let dir = tmpdir("badwav");
+    let (_dir_tmp, dir) = tmpdir("badwav");
     let p = dir.join("bad.wav");
     let mk = |channels: u16, bits: u16, fmt: hound::SampleFormat, rate: u32, frames: usize| {
         let spec = hound::WavSpec {
@@ -365,14 +361,13 @@ fn malformed_wav_names_the_problem() {
         RecordingSource::open(&explicit, FS),
         Err(BenchError::Io { .. })
     ));
-    std::fs::remove_dir_all(&dir).unwrap();
 }
 
 /// `RecordingSource::check` reads the whole file up front: it counts the frames of a good
 /// recording (any rate), and finds a malformed row far into the file, naming its line.
 #[test]
 fn check_reads_the_whole_file() {
-    let dir = tmpdir("check");
+    let (_dir_tmp, dir) = tmpdir("check");
     let p = dir.join("rec.csv");
     let mut text = String::from("sample,cycle,ch0,ch1\n");
     for k in 0..5000 {
@@ -388,5 +383,4 @@ fn check_reads_the_whole_file() {
     let v = dir.join("v.csv");
     write(&v, "t,ch0_volts,ch1_volts\n0,0.5,0.25\n0.001,0.5,0.25\n0.002,0,0\n");
     assert_eq!(RecordingSource::check(&InputRecording::new(&v)).unwrap(), 3);
-    std::fs::remove_dir_all(&dir).unwrap();
 }

@@ -11,11 +11,12 @@ use c40_peripherals::dmcb::{DmConfig, Dmcb, F_H1_HZ};
 use c40_peripherals::dsplink::{DspLink, DsplinkTiming};
 use c40_peripherals::warnings::UnmappedPolicy;
 
-fn tmpdir(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("c40-board-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
+/// A fresh directory of its own and its path; the directory is removed when the guard (the
+/// first element) drops, pass or fail, so bind the guard to a name, never to `_`.
+fn tmpdir(name: &str) -> (tempfile::TempDir, PathBuf) {
+    let t = tempfile::Builder::new().prefix(&format!("c40-board-{name}-")).tempdir().unwrap();
+    let d = t.path().to_path_buf();
+    (t, d)
 }
 
 /// Runs `n` sample periods at 8 kHz with an ISR that reads every sample except those
@@ -54,7 +55,7 @@ fn run(bench: BenchConfig, n: u64, skip: fn(u64) -> bool) -> (Vec<Option<[i16; 2
 
 #[test]
 fn recorded_run_replays_identically() {
-    let dir = tmpdir("replay");
+    let (_dir_tmp, dir) = tmpdir("replay");
     let csv = dir.join("adc.csv");
     let wav = dir.join("adc.wav");
     let n = 24_000; // 3 s at 8 kHz
@@ -109,7 +110,6 @@ fn recorded_run_replays_identically() {
             }
         }
     }
-    let _ = std::fs::remove_dir_all(&dir);
 }
 
 #[test]
@@ -132,7 +132,7 @@ fn record_adc_helper_picks_the_format() {
 
 #[test]
 fn a_recording_that_ends_stops_the_dm_with_a_device_fault() {
-    let dir = tmpdir("short");
+    let (_dir_tmp, dir) = tmpdir("short");
     let csv = dir.join("short.csv");
     let mut text = String::from("sample,cycle,ch0,ch1\n");
     for k in 0..10 {
@@ -169,5 +169,4 @@ fn a_recording_that_ends_stops_the_dm_with_a_device_fault() {
     assert_eq!(l.next_event(), None, "the DM stopped");
     // Its registers now fail (so the ISR's next access stops the CPU).
     assert!(l.read(DM1_INT_STATUS, start + 10 * 6250 + 5).is_err());
-    let _ = std::fs::remove_dir_all(&dir);
 }

@@ -139,9 +139,8 @@ fn build() -> c40_loader::coff::Coff {
 
 #[test]
 fn dm_to_isr_to_dma_to_lia_to_host() {
-    let dir = std::env::temp_dir().join(format!("c40-board-pipeline-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
+    let tmp = tempfile::Builder::new().prefix("c40-board-pipeline-").tempdir().unwrap();
+    let dir = tmp.path();
     let csv = dir.join("adc.csv");
     let mut bench = BenchConfig::default();
     set_record_adc(&mut bench, &csv).unwrap();
@@ -191,7 +190,6 @@ fn dm_to_isr_to_dma_to_lia_to_host() {
     let sent: Vec<i32> = got[1..].iter().map(|&w| w as i32).collect();
     assert_eq!(sent, rec, "the host got exactly the DM's conversions");
     assert!(rec.iter().any(|&c| c != 0));
-    let _ = std::fs::remove_dir_all(&dir);
 }
 
 // ---------------------------------------------------------------- comm-port boot

@@ -559,12 +559,9 @@ fn unfinished_and_empty() {
 fn outputs_by_extension() {
     let r = collect(config()).report(None);
     // A directory of its own per run: parallel test processes (other worktrees, CI) must not
-    // read each other's half-written files.
-    let nanos = std::time::SystemTime::now()
-        .duration_since(std::time::UNIX_EPOCH)
-        .map_or(0, |d| d.as_nanos());
-    let dir = std::env::temp_dir().join(format!("c40-budget-{}-{nanos}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
+    // read each other's half-written files. Removed when the guard drops, pass or fail.
+    let tmp = tempfile::Builder::new().prefix("c40-budget-").tempdir().unwrap();
+    let dir = tmp.path();
     r.write(&dir.join("b.json")).unwrap();
     r.write(&dir.join("b.txt")).unwrap();
     r.write(&dir.join("b.svg")).unwrap();
@@ -588,7 +585,6 @@ fn outputs_by_extension() {
 
     let txt = std::fs::read_to_string(dir.join("b.txt")).unwrap();
     insta::assert_snapshot!("budget_text", txt);
-    std::fs::remove_dir_all(&dir).unwrap();
 }
 
 /// A reference figure (the report's `?clk`) is set beside the run's service cycles and the

@@ -335,8 +335,8 @@ fn perfetto_closes_unfinished_isr() {
 
 #[test]
 fn open_by_extension() {
-    let dir = std::env::temp_dir().join(format!("c40-traces-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
+    let tmp = tempfile::Builder::new().prefix("c40-traces-").tempdir().unwrap();
+    let dir = tmp.path();
     for ext in ["txt", "jsonl", "vcd", "json"] {
         let p = dir.join(format!("t.{ext}"));
         let mut s = sinks::open(&p, None, 40).unwrap();
@@ -344,7 +344,6 @@ fn open_by_extension() {
         assert!(std::fs::metadata(&p).unwrap().len() > 100, "{ext}");
     }
     assert!(sinks::open(&dir.join("t.xyz"), None, 40).is_err());
-    std::fs::remove_dir_all(&dir).unwrap();
 }
 
 #[test]

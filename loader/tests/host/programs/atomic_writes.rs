@@ -4,7 +4,7 @@ use super::*;
 
 #[test]
 fn a_failed_write_leaves_no_partial_file() {
-    let dir = tmpdir("atomic");
+    let (_dir_tmp, dir) = tmpdir("atomic");
     std::fs::create_dir_all(dir.join("SDWeight.dat")).unwrap(); // a directory where the file should go
     let Run { arrays, target } = kernel_stream(8, 9.0);
     let (r, _, console) = run(Program::Pcsdof, target, &dir, ReadPolicy::Strict);
@@ -63,5 +63,4 @@ fn a_failed_write_leaves_no_partial_file() {
         ["PCSDOF.csv", "PCSDOF.json", "SDModPar.dat", "SDWeight.dat"]
     );
     assert!(dir.join("PCSDOF.json").is_dir());
-    std::fs::remove_dir_all(&dir).unwrap();
 }

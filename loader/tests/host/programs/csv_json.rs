@@ -4,7 +4,7 @@ use super::*;
 
 #[test]
 fn csv_and_json() {
-    let dir = tmpdir("csvjson");
+    let (_dir_tmp, dir) = tmpdir("csvjson");
     let Run { arrays, target } = kernel_stream(4, 9.0);
     let (r, _api, _) = run(Program::Pcsdof, target, &dir, ReadPolicy::Strict);
     let r = r.unwrap();
@@ -180,5 +180,4 @@ fn csv_and_json() {
     let j2: serde_json::Value = serde_json::from_str(&host::format_summary(&s)).unwrap();
     assert_eq!(j2["run"]["wall_s"], serde_json::Value::Null);
     num(&j2["modes"][1]["final"]["zeta"], fin(r2.arrays[4][2999]));
-    std::fs::remove_dir_all(&dir).unwrap();
 }

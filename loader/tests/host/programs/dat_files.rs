@@ -23,7 +23,7 @@ fn expected_line_agrees_with_known_printf_outputs() {
 
 #[test]
 fn pcsdof_files_calls_and_console() {
-    let dir = tmpdir("sdof");
+    let (_dir_tmp, dir) = tmpdir("sdof");
     let Run { arrays, target } = kernel_stream(1, 9.0);
     let (r, api, console) = run(Program::Pcsdof, target, &dir, ReadPolicy::Strict);
     let r = r.unwrap();
@@ -74,7 +74,6 @@ fn pcsdof_files_calls_and_console() {
         console,
         "\nRebooting the C40 network ....\nOpening processors ..... \n\nLoading program C40SDOF.OUT to C40 in Site A....\nTraining ..... \n Data has been successfully received.\n"
     );
-    std::fs::remove_dir_all(&dir).unwrap();
 }
 
 #[test]
@@ -83,7 +82,7 @@ fn pcddof_and_pcddoff_files() {
         (Program::Pcddof, "DDMP1.dat", "DDMP2.dat", 2),
         (Program::Pcddoff, "ModPar1.dat", "ModPar2.dat", 3),
     ] {
-        let dir = tmpdir(program.spec().name);
+        let (_dir_tmp, dir) = tmpdir(program.spec().name);
         let Run { arrays, target } = kernel_stream(seed, 15.0);
         let (r, _api, console) = run(program, target, &dir, ReadPolicy::Strict);
         r.unwrap();
@@ -106,6 +105,5 @@ fn pcddof_and_pcddoff_files() {
             console,
             format!("\nRebooting the C40 system ....\nOpening processors ..... \n\nLoading program {c40} to C40 in Site A.....\nTraining . . . . . \nData has been successfully received.\n")
         );
-        std::fs::remove_dir_all(&dir).unwrap();
     }
 }

@@ -20,7 +20,7 @@ fn all_files(dir: &Path) -> Vec<(String, Vec<u8>)> {
 #[test]
 fn same_inputs_give_byte_identical_files() {
     let make = |tag: &str| {
-        let dir = tmpdir(tag);
+        let (dir_tmp, dir) = tmpdir(tag);
         let Run { target, .. } = kernel_stream(6, 15.0);
         let (r, _, _) = run(Program::Pcddof, target, &dir, ReadPolicy::Strict);
         let r = r.unwrap();
@@ -39,9 +39,9 @@ fn same_inputs_give_byte_identical_files() {
             },
         )
         .unwrap();
-        dir
+        (dir_tmp, dir)
     };
-    let (a, b) = (make("det-a"), make("det-b"));
+    let ((_a_tmp, a), (_b_tmp, b)) = (make("det-a"), make("det-b"));
     let fa = all_files(&a);
     let fb = all_files(&b);
     let names: Vec<&str> = fa.iter().map(|f| f.0.as_str()).collect();
@@ -84,6 +84,4 @@ fn same_inputs_give_byte_identical_files() {
             );
         }
     }
-    std::fs::remove_dir_all(&a).unwrap();
-    std::fs::remove_dir_all(&b).unwrap();
 }

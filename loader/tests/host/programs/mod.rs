@@ -36,10 +36,14 @@ fn exe() -> Vec<u8> {
     coff::to_bytes(&c).unwrap()
 }
 
-fn tmpdir(tag: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("c40-host-programs-{}-{tag}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    d
+/// A fresh directory of its own and the output path `out` inside it, not yet made: the
+/// programs make their output directory themselves, and a failed run must leave it absent or
+/// empty. The directory is removed when the guard (the first element) drops, pass or fail,
+/// so bind the guard to a name, never to `_`.
+fn tmpdir(tag: &str) -> (tempfile::TempDir, PathBuf) {
+    let t = tempfile::Builder::new().prefix(&format!("c40-host-programs-{tag}-")).tempdir().unwrap();
+    let d = t.path().join("out");
+    (t, d)
 }
 
 /// Deterministic C4x single words of every kind: zero, exponent −127, the most negative
@@ -171,9 +175,9 @@ fn run(
 /// around 0.012 with two of the kernel's ω = 0 spikes (f32::MAX, as C40SDOF.C's division
 /// gives them), modal constant around 0.3; the bench mode is Table 5.1's beam mode at the
 /// kernel's 333 Hz (4 kHz / 12). (Not `plot`-gated: the summary tests use it too.)
-fn designed_sdof(tag: &str) -> (PathBuf, host::Received, TimeAxis, RunFacts, Vec<usize>) {
+fn designed_sdof(tag: &str) -> (tempfile::TempDir, PathBuf, host::Received, TimeAxis, RunFacts, Vec<usize>) {
     use c40_loader::host::output::{BenchFacts, ExpectedMode};
-    let dir = tmpdir(tag);
+    let (dir_tmp, dir) = tmpdir(tag);
     let Run { target, .. } = kernel_stream(2, 9.0);
     let (r, _, _) = run(Program::Pcsdof, target, &dir, ReadPolicy::Strict);
     let mut r = r.unwrap();
@@ -212,5 +216,5 @@ fn designed_sdof(tag: &str) -> (PathBuf, host::Received, TimeAxis, RunFacts, Vec
         }),
         ..RunFacts::default()
     };
-    (dir, r, axis, facts, spikes)
+    (dir_tmp, dir, r, axis, facts, spikes)
 }

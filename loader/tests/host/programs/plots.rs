@@ -5,7 +5,7 @@ use super::*;
 #[cfg(feature = "plot")]
 #[test]
 fn the_frequency_panel_is_in_hz_from_the_dat_rows() {
-    let (dir, r, axis, facts, _) = designed_sdof("plot-hz");
+    let (_dir_tmp, dir, r, axis, facts, _) = designed_sdof("plot-hz");
     let figs = host::plot::figures(&r, &axis, &facts, Some(2700));
     let p = &figs[0].panels[0];
     assert!(p.y_label.contains("Hz"), "{}", p.y_label);
@@ -29,13 +29,12 @@ fn the_frequency_panel_is_in_hz_from_the_dat_rows() {
     let (_, corrected) = &p.overlays[0];
     assert_eq!(corrected.len(), rows.len());
     assert!(corrected.iter().all(|q| (q.1 - 11.44).abs() < 1e-3), "{:?}", &corrected[..3]);
-    std::fs::remove_dir_all(&dir).unwrap();
 }
 
 #[cfg(feature = "plot")]
 #[test]
 fn a_damping_spike_is_clipped_and_marked_and_the_reference_stays_in_range() {
-    let (dir, r, axis, facts, spikes) = designed_sdof("plot-spike");
+    let (_dir_tmp, _, r, axis, facts, spikes) = designed_sdof("plot-spike");
     let figs = host::plot::figures(&r, &axis, &facts, Some(2700));
     let p = &figs[0].panels[1];
     assert_eq!(p.y_label, "ζ (–)");
@@ -59,5 +58,4 @@ fn a_damping_spike_is_clipped_and_marked_and_the_reference_stays_in_range() {
     let a = &figs[0].panels[2];
     assert_eq!(a.y_label, "modal constant (V/V)");
     assert_eq!(a.refs.iter().map(|r| r.1).collect::<Vec<_>>(), [0.305]);
-    std::fs::remove_dir_all(&dir).unwrap();
 }

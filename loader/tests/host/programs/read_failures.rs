@@ -14,7 +14,7 @@ fn read_failures_strict_and_as_printed() {
             .send(1, &a[..100])
             .end(ScriptEnd::Halt("unexpected interrupt vector".into()))
     };
-    let dir = tmpdir("strict");
+    let (_dir_tmp, dir) = tmpdir("strict");
     let (r, _, _) = run(Program::Pcsdof, stream(), &dir, ReadPolicy::Strict);
     let e = r.unwrap_err();
     assert_eq!(e.rc(), Some(Rc::DspError));
@@ -39,7 +39,7 @@ fn read_failures_strict_and_as_printed() {
         "no file written"
     );
 
-    let dir = tmpdir("asprinted");
+    let (_dir_tmp, dir) = tmpdir("asprinted");
     let (r, api, _) = run(Program::Pcsdof, stream(), &dir, ReadPolicy::AsPrinted);
     let r = r.unwrap();
     let a = words(7);
@@ -81,12 +81,12 @@ fn read_failures_strict_and_as_printed() {
         .as_deref()
         .unwrap()
         .contains("halted"));
-    std::fs::remove_dir_all(&dir).unwrap();
 
     // checkReturnCode stops the program: a file that is not COFF.
     let mut api = NetApi::with_seed_config(ScriptTarget::new(H1));
+    let (_bad_tmp, bad) = tmpdir("bad");
     let opts = HostOptions {
-        out_dir: Some(tmpdir("bad")),
+        out_dir: Some(bad),
         read_policy: ReadPolicy::Strict,
         buf_size: None,
     };

@@ -6,7 +6,7 @@ use super::*;
 fn the_summary_mean_leaves_out_saturated_points() {
     // ζ with a 3.4028e38 point (k = 2100) inside the averaging window (the second half,
     // points 1499…2998): the mean is that of the other values, computed here.
-    let (dir, r, axis, facts, spikes) = designed_sdof("mean-spike");
+    let (_dir_tmp, _, r, axis, facts, spikes) = designed_sdof("mean-spike");
     let s = host::output::summary(&r, &axis, &facts, None);
     let z = &r.arrays[1];
     let from = z.len() / 2;
@@ -15,7 +15,6 @@ fn the_summary_mean_leaves_out_saturated_points() {
     let want = rest.iter().sum::<f64>() / rest.len() as f64;
     let got = s.modes[0].average.zeta.unwrap();
     assert!((got - want).abs() < 1e-9, "mean ζ {got}, want {want}");
-    std::fs::remove_dir_all(&dir).unwrap();
 }
 
 #[test]
