@@ -176,6 +176,11 @@ fn kernel_trace_and_budget(kernel: &str, stem: &str, dec: u64) {
     assert_eq!(cpi["min"], svc["min"]);
     assert_eq!(cpi["max"], svc["max"]);
     assert_eq!(cpi["calls"], svc["count"]);
+    // The chip's own p99, worst response and overruns (no event stream) are the collector's.
+    assert_eq!(cpi["p99"], svc["p99"]);
+    assert_eq!(cpi["worst_response"], j["response"]["max"]);
+    assert_eq!(cpi["overruns"], j["overruns"]);
+    assert!(line.contains(&format!(" p99 {} max", svc["p99"])), "{line}");
     let svg = std::fs::read_to_string(d.join("b.svg")).unwrap();
     assert!(svg.starts_with("<svg") && svg.contains("budget 6250 cycles"));
 

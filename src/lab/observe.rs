@@ -339,6 +339,8 @@ pub fn isr_cycles_at<B: Board>(chip: &C40<B>, dm_hz: u32) -> Option<(u8, IsrCycl
     if s.service.n == 0 {
         return None;
     }
+    let period = 25_000_000 / u64::from(dm_hz.max(1));
+    let d = chip.isr_dist(v);
     Some((
         v,
         IsrCycles {
@@ -346,12 +348,15 @@ pub fn isr_cycles_at<B: Board>(chip: &C40<B>, dm_hz: u32) -> Option<(u8, IsrCycl
             mean: s.service.mean(),
             max: s.service.max,
             calls: s.service.n,
-            period: Some(25_000_000 / u64::from(dm_hz.max(1))),
+            period: Some(period),
+            p99: d.service.percentile(99.0),
+            worst_response: Some(s.response.max),
+            overruns: Some(d.response.count_above(period)),
         },
     ))
 }
 
-/// The console line: `cycles per ISR (vector 0x04, 2400 calls): min … mean … max …, latency …`.
+/// The console line: `cycles per ISR (vector 0x04, 2400 calls): min … mean … p99 … max …, latency …`.
 pub fn isr_line<B: Board>(chip: &C40<B>) -> String {
     isr_line_at(chip, 4000)
 }
@@ -363,10 +368,11 @@ pub fn isr_line_at<B: Board>(chip: &C40<B>, dm_hz: u32) -> String {
         Some((v, c)) => {
             let s = chip.isr_stats(v);
             format!(
-                "cycles per ISR (vector 0x{v:02X}, {} calls, H1): service min {} mean {:.1} max {}; latency min {} max {}; worst response {} of a {}-cycle period",
+                "cycles per ISR (vector 0x{v:02X}, {} calls, H1): service min {} mean {:.1} p99 {} max {}; latency min {} max {}; worst response {} of a {}-cycle period",
                 c.calls,
                 c.min,
                 c.mean,
+                c.p99.unwrap_or(c.max),
                 c.max,
                 s.latency.min,
                 s.latency.max,

@@ -366,6 +366,15 @@ pub struct IsrCycles {
     pub calls: u64,
     /// The sample period in the same cycles (6250 H1 cycles at 4 kHz), for comparison.
     pub period: Option<u64>,
+    /// The service's 99th percentile (nearest rank), when the run measured it.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub p99: Option<u64>,
+    /// The largest response (request → end of the RETI: latency + service).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub worst_response: Option<u64>,
+    /// Invocations whose response exceeded `period`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub overruns: Option<u64>,
 }
 
 /// Which stored points the averages cover: C indices `from_index ..= to_index`.

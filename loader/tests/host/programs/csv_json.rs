@@ -22,6 +22,7 @@ fn csv_and_json() {
             max: 3100,
             calls: 36000,
             period: Some(6250),
+            ..IsrCycles::default()
         }),
         lost_samples: Some(0),
         emulated_s: Some(9.5),
