@@ -452,7 +452,8 @@ impl Dmcb {
 
     /// Hand the kept trace events to `emit`, oldest first.
     pub fn drain_trace(&mut self, emit: &mut dyn FnMut(&c40_traces::Event)) {
-        if let Some(t) = &mut self.trace {
+        // (Asked after every traced step; mostly there is nothing.)
+        if let Some(t) = self.trace.as_mut().filter(|t| !t.is_empty()) {
             for e in t.drain(..) {
                 emit(&e);
             }

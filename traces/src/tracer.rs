@@ -37,6 +37,12 @@ pub trait Sink {
     /// Flush and close; returns the first error seen. Called once at the end of a run
     /// (a second call is harmless).
     fn finish(&mut self) -> io::Result<()>;
+    /// False when the sink never reads [`Instr::regs`](crate::Instr): a tracer whose sinks
+    /// all say so lets the emitter leave the registers out of its instruction events (and
+    /// skip comparing them every step). Asked when the sink is added.
+    fn wants_registers(&self) -> bool {
+        true
+    }
 }
 
 impl<S: Sink + ?Sized> Sink for &mut S {
@@ -47,6 +53,9 @@ impl<S: Sink + ?Sized> Sink for &mut S {
     fn finish(&mut self) -> io::Result<()> {
         (**self).finish()
     }
+    fn wants_registers(&self) -> bool {
+        (**self).wants_registers()
+    }
 }
 
 impl<S: Sink + ?Sized> Sink for Box<S> {
@@ -56,6 +65,9 @@ impl<S: Sink + ?Sized> Sink for Box<S> {
     }
     fn finish(&mut self) -> io::Result<()> {
         (**self).finish()
+    }
+    fn wants_registers(&self) -> bool {
+        (**self).wants_registers()
     }
 }
 
@@ -83,6 +95,9 @@ impl<S: Sink> Sink for Shared<S> {
     }
     fn finish(&mut self) -> io::Result<()> {
         self.0.borrow_mut().finish()
+    }
+    fn wants_registers(&self) -> bool {
+        self.0.borrow().wants_registers()
     }
 }
 
@@ -289,6 +304,8 @@ struct Entry<'a> {
 pub struct Tracer<'a> {
     entries: Vec<Entry<'a>>,
     on: bool,
+    /// Some sink reads `Instr::regs` ([`Sink::wants_registers`]).
+    regs: bool,
     events: u64,
 }
 
@@ -298,6 +315,7 @@ impl<'a> Tracer<'a> {
         Tracer {
             entries: Vec::new(),
             on: false,
+            regs: false,
             events: 0,
         }
     }
@@ -310,6 +328,7 @@ impl<'a> Tracer<'a> {
     /// Add a sink behind a filter.
     pub fn add_filtered(&mut self, sink: impl Sink + 'a, filter: Filter) -> &mut Self {
         let all = filter.is_all();
+        self.regs |= sink.wants_registers();
         self.entries.push(Entry {
             filter,
             all,
@@ -334,6 +353,11 @@ impl<'a> Tracer<'a> {
 
     pub fn sinks(&self) -> usize {
         self.entries.len()
+    }
+
+    /// Whether an emitter must fill `Instr::regs`: some sink reads them.
+    pub fn wants_registers(&self) -> bool {
+        self.regs
     }
 
     /// Events delivered to `emit` so far (before filtering).

@@ -36,9 +36,13 @@ use crate::regs::num;
 use super::system::Logged;
 use c40_traces::{CommWord, Dir, DmaState, DmaWord, Dsplink, Event, Instr, IrqTaken, Pin, PinChange, RegWrites, Reti, StallCause, Trace, Tracer};
 
-/// The registers, their extended-precision bytes and the rule counters before a traced step
-/// (`Cpu::rule_counters`: `base` is not among them, and `stall_rules` skips it).
-type Before = ([u32; 32], [i8; 32], [u64; N_RULES]);
+/// What a traced step is compared with afterwards: the registers and their extended-precision
+/// bytes (only when a sink reads `Instr::regs`: the budget collector does not) and the rule
+/// counters (`Cpu::rule_counters`: `base` is not among them, and `stall_rules` skips it).
+struct Before {
+    regs: Option<([u32; 32], [i8; 32])>,
+    rules: [u64; N_RULES],
+}
 
 /// Count, min, max and sum of a cycle quantity.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -325,6 +329,7 @@ impl<B: Board> C40<B> {
 
     fn step_loop(&mut self, mut trace: Option<&mut ChipTrace>) -> RunStop {
         let mut first = true;
+        let want_regs = trace.as_ref().is_some_and(|t| t.tracer.wants_registers());
         loop {
             if trace.is_none() && !self.isr.stepping() {
                 return RunStop::Deadline;
@@ -349,7 +354,7 @@ impl<B: Board> C40<B> {
             // Build events only when a sink listens (a sinkless tracer costs the stepping).
             let on = trace.as_ref().is_some_and(|t| t.tracer.on());
             // (Built in place and passed by reference: this runs every traced step.)
-            let before = if on { Some((self.cpu.r, self.cpu.exp, *self.cpu.rule_counters())) } else { None };
+            let before = if on { Some(Before { regs: want_regs.then_some((self.cpu.r, self.cpu.exp)), rules: *self.cpu.rule_counters() }) } else { None };
             let out = self.cpu.step(&mut self.sys);
             let stall = self.sys.take_stall();
             if stall != 0 {
@@ -405,9 +410,8 @@ impl<B: Board> C40<B> {
     fn emit_step(&mut self, t: &mut ChipTrace, out: &StepOutcome, before: Option<&Before>, span: (u64, u64), stall: u64) {
         let (c0, end) = span;
         let mut regs = RegWrites::EMPTY;
-        let mut rules_before = None;
-        if let Some((r, e, k)) = before {
-            rules_before = Some(k);
+        let rules_before = before.map(|b| &b.rules);
+        if let Some((r, e)) = before.and_then(|b| b.regs.as_ref()) {
             // Eight registers at a time: a step writes one or two, so most groups are
             // equal and one wide compare skips them (a traced run does this every step).
             let (cr, ce) = (&self.cpu.r, &self.cpu.exp);

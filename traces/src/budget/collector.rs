@@ -562,6 +562,11 @@ impl Sink for BudgetCollector {
     fn finish(&mut self) -> io::Result<()> {
         Ok(())
     }
+
+    /// The budget never looks at the registers an instruction wrote.
+    fn wants_registers(&self) -> bool {
+        false
+    }
 }
 
 #[cfg(test)]

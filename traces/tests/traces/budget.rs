@@ -617,3 +617,14 @@ fn reference_figure_and_facts() {
     // Without a figure the report has none.
     assert!(collect(config()).report(None).reference.is_none());
 }
+
+/// The budget collector reads no `Instr::regs`, so a tracer feeding only it (shared, as the
+/// chip's is) tells the emitter to leave them out; any sink that may read them turns them
+/// back on.
+#[test]
+fn a_budget_alone_needs_no_registers() {
+    let shared = Shared::new(BudgetCollector::new(config(), PathRule::None));
+    assert!(!Tracer::new().with(shared.clone()).wants_registers());
+    assert!(Tracer::new().with(shared).with(CountSink::default()).wants_registers());
+    assert!(!Tracer::new().wants_registers());
+}
