@@ -386,3 +386,18 @@ fn dma_shows_send_msgs_transfer_in_flight() {
     assert_eq!(words + count, 30, "{line} / {next}");
     assert_eq!(src, temp_w + words as u32, "{line} / {next}");
 }
+
+/// `set` follows the global's C type, as C's assignment does: a whole number given to the
+/// float `alpha` is that float (the word 0 would read as 1.0 in the C40's format: 0.0 is
+/// 0x80000000, exponent −128), a fraction for the int `counter` is refused, and the echo and
+/// `?` show each as its type.
+#[test]
+fn set_follows_the_globals_c_type() {
+    let d = dir("debug-set-typed");
+    let t = debug(&d, "set", &lab(&d.join("o")), "ba main\nrun\nset alpha = 0\n? alpha\nset counter = 1.5\nset counter = 7\n? counter\nquit\n");
+    assert!(t.contains("<_alpha> = 0x80000000 (0)\n"), "{t}");
+    assert!(t.contains("c40> ? alpha\nalpha = 0\n"), "{t}");
+    assert!(t.contains("error: `counter` is an integer: 1.5 is not one"), "{t}");
+    assert!(t.contains(" = 0x00000007 (7)\n") && t.contains("c40> ? counter\ncounter = 7\n"), "{t}");
+    let _ = std::fs::remove_dir_all(&d);
+}

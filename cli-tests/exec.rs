@@ -165,3 +165,20 @@ fn dma_channels_say_their_words_and_waits() {
     let dma: Vec<&str> = out.lines().filter(|l| l.starts_with("dma: ")).collect();
     assert_eq!(dma, ["dma: channel 0: 16 words; no waits"], "{out}");
 }
+
+/// `--dump SYM` without a format prints the word as the global's C type says (the compiled
+/// symbol's COFF type: float 6 → f, unsigned 14 → u, int 4 → i); a letter still wins.
+/// Expected words by hand: 0.25 = 2^−2 is exponent −2, mantissa 0 (0xFE000000 in the C40's
+/// single format); 4000000000 is past i32.
+#[test]
+fn dump_follows_the_globals_c_type() {
+    let d = temp_dir("dump-typed");
+    std::fs::write(d.join("t.c"), "float alpha = 0.25; unsigned u = 4000000000; int k = -3;\nint main(void) { return k; }\n").unwrap();
+    let cmd = Path::new(env!("CARGO_MANIFEST_DIR")).join("isr-kernel/cmd/C40SDOF.CMD");
+    let (code, _, err) = c40emu(&d, &["build", "t.c", "--cmd", cmd.to_str().unwrap(), "-o", "t.out"]);
+    assert_eq!(code, Some(0), "build: {err}");
+    let (code, out, err) = c40emu(&d, &["exec", "t.out", "--dump", "alpha", "--dump", "u", "--dump", "k", "--dump", "alpha:x", "--dump", "alpha:i"]);
+    assert_eq!(code, Some(0), "{out}\n{err}");
+    let lines: Vec<&str> = out.lines().collect();
+    assert_eq!(lines[..5], ["alpha = 0.25", "u = 4000000000", "k = -3", "alpha = 0xfe000000", &format!("alpha = {}", 0xFE00_0000u32 as i32)], "{out}");
+}

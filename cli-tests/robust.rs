@@ -911,14 +911,16 @@ fn robust14_waited_as_asked_needs_rising_notices_below_the_limit() {
     assert!(!waited_as_asked(&o(None, Some(libc::SIGKILL), long, String::new())));
 }
 
-/// Found by `C40_ROBUST_SEED=2 C40_ROBUST_RUN_RUNS=1200` (run 1013): `--set counter=…` with a
-/// float-looking value stalls C40SDOF's decimation counter, and the host waits for TempW up
+/// Found by `C40_ROBUST_SEED=2 C40_ROBUST_RUN_RUNS=1200` (run 1013): `--set counter=…` far from
+/// the ISR's `counter == 12` stalls C40SDOF's decimation counter (the campaign's value was
+/// float-looking, stored as its bits before the compiled symbols carried their C type; now
+/// such a value is refused for the `long` counter), and the host waits for TempW up
 /// to `--seconds`. With a short `--seconds` the wait is seen to its end: the notices every
 /// 10 emulated seconds, then one message naming the read, RC_TIMEOUT and the limit.
 #[test]
 fn robust14_a_stalled_kernel_is_waited_for_up_to_seconds_then_named() {
     let d = dir("r14stall");
-    let o = run(&d, &["--points", "40", "--adc-lag", "0.01", "--out", "o", "--set", "counter=-1009927475190.7684", "--seconds=22"]);
+    let o = run(&d, &["--points", "40", "--adc-lag", "0.01", "--out", "o", "--set", "counter=-2000000000", "--seconds=22"]);
     clean(&o, "stalled");
     assert_eq!(o.code, Some(1), "{}", o.stdout);
     let msgs: Vec<&str> = o.stderr.lines().filter(|l| l.starts_with("c40emu:")).collect();

@@ -92,6 +92,24 @@ fn same_seed_same_bytes_and_set_patches_cinit() {
     assert!(std::fs::read(a.join("SDWeight.dat")).unwrap() != std::fs::read(c.join("SDWeight.dat")).unwrap());
 }
 
+/// `--set` follows the global's C type (the compiled kernel's symbols carry it): `alpha=0`
+/// stores 0.0, so C40SDOF.C's NLMS update W += e·α·P/val never moves the weights from
+/// their initial 0 (the word 0 would be α = 1.0 in the C40's format, and the weights would
+/// move); a fraction for the int `counter` is refused before the run.
+#[test]
+fn set_follows_the_globals_c_type() {
+    let d = temp_dir("set-typed");
+    let (code, so, err) = run_in(&d, "o", &["--set", "alpha=0"]);
+    assert_eq!(code, Some(0), "{so}\n{err}");
+    for col in 0..3 {
+        assert!(dat_column(&d.join("o/SDWeight.dat"), col).iter().all(|w| *w == 0.0), "W{} moved", col + 1);
+    }
+    let (code, so, err) = run_in(&d, "o2", &["--set", "counter=1.5"]);
+    assert_ne!(code, Some(0));
+    assert!(err.contains("--set counter=1.5: `_counter` is an integer") && !so.contains("Loading"), "{so}\n{err}");
+    assert!(!d.join("o2").exists());
+}
+
 #[test]
 fn errors_name_their_cause() {
     let d = temp_dir("err");

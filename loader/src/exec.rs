@@ -22,12 +22,32 @@ pub enum DumpFormat {
     Hex,
 }
 
-/// `SYM[:COUNT][:i|u|f|x]`: COUNT words from the symbol's address (default 1, signed).
+/// `SYM[:COUNT][:i|u|f|x]`: COUNT words from the symbol's address (default 1). Without a
+/// format letter the symbol's COFF type decides (float/double → f, unsigned → u, as
+/// `cl30 -g` and the embedded compiler write them), signed for an untyped symbol.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct DumpSpec {
     pub symbol: String,
     pub count: usize,
     pub format: DumpFormat,
+    /// No format letter was given: [`DumpSpec::format`] is the default, the type may change it.
+    pub by_type: bool,
+}
+
+impl DumpFormat {
+    /// The format for a symbol of COFF type `typ` (basic type in bits 0–3; pointers are
+    /// unsigned addresses), if the type says one.
+    pub fn of_coff_type(typ: u16) -> Option<DumpFormat> {
+        if typ & 0x30 == 0x10 {
+            return Some(DumpFormat::Uint);
+        }
+        match typ & 0xF {
+            6 | 7 => Some(DumpFormat::Float),
+            12..=15 => Some(DumpFormat::Uint),
+            2..=5 => Some(DumpFormat::Int),
+            _ => None,
+        }
+    }
 }
 
 impl FromStr for DumpSpec {
@@ -38,13 +58,21 @@ impl FromStr for DumpSpec {
         if symbol.is_empty() {
             return Err(format!("--dump {s:?}: no symbol"));
         }
-        let mut spec = DumpSpec { symbol, count: 1, format: DumpFormat::Int };
+        let mut spec = DumpSpec { symbol, count: 1, format: DumpFormat::Int, by_type: true };
         for p in parts {
+            let f = match p {
+                "i" => Some(DumpFormat::Int),
+                "u" => Some(DumpFormat::Uint),
+                "f" => Some(DumpFormat::Float),
+                "x" => Some(DumpFormat::Hex),
+                _ => None,
+            };
+            if let Some(f) = f {
+                spec.format = f;
+                spec.by_type = false;
+                continue;
+            }
             match p {
-                "i" => spec.format = DumpFormat::Int,
-                "u" => spec.format = DumpFormat::Uint,
-                "f" => spec.format = DumpFormat::Float,
-                "x" => spec.format = DumpFormat::Hex,
                 n => {
                     spec.count = n
                         .parse()
@@ -192,11 +220,14 @@ pub const MAX_DUMP_WORDS: usize = 65536;
 
 /// Find `name` (or `_name`) among the symbols.
 pub fn symbol_address(coff: &Coff, name: &str) -> Option<(String, u32)> {
+    dump_symbol(coff, name).map(|s| (s.name.clone(), s.value))
+}
+
+fn dump_symbol<'a>(coff: &'a Coff, name: &str) -> Option<&'a crate::coff::Symbol> {
     let alt = format!("_{name}");
     [name, alt.as_str()]
         .iter()
         .find_map(|n| coff.symbols.iter().find(|s| s.name == *n && s.section != crate::coff::symbol::N_DEBUG))
-        .map(|s| (s.name.clone(), s.value))
 }
 
 /// Load `coff` onto a fresh chip (PC at the entry point).
@@ -229,8 +260,12 @@ pub fn exec_coff_traced(
 ) -> Result<ExecReport, ExecError> {
     let mut places = Vec::new();
     for d in &opts.dumps {
-        let (name, addr) = symbol_address(coff, &d.symbol).ok_or_else(|| ExecError::UnknownSymbol(d.symbol.clone()))?;
-        places.push((d.clone(), name, addr));
+        let s = dump_symbol(coff, &d.symbol).ok_or_else(|| ExecError::UnknownSymbol(d.symbol.clone()))?;
+        let mut d = d.clone();
+        if d.by_type {
+            d.format = DumpFormat::of_coff_type(s.typ).unwrap_or(d.format);
+        }
+        places.push((d, s.name.clone(), s.value));
     }
     let mut chip = load_chip(coff)?;
     // Every dumped word must be memory the board has, checked before the run.

@@ -15,7 +15,8 @@ pub struct Args {
     #[arg(long, value_name = "N", default_value_t = DEFAULT_MAX_CYCLES)]
     pub max_cycles: u64,
     /// Print COUNT words at symbol SYM (with or without its leading underscore) after the
-    /// run, as i (signed, default), u (unsigned), f (C40 float) or x (hex).
+    /// run, as i (signed), u (unsigned), f (C40 float) or x (hex); without a letter as the
+    /// symbol's C type says (float → f, unsigned or pointer → u), else i.
     #[arg(long, value_name = "SYM[:COUNT][:i|u|f|x]")]
     pub dump: Vec<String>,
     /// Step idle loops instead of skipping them (same results, slower).

@@ -268,9 +268,12 @@ pub fn apply_set(coff: &mut Coff, spec: &str) -> Result<(), String> {
         .or_else(|| name.strip_prefix('_').and_then(|n| coff.symbols.iter().find(|s| s.name == n)))
         .ok_or_else(|| format!("--set {spec}: no symbol `{name}` (nor `_{name}`) in the executable"))?;
     let addr = sym.value.wrapping_add(index);
-    // COFF basic types: T_FLOAT 6, T_DOUBLE 7 (both single precision on the C40).
+    // COFF basic types: T_FLOAT 6, T_DOUBLE 7 (both single precision on the C40); the
+    // embedded compiler writes them, as `cl30 -g` does. Only an untyped symbol (another
+    // compiler's executable without debug information) is typed by the value's text.
     let basic = sym.typ & 0xF;
     let as_float = basic == 6 || basic == 7 || (basic == 0 && value.contains(['.', 'e', 'E']));
+    let typed_int = matches!(basic, 2..=5 | 12..=15) || sym.typ & 0x30 == 0x10;
     let word = if as_float {
         let x: f64 = value.parse().map_err(|_| format!("--set {spec}: `{value}` is not a number"))?;
         c40_emulator::float::single_from_f64(x).ok_or_else(|| format!("--set {spec}: {} has no C40 single value", super::num(x)))?
@@ -281,7 +284,10 @@ pub fn apply_set(coff: &mut Coff, spec: &str) -> Result<(), String> {
         } else {
             v.parse()
         }
-        .map_err(|_| format!("--set {spec}: `{value}` is not an integer (write 1.0 for a float)"))?;
+        .map_err(|_| match typed_int {
+            true => format!("--set {spec}: `{}` is an integer (its COFF type) and `{value}` is not one", sym.name),
+            false => format!("--set {spec}: `{value}` is not an integer (write 1.0 for a float)"),
+        })?;
         if !(i32::MIN as i64..=u32::MAX as i64).contains(&x) {
             return Err(format!("--set {spec}: {x} does not fit a 32-bit word"));
         }

@@ -122,6 +122,13 @@ fn globals(prog: &Program, show: &dyn Fn(u32, u32, u32) -> Vec<String>, out: &mu
                 out.push(format!("\t.global\t{}", g.sym));
             }
             out.push(format!("\t.bss\t{},{}", g.sym, g.size.max(1)));
+            if g.coff_type != 0 {
+                // As `cl30 -g` describes a global (class C_EXT 2, C_STAT 3; size in bits), so
+                // that the executable's symbol says the C type: `--set alpha=0` on a float
+                // must store 0.0, not the word 0 (which is 1.0).
+                let class = if g.local { 3 } else { 2 };
+                out.push(format!("\t.sym\t{0},{0},{1},{class},{2}", g.sym, g.coff_type, 32 * g.size.max(1)));
+            }
             if let Some(words) = &g.init {
                 cinit.push(format!("\t.word\t{},{}", words.len(), g.sym));
                 for w in words {

@@ -207,6 +207,8 @@ pub struct Global {
     pub init: Option<Vec<InitWord>>,
     /// The (element) type is floating (for `.float` in the listing).
     pub float: bool,
+    /// The COFF `n_type` of its C type (`.sym` in the assembly), 0 for a string literal.
+    pub coff_type: u16,
     pub loc: Loc,
 }
 

@@ -106,6 +106,39 @@ impl Type {
             _ => None,
         }
     }
+    /// The COFF `n_type` of an object of this type (reference: c4x-toolchain-and-board.md,
+    /// the symbol entry): the basic type in bits 0–3 (CHAR 2, SHORT 3, INT 4, LONG 5, FLOAT 6,
+    /// DOUBLE 7, UCHAR 12 … ULONG 15, VOID 1) and the derivations above it in 2-bit groups,
+    /// the outermost first (DT_PTR 1, DT_FCN 2, DT_ARY 3): `float W[3]` is 0x36. What
+    /// `cl30 -g` writes in its `.sym` lines; `--set` and the debugger read it.
+    pub fn coff_type(&self) -> u16 {
+        let (basic, derived) = self.coff_parts();
+        basic | derived << 4
+    }
+    /// (basic type, derivation groups) of [`Type::coff_type`]; COFF has room for six
+    /// derivations, the innermost beyond them are dropped.
+    fn coff_parts(&self) -> (u16, u16) {
+        let derive = |d: u16, inner: &Type| {
+            let (b, rest) = inner.coff_parts();
+            (b, (d | rest << 2) & 0xFFF)
+        };
+        match &self.k {
+            TK::Void => (1, 0),
+            TK::Int(k, signed) => {
+                let b = match k {
+                    IntKw::Char => 2,
+                    IntKw::Short => 3,
+                    IntKw::Int => 4,
+                    IntKw::Long => 5,
+                };
+                (if *signed { b } else { b + 10 }, 0)
+            }
+            TK::Float(double) => (if *double { 7 } else { 6 }, 0),
+            TK::Ptr(t) => derive(1, t),
+            TK::Func(f) => derive(2, &f.ret),
+            TK::Array(t, _) => derive(3, t),
+        }
+    }
     /// Size in words; `None` for void, functions and incomplete arrays.
     pub fn size(&self) -> Option<u32> {
         match &self.k {

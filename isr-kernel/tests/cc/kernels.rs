@@ -233,3 +233,28 @@ fn sdof_kernel_runs_bit_exact_against_the_model() {
     assert_eq!((stored, b.f("_index", 0), b.f("_counter", 0)), (3, 3, 0));
     assert_ne!(b.f("_TempW", 2), 0x8000_0000, "a non-zero frequency estimate");
 }
+
+/// Each global's C type reaches the executable's symbol as its COFF `n_type`, encoded as the
+/// reference's symbol-entry table gives it (basic type in bits 0–3: INT 4, FLOAT 6, DOUBLE 7,
+/// UINT 14, CHAR 2; derived types in 2-bit groups from bit 4, the outermost first: DT_PTR 1,
+/// DT_ARY 3), and the `.sym` line is `cl30 -g`'s form (class C_EXT 2 or C_STAT 3, size in
+/// bits). `--set` and `exec --dump` read it: the word 0 is 1.0 to a float.
+#[test]
+fn globals_carry_their_c_types_to_the_executable() {
+    let src = "float alpha = 0.01; int counter = 40; unsigned u = 3; double d = 2.0; char ch = 1;\n\
+        float W[3] = {0, 0, 0}; float *pf = 0; int *pa[2]; static float s = 2;\n\
+        int main(void) { return counter + (int)(alpha + s + d) + ch + (int)u + (pa[0] != 0) + (pf != 0) + (int)W[1]; }";
+    let b = cc_common::build(src);
+    let typ = |name: &str| b.out.coff.symbols.iter().find(|s| s.name == name).unwrap_or_else(|| panic!("no {name}")).typ;
+    for (name, want) in [("_alpha", 6), ("_counter", 4), ("_u", 14), ("_d", 7), ("_ch", 2), ("_W", 3 << 4 | 6), ("_pf", 1 << 4 | 6), ("_pa", (1 << 2 | 3) << 4 | 4), ("_s", 6)] {
+        assert_eq!(typ(name), want, "{name}");
+    }
+    assert!(b.asm.contains("\t.sym\t_alpha,_alpha,6,2,32\n"), "{}", b.asm);
+    assert!(b.asm.contains("\t.sym\t_W,_W,54,2,96\n"));
+    assert!(b.asm.contains("\t.sym\t_s,_s,6,3,32\n"), "a static global is C_STAT");
+    // The seed kernel's step size, through its own .cmd file.
+    let (name, src, cmd) = KERNELS[0];
+    let out = build(name, src, cmd);
+    let alpha = out.coff.symbols.iter().find(|s| s.name == "_alpha").expect("_alpha");
+    assert_eq!(alpha.typ & 0xF, 6, "C40SDOF.C's alpha is a float");
+}

@@ -344,6 +344,25 @@ impl Session {
         }
     }
 
+    /// The word `set` stores in memory: as C assigns it when the target is a symbol whose
+    /// COFF type is known (the embedded compiler writes them, `cl30 -g` too): a decimal
+    /// integer given to a float becomes that float (`alpha = 0` is 0.0, not the word 0,
+    /// which is 1.0), a fraction given to an integer is refused; else the value's own word.
+    fn typed_word(&self, t: &str, v: &str, val: Val) -> Result<u32, String> {
+        let name = t.trim().split('[').next().unwrap_or("").trim();
+        let basic = self.prog.lookup(name).filter(|s| !s.code).map_or(0, |s| s.basic_type);
+        match (basic, &val) {
+            (6 | 7, Val::Word { .. }) => {
+                if let Ok(i) = v.trim().parse::<i64>() {
+                    return word_of(Val::Float(i as f64));
+                }
+            }
+            (2..=5 | 12..=15, Val::Float(x)) => return Err(format!("`{name}` is an integer: {x} is not one (give a whole number)")),
+            _ => {}
+        }
+        word_of(val)
+    }
+
     fn set(&mut self, chip: &mut Chip, t: &str, v: &str) -> Result<(), String> {
         let val = expr::eval(v, &self.view(chip))?;
         let name = t.trim().to_ascii_uppercase();
@@ -377,11 +396,16 @@ impl Session {
             }
             (_, None) => {
                 let addr = expr::eval_addr(t, &self.view(chip))?;
-                let w = word_of(val)?;
+                let w = self.typed_word(t, v, val)?;
                 if !chip.poke(addr, w) {
                     return Err(not_writable(chip, addr));
                 }
-                say!(self, "{} = 0x{w:08X} ({})", self.place(addr), show::single(w));
+                // (The value as its type reads it; an untyped word as a float, as before.)
+                let shown = match self.fmt_of(t.split('[').next().unwrap_or("")) {
+                    Fmt::All => show::single(w),
+                    f => show::value(Val::word(w), f),
+                };
+                say!(self, "{} = 0x{w:08X} ({shown})", self.place(addr));
                 return Ok(());
             }
         }

@@ -98,11 +98,12 @@ impl Sema {
         };
         let mut item = item;
         if is_def {
-            let gl = Global { sym: sym.clone(), size: size.unwrap_or(0), local, init: words.clone(), float: elem_float(&ty), loc };
+            let gl = Global { sym: sym.clone(), size: size.unwrap_or(0), local, init: words.clone(), float: elem_float(&ty), coff_type: ty.coff_type(), loc };
             match item {
                 Some(i) => {
                     if let Some(Item::Global(old)) = self.items.get_mut(i) {
                         old.size = gl.size;
+                        old.coff_type = gl.coff_type;
                         if words.is_some() {
                             old.init = words;
                         }

@@ -237,7 +237,7 @@ impl Sema {
                     None => None,
                 };
                 let size = ty.size().ok_or_else(|| Msg::error(loc, format!("the size of `{name}` is not known")))?;
-                self.items.push(Item::Global(Global { sym: sym.clone(), size, local: true, init: words, float: elem_float(&ty), loc }));
+                self.items.push(Item::Global(Global { sym: sym.clone(), size, local: true, init: words, float: elem_float(&ty), coff_type: ty.coff_type(), loc }));
                 self.bind(&name, Sym::Obj { ty, place: Place::Global(sym) }, loc)?;
                 continue;
             }
