@@ -137,3 +137,36 @@ fn errors_go_to_stderr_with_positions() {
     assert!(!ok && err.contains("no input files"), "{err}");
     let _ = std::fs::remove_dir_all(&d);
 }
+
+/// A link with no object files names where its inputs were named: the first command file
+/// read, or the command line; a library alone links nothing, unless `-u` pulls a member.
+#[test]
+fn no_object_files_names_the_command_file() {
+    let d = temp_dir("noobj");
+    let sub = d.join("sub");
+    std::fs::create_dir(&sub).unwrap();
+    let archive =
+        c40_isr_kernel::link::Archive::from_members(vec![c40_isr_kernel::link::archive::Member {
+            name: "lib.obj".into(),
+            data: object("_lib", None),
+        }]);
+    std::fs::write(d.join("l.lib"), archive.to_bytes()).unwrap();
+    std::fs::write(sub.join("mem.cmd"), format!("-o x.out\n{MEM}")).unwrap();
+    std::fs::write(d.join("top.cmd"), "sub/mem.cmd\n-l l.lib\n").unwrap();
+    let (ok, _, err) = c40emu(&d, &["sub/mem.cmd"]);
+    assert!(!ok);
+    assert!(err.starts_with("sub/mem.cmd: error: no input object files named here\n"), "{err}");
+    assert!(err.contains("c40emu: link: 1 error, no output written"), "{err}");
+    // The first command file read is named, not one it includes.
+    let (ok, _, err) = c40emu(&d, &["top.cmd"]);
+    assert!(!ok);
+    assert!(err.starts_with("top.cmd: error: no input object files named here\n"), "{err}");
+    let (ok, _, err) = c40emu(&d, &["-l", "l.lib", "-o", "y.out"]);
+    assert!(!ok);
+    assert!(err.starts_with("<command line>: error: no input object files named here\n"), "{err}");
+    assert!(!d.join("x.out").exists() && !d.join("y.out").exists());
+    // `-u` pulls the member in: an object to link, no error.
+    let (ok, _, err) = c40emu(&d, &["top.cmd", "-u", "_lib"]);
+    assert!(ok, "{err}");
+    assert!(sub.join("x.out").is_file());
+}

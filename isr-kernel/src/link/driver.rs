@@ -260,6 +260,7 @@ impl State<'_> {
                 bytes.iter().map(|&b| b as char).collect()
             }
         };
+        self.opts.inputs_named_in.get_or_insert_with(|| display.clone());
         let parsed = match cmdfile::parse(&text, &display) {
             Ok(p) => p,
             Err(d) => {
@@ -459,6 +460,7 @@ pub fn collect(args: &[String], cfg: &Config) -> Result<Collected, Vec<Diagnosti
     if !st.errors.is_empty() {
         return Err(st.errors);
     }
+    st.opts.inputs_named_in.get_or_insert_with(|| "<command line>".to_string());
     let out = st.out.unwrap_or_else(|| cfg.cwd.join("a.out"));
     st.opts.output_name = out
         .file_name()

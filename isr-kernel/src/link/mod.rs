@@ -142,6 +142,9 @@ pub struct LinkOptions {
     pub relocatable: bool,
     /// Output file name, for the map header.
     pub output_name: String,
+    /// Where the inputs were named, for a link that has none: the first command file read
+    /// (as messages name it), or `<command line>`; `None` from the library API.
+    pub inputs_named_in: Option<String>,
 }
 
 /// Largest initialized output section (words) the linker builds: 16M words = 64 MiB.
@@ -252,7 +255,10 @@ pub fn link(inputs: &[Input], opts: &LinkOptions) -> Result<LinkOutput, Vec<Diag
 
     resolve::report_undefined(&objs, &undef, opts, &mut errors);
     if objs.is_empty() {
-        errors.push(Diagnostic::error("no input object files"));
+        errors.push(match &opts.inputs_named_in {
+            Some(f) => Diagnostic::in_file(f.clone(), "no input object files named here"),
+            None => Diagnostic::error("no input object files"),
+        });
     }
 
     let (ranges, have_memory) = allocate::memory_ranges(opts, &mut errors);
