@@ -385,3 +385,32 @@ fn a_hand_built_kernels_time_axis_follows_the_dm_it_programmed() {
     let j = json(&d.join("o/PCSDOF.json"));
     assert_eq!(j["time_axis"]["adc_rate_hz"], 8000.0);
 }
+
+/// A bench value serde refuses (a whole number given as 2.5) names the option that set it:
+/// the `--bench-set KEY=VALUE` or the `--bench-config FILE` that last set the key or a key
+/// above it; a later option that set another key is not blamed.
+#[test]
+fn a_refused_bench_value_names_the_option_that_set_it() {
+    let d = temp_dir("setby");
+    let refused = |extra: &[&str]| -> String {
+        let (code, out, err) = run_in(&d, "o", extra);
+        assert_eq!(code, Some(1), "{extra:?}: {out}");
+        let msgs: Vec<&str> = err.lines().filter(|l| l.starts_with("c40emu:")).collect();
+        assert_eq!(msgs.len(), 1, "{extra:?}: {err}");
+        msgs[0].to_string()
+    };
+    let u32_2_5 = "invalid type: floating point `2.5`, expected u32 (a whole number 0..=4294967295)";
+    let m = refused(&["--bench-set", "oversample=2.5"]);
+    assert!(m.ends_with(&format!("bench options: `oversample`: {u32_2_5}; set by --bench-set oversample=2.5")), "{m}");
+    std::fs::write(d.join("f.json"), r#"{"excitation": {"filter_order": 2.5}}"#).unwrap();
+    std::fs::write(d.join("seed.json"), r#"{"seed": 5}"#).unwrap();
+    let m = refused(&["--bench-config", "f.json", "--bench-set", "seed=4"]);
+    assert!(m.ends_with(&format!("bench options: `excitation.filter_order`: {u32_2_5}; set by --bench-config f.json")), "{m}");
+    let m = refused(&["--bench-config", "seed.json", "--bench-set", "excitation.filter_order=2.5"]);
+    assert!(m.ends_with("; set by --bench-set excitation.filter_order=2.5"), "{m}");
+    // The file set the key, a later --bench-set replaced the object above it: the switch.
+    std::fs::write(d.join("order.json"), r#"{"excitation": {"filter_order": 2}}"#).unwrap();
+    let m = refused(&["--bench-config", "order.json", "--bench-set", "excitation={\"filter_order\": 2.5}"]);
+    assert!(m.ends_with(&format!("`excitation.filter_order`: {u32_2_5}; set by --bench-set excitation={{\"filter_order\": 2.5}}")), "{m}");
+    assert!(!d.join("o").exists());
+}

@@ -18,6 +18,8 @@ pub fn configure_bench(mut bench: BenchConfig, patch: Option<&BenchPatch>, sets:
         return Ok(bench);
     }
     let mut v = serde_json::to_value(&bench).map_err(|e| format!("bench: {e}"))?;
+    // Which option set which key path, in order, so serde's message can name it.
+    let mut origins: Vec<(Vec<String>, String)> = Vec::new();
     match patch {
         Some(BenchPatch::File(p)) => {
             let bytes = c40_loader::input::read_limited(p, MAX_BENCH_JSON_BYTES).map_err(|e| format!("--bench-config {}: {e}", p.display()))?;
@@ -30,25 +32,52 @@ pub fn configure_bench(mut bench: BenchConfig, patch: Option<&BenchPatch>, sets:
                     kind(&patch)
                 ));
             }
-            merge(&mut v, &patch, "").map_err(|e| format!("--bench-config {}: {e}", p.display()))?;
+            let mut set = Vec::new();
+            merge(&mut v, &patch, "", &mut set).map_err(|e| format!("--bench-config {}: {e}", p.display()))?;
+            let from = format!("--bench-config {}", p.display());
+            origins.extend(set.into_iter().map(|k| (k, from.clone())));
         }
         Some(BenchPatch::Inline(m)) => {
-            merge(&mut v, &Value::Object(m.clone()), "").map_err(|e| format!("bench_config: {e}"))?;
+            let mut set = Vec::new();
+            merge(&mut v, &Value::Object(m.clone()), "", &mut set).map_err(|e| format!("bench_config: {e}"))?;
+            origins.extend(set.into_iter().map(|k| (k, "bench_config".to_string())));
         }
         None => {}
     }
     for s in sets {
-        set_path(&mut v, s).map_err(|e| format!("--bench-set {s}: {e}"))?;
+        let key = set_path(&mut v, s).map_err(|e| format!("--bench-set {s}: {e}"))?;
+        origins.push((key, format!("--bench-set {s}")));
     }
     bench = serde_path_to_error::deserialize(v).map_err(|e| {
         let at = e.path().to_string();
-        format!("bench options: `{at}`: {}", plain_types(&e.into_inner().to_string()))
+        let by = set_by(&origins, &path_keys(e.path())).map(|o| format!("; set by {o}")).unwrap_or_default();
+        format!("bench options: `{at}`: {}{by}", plain_types(&e.into_inner().to_string()))
     })?;
     if bench.input.is_some() || bench.record_csv.is_some() || bench.record_wav.is_some() {
         // Those have their own switches (--input, --record-adc), which check the files.
         return Err("bench options: use --input / --record-adc for recordings, not the bench config".into());
     }
     Ok(bench)
+}
+
+/// A serde path as the key path of the JSON (`structure.modes[0].zeta` → structure, modes,
+/// 0, zeta), as far as it is known.
+fn path_keys(p: &serde_path_to_error::Path) -> Vec<String> {
+    use serde_path_to_error::Segment;
+    p.iter()
+        .map_while(|s| match s {
+            Segment::Seq { index } => Some(index.to_string()),
+            Segment::Map { key } | Segment::Enum { variant: key } => Some(key.clone()),
+            Segment::Unknown => None,
+        })
+        .collect()
+}
+
+/// The option that set the value serde refused at `at`: the last one that set `at` or a key
+/// above it (it replaced the whole value), else the last one that set a key inside it.
+fn set_by<'a>(origins: &'a [(Vec<String>, String)], at: &[String]) -> Option<&'a str> {
+    let last = |f: &dyn Fn(&[String]) -> bool| origins.iter().rev().find(|(k, _)| f(k)).map(|(_, o)| o.as_str());
+    last(&|k| at.starts_with(k)).or_else(|| last(&|k| k.starts_with(at)))
 }
 
 /// serde_json's message without its " at line L column C": the caller puts the place first
@@ -88,13 +117,14 @@ fn no_recording(key: &str, value: &Value) -> Result<(), String> {
 
 /// Deep merge of `patch` into `base`; every key of `patch` must exist in `base` (the
 /// serialized config has every field), except inside a list (replaced whole) or where
-/// `base` is null (an unset option).
-fn merge(base: &mut Value, patch: &Value, at: &str) -> Result<(), String> {
+/// `base` is null (an unset option). Each key path replaced goes on `set`.
+fn merge(base: &mut Value, patch: &Value, at: &str, set: &mut Vec<Vec<String>>) -> Result<(), String> {
     match (base, patch) {
         (Value::Object(b), Value::Object(p)) => {
             // A different structure kind brings its own fields: replace, don't merge.
             if p.get("kind").is_some_and(|k| Some(k) != b.get("kind")) {
                 *b = p.clone();
+                set.push(split_key(at));
                 return Ok(());
             }
             for (k, pv) in p {
@@ -103,7 +133,7 @@ fn merge(base: &mut Value, patch: &Value, at: &str) -> Result<(), String> {
                 }
                 let key = if at.is_empty() { k.clone() } else { format!("{at}.{k}") };
                 match b.get_mut(k) {
-                    Some(bv) => merge(bv, pv, &key)?,
+                    Some(bv) => merge(bv, pv, &key, set)?,
                     None => return Err(format!("unknown key `{key}` (known here: {})", keys(b))),
                 }
             }
@@ -112,9 +142,15 @@ fn merge(base: &mut Value, patch: &Value, at: &str) -> Result<(), String> {
         (b, p) => {
             same_kind(b, p, at)?;
             *b = p.clone();
+            set.push(split_key(at));
             Ok(())
         }
     }
+}
+
+/// `a.b.0` → a, b, 0; the whole bench (`""`) → no keys.
+fn split_key(at: &str) -> Vec<String> {
+    at.split('.').filter(|k| !k.is_empty()).map(str::to_string).collect()
 }
 
 /// Largest `--bench-config` file: a bench is a few hundred bytes; 4 MiB leaves room for
@@ -148,8 +184,9 @@ fn keys(m: &serde_json::Map<String, Value>) -> String {
 }
 
 /// `a.b.0.c=VALUE`: VALUE is read as JSON (number, true/false, null, a quoted string, a
-/// list or an object), else taken as a plain string (`structure.kind=sdof`).
-fn set_path(v: &mut Value, spec: &str) -> Result<(), String> {
+/// list or an object), else taken as a plain string (`structure.kind=sdof`). Returns the key
+/// path set.
+fn set_path(v: &mut Value, spec: &str) -> Result<Vec<String>, String> {
     let (path, raw) = spec.split_once('=').ok_or("expected KEY=VALUE, e.g. sensors.force_v_per_n=0.1")?;
     let path = path.trim();
     if path.is_empty() {
@@ -180,7 +217,7 @@ fn set_path(v: &mut Value, spec: &str) -> Result<(), String> {
     }
     same_kind(cur, &value, path)?;
     *cur = value;
-    Ok(())
+    Ok(split_key(path))
 }
 
 /// What the bench itself says the kernel should find: every mode between the excitation and
@@ -229,5 +266,22 @@ mod tests {
         assert!(e.contains("`sensors.force_v_per_n` is a number here, not a string"), "{e}");
         let b = configure_bench(BenchConfig::default(), None, &["structure.modes.0.zeta=0.02".into()]).unwrap();
         assert!(b.modal_parameters().unwrap()[0].zeta == 0.02);
+    }
+
+    #[test]
+    fn a_refused_value_is_blamed_on_the_last_option_that_set_it_or_above_it() {
+        let k = |s: &str| split_key(s);
+        let o = |p: &str, by: &str| (k(p), by.to_string());
+        let origins = [o("structure", "file"), o("structure.modes.0.zeta", "set A"), o("seed", "set B")];
+        // At or below a key an option set: the last such option.
+        assert_eq!(set_by(&origins, &k("structure.modes.1.freq_hz")), Some("file"));
+        assert_eq!(set_by(&origins, &k("structure.modes.0.zeta")), Some("set A"));
+        assert_eq!(set_by(&origins, &k("seed")), Some("set B"));
+        // Above every key set (a missing field of `structure.modes`): the last one inside it.
+        assert_eq!(set_by(&origins[1..], &k("structure.modes")), Some("set A"));
+        assert_eq!(set_by(&origins, &k("oversample")), None);
+        // A whole object replaced by a later option: that option.
+        let origins = [o("excitation.cutoff_hz", "file"), o("excitation", "set C")];
+        assert_eq!(set_by(&origins, &k("excitation.cutoff_hz")), Some("set C"));
     }
 }
