@@ -439,3 +439,74 @@ fn exec_trace_jsonl_has_every_instruction() {
     assert!(!stdout.contains("budget"), "no budget line without --budget-report");
     let _ = std::fs::remove_dir_all(&d);
 }
+
+/// A user's kernel that takes two vectors: C40SDOF.C with a timer-0 ISR beside its IIOF1
+/// one (`c_int02`, TINT0 at vector 0x02 of intpt40.h; period 12500 timer clocks of f(H1)/2,
+/// i.e. every 25000 H1 cycles, a quarter of the DM's 4 kHz). Without a budget collector the
+/// console prints a cycles-per-ISR line per vector, the busiest (IIOF1) first, and the JSON
+/// keeps `run.cycles_per_isr` as for one vector with the timer's in
+/// `run.cycles_per_isr_other`. Checked against the budget collector (its numbers come from
+/// the event stream and cover every vector: the count is the sum, min and max the extremes)
+/// and against the timer's period (about one timer call per four DM calls).
+#[test]
+fn two_vectors_get_a_line_each_and_the_others_in_the_json() {
+    let d = dir("twovec");
+    let src = std::fs::read_to_string(root().join("isr-kernel/kernels/C40SDOF.C")).unwrap();
+    let (proto, anchor) = ("void c_int04(void); /* Function prototype", "dummy = *DM1_RESET;");
+    assert!(src.contains(proto) && src.contains(anchor));
+    let timer = "install_int_vector((void *)c_int02, 0x02); *((unsigned long*) 0x100028) = 12500; *((unsigned long*) 0x100020) = 0x2C1; set_iie(1);";
+    let src = src
+        .replacen(proto, &format!("long ticks;\nvoid c_int02(void)\n{{\n  ticks = ticks + 1;\n}}\n{proto}"), 1)
+        .replacen(anchor, &format!("{anchor} {timer}"), 1);
+    std::fs::write(d.join("TWO.C"), src).unwrap();
+    let cmd = root().join("isr-kernel/cmd/C40SDOF.CMD");
+    let out = d.join("TWO.OUT");
+    ok(&c40emu(&["build", d.join("TWO.C").to_str().unwrap(), "--cmd", cmd.to_str().unwrap(), "-o", out.to_str().unwrap()]));
+    let run = |o: &str, args: &[&str]| {
+        let o = d.join(o);
+        let args = [&["run", "--no-plots", "--no-progress", "--out", o.to_str().unwrap()][..], args].concat();
+        let console = ok(&c40emu(&args));
+        let j: serde_json::Value = serde_json::from_slice(&std::fs::read(o.join("PCSDOF.json")).unwrap()).unwrap();
+        (console, j["run"].clone())
+    };
+    let two = [out.to_str().unwrap(), "--kernel", "sdof"];
+    let (console, run_json) = run("p", &two);
+    let lines: Vec<&str> = console.lines().filter(|l| l.trim_start().starts_with("cycles per ISR")).collect();
+    assert_eq!(lines.len(), 2, "{console}");
+    assert!(lines[0].contains("cycles per ISR (vector 0x04, ") && lines[1].contains("cycles per ISR (vector 0x02, "), "{console}");
+    let (cpi, other) = (&run_json["cycles_per_isr"], &run_json["cycles_per_isr_other"]);
+    assert_eq!(other.as_array().map(Vec::len), Some(1), "{run_json}");
+    let t = &other[0];
+    assert_eq!(t["vector"], 2);
+    let (calls_dm, calls_t) = (cpi["calls"].as_u64().unwrap(), t["calls"].as_u64().unwrap());
+    assert!(calls_dm.abs_diff(4 * calls_t) <= 8, "DM {calls_dm} calls, timer {calls_t}");
+    for (l, c) in lines.iter().zip([cpi, t]) {
+        assert!(l.contains(&format!(", {} calls, H1): service min {} ", c["calls"], c["min"])), "{l} / {c}");
+        assert!(l.contains(&format!(" p99 {} max {};", c["p99"], c["max"])), "{l} / {c}");
+    }
+    // The timer's ISR (one increment) is far shorter than the DM's.
+    assert!(t["max"].as_u64().unwrap() < cpi["min"].as_u64().unwrap(), "{t} / {cpi}");
+    // The busiest's fields are a one-vector run's (the seed kernel's); the other's are those
+    // and its vector, without the board's DM count.
+    let (seed_console, seed) = run("s", &["--points", "100"]);
+    assert_eq!(seed_console.lines().filter(|l| l.trim_start().starts_with("cycles per ISR")).count(), 1, "{seed_console}");
+    assert!(seed.get("cycles_per_isr_other").is_none(), "{seed}");
+    let keys = |v: &serde_json::Value| v.as_object().unwrap().keys().cloned().collect::<std::collections::BTreeSet<_>>();
+    assert_eq!(keys(cpi), keys(&seed["cycles_per_isr"]));
+    let mut want = keys(cpi);
+    want.remove("lost_in_isr");
+    want.insert("vector".to_string());
+    assert_eq!(keys(t), want);
+
+    // The budget collector's numbers, over both vectors from the event stream.
+    let b = d.join("b.json");
+    let (_, bud_json) = run("b", &[&two[..], &["--budget-report", b.to_str().unwrap()]].concat());
+    assert_eq!(bud_json["cycles_per_isr_other"], *other, "the same run, traced");
+    let j: serde_json::Value = serde_json::from_slice(&std::fs::read(&b).unwrap()).unwrap();
+    let svc = &j["service"];
+    assert_eq!(svc["count"].as_u64(), Some(calls_dm + calls_t), "{svc}");
+    assert_eq!(svc["min"], t["min"]);
+    assert_eq!(svc["max"], cpi["max"]);
+    assert_eq!(j["vectors"], serde_json::json!([]), "the collector measured every vector");
+    let _ = std::fs::remove_dir_all(&d);
+}

@@ -546,7 +546,9 @@ fn board_lines(prep: &Prepared, out: &Outcome, o: &mut dyn Write) -> Result<(), 
             dm.interrupts, dm.calibration_frames, dm.read, dm.lost, dm.unacknowledged, dm.lost_after_last_read
         )?;
     }
-    writeln!(o, "            {}", out.isr_line)?;
+    for l in &out.isr_lines {
+        writeln!(o, "            {l}")?;
+    }
     for d in &out.facts.dma {
         writeln!(o, "dma         {d}")?;
     }

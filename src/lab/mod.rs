@@ -38,7 +38,7 @@ use std::io::Write;
 use std::path::PathBuf;
 use std::time::Instant;
 
-use c40_loader::host::{run_program, Executable, HostOptions, IsrCycles, ReadPolicy, Received, RunFacts, TimeAxis, UnmappedAccesses};
+use c40_loader::host::{run_program, Executable, HostOptions, IsrCycles, ReadPolicy, Received, RunFacts, TimeAxis, UnmappedAccesses, VectorIsrCycles};
 use c40_loader::lab_target::{LabTarget, Supervisor};
 use c40_loader::netapi::NetApi;
 use c40_peripherals::bench::Capture;
@@ -85,8 +85,8 @@ pub struct Outcome {
     pub facts: RunFacts,
     /// The board's counters, warnings and unmapped accesses.
     pub board: BoardReport,
-    /// The cycles-per-ISR console line.
-    pub isr_line: String,
+    /// The cycles-per-ISR console lines, one per vector taken, the busiest first.
+    pub isr_lines: Vec<String>,
     /// Cycles the idle fast-forward skipped.
     pub ff_skipped: u64,
     /// Instructions the CPU executed (fast-forwarded passes not counted) and H1 cycles
@@ -289,6 +289,7 @@ impl Prepared {
             kernel: Some(self.kernel_label.clone()),
             cycle_unit: Some("H1 (CLKIN/2, 40 ns)".to_string()),
             cycles_per_isr: isr,
+            cycles_per_isr_other: observe::isr_cycles_others(target.chip(), dm_hz).into_iter().map(|(vector, cycles)| VectorIsrCycles { vector, cycles }).collect(),
             lost_samples: board.dm.map(|d| d.lost),
             emulated_s: Some(cycles as f64 / H1_HZ),
             emulated_cycles: Some(cycles),
@@ -334,7 +335,7 @@ impl Prepared {
             offline: offline.as_ref().and_then(|r| r.as_ref().ok()),
         });
         Outcome {
-            isr_line: observe::isr_line_at(target.chip(), dm_hz),
+            isr_lines: observe::isr_lines_at(target.chip(), dm_hz),
             ff_skipped: target.chip().ff_stats.cycles_skipped,
             instructions_executed: target.chip().instructions_executed(),
             isr_cycles: target.chip().isr_cycles(),

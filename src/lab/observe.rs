@@ -332,57 +332,81 @@ pub fn isr_cycles<B: Board>(chip: &C40<B>) -> Option<(u8, IsrCycles)> {
     isr_cycles_at(chip, 4000)
 }
 
+/// The vectors the run took, the busiest first (most taken; of equals, the lower vector).
+pub fn isr_vectors_by_use<B: Board>(chip: &C40<B>) -> Vec<u8> {
+    let mut v: Vec<u8> = chip.isr_vectors().collect();
+    v.sort_by_key(|&v| (std::cmp::Reverse(chip.isr_stats(v).taken), v));
+    v
+}
+
 /// The cycles-per-ISR numbers of the run's busiest vector, with the period of a DM at `dm_hz`.
 pub fn isr_cycles_at<B: Board>(chip: &C40<B>, dm_hz: u32) -> Option<(u8, IsrCycles)> {
-    let v = chip.isr_vectors().max_by_key(|&v| (chip.isr_stats(v).taken, std::cmp::Reverse(v)))?;
+    let v = *isr_vectors_by_use(chip).first()?;
+    isr_cycles_of(chip, v, dm_hz).map(|c| (v, c))
+}
+
+/// The other vectors' numbers, busiest first (a user's kernel with a timer interrupt
+/// beside the DM's, say), when the busiest has some; `period` and `overruns` are still
+/// against the DM's period, the time every ISR shares with the sample ISR.
+pub fn isr_cycles_others<B: Board>(chip: &C40<B>, dm_hz: u32) -> Vec<(u8, IsrCycles)> {
+    let vectors = isr_vectors_by_use(chip);
+    match vectors.first() {
+        Some(&v) if chip.isr_stats(v).service.n > 0 => {
+            vectors[1..].iter().filter_map(|&v| isr_cycles_of(chip, v, dm_hz).map(|c| (v, c))).collect()
+        }
+        _ => Vec::new(),
+    }
+}
+
+/// `vector`'s numbers, `None` when none of its ISRs returned.
+fn isr_cycles_of<B: Board>(chip: &C40<B>, v: u8, dm_hz: u32) -> Option<IsrCycles> {
     let s = chip.isr_stats(v);
     if s.service.n == 0 {
         return None;
     }
     let period = 25_000_000 / u64::from(dm_hz.max(1));
     let d = chip.isr_dist(v);
-    Some((
-        v,
-        IsrCycles {
-            min: s.service.min,
-            mean: s.service.mean(),
-            max: s.service.max,
-            calls: s.service.n,
-            period: Some(period),
-            p99: d.service.percentile(99.0),
-            worst_response: Some(s.response.max),
-            overruns: Some(d.response.count_above(period)),
-            // the board's count (the DM's), filled in by the lab
-            lost_in_isr: None,
-        },
-    ))
+    Some(IsrCycles {
+        min: s.service.min,
+        mean: s.service.mean(),
+        max: s.service.max,
+        calls: s.service.n,
+        period: Some(period),
+        p99: d.service.percentile(99.0),
+        worst_response: Some(s.response.max),
+        overruns: Some(d.response.count_above(period)),
+        // the board's count (the DM's), filled in by the lab
+        lost_in_isr: None,
+    })
 }
 
-/// The console line: `cycles per ISR (vector 0x04, 2400 calls): min … mean … p99 … max …, latency …`.
+/// The console lines: `cycles per ISR (vector 0x04, 2400 calls): min … mean … p99 … max …,
+/// latency …`, one per vector taken, the busiest first.
 pub fn isr_line<B: Board>(chip: &C40<B>) -> String {
-    isr_line_at(chip, 4000)
+    isr_lines_at(chip, 4000).join("\n")
 }
 
-/// [`isr_line`] with the period of a DM at `dm_hz`.
-pub fn isr_line_at<B: Board>(chip: &C40<B>, dm_hz: u32) -> String {
-    match isr_cycles_at(chip, dm_hz) {
-        None => "cycles per ISR: no ISR returned".to_string(),
-        Some((v, c)) => {
-            let s = chip.isr_stats(v);
-            format!(
-                "cycles per ISR (vector 0x{v:02X}, {} calls, H1): service min {} mean {:.1} p99 {} max {}; latency min {} max {}; worst response {} of a {}-cycle period",
-                c.calls,
-                c.min,
-                c.mean,
-                c.p99.unwrap_or(c.max),
-                c.max,
-                s.latency.min,
-                s.latency.max,
-                s.response.max,
-                c.period.unwrap_or(0)
-            )
-        }
-    }
+/// [`isr_line`]'s lines with the period of a DM at `dm_hz`.
+pub fn isr_lines_at<B: Board>(chip: &C40<B>, dm_hz: u32) -> Vec<String> {
+    let Some(busiest) = isr_cycles_at(chip, dm_hz) else {
+        return vec!["cycles per ISR: no ISR returned".to_string()];
+    };
+    let line = |(v, c): (u8, IsrCycles)| {
+        let s = chip.isr_stats(v);
+        format!(
+            "cycles per ISR (vector 0x{v:02X}, {} calls, H1): service min {} mean {:.1} p99 {} max {}; latency min {} max {}; worst response {} of a {}-cycle period",
+            c.calls,
+            c.min,
+            c.mean,
+            c.p99.unwrap_or(c.max),
+            c.max,
+            s.latency.min,
+            s.latency.max,
+            s.response.max,
+            c.period.unwrap_or(0)
+        )
+    };
+    std::iter::once(busiest).chain(isr_cycles_others(chip, dm_hz)).map(line).collect()
 }
 
 /// Finish the trace on `chip` (its sinks flush) and return the budget report, if one was

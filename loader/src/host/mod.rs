@@ -17,7 +17,7 @@ pub mod spectrum;
 
 pub use output::{
     format_csv, format_dat, format_summary, summary, write_outputs, DmaFacts, IsrCycles, OutputOptions,
-    RunFacts, SpeedFacts, Summary, TimeAxis, UnmappedAccesses,
+    RunFacts, SpeedFacts, Summary, TimeAxis, UnmappedAccesses, VectorIsrCycles,
 };
 pub use program::{
     run_program, Executable, HostError, HostOptions, Program, ProgramSpec, Quantity, ReadPolicy,

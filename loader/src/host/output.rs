@@ -205,8 +205,11 @@ pub struct RunFacts {
     pub kernel: Option<String>,
     /// The counted cycle, e.g. "H1 (CLKIN/2, 40 ns)".
     pub cycle_unit: Option<String>,
-    /// Cycles spent in the ISR per sample.
+    /// Cycles spent in the ISR per sample (the busiest vector's).
     pub cycles_per_isr: Option<IsrCycles>,
+    /// The other vectors the run took, busiest first (omitted when it took one).
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub cycles_per_isr_other: Vec<VectorIsrCycles>,
     /// ADC samples the ISR missed (overruns).
     pub lost_samples: Option<u64>,
     /// Emulated time of the run, seconds.
@@ -453,6 +456,15 @@ pub struct IsrCycles {
     /// before the next came), when the board counts them.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub lost_in_isr: Option<u64>,
+}
+
+/// One more vector's [`IsrCycles`], its fields beside `vector`.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize)]
+pub struct VectorIsrCycles {
+    /// The vector number (offset from IVTP: 0x02 TINT0, 0x04 IIOF1, …).
+    pub vector: u8,
+    #[serde(flatten)]
+    pub cycles: IsrCycles,
 }
 
 /// Which stored points the averages cover: C indices `from_index ..= to_index`.

@@ -24,6 +24,7 @@ fn csv_and_json() {
             period: Some(6250),
             ..IsrCycles::default()
         }),
+        cycles_per_isr_other: Vec::new(),
         lost_samples: Some(0),
         emulated_s: Some(9.5),
         emulated_cycles: Some(237_500_000),
