@@ -15,3 +15,4 @@ pub mod lab;
 pub mod reproduce;
 pub mod sweep;
 pub mod debug;
+pub mod online;

@@ -9,6 +9,11 @@
 //! keeping frames `phase, phase + N, …`. Each mode is printed twice: by the kernels' inverse
 //! bilinear formulas (eq. 2.8–2.10) and by §5.5's z-domain mapping (eq. 5.6–5.8, "corrected").
 //! (`c40emu run` computes the same fit on the run's own samples: `c40emu::lab::analysis`.)
+//!
+//! `--online --alpha A [--precision c40|double]`: the kernels' own identification instead
+//! ([`online`]).
+
+mod online;
 
 use std::path::PathBuf;
 
@@ -28,15 +33,18 @@ pub struct Args {
     /// Identification rate (Hz); the recording's rate must be a whole multiple of it.
     #[arg(long, value_name = "HZ")]
     pub fs: f64,
-    /// Which frame of each group of rate/fs the decimation keeps (0-based).
-    #[arg(long, value_name = "K", default_value_t = 0)]
-    pub phase: u64,
+    /// Which frame of each group of rate/fs the decimation keeps (0-based; default 0, or
+    /// with --online where the kernel's counter puts it after --calibration-frames).
+    #[arg(long, value_name = "K")]
+    pub phase: Option<u64>,
     /// Leave out the first N decimated points (e.g. a transient).
     #[arg(long, value_name = "N", default_value_t = 0)]
     pub skip: usize,
     /// Write the result as JSON (atomically).
     #[arg(long, value_name = "FILE")]
     pub json: Option<PathBuf>,
+    #[command(flatten)]
+    pub online: online::Args,
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
@@ -71,6 +79,11 @@ pub fn decimation(rate: f64, fs: f64) -> Result<u64, String> {
 }
 
 pub fn run(a: Args) -> Result<(), super::Error> {
+    if a.online.online {
+        return online::run(a);
+    }
+    online::refuse_online_only(&a.online)?;
+    let phase = a.phase.unwrap_or(0);
     let shown = a.file.display().to_string();
     let model = match a.model {
         ModelArg::Sdof => Model::Sdof,
@@ -80,17 +93,17 @@ pub fn run(a: Args) -> Result<(), super::Error> {
     let (frames, rate) = RecordingSource::rate_and_len(&rec).map_err(|e| format!("identify: {e}"))?;
     let rate = rate.ok_or_else(|| format!("identify: {shown}: one frame only, no rate can be read from it"))?;
     let n = decimation(rate, a.fs).map_err(|e| format!("identify: {shown}: {e}"))?;
-    if a.phase >= n {
-        return Err(format!("identify: --phase {}: must be below the decimation {n}", a.phase).into());
+    if phase >= n {
+        return Err(format!("identify: --phase {phase}: must be below the decimation {n}").into());
     }
-    let (kept, _, _) = RecordingSource::read_decimated(&rec, n, a.phase, MAX_POINTS).map_err(|e| format!("identify: {e}"))?;
+    let (kept, _, _) = RecordingSource::read_decimated(&rec, n, phase, MAX_POINTS).map_err(|e| format!("identify: {e}"))?;
     let kept = kept.get(a.skip..).unwrap_or(&[]);
     let y: Vec<f64> = kept.iter().map(|v| v[0]).collect();
     let u: Vec<f64> = kept.iter().map(|v| v[1]).collect();
     let w = fit(model, &u, &y, Lead::Skip).map_err(|e| format!("identify: {shown}: {e}"))?;
     let secs = sections(model, &w, a.fs).map_err(|e| format!("identify: {shown}: {e}"))?;
 
-    println!("recording   {shown}: {frames} frames at {rate:.3} Hz; every {n}th from frame {}, {} points at {} Hz", a.phase, kept.len(), a.fs);
+    println!("recording   {shown}: {frames} frames at {rate:.3} Hz; every {n}th from frame {phase}, {} points at {} Hz", kept.len(), a.fs);
     println!("model       {} (eq. {}), least squares W = P⁺Y (eq. 3.1) on {} rows", match model {
         Model::Sdof => "one mode",
         Model::TwoDof => "two modes",
@@ -116,7 +129,7 @@ pub fn run(a: Args) -> Result<(), super::Error> {
             "rate_hz": rate,
             "fs_hz": a.fs,
             "decimation": n,
-            "phase": a.phase,
+            "phase": phase,
             "skip": a.skip,
             "points": kept.len(),
             "model": match model { Model::Sdof => "sdof", Model::TwoDof => "2dof" },

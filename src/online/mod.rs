@@ -1,0 +1,128 @@
+//! The seed kernels' on-line identification (C40SDOF.C, C40DDOF.C: the ISR's input
+//! conversion and Butterworth pre-filter at the DM rate, the `counter == N` decimation, the
+//! NLMS update of eq. 2.15/2.19 and the modal formulas eq. 2.8–2.10) run on a recording's DM
+//! codes off the emulated board, in a chosen arithmetic ([`arith`]): `f64`, as the report's
+//! MATLAB runs did, or the C40's, as the compiled kernel does it. The engine behind
+//! `c40emu identify --online`; with the C40 arithmetic its weights are the run's own.
+
+pub mod arith;
+pub mod kernels;
+
+use arith::{Arith, Double, C40};
+use kernels::{Channel, Ddof, Mode, Sdof, DDOF_FILTER, SDOF_FILTER};
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Model {
+    /// C40SDOF.C: one mode, 3 weights (eq. 2.15).
+    Sdof,
+    /// C40DDOF.C: two modes, 7 weights (eq. 2.19), Newton on eq. 2.26.
+    TwoDof,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Precision {
+    Double,
+    C40,
+}
+
+/// What the kernel is given: the run's `counter == N`, `alpha`, `fs`, and its filter.
+#[derive(Clone, Debug)]
+pub struct Setup {
+    pub model: Model,
+    pub precision: Precision,
+    /// The kernel's decimation counter N (ISR calls per identification step).
+    pub decimation: u64,
+    /// The DM's zero calibration frames before the recording's frame 0: the ISR runs on
+    /// them too (`--adc-lag-frames zero`, 3999 at 4 kHz with the 1 s lag).
+    pub zero_frames: u64,
+    /// The counter's value before the first frame (0 in the kernels).
+    pub counter_start: u64,
+    /// The `alpha` global (a `--set` value: the single nearest it).
+    pub alpha: f64,
+    /// The `fs=` initializer's text as the kernel's C has it (`333.33`, `100`).
+    pub fs_text: String,
+    /// `false`: `--kernel-opt filter=off` (`FY=TY; FU=TU;`).
+    pub filter: bool,
+    /// Stop after this many identification steps (the kernel's BUF_SIZE).
+    pub points: Option<usize>,
+}
+
+/// One identification step: what the kernel stores in its arrays.
+#[derive(Clone, Debug)]
+pub struct Point {
+    /// The recording frame of the step (negative: a zero calibration frame before it).
+    pub frame: i64,
+    pub weights: Vec<f64>,
+    /// Per mode: ω (rad/s), ζ, modal constant, as the kernel computes them.
+    pub modes: Vec<[f64; 3]>,
+}
+
+/// Runs the kernel over `codes` (`[ch0 response, ch1 excitation]` per DM frame).
+pub fn identify(s: &Setup, codes: &[[i16; 2]]) -> Result<Vec<Point>, String> {
+    if s.decimation == 0 {
+        return Err("decimation 0: the kernel's counter must be at least 1".into());
+    }
+    if !(s.alpha.is_finite() && s.alpha > 0.0) {
+        return Err(format!("--alpha {}: must be a positive number", s.alpha));
+    }
+    if s.fs_text.parse::<f64>().map_or(true, |f| !(f.is_finite() && f > 0.0)) {
+        return Err(format!("the kernel's fs `{}`: must be a positive number", s.fs_text));
+    }
+    match s.precision {
+        Precision::Double => Ok(run(&mut Double, s, codes)),
+        Precision::C40 => {
+            if c40_emulator::float::single_from_f64(s.alpha).is_none() {
+                return Err(format!("--alpha {}: has no C40 single value", s.alpha));
+            }
+            let mut a = C40::new()?;
+            let out = run(&mut a, s, codes);
+            match a.fault() {
+                Some(f) => Err(f.to_string()),
+                None => Ok(out),
+            }
+        }
+    }
+}
+
+fn run<A: Arith>(a: &mut A, s: &Setup, codes: &[[i16; 2]]) -> Vec<Point> {
+    let (filter, two) = match s.model {
+        Model::Sdof => (&SDOF_FILTER, false),
+        Model::TwoDof => (&DDOF_FILTER, true),
+    };
+    let z = a.zero();
+    let (mut fy, mut fu) = (Channel::new(z), Channel::new(z));
+    let mut sdof = Sdof::new(z);
+    let mut ddof = Ddof::new(a);
+    let alpha = a.global(s.alpha);
+    let fs = a.k(&s.fs_text);
+    let zero = [0i16, 0];
+    let frames = (0..s.zero_frames).map(|_| &zero).chain(codes.iter());
+    let mut out = Vec::new();
+    // The kernel compares `counter == N`: a start at or past N would never match.
+    let mut counter = s.counter_start % s.decimation;
+    let first = -(s.zero_frames as i64);
+    for (k, c) in frames.enumerate() {
+        if s.points.is_some_and(|p| out.len() >= p) {
+            break;
+        }
+        let ty = a.volts(c[0]);
+        let tu = a.volts(c[1]);
+        fy.step(a, filter, ty, s.filter);
+        fu.step(a, filter, tu, s.filter);
+        counter += 1;
+        if counter != s.decimation {
+            continue;
+        }
+        counter = 0;
+        let f = |a: &A, m: Mode<A::V>| [a.f64(m.omega), a.f64(m.zeta), a.f64(m.ms)];
+        let (weights, modes) = if two {
+            let m = ddof.step(a, fy.out, fu.out, alpha, fs);
+            (ddof.w.iter().map(|&w| a.f64(w)).collect(), vec![f(a, m[0]), f(a, m[1])])
+        } else {
+            let m = sdof.step(a, fy.out, fu.out, alpha, fs);
+            (sdof.w.iter().map(|&w| a.f64(w)).collect(), vec![f(a, m)])
+        };
+        out.push(Point { frame: first + k as i64, weights, modes });
+    }
+    out
+}
