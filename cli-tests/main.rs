@@ -30,6 +30,9 @@ mod exec;
 /// `c40emu float`.
 #[path = "float.rs"]
 mod float;
+/// `c40emu identify --online` (the kernels' identification off the board, against the run).
+#[path = "identify_online.rs"]
+mod identify_online;
 /// `c40emu lib`.
 #[path = "lib.rs"]
 mod lib;
