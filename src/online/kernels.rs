@@ -28,6 +28,20 @@ pub const DDOF_FILTER: Butterworth = Butterworth {
     scale: "1.0e-04",
 };
 
+/// A filter's constants as the arithmetic holds them (converted once: the compiler places
+/// them in its constant table once).
+pub struct Coeffs<V> {
+    c: [V; 4],
+    b: [V; 5],
+    scale: V,
+}
+
+impl Butterworth {
+    pub fn resolve<A: Arith>(&self, a: &mut A) -> Coeffs<A::V> {
+        Coeffs { c: self.c.map(|t| a.k(t)), b: self.b.map(|t| a.k(t)), scale: a.k(self.scale) }
+    }
+}
+
 /// One channel's filter state: `x` = [xa, xa1 … xa4], `y` = [ya1 … ya4], `out` = FY.
 pub struct Channel<V> {
     x: [V; 5],
@@ -42,33 +56,24 @@ impl<V: Copy> Channel<V> {
 
     /// One ISR's filter step on input `t` (TY or TU); `on: false` is `--kernel-opt
     /// filter=off` (`FY=TY;`).
-    pub fn step<A: Arith<V = V>>(&mut self, a: &mut A, f: &Butterworth, t: V, on: bool) {
+    pub fn step<A: Arith<V = V>>(&mut self, a: &mut A, f: &Coeffs<V>, t: V, on: bool) {
         if !on {
             self.out = t;
             return;
         }
         self.x = [t, self.x[0], self.x[1], self.x[2], self.x[3]];
         self.y = [self.out, self.y[0], self.y[1], self.y[2]];
-        let mut acc = {
-            let c = a.k(f.c[0]);
-            a.mul(c, self.y[0])
-        };
-        for (i, ci) in f.c.iter().enumerate().skip(1) {
-            let c = a.k(ci);
-            let p = a.mul(c, self.y[i]);
+        let mut acc = a.mul(f.c[0], self.y[0]);
+        for i in 1..4 {
+            let p = a.mul(f.c[i], self.y[i]);
             acc = if i % 2 == 1 { a.sub(acc, p) } else { a.add(acc, p) };
         }
-        let mut inner = {
-            let b = a.k(f.b[0]);
-            a.mul(b, self.x[0])
-        };
-        for (i, bi) in f.b.iter().enumerate().skip(1) {
-            let b = a.k(bi);
-            let p = a.mul(b, self.x[i]);
+        let mut inner = a.mul(f.b[0], self.x[0]);
+        for i in 1..5 {
+            let p = a.mul(f.b[i], self.x[i]);
             inner = a.add(inner, p);
         }
-        let s = a.k(f.scale);
-        let scaled = a.mul(inner, s);
+        let scaled = a.mul(inner, f.scale);
         let v = a.add(acc, scaled);
         self.out = a.mem(v);
     }

@@ -86,8 +86,8 @@ pub fn identify(s: &Setup, codes: &[[i16; 2]]) -> Result<Vec<Point>, String> {
 
 fn run<A: Arith>(a: &mut A, s: &Setup, codes: &[[i16; 2]]) -> Vec<Point> {
     let (filter, two) = match s.model {
-        Model::Sdof => (&SDOF_FILTER, false),
-        Model::TwoDof => (&DDOF_FILTER, true),
+        Model::Sdof => (SDOF_FILTER.resolve(a), false),
+        Model::TwoDof => (DDOF_FILTER.resolve(a), true),
     };
     let z = a.zero();
     let (mut fy, mut fu) = (Channel::new(z), Channel::new(z));
@@ -107,8 +107,8 @@ fn run<A: Arith>(a: &mut A, s: &Setup, codes: &[[i16; 2]]) -> Vec<Point> {
         }
         let ty = a.volts(c[0]);
         let tu = a.volts(c[1]);
-        fy.step(a, filter, ty, s.filter);
-        fu.step(a, filter, tu, s.filter);
+        fy.step(a, &filter, ty, s.filter);
+        fu.step(a, &filter, tu, s.filter);
         counter += 1;
         if counter != s.decimation {
             continue;

@@ -157,7 +157,7 @@ fn report(a: &super::Args, s: &Setup, pts: &[Point], frames: u64, rate: f64) -> 
         let show = |v: [f64; 3]| format!("f = {:.4} Hz (ω = {:.3} rad/s), ζ = {:.5}, modal constant {:.4}", v[0] / std::f64::consts::TAU, v[0], v[1], v[2]);
         let mean = mean_mode(tail, m);
         println!("mode {}      final: {}", m + 1, show(last.modes[m]));
-        println!("            mean of the last 10 % ({} steps): {}", tail.len(), show(mean));
+        println!("            mean of the last 10 % ({} steps, spikes left out): {}", tail.len(), show(mean));
     }
     let mut files = Vec::new();
     if let Some(p) = &o_csv(a) {
@@ -204,12 +204,14 @@ fn o_csv(a: &super::Args) -> Option<PathBuf> {
     a.online.csv.clone()
 }
 
+/// The mean of each of ω, ζ, modal constant over `tail`, of its finite values below 1e30
+/// (a negative root makes ω 0 and ζ the C40's largest float, or NaN in double: one such
+/// spike would hide the rest).
 fn mean_mode(tail: &[Point], m: usize) -> [f64; 3] {
     let mut s = [0.0; 3];
-    for p in tail {
-        for (k, v) in p.modes[m].iter().enumerate() {
-            s[k] += v / tail.len() as f64;
-        }
+    for (k, sk) in s.iter_mut().enumerate() {
+        let ok: Vec<f64> = tail.iter().map(|p| p.modes[m][k]).filter(|v| v.is_finite() && v.abs() < 1e30).collect();
+        *sk = if ok.is_empty() { f64::NAN } else { ok.iter().sum::<f64>() / ok.len() as f64 };
     }
     s
 }
