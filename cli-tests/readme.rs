@@ -392,6 +392,10 @@ fn readme_the_reports_experiments() {
     // "§3.2's seven weights 1.2213 … 0.0857" (the report's §3.2 figures).
     let so = output_at(&outs, &text, "c40emu identify rec.csv --model 2dof");
     assert!(so.contains("W1          1.2213") && so.contains("W7          0.0857"), "{so}");
+    // The kernel's NLMS on the same samples ends near them (§3.2 Case 2, α 1.0 at 128 Hz).
+    let so = output_at(&outs, &text, "c40emu identify rec.csv --online");
+    assert!(so.contains("W1          1.2211") && so.contains("W7          0.0859") && so.contains("C40's"), "{so}");
+    assert!(dir.join("online.csv").is_file());
     for f in ["b.txt", "c40emu-out/spectrum.csv", "c40emu-out/probes.csv", "c40emu-out/dac.csv"] {
         assert!(dir.join(f).is_file(), "{f}");
     }
