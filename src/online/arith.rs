@@ -1,6 +1,6 @@
 //! The two arithmetics the on-line identification runs in: `f64` throughout (the report's
 //! MATLAB runs), and the C40's as the seed kernels' compiled code does it — 40-bit extended
-//! floats in registers, singles in memory (STF truncates, SPRU063 §5.3), `/` by the
+//! floats in registers, singles in memory (STF/PUSHF truncate: [`F40::to_single`]), `/` by the
 //! runtime's `DIV_F40` and `sqrt` by rts40's `sqrt`, both run on the emulated C40 so that
 //! the model gives the compiled kernel's bits.
 

@@ -99,7 +99,14 @@ pub fn run(a: super::Args) -> Result<(), crate::cmd::Error> {
         PrecisionArg::Double => Precision::Double,
     };
     let rec = InputRecording::new(&a.file);
-    let (volts, frames, rate) = RecordingSource::read_decimated(&rec, 1, 0, super::MAX_POINTS).map_err(|e| format!("identify: {e}"))?;
+    let (volts, frames, rate) = RecordingSource::read_decimated(&rec, 1, 0, super::MAX_POINTS).map_err(|e| {
+        let e = e.to_string();
+        // The kernel filters every frame: "decimate more" does not apply here.
+        match e.contains("frames to keep") {
+            true => format!("identify: {shown}: --online reads every frame, at most {} (42 min at 4 kHz); use a shorter recording", super::MAX_POINTS),
+            false => format!("identify: {e}"),
+        }
+    })?;
     let rate = rate.ok_or_else(|| format!("identify: {shown}: one frame only, no rate can be read from it"))?;
     let n = super::decimation(rate, a.fs).map_err(|e| format!("identify: {shown}: {e}"))?;
     let z = o.calibration_frames.unwrap_or(0);
