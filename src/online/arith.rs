@@ -234,3 +234,31 @@ impl Runtime {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Expected values by hand: 16384 = 2¹⁴, so −code/16384 is exact in a single; 0/0 is
+    /// what `Double::div` says DIV_F40 gives; 6/3, sqrt(2.25) and sqrt(−1) = 0 (C40SDOF.C's
+    /// note on rts40) are exact.
+    #[test]
+    fn c40_runtime_calls_give_the_exact_cases() {
+        let mut a = C40::new().unwrap();
+        for code in [0i16, 1, -1, 2462, -83, i16::MAX, i16::MIN] {
+            assert_eq!(a.volts(code).to_f64(), -f64::from(code) / 16384.0, "code {code}");
+        }
+        let z = a.zero();
+        assert_eq!(a.div(z, z).to_f64(), 0.0, "DIV_F40(0, 0)");
+        let (six, three) = (a.k("6.0"), a.k("3.0"));
+        assert_eq!(a.div(six, three).to_f64(), 2.0);
+        let x = a.k("2.25");
+        assert_eq!(a.sqrt(x).to_f64(), 1.5);
+        let m = a.k("-1.0");
+        assert_eq!(a.sqrt(m).to_f64(), 0.0);
+        assert!(a.fault().is_none());
+        let mut d = Double;
+        assert_eq!(d.div(0.0, 0.0), 0.0);
+        assert_eq!(d.volts(-83), 83.0 / 16384.0);
+    }
+}

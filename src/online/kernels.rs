@@ -235,88 +235,16 @@ impl<V: Copy> Ddof<V> {
         [modal(a, b1, a11, a12, fs), modal(a, b2, a21, a22, fs)]
     }
 
-    /// The 11 Newton steps on eq. 2.26's sextic (C40DDOF.C, with its fix of the last sign).
+    /// The 11 Newton steps on eq. 2.26's sextic (C40DDOF.C, with its fix of the last sign):
+    /// `Xn = Xo - fxo/fxop; Xo = Xn`, Xo read from memory at each step.
     fn newton<A: Arith<V = V>>(&mut self, a: &mut A) -> V {
-        let [w1, w2, w3, w4, ..] = self.w;
+        let w = [self.w[0], self.w[1], self.w[2], self.w[3]];
         let mut xn = self.xo;
         for _ in 0..=10 {
             let x = self.xo;
-            let pow = |a: &mut A, mut v: V, n: usize| {
-                for _ in 0..n {
-                    v = a.mul(v, x);
-                }
-                v
-            };
-            // The coefficients, each as its own sub-expression is compiled.
-            let c4 = |a: &mut A| {
-                let t = a.mul(w1, w3);
-                a.add(t, w4)
-            };
-            let c3 = |a: &mut A| {
-                let two = a.k("2.0");
-                let t = a.mul(two, w2);
-                let t = a.mul(t, w4);
-                let s = a.mul(w3, w3);
-                let t = a.sub(t, s);
-                let u = a.mul(w4, w1);
-                let u = a.mul(u, w1);
-                a.add(t, u)
-            };
-            let c2 = |a: &mut A| {
-                let t = a.neg(w1);
-                let t = a.mul(t, w3);
-                let t = a.mul(t, w4);
-                let s = a.mul(w4, w4);
-                a.sub(t, s)
-            };
-            let c1 = |a: &mut A| {
-                let t = a.mul(w2, w4);
-                a.mul(t, w4)
-            };
-            // fxo
-            let mut f = pow(a, x, 5);
-            let t = pow(a, w2, 5);
-            f = a.add(f, t);
-            let t = c4(a);
-            let t = pow(a, t, 4);
-            f = a.add(f, t);
-            let t = c3(a);
-            let t = pow(a, t, 3);
-            f = a.add(f, t);
-            let t = c2(a);
-            let t = pow(a, t, 2);
-            f = a.add(f, t);
-            let t = c1(a);
-            let t = pow(a, t, 1);
-            f = a.add(f, t);
-            let t = a.mul(w4, w4);
-            let t = a.mul(t, w4);
-            f = a.sub(f, t);
+            let f = sextic(a, &w, x);
             let fxo = a.mem(f);
-            // fxop
-            let six = a.k("6.0");
-            let mut g = pow(a, six, 5);
-            let five = a.k("5.0");
-            let t = a.mul(w2, five);
-            let t = pow(a, t, 4);
-            g = a.add(g, t);
-            let four = a.k("4.0");
-            let t = c4(a);
-            let t = a.mul(t, four);
-            let t = pow(a, t, 3);
-            g = a.add(g, t);
-            let three = a.k("3.0");
-            let t = c3(a);
-            let t = a.mul(t, three);
-            let t = pow(a, t, 2);
-            g = a.add(g, t);
-            let two = a.k("2.0");
-            let t = c2(a);
-            let t = a.mul(t, two);
-            let t = pow(a, t, 1);
-            g = a.add(g, t);
-            let t = c1(a);
-            g = a.add(g, t);
+            let g = sextic_slope(a, &w, x);
             let fxop = a.mem(g);
             let q = a.div(fxo, fxop);
             let d = a.sub(x, q);
@@ -325,4 +253,70 @@ impl<V: Copy> Ddof<V> {
         }
         xn
     }
+}
+
+/// `v·x·x…` (n times), as `…*Xo*Xo` compiles: MPYF @_Xo once per factor.
+fn times_x<A: Arith>(a: &mut A, mut v: A::V, x: A::V, n: usize) -> A::V {
+    for _ in 0..n {
+        v = a.mul(v, x);
+    }
+    v
+}
+
+/// The sextic's coefficients, each as its parenthesized C: `(W1*W3+W4)`,
+/// `(2*W2*W4-(W3*W3)+W4*W1*W1)`, `(-W1*W3*W4-W4*W4)`, `(W2*W4*W4)`.
+fn coefficients<A: Arith>(a: &mut A, w: &[A::V; 4]) -> [A::V; 4] {
+    let [w1, w2, w3, w4] = *w;
+    let t = a.mul(w1, w3);
+    let c4 = a.add(t, w4);
+    let two = a.k("2.0");
+    let t = a.mul(two, w2);
+    let t = a.mul(t, w4);
+    let s = a.mul(w3, w3);
+    let t = a.sub(t, s);
+    let u = a.mul(w4, w1);
+    let u = a.mul(u, w1);
+    let c3 = a.add(t, u);
+    let t = a.neg(w1);
+    let t = a.mul(t, w3);
+    let t = a.mul(t, w4);
+    let s = a.mul(w4, w4);
+    let c2 = a.sub(t, s);
+    let t = a.mul(w2, w4);
+    let c1 = a.mul(t, w4);
+    [c4, c3, c2, c1]
+}
+
+/// `fxo`: `Xo⁶ + W2·Xo⁵ + c4·Xo⁴ + c3·Xo³ + c2·Xo² + c1·Xo − W4³`, left to right. Each
+/// coefficient is recomputed where it appears, as the compiled code does (same bits).
+fn sextic<A: Arith>(a: &mut A, w: &[A::V; 4], x: A::V) -> A::V {
+    let mut f = times_x(a, x, x, 5);
+    let t = times_x(a, w[1], x, 5);
+    f = a.add(f, t);
+    let c = coefficients(a, w);
+    for (k, ck) in c.iter().enumerate() {
+        let t = times_x(a, *ck, x, 4 - k);
+        f = a.add(f, t);
+    }
+    let t = a.mul(w[3], w[3]);
+    let t = a.mul(t, w[3]);
+    a.sub(f, t)
+}
+
+/// `fxop`: `6·Xo⁵ + W2·5·Xo⁴ + c4·4·Xo³ + c3·3·Xo² + c2·2·Xo + c1`, left to right.
+fn sextic_slope<A: Arith>(a: &mut A, w: &[A::V; 4], x: A::V) -> A::V {
+    let six = a.k("6.0");
+    let mut g = times_x(a, six, x, 5);
+    let five = a.k("5.0");
+    let t = a.mul(w[1], five);
+    let t = times_x(a, t, x, 4);
+    g = a.add(g, t);
+    let c = coefficients(a, w);
+    for (k, text) in ["4.0", "3.0", "2.0"].iter().enumerate() {
+        let m = a.k(text);
+        let t = a.mul(c[k], m);
+        let t = times_x(a, t, x, 3 - k);
+        g = a.add(g, t);
+    }
+    a.add(g, c[3])
 }

@@ -167,36 +167,13 @@ fn report(a: &super::Args, s: &Setup, pts: &[Point], frames: u64, rate: f64) -> 
         println!("            mean of the last 10 % ({} steps, spikes left out): {}", tail.len(), show(mean));
     }
     let mut files = Vec::new();
-    if let Some(p) = &o_csv(a) {
+    if let Some(p) = &a.online.csv {
         let t = csv(s, pts);
         c40_loader::coff::write_file_atomic(p, t.as_bytes()).map_err(|e| format!("identify: --csv {}: {e}", p.display()))?;
         files.push(p.display().to_string());
     }
     if let Some(p) = &a.json {
-        let mode = |v: [f64; 3]| serde_json::json!({"omega_rad_s": v[0], "f_hz": v[0] / std::f64::consts::TAU, "zeta": v[1], "modal_constant": v[2]});
-        let j = serde_json::json!({
-            "recording": shown,
-            "frames": frames,
-            "rate_hz": rate,
-            "fs_hz": a.fs,
-            "online": {
-                "kernel": kernel,
-                "precision": if c40 { "c40" } else { "double" },
-                "alpha": s.alpha,
-                "kernel_fs": s.fs_text,
-                "filter": s.filter,
-                "decimation": s.decimation,
-                "calibration_frames": s.zero_frames,
-                "counter_start": s.counter_start,
-                "first_recorded_frame": first_rec,
-                "diverged_at_step": diverged,
-            },
-            "points": pts.len(),
-            "model": match s.model { Model::Sdof => "sdof", Model::TwoDof => "2dof" },
-            "weights": last.weights,
-            "modes": (0..last.modes.len()).map(|m| serde_json::json!({"final": mode(last.modes[m]), "mean_last_10pct": mode(mean_mode(tail, m))})).collect::<Vec<_>>(),
-        });
-        let mut t = serde_json::to_string_pretty(&j)?;
+        let mut t = serde_json::to_string_pretty(&json(a, s, pts, frames, rate, diverged))?;
         t.push('\n');
         c40_loader::coff::write_file_atomic(p, t.as_bytes()).map_err(|e| format!("identify: --json {}: {e}", p.display()))?;
         files.push(p.display().to_string());
@@ -207,8 +184,41 @@ fn report(a: &super::Args, s: &Setup, pts: &[Point], frames: u64, rate: f64) -> 
     Ok(())
 }
 
-fn o_csv(a: &super::Args) -> Option<PathBuf> {
-    a.online.csv.clone()
+/// The `--json` result: the set-up, the final weights, per mode the final step and the mean
+/// of the last 10 %.
+fn json(a: &super::Args, s: &Setup, pts: &[Point], frames: u64, rate: f64, diverged: Option<usize>) -> serde_json::Value {
+    let shown = a.file.display().to_string();
+    let c40 = s.precision == Precision::C40;
+    let last = &pts[pts.len() - 1];
+    let first_rec = pts.iter().find(|p| p.frame >= 0).map(|p| p.frame);
+    let tail = &pts[pts.len() - (pts.len() / 10).max(1)..];
+    let kernel = match s.model {
+        Model::Sdof => "C40SDOF.C",
+        Model::TwoDof => "C40DDOF.C",
+    };
+    let mode = |v: [f64; 3]| serde_json::json!({"omega_rad_s": v[0], "f_hz": v[0] / std::f64::consts::TAU, "zeta": v[1], "modal_constant": v[2]});
+    serde_json::json!({
+        "recording": shown,
+        "frames": frames,
+        "rate_hz": rate,
+        "fs_hz": a.fs,
+        "online": {
+            "kernel": kernel,
+            "precision": if c40 { "c40" } else { "double" },
+            "alpha": s.alpha,
+            "kernel_fs": s.fs_text,
+            "filter": s.filter,
+            "decimation": s.decimation,
+            "calibration_frames": s.zero_frames,
+            "counter_start": s.counter_start,
+            "first_recorded_frame": first_rec,
+            "diverged_at_step": diverged,
+        },
+        "points": pts.len(),
+        "model": match s.model { Model::Sdof => "sdof", Model::TwoDof => "2dof" },
+        "weights": last.weights,
+        "modes": (0..last.modes.len()).map(|m| serde_json::json!({"final": mode(last.modes[m]), "mean_last_10pct": mode(mean_mode(tail, m))})).collect::<Vec<_>>(),
+    })
 }
 
 /// The mean of each of ω, ζ, modal constant over `tail`, of its finite values below 1e30
