@@ -43,7 +43,8 @@ enum Cmd {
     /// parallel, resumable and shardable (Slurm job arrays, Kubernetes Indexed Jobs); `merge`
     /// joins shards.
     Sweep(cmd::sweep::Args),
-    /// Off-line least-squares identification of a recording (§3.1-3.2), with §5.5's correction.
+    /// Off-line least-squares identification of a recording (§3.1-3.2), with §5.5's correction;
+    /// `--online`: the kernels' own NLMS identification on it, in C40 or double arithmetic.
     Identify(cmd::identify::Args),
     /// The report's tables, figures and numbers rerun on the emulated lab, side by side with
     /// the report's values (REPRODUCTION.md, CSV, JSON, plots); shardable, `merge` joins shards.
