@@ -724,3 +724,28 @@ fn run_robustness_suite() {
     eprintln!("run_robustness_suite: {n} runs{note} ({ok} ran, {refused} refused with a message, {waited} still waiting at the time cap) in {:?}", t0.elapsed());
     assert!(ok > n / 25 && refused > n / 10, "the inputs should both pass and fail: {ok} / {refused}");
 }
+
+/// A reader that stops early (`c40emu identify … | head -1`): a print to the closed pipe
+/// panicked in `println!` ("failed printing to stdout: Broken pipe"); the process now ends
+/// by SIGPIPE's default action, quietly, like `cat`. The pipe's read end is closed before
+/// the command starts, so its first print meets it.
+#[cfg(unix)]
+#[test]
+fn a_closed_stdout_pipe_ends_the_command_quietly() {
+    use std::os::unix::process::ExitStatusExt;
+    use std::process::{Command, Stdio};
+    for args in [&["float", "to-c40", "1.5"][..], &["dis", "-"][..]] {
+        let (reader, writer) = std::io::pipe().unwrap();
+        drop(reader);
+        let o = Command::new(env!("CARGO_BIN_EXE_c40emu"))
+            .args(args)
+            .stdin(Stdio::null())
+            .stdout(writer)
+            .stderr(Stdio::piped())
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(!err.contains("panicked") && !err.contains("Broken pipe"), "{args:?}: {err}");
+        assert!(o.status.success() || o.status.signal() == Some(libc::SIGPIPE), "{args:?}: {:?} {err}", o.status);
+    }
+}
