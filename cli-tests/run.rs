@@ -110,6 +110,36 @@ fn set_follows_the_globals_c_type() {
     assert!(!d.join("o2").exists());
 }
 
+/// On chapter 3's Tustin plant the kernel's inverse bilinear formulas read the modes' own
+/// frequencies and dampings (§3.1: the Tustin simulation "hides" the warping), so the
+/// verdicts compare with the bench's own values, not the tan law's: at 111.1 Hz the 52 Hz
+/// mode's tan-law value would be (fs/π)·tan(π·52/fs) ≈ 335 Hz, the 11.8 Hz mode's 12.3 Hz.
+#[test]
+fn a_tustin_plants_verdicts_use_the_modes_own_values() {
+    let d = temp_dir("tustin-verdict");
+    let args = ["--kernel", "ddof", "--bench", "2dof", "--decimate", "36", "--set", "alpha=1.0", "--points", "300", "--kernel-opt", "filter=off"];
+    let mut a: Vec<&str> = args.to_vec();
+    a.extend(["--bench-set", "plant.discretization=tustin", "--bench-set", "sensors.noise_rms_v=[0,0]"]);
+    let (code, so, err) = run_in(&d, "o", &a);
+    assert_eq!(code, Some(0), "{so}\n{err}");
+    let bench_f = |k: usize| -> f64 {
+        let l = so.lines().find(|l| l.starts_with(&format!("bench {k} "))).unwrap_or_else(|| panic!("{so}"));
+        assert!(l.contains("(a Tustin plant at 111.11 Hz: no warping)"), "{l}");
+        l.split("f = ").nth(1).unwrap().split(' ').next().unwrap().parse().unwrap()
+    };
+    let (f1, f2) = (bench_f(1), bench_f(2));
+    assert!((f1 - 11.8).abs() < 0.1 && (f2 - 51.86).abs() < 0.1, "{f1} {f2}");
+    let wants: Vec<f64> = so
+        .lines()
+        .filter(|l| l.starts_with("verdict ") && l.contains(" f: "))
+        .map(|l| l.split("no warping) ").nth(1).unwrap_or_else(|| panic!("{l}")).split(' ').next().unwrap().parse().unwrap())
+        .collect();
+    assert_eq!(wants.len(), 2, "{so}");
+    for w in wants {
+        assert!(w == f1 || w == f2, "a verdict against {w} Hz, not the bench's own {f1} or {f2}:\n{so}");
+    }
+}
+
 #[test]
 fn errors_name_their_cause() {
     let d = temp_dir("err");

@@ -517,11 +517,14 @@ fn mode_lines(prep: &Prepared, out: &Outcome, o: &mut dyn Write) -> Result<(), s
         for (i, m) in b.modes.iter().enumerate() {
             writeln!(
                 o,
-                "bench {}     f = {:.4} Hz (bilinear at {:.2} Hz: {}), ζ = {:.5}, modal constant {:.4} 1/kg = {:.4} V/V",
+                "bench {}     f = {:.4} Hz ({}), ζ = {:.5}, modal constant {:.4} 1/kg = {:.4} V/V",
                 i + 1,
                 m.f_hz,
-                out.axis.kernel_rate_hz(),
-                m.f_warped_hz.map_or("above Nyquist, aliased".to_string(), |w| format!("{w:.4} Hz")),
+                match (out.tustin, m.f_warped_hz) {
+                    (true, _) => format!("a Tustin plant at {:.2} Hz: no warping", out.axis.kernel_rate_hz()),
+                    (false, Some(w)) => format!("bilinear at {:.2} Hz: {w:.4} Hz", out.axis.kernel_rate_hz()),
+                    (false, None) => format!("bilinear at {:.2} Hz: above Nyquist, aliased", out.axis.kernel_rate_hz()),
+                },
                 m.zeta,
                 m.modal_constant_per_kg,
                 m.modal_constant_v_per_v
@@ -603,13 +606,17 @@ fn verdicts(prep: &Prepared, out: &Outcome, o: &mut dyn Write) -> Result<(), sup
     let Some(b) = &prep.bench_facts else { return Ok(()) };
     // The warping is the kernel's fs's (eq. 2.8-2.9), not the stored-point rate: C40DDOFF.C
     // identifies at fs and keeps every 2nd result.
-    let vs = lab::verdict::judge_modes(&out.received, &out.figures, &b.modes, out.axis.kernel_rate_hz(), out.average_from);
+    let vs = lab::verdict::judge_modes(&out.received, &out.figures, &b.modes, out.axis.kernel_rate_hz(), out.tustin, out.average_from);
     for v in &vs {
         for p in &v.params {
             let got = p.got.map_or("-".into(), |g| format!("{g:.4}{}", p.unit));
             let off = p.got.map_or(String::new(), |g| format!("{:.1} % off; ", (g - p.want).abs() / p.want.abs() * 100.0));
             let head = format!("mode {} {}: {}", v.mode, p.name, if p.converged { "converged" } else { "NOT converged" });
-            let what = if p.name == "modal constant" { "the bench's" } else { "the bench's, warped at this rate:" };
+            let what = match (p.name == "modal constant", out.tustin) {
+                (true, _) => "the bench's",
+                (false, true) => "the bench's (a Tustin plant at the kernel's rate: no warping)",
+                (false, false) => "the bench's, warped at this rate:",
+            };
             writeln!(o, "verdict     {head}, {got} against {what} {:.4}{} ({off}tolerance {:.0} %)", p.want, p.unit, p.tolerance * 100.0)?;
             if let Some(w) = &p.why {
                 writeln!(o, "            why: {w}")?;

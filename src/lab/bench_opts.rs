@@ -229,6 +229,10 @@ pub fn bench_facts(bench: &BenchConfig, name: &str, kernel_rate_hz: f64) -> Resu
     let modes = bench.modal_parameters().map_err(|e| format!("bench: {e}"))?;
     let (q, p) = bench.points();
     let volts_per_volt = bench.sensors.accel_v_per_ms2 / bench.sensors.force_v_per_n;
+    // A Tustin plant at the kernel's rate has its poles where the kernel's inverse bilinear
+    // formulas (eq. 2.8–2.10) read the mode's own frequency and damping (§3.1: "hides the
+    // warping"); `reproduce` measures it the same way (`metrics`' `seen`).
+    let tustin = bench.plant.discretization == c40_peripherals::bench::Discretization::Tustin;
     Ok(BenchFacts {
         bench: name.to_string(),
         excitation_point: q,
@@ -243,9 +247,12 @@ pub fn bench_facts(bench: &BenchConfig, name: &str, kernel_rate_hz: f64) -> Resu
                 zeta: m.zeta,
                 modal_constant_per_kg: m.modal_constant,
                 modal_constant_v_per_v: m.modal_constant * volts_per_volt,
-                f_warped_hz: (m.freq_hz < kernel_rate_hz / 2.0).then(|| {
-                    (kernel_rate_hz / std::f64::consts::PI) * (std::f64::consts::PI * m.freq_hz / kernel_rate_hz).tan()
-                }),
+                f_warped_hz: match tustin {
+                    true => Some(m.freq_hz),
+                    false => (m.freq_hz < kernel_rate_hz / 2.0).then(|| {
+                        (kernel_rate_hz / std::f64::consts::PI) * (std::f64::consts::PI * m.freq_hz / kernel_rate_hz).tan()
+                    }),
+                },
             })
             .collect(),
     })

@@ -88,8 +88,9 @@ fn judge(name: &'static str, unit: &'static str, a: Option<&Vec<f32>>, scale: f6
 
 /// The verdicts of every identified mode that matched a bench mode (`figures.modes`'
 /// `bench_mode`), at the kernel's identification rate `fs` (Hz; `TimeAxis::kernel_rate_hz`),
-/// averaging from point `from`.
-pub fn judge_modes(received: &Received, figures: &super::Figures, bench: &[ExpectedMode], fs: f64, from: usize) -> Vec<ModeVerdict> {
+/// averaging from point `from`. On chapter 3's Tustin plant (`tustin`) the kernel should
+/// find the modes' own ζ, not the warped one (their frequencies are in `f_warped_hz`).
+pub fn judge_modes(received: &Received, figures: &super::Figures, bench: &[ExpectedMode], fs: f64, tustin: bool, from: usize) -> Vec<ModeVerdict> {
     let spec = received.spec();
     let array = |q: Quantity| spec.arrays.iter().position(|a| a.quantity == q).map(|k| &received.arrays[k]);
     figures
@@ -98,7 +99,7 @@ pub fn judge_modes(received: &Received, figures: &super::Figures, bench: &[Expec
         .filter_map(|m| {
             let b = &bench[m.bench_mode? - 1];
             let f_want = b.f_warped_hz?;
-            let zeta_want = b.zeta_warped(fs)?;
+            let zeta_want = if tustin { b.zeta } else { b.zeta_warped(fs)? };
             let params = vec![
                 judge("f", " Hz", array(Quantity::Omega(m.mode)), 1.0 / std::f64::consts::TAU, from, f_want, F_TOL),
                 judge("ζ", "", array(Quantity::Zeta(m.mode)), 1.0, from, zeta_want, ZETA_TOL),

@@ -381,7 +381,9 @@ pub struct ExpectedMode {
     pub modal_constant_v_per_v: f64,
     /// Where the kernel's bilinear model puts the frequency at its point rate:
     /// 2·fs·tan(π f/fs)/(2π) (§5.4's warping); `None` at or above the point rate's Nyquist
-    /// frequency, which the model cannot represent (the mode aliases).
+    /// frequency, which the model cannot represent (the mode aliases). On chapter 3's Tustin
+    /// plant (the structure discretised by the bilinear transform at the kernel's rate) the
+    /// kernel's inverse bilinear formulas give the mode's own frequency: then `f_hz`.
     pub f_warped_hz: Option<f64>,
 }
 
