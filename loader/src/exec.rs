@@ -72,17 +72,13 @@ impl FromStr for DumpSpec {
                 spec.by_type = false;
                 continue;
             }
-            match p {
-                n => {
-                    spec.count = n
-                        .parse()
-                        .ok()
-                        .filter(|&c| c > 0)
-                        .ok_or_else(|| format!("--dump {s:?}: {n:?} is neither a count nor one of i, u, f, x"))?;
-                    if spec.count > MAX_DUMP_WORDS {
-                        return Err(format!("--dump {s:?}: count {} is more than {MAX_DUMP_WORDS} words", spec.count));
-                    }
-                }
+            spec.count = p
+                .parse()
+                .ok()
+                .filter(|&c| c > 0)
+                .ok_or_else(|| format!("--dump {s:?}: {p:?} is neither a count nor one of i, u, f, x"))?;
+            if spec.count > MAX_DUMP_WORDS {
+                return Err(format!("--dump {s:?}: count {} is more than {MAX_DUMP_WORDS} words", spec.count));
             }
         }
         Ok(spec)
