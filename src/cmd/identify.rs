@@ -11,7 +11,7 @@
 //! (`c40emu run` computes the same fit on the run's own samples: `c40emu::lab::analysis`.)
 //!
 //! `--online --alpha A [--precision c40|double]`: the kernels' own identification instead
-//! ([`online`]).
+//! ([`online`]); `--model ddoff` (C40DDOFF.C, `--alpha2 B` too) is on-line only.
 
 mod online;
 
@@ -27,7 +27,8 @@ const MAX_POINTS: usize = 10_000_000;
 pub struct Args {
     /// The recording (.csv or .wav).
     pub file: PathBuf,
-    /// The linear combiner: sdof (eq. 2.15, 3 weights) or 2dof (eq. 2.19, 7 weights).
+    /// The linear combiner: sdof (eq. 2.15, 3 weights) or 2dof (eq. 2.19, 7 weights); with
+    /// --online also ddoff (C40DDOFF.C: sdof twice, behind a low-pass and a band-pass).
     #[arg(long, value_enum)]
     pub model: ModelArg,
     /// Identification rate (Hz); the recording's rate must be a whole multiple of it.
@@ -52,6 +53,7 @@ pub enum ModelArg {
     Sdof,
     #[value(name = "2dof")]
     TwoDof,
+    Ddoff,
 }
 
 /// The decimation that takes `rate` to `fs`, or an error naming both and the nearest rates.
@@ -88,6 +90,9 @@ pub fn run(a: Args) -> Result<(), super::Error> {
     let model = match a.model {
         ModelArg::Sdof => Model::Sdof,
         ModelArg::TwoDof => Model::TwoDof,
+        ModelArg::Ddoff => {
+            return Err("identify: --model ddoff is C40DDOFF.C's on-line identification: add --online --alpha A --alpha2 B (off-line, fit each band with --model sdof)".into())
+        }
     };
     let rec = InputRecording::new(&a.file);
     let (frames, rate) = RecordingSource::rate_and_len(&rec).map_err(|e| format!("identify: {e}"))?;

@@ -44,7 +44,8 @@ impl Butterworth {
 
 /// One channel's filter state: `x` = [xa, xa1 … xa4], `y` = [ya1 … ya4], `out` = FY.
 pub struct Channel<V> {
-    x: [V; 5],
+    /// Also C40DDOFF.C's band-pass input taps (it reuses the low-pass's xa…xa4, xf…xf4).
+    pub x: [V; 5],
     y: [V; 4],
     pub out: V,
 }

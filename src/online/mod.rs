@@ -1,4 +1,4 @@
-//! The seed kernels' on-line identification (C40SDOF.C, C40DDOF.C: the ISR's input
+//! The seed kernels' on-line identification (C40SDOF.C, C40DDOF.C, C40DDOFF.C: the ISR's input
 //! conversion and Butterworth pre-filter at the DM rate, the `counter == N` decimation, the
 //! NLMS update of eq. 2.15/2.19 and the modal formulas eq. 2.8–2.10) run on a recording's DM
 //! codes off the emulated board, in a chosen arithmetic ([`arith`]): `f64`, as the report's
@@ -6,9 +6,11 @@
 //! `c40emu identify --online`; with the C40 arithmetic its weights are the run's own.
 
 pub mod arith;
+pub mod ddoff;
 pub mod kernels;
 
 use arith::{Arith, Double, C40};
+use ddoff::Separated;
 use kernels::{Channel, Ddof, Mode, Sdof, DDOF_FILTER, SDOF_FILTER};
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -17,7 +19,13 @@ pub enum Model {
     Sdof,
     /// C40DDOF.C: two modes, 7 weights (eq. 2.19), Newton on eq. 2.26.
     TwoDof,
+    /// C40DDOFF.C (§5.4.2.1): the single-mode algorithm twice, behind a low-pass and a
+    /// band-pass, 3 + 3 weights; it stores every second step (`count2 == 2`).
+    Ddoff,
 }
+
+/// C40DDOFF.C's `if(count2 == 2)`: the steps it stores.
+pub const DDOFF_STORE_EVERY: u64 = 2;
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Precision {
@@ -37,13 +45,15 @@ pub struct Setup {
     pub zero_frames: u64,
     /// The counter's value before the first frame (0 in the kernels).
     pub counter_start: u64,
-    /// The `alpha` global (a `--set` value: the single nearest it).
+    /// The `alpha` global (a `--set` value: the single nearest it); C40DDOFF.C's `alpha1`.
     pub alpha: f64,
+    /// C40DDOFF.C's `alpha2` (the second mode's step size); unused by the other two.
+    pub alpha2: f64,
     /// The `fs=` initializer's text as the kernel's C has it (`333.33`, `100`).
     pub fs_text: String,
     /// `false`: `--kernel-opt filter=off` (`FY=TY; FU=TU;`).
     pub filter: bool,
-    /// Stop after this many identification steps (the kernel's BUF_SIZE).
+    /// Stop after this many stored steps (the kernel's BUF_SIZE).
     pub points: Option<usize>,
 }
 
@@ -62,8 +72,12 @@ pub fn identify(s: &Setup, codes: &[[i16; 2]]) -> Result<Vec<Point>, String> {
     if s.decimation == 0 {
         return Err("decimation 0: the kernel's counter must be at least 1".into());
     }
-    if !(s.alpha.is_finite() && s.alpha > 0.0) {
-        return Err(format!("--alpha {}: must be a positive number", s.alpha));
+    let alphas = [("--alpha", s.alpha), ("--alpha2", s.alpha2)];
+    let used = if s.model == Model::Ddoff { &alphas[..] } else { &alphas[..1] };
+    for &(name, v) in used {
+        if !(v.is_finite() && v > 0.0) {
+            return Err(format!("{name} {v}: must be a positive number"));
+        }
     }
     if s.fs_text.parse::<f64>().map_or(true, |f| !(f.is_finite() && f > 0.0)) {
         return Err(format!("the kernel's fs `{}`: must be a positive number", s.fs_text));
@@ -71,8 +85,10 @@ pub fn identify(s: &Setup, codes: &[[i16; 2]]) -> Result<Vec<Point>, String> {
     match s.precision {
         Precision::Double => Ok(run(&mut Double, s, codes)),
         Precision::C40 => {
-            if c40_emulator::float::single_from_f64(s.alpha).is_none() {
-                return Err(format!("--alpha {}: has no C40 single value", s.alpha));
+            for &(name, v) in used {
+                if c40_emulator::float::single_from_f64(v).is_none() {
+                    return Err(format!("{name} {v}: has no C40 single value"));
+                }
             }
             let mut a = C40::new()?;
             let out = run(&mut a, s, codes);
@@ -85,9 +101,12 @@ pub fn identify(s: &Setup, codes: &[[i16; 2]]) -> Result<Vec<Point>, String> {
 }
 
 fn run<A: Arith>(a: &mut A, s: &Setup, codes: &[[i16; 2]]) -> Vec<Point> {
+    if s.model == Model::Ddoff {
+        return run_ddoff(a, s, codes);
+    }
     let (filter, two) = match s.model {
-        Model::Sdof => (SDOF_FILTER.resolve(a), false),
         Model::TwoDof => (DDOF_FILTER.resolve(a), true),
+        _ => (SDOF_FILTER.resolve(a), false),
     };
     let z = a.zero();
     let (mut fy, mut fu) = (Channel::new(z), Channel::new(z));
@@ -123,6 +142,43 @@ fn run<A: Arith>(a: &mut A, s: &Setup, codes: &[[i16; 2]]) -> Vec<Point> {
             (sdof.w.iter().map(|&w| a.f64(w)).collect(), vec![f(a, m)])
         };
         out.push(Point { frame: first + k as i64, weights, modes });
+    }
+    out
+}
+
+/// C40DDOFF.C's ISR over the frames: the four filters at every frame, both identifications
+/// at `counter == N`, every second of them stored (`count2 == 2`).
+fn run_ddoff<A: Arith>(a: &mut A, s: &Setup, codes: &[[i16; 2]]) -> Vec<Point> {
+    let mut k = Separated::new(a);
+    let alpha = [a.global(s.alpha), a.global(s.alpha2)];
+    let fs = a.k(&s.fs_text);
+    let zero = [0i16, 0];
+    let frames = (0..s.zero_frames).map(|_| &zero).chain(codes.iter());
+    let mut out = Vec::new();
+    let mut counter = s.counter_start % s.decimation;
+    let mut count2 = 0;
+    let first = -(s.zero_frames as i64);
+    for (n, c) in frames.enumerate() {
+        if s.points.is_some_and(|p| out.len() >= p) {
+            break;
+        }
+        let ty = a.volts(c[0]);
+        let tu = a.volts(c[1]);
+        k.filter(a, ty, tu, s.filter);
+        counter += 1;
+        if counter != s.decimation {
+            continue;
+        }
+        counter = 0;
+        let m = k.step(a, alpha, fs);
+        count2 += 1;
+        if count2 != DDOFF_STORE_EVERY {
+            continue;
+        }
+        count2 = 0;
+        let f = |a: &A, m: Mode<A::V>| [a.f64(m.omega), a.f64(m.zeta), a.f64(m.ms)];
+        let weights = k.first.w.iter().chain(&k.second.w).map(|&w| a.f64(w)).collect();
+        out.push(Point { frame: first + n as i64, weights, modes: vec![f(a, m[0]), f(a, m[1])] });
     }
     out
 }

@@ -1,7 +1,8 @@
-//! `c40emu identify REC --online --model sdof|2dof --fs HZ --alpha A [--precision c40|double]
-//! [--filter on|off] [--calibration-frames Z] [--phase K] [--points N] [--csv F] [--json F]`:
-//! the seed kernels' on-line identification (C40SDOF.C, C40DDOF.C: conversion, pre-filter
-//! at the DM rate, `counter == N`, NLMS, eq. 2.8–2.10) on a recording's DM codes, in the
+//! `c40emu identify REC --online --model sdof|2dof|ddoff --fs HZ --alpha A [--alpha2 B]
+//! [--precision c40|double] [--filter on|off] [--calibration-frames Z] [--phase K] [--points N]
+//! [--csv F] [--json F]`: the seed kernels' on-line identification (C40SDOF.C, C40DDOF.C,
+//! C40DDOFF.C: conversion, pre-filter at the DM rate, `counter == N`, NLMS, eq. 2.8–2.10) on
+//! a recording's DM codes, in the
 //! C40's arithmetic as the compiled kernel does it or in double precision
 //! ([`c40emu::online`]).
 
@@ -20,10 +21,15 @@ pub struct Args {
     /// The kernel's step size `alpha` (--online).
     #[arg(long, value_name = "A")]
     pub alpha: Option<f64>,
+    /// C40DDOFF.C's `alpha2`, the second (band-passed) mode's step size (--online --model
+    /// ddoff; --alpha is its `alpha1`).
+    #[arg(long, value_name = "B")]
+    pub alpha2: Option<f64>,
     /// The arithmetic (--online): c40 (the compiled kernel's, default) or double (f64).
     #[arg(long, value_enum)]
     pub precision: Option<PrecisionArg>,
-    /// The kernel's Butterworth pre-filter (--online; off = `--kernel-opt filter=off`).
+    /// The kernel's Butterworth pre-filter (--online; off = `--kernel-opt filter=off`; for
+    /// ddoff, which no run can do, both modes then see the unfiltered signals).
     #[arg(long, value_enum)]
     pub filter: Option<OnOff>,
     /// The DM's zero calibration frames the ISR ran on before the recording's frame 0
@@ -55,6 +61,7 @@ pub enum OnOff {
 pub fn refuse_online_only(a: &Args) -> Result<(), String> {
     let given = [
         ("--alpha", a.alpha.is_some()),
+        ("--alpha2", a.alpha2.is_some()),
         ("--precision", a.precision.is_some()),
         ("--filter", a.filter.is_some()),
         ("--calibration-frames", a.calibration_frames.is_some()),
@@ -93,7 +100,17 @@ pub fn run(a: super::Args) -> Result<(), crate::cmd::Error> {
     let model = match a.model {
         super::ModelArg::Sdof => Model::Sdof,
         super::ModelArg::TwoDof => Model::TwoDof,
+        super::ModelArg::Ddoff => Model::Ddoff,
     };
+    let alpha2 = match (model, o.alpha2) {
+        (Model::Ddoff, Some(b)) => b,
+        (Model::Ddoff, None) => return Err("identify: --model ddoff needs --alpha2 B (C40DDOFF.C's alpha2, the second mode's step size; --alpha is its alpha1)".into()),
+        (_, Some(_)) => return Err("identify: --alpha2 is C40DDOFF.C's second step size: for --model ddoff only".into()),
+        (_, None) => 0.0,
+    };
+    if !(alpha2.is_finite() && alpha2 >= 0.0) || (model == Model::Ddoff && alpha2 == 0.0) {
+        return Err(format!("identify: --alpha2 {alpha2}: must be a positive number").into());
+    }
     let precision = match o.precision.unwrap_or(PrecisionArg::C40) {
         PrecisionArg::C40 => Precision::C40,
         PrecisionArg::Double => Precision::Double,
@@ -127,6 +144,7 @@ pub fn run(a: super::Args) -> Result<(), crate::cmd::Error> {
         zero_frames: z,
         counter_start,
         alpha,
+        alpha2,
         fs_text: fs_text(a.fs),
         filter: o.filter != Some(OnOff::Off),
         points: o.points,
@@ -148,11 +166,19 @@ fn report(a: &super::Args, s: &Setup, pts: &[Point], frames: u64, rate: f64) -> 
     let (kernel, eq) = match s.model {
         Model::Sdof => ("C40SDOF.C", "2.15"),
         Model::TwoDof => ("C40DDOF.C", "2.19"),
+        Model::Ddoff => ("C40DDOFF.C", "2.15 per mode"),
+    };
+    let (alphas, steps) = match s.model {
+        Model::Ddoff => (format!("alpha1 = {}, alpha2 = {}", s.alpha, s.alpha2), format!("{} steps stored (every {} of them: count2 == {0})", pts.len(), online::DDOFF_STORE_EVERY)),
+        _ => (format!("alpha = {}", s.alpha), format!("{} steps", pts.len())),
     };
     println!("recording   {shown}: {frames} frames at {rate:.3} Hz; the kernel's counter == {}, after {} zero calibration frames; first step on a recorded frame: {}", s.decimation, s.zero_frames, first_rec.map_or("none".into(), |f| format!("frame {f}")));
-    println!("online      {kernel}'s NLMS (eq. {eq}), alpha = {}, fs = {}, filter {}, {} arithmetic; {} steps",
-        s.alpha, s.fs_text, if s.filter { "on" } else { "off" },
-        if c40 { "the C40's (F40 registers, singles in memory, DIV_F40, rts40 sqrt)" } else { "double-precision" }, pts.len());
+    println!("online      {kernel}'s NLMS (eq. {eq}), {alphas}, fs = {}, filter {}, {} arithmetic; {steps}",
+        s.fs_text, if s.filter { "on" } else { "off" },
+        if c40 { "the C40's (F40 registers, singles in memory, DIV_F40, rts40 sqrt)" } else { "double-precision" });
+    if s.model == Model::Ddoff {
+        println!("weights     W1-W3: the low-passed mode's; W4-W6: the band-passed mode's (W1b-W3b)");
+    }
     for (i, w) in last.weights.iter().enumerate() {
         println!("W{}          {w:.6}   ({})", i + 1, num(*w, c40));
     }
@@ -195,6 +221,7 @@ fn json(a: &super::Args, s: &Setup, pts: &[Point], frames: u64, rate: f64, diver
     let kernel = match s.model {
         Model::Sdof => "C40SDOF.C",
         Model::TwoDof => "C40DDOF.C",
+        Model::Ddoff => "C40DDOFF.C",
     };
     let mode = |v: [f64; 3]| serde_json::json!({"omega_rad_s": v[0], "f_hz": v[0] / std::f64::consts::TAU, "zeta": v[1], "modal_constant": v[2]});
     serde_json::json!({
@@ -206,6 +233,7 @@ fn json(a: &super::Args, s: &Setup, pts: &[Point], frames: u64, rate: f64, diver
             "kernel": kernel,
             "precision": if c40 { "c40" } else { "double" },
             "alpha": s.alpha,
+            "alpha2": (s.model == Model::Ddoff).then_some(s.alpha2),
             "kernel_fs": s.fs_text,
             "filter": s.filter,
             "decimation": s.decimation,
@@ -215,7 +243,7 @@ fn json(a: &super::Args, s: &Setup, pts: &[Point], frames: u64, rate: f64, diver
             "diverged_at_step": diverged,
         },
         "points": pts.len(),
-        "model": match s.model { Model::Sdof => "sdof", Model::TwoDof => "2dof" },
+        "model": match s.model { Model::Sdof => "sdof", Model::TwoDof => "2dof", Model::Ddoff => "ddoff" },
         "weights": last.weights,
         "modes": (0..last.modes.len()).map(|m| serde_json::json!({"final": mode(last.modes[m]), "mean_last_10pct": mode(mean_mode(tail, m))})).collect::<Vec<_>>(),
     })

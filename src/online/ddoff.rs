@@ -1,0 +1,142 @@
+//! C40DDOFF.C (§5.4.2.1): C40SDOF.C's single-mode identification twice, once behind the
+//! 20 Hz low-pass (mode 1, `alpha1`) and once behind a 30–70 Hz band-pass (mode 2,
+//! `alpha2`), both filters at the DM rate on both inputs. Written, like [`super::kernels`],
+//! as the compiled code evaluates it (`c40emu cc -s` on the kernel: each filter term is
+//! `LDF const; MPYF var`, summed left to right).
+
+use super::arith::Arith;
+use super::kernels::{Channel, Coeffs, Mode, Sdof, SDOF_FILTER};
+
+/// The printed 4th-order Butterworth band-pass (wl = 30, wh = 70 Hz at 4 kHz): `F = c1·y1 −
+/// c2·y2 + c3·y3 − c4·y4 + b0·x + b1·x1 − b2·x2 + b3·x3 + b4·x4`, no common scale. The
+/// odd taps are MATLAB's round-off for zeros, kept as printed (the compiler keeps them).
+const BAND_C: [&str; 4] = ["3.901065092", "5.717572207", "3.731457273", "0.914975835"];
+const BAND_B: [&str; 5] = ["9.44691844e-04", "1.33226763e-015", "1.88938369e-03", "3.55271368e-015", "9.44691844e-04"];
+
+/// The band-pass's constants as the arithmetic holds them.
+pub struct BandCoeffs<V> {
+    c: [V; 4],
+    b: [V; 5],
+}
+
+impl<V> BandCoeffs<V> {
+    pub fn new<A: Arith<V = V>>(a: &mut A) -> Self {
+        BandCoeffs { c: BAND_C.map(|t| a.k(t)), b: BAND_B.map(|t| a.k(t)) }
+    }
+}
+
+/// One channel's band-pass state (`ya1b…ya4b`, `FYB`); its input taps are the low-pass
+/// channel's.
+pub struct Band<V> {
+    y: [V; 4],
+    pub out: V,
+}
+
+impl<V: Copy> Band<V> {
+    pub fn new(z: V) -> Self {
+        Band { y: [z; 4], out: z }
+    }
+
+    /// `FYB = …` on the taps `x` = [xa, xa1 … xa4] the low-pass step has just shifted.
+    pub fn step<A: Arith<V = V>>(&mut self, a: &mut A, f: &BandCoeffs<V>, x: &[V; 5]) {
+        self.y = [self.out, self.y[0], self.y[1], self.y[2]];
+        let mut acc = a.mul(f.c[0], self.y[0]);
+        for i in 1..4 {
+            let p = a.mul(f.c[i], self.y[i]);
+            acc = if i % 2 == 1 { a.sub(acc, p) } else { a.add(acc, p) };
+        }
+        for i in 0..5 {
+            let p = a.mul(f.b[i], x[i]);
+            acc = if i == 2 { a.sub(acc, p) } else { a.add(acc, p) };
+        }
+        self.out = a.mem(acc);
+    }
+}
+
+/// C40DDOFF.C's state: the four filters and the two single-mode identifications.
+pub struct Separated<V> {
+    low: Coeffs<V>,
+    band: BandCoeffs<V>,
+    /// Response and excitation through the low-pass (FYL, FUL).
+    ly: Channel<V>,
+    lu: Channel<V>,
+    /// And through the band-pass (FYB, FUB).
+    by: Band<V>,
+    bu: Band<V>,
+    pub first: Sdof<V>,
+    pub second: Sdof<V>,
+}
+
+impl<V: Copy> Separated<V> {
+    pub fn new<A: Arith<V = V>>(a: &mut A) -> Self {
+        let z = a.zero();
+        Separated {
+            low: SDOF_FILTER.resolve(a),
+            band: BandCoeffs::new(a),
+            ly: Channel::new(z),
+            lu: Channel::new(z),
+            by: Band::new(z),
+            bu: Band::new(z),
+            first: Sdof::new(z),
+            second: Sdof::new(z),
+        }
+    }
+
+    /// The ISR's filter part on one frame's TY, TU. `on: false` is no kernel's: both
+    /// identifications then see the unfiltered signals (a what-if for the filters' effect).
+    pub fn filter<A: Arith<V = V>>(&mut self, a: &mut A, ty: V, tu: V, on: bool) {
+        self.ly.step(a, &self.low, ty, on);
+        self.lu.step(a, &self.low, tu, on);
+        if !on {
+            (self.by.out, self.bu.out) = (ty, tu);
+            return;
+        }
+        self.by.step(a, &self.band, &self.ly.x);
+        self.bu.step(a, &self.band, &self.lu.x);
+    }
+
+    /// One identification step (`counter == N`): the first mode on FYL/FUL with `alpha1`,
+    /// then the second on FYB/FUB with `alpha2`.
+    pub fn step<A: Arith<V = V>>(&mut self, a: &mut A, alpha: [V; 2], fs: V) -> [Mode<V>; 2] {
+        let m1 = self.first.step(a, self.ly.out, self.lu.out, alpha[0], fs);
+        let m2 = self.second.step(a, self.by.out, self.bu.out, alpha[1], fs);
+        [m1, m2]
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::online::arith::Double;
+
+    /// The band-pass's DC gain is 0 and its gain at the band's centre √(30·70) ≈ 45.8 Hz
+    /// is 1 (a Butterworth band-pass; hand check of the printed coefficients' design):
+    /// the sums of the coefficients give H(1) = Σb / (1 − c1 + c2 − c3 + c4).
+    #[test]
+    fn band_pass_passes_the_band_and_stops_dc() {
+        let mut d = Double;
+        let f = BandCoeffs::new(&mut d);
+        let h = |fr: f64| {
+            let w = std::f64::consts::TAU * fr / 4000.0;
+            let z = |k: f64| (-(k * w)).sin_cos();
+            let (mut nr, mut ni, mut dr, mut di) = (0.0, 0.0, 1.0, 0.0);
+            for (k, b) in f.b.iter().enumerate() {
+                let s = if k == 2 { -1.0 } else { 1.0 };
+                let (si, co) = z(k as f64);
+                nr += s * b * co;
+                ni += s * b * si;
+            }
+            for (k, c) in f.c.iter().enumerate() {
+                let s = if k % 2 == 0 { -1.0 } else { 1.0 };
+                let (si, co) = z(k as f64 + 1.0);
+                dr += s * c * co;
+                di += s * c * si;
+            }
+            (nr * nr + ni * ni).sqrt() / (dr * dr + di * di).sqrt()
+        };
+        assert!(h(0.0) < 1e-6, "DC {}", h(0.0));
+        assert!((h((30.0f64 * 70.0).sqrt()) - 1.0).abs() < 0.01, "centre {}", h(45.83));
+        assert!((h(30.0) - std::f64::consts::FRAC_1_SQRT_2).abs() < 0.02, "30 Hz {}", h(30.0));
+        assert!(h(11.0) < 0.01 && h(200.0) < 0.01, "{} {}", h(11.0), h(200.0));
+    }
+}
