@@ -98,6 +98,39 @@ fn online_c40_ddof_is_the_runs_own_bit_for_bit() {
     assert_eq!(same_points(&d.join("o/PCDDOF.csv"), &d.join("on.csv"), &cols), 399);
 }
 
+/// The same for C40DDOFF.C (§5.4.2.1 Case 1's set-up: beam2, 400 Hz, α₁ 0.003, α₂ 0.015):
+/// both filters' modes at every stored point (`count2 == 2`: every second step). 1000
+/// points = 20000 ISR calls, 16001 of them on recorded frames.
+#[test]
+fn online_c40_ddoff_is_the_runs_own_bit_for_bit() {
+    let d = test_dir("c40-cli-online-ddoff");
+    let (code, so, se) = c40emu(&d, &["run", "--kernel", "ddoff", "--bench", "beam2", "--decimate", "10", "--set", "alpha1=0.003", "--set", "alpha2=0.015", "--points", "1000", "--record-adc", "rec.csv", "--out", "o", "--no-plots", "--no-progress"]);
+    assert_eq!(code, Some(0), "{so}\n{se}");
+    let (code, so, se) = c40emu(&d, &["identify", "rec.csv", "--online", "--model", "ddoff", "--fs", "400", "--alpha", "0.003", "--alpha2", "0.015", "--calibration-frames", CAL_FRAMES, "--points", "1000", "--csv", "on.csv", "--json", "on.json"]);
+    assert_eq!(code, Some(0), "{so}\n{se}");
+    let cols = ["omega1_rad_s", "zeta1", "modal_constant1", "omega2_rad_s", "zeta2", "modal_constant2"];
+    assert_eq!(same_points(&d.join("o/PCDDOFF.csv"), &d.join("on.csv"), &cols), 999);
+    let j: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(d.join("on.json")).unwrap()).unwrap();
+    assert_eq!(j["weights"].as_array().map(Vec::len), Some(6), "W1-W3 and W1b-W3b");
+    assert_eq!((j["model"].as_str(), j["online"]["alpha2"].as_f64()), (Some("ddoff"), Some(0.015)));
+    // counter == 10 after 3999 zero frames: steps at frames -3990 … -10, 0, …; the stored
+    // ones are every second (the 400th step, frame 0, is stored: 400 is even).
+    assert_eq!(j["online"]["first_recorded_frame"], 0);
+    // C40DDOFF.C's own misuse: no alpha2, alpha2 on another model, ddoff off-line.
+    let cases: &[(&[&str], &str)] = &[
+        (&["identify", "rec.csv", "--online", "--model", "ddoff", "--fs", "400", "--alpha", "0.003"], "needs --alpha2"),
+        (&["identify", "rec.csv", "--online", "--model", "ddoff", "--fs", "400", "--alpha", "0.003", "--alpha2=-1"], "--alpha2 -1"),
+        (&["identify", "rec.csv", "--online", "--model", "sdof", "--fs", "400", "--alpha", "0.003", "--alpha2", "0.1"], "for --model ddoff only"),
+        (&["identify", "rec.csv", "--model", "ddoff", "--fs", "400"], "on-line identification"),
+        (&["identify", "rec.csv", "--model", "sdof", "--fs", "400", "--alpha2", "0.1"], "--alpha2 is an option of --online"),
+    ];
+    for (args, want) in cases {
+        let (code, so, se) = c40emu(&d, args);
+        assert_eq!(code, Some(1), "{args:?}\n{so}\n{se}");
+        assert!(se.contains(want) && !se.contains("panicked"), "{args:?}: {se}");
+    }
+}
+
 /// Bad input: each message names the option or the file; nothing panics.
 #[test]
 fn online_bad_input_is_named() {

@@ -169,7 +169,7 @@ fn report(a: &super::Args, s: &Setup, pts: &[Point], frames: u64, rate: f64) -> 
         Model::Ddoff => ("C40DDOFF.C", "2.15 per mode"),
     };
     let (alphas, steps) = match s.model {
-        Model::Ddoff => (format!("alpha1 = {}, alpha2 = {}", s.alpha, s.alpha2), format!("{} steps stored (every {} of them: count2 == {0})", pts.len(), online::DDOFF_STORE_EVERY)),
+        Model::Ddoff => (format!("alpha1 = {}, alpha2 = {}", s.alpha, s.alpha2), format!("{} steps stored (count2 == {}: every second step)", pts.len(), online::DDOFF_STORE_EVERY)),
         _ => (format!("alpha = {}", s.alpha), format!("{} steps", pts.len())),
     };
     println!("recording   {shown}: {frames} frames at {rate:.3} Hz; the kernel's counter == {}, after {} zero calibration frames; first step on a recorded frame: {}", s.decimation, s.zero_frames, first_rec.map_or("none".into(), |f| format!("frame {f}")));
