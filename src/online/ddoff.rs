@@ -109,9 +109,10 @@ mod tests {
     use super::*;
     use crate::online::arith::Double;
 
-    /// The band-pass's DC gain is 0 and its gain at the band's centre √(30·70) ≈ 45.8 Hz
-    /// is 1 (a Butterworth band-pass; hand check of the printed coefficients' design):
-    /// the sums of the coefficients give H(1) = Σb / (1 − c1 + c2 − c3 + c4).
+    /// Against the analog prototype by hand: a 2-pole Butterworth low-pass taken to a
+    /// band-pass of centre f0 = √(30·70) Hz and width B = 40 Hz has |H| = 1/√(1 + Ω⁴) with
+    /// Ω = (f² − f0²)/(f·B): 0 at DC, 1 at f0, 1/√2 at the edges, 0.0494 at 11 Hz, 0.0445 at
+    /// 200 Hz (the bilinear warping is below 0.3 % at 70 Hz of 4 kHz).
     #[test]
     fn band_pass_passes_the_band_and_stops_dc() {
         let mut d = Double;
@@ -134,9 +135,13 @@ mod tests {
             }
             (nr * nr + ni * ni).sqrt() / (dr * dr + di * di).sqrt()
         };
+        let proto = |fr: f64| {
+            let o = (fr * fr - 2100.0) / (fr * 40.0);
+            1.0 / (1.0 + o.powi(4)).sqrt()
+        };
         assert!(h(0.0) < 1e-6, "DC {}", h(0.0));
-        assert!((h((30.0f64 * 70.0).sqrt()) - 1.0).abs() < 0.01, "centre {}", h(45.83));
-        assert!((h(30.0) - std::f64::consts::FRAC_1_SQRT_2).abs() < 0.02, "30 Hz {}", h(30.0));
-        assert!(h(11.0) < 0.01 && h(200.0) < 0.01, "{} {}", h(11.0), h(200.0));
+        for fr in [2100f64.sqrt(), 30.0, 70.0, 11.0, 200.0] {
+            assert!((h(fr) / proto(fr) - 1.0).abs() < 0.02, "{fr} Hz: {} against {}", h(fr), proto(fr));
+        }
     }
 }
