@@ -396,6 +396,15 @@ fn readme_the_reports_experiments() {
     let so = output_at(&outs, &text, "c40emu identify rec.csv --online");
     assert!(so.contains("W1          1.2211") && so.contains("W7          0.0859") && so.contains("C40's"), "{so}");
     assert!(dir.join("online.csv").is_file());
+    // §5.4.2.1 Case 1 replayed with α₂ 0.5: ζ₂ within the case's ±25 % of the bench's 0.021
+    // warped at 400 Hz (0.0233, as the run's bench line prints it), where α₂ 0.015 stays low.
+    let zeta2 = |so: &str| -> f64 {
+        let mean = so.lines().filter(|l| l.contains("mean of the last 10 %")).last().unwrap_or_else(|| panic!("{so}"));
+        mean.split("ζ = ").nth(1).and_then(|t| t.split(',').next()).and_then(|t| t.parse().ok()).unwrap_or_else(|| panic!("{mean}"))
+    };
+    let (fast, slow) = (zeta2(output_at(&outs, &text, "--alpha2 0.5")), zeta2(output_at(&outs, &text, "--alpha2 0.015")));
+    assert!((fast / 0.0233 - 1.0).abs() < 0.25 && slow < 0.5 * 0.0233, "ζ₂ {fast} at α₂ 0.5, {slow} at 0.015");
+    assert!(dir.join("dd.csv").is_file() && dir.join("dd/PCDDOFF.csv").is_file());
     for f in ["b.txt", "c40emu-out/spectrum.csv", "c40emu-out/probes.csv", "c40emu-out/dac.csv"] {
         assert!(dir.join(f).is_file(), "{f}");
     }
