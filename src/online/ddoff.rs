@@ -108,6 +108,45 @@ impl<V: Copy> Separated<V> {
 mod tests {
     use super::*;
     use crate::online::arith::Double;
+    use std::f64::consts::{PI, TAU};
+
+    /// A complex number as (re, im): the tests' frequency responses.
+    #[derive(Clone, Copy)]
+    struct C(f64, f64);
+
+    impl C {
+        fn cis(phase: f64) -> C {
+            C(phase.cos(), phase.sin())
+        }
+        fn mul(self, o: C) -> C {
+            C(self.0 * o.0 - self.1 * o.1, self.0 * o.1 + self.1 * o.0)
+        }
+        fn div(self, o: C) -> C {
+            let d = o.0 * o.0 + o.1 * o.1;
+            C((self.0 * o.0 + self.1 * o.1) / d, (self.1 * o.0 - self.0 * o.1) / d)
+        }
+        fn add(self, o: C) -> C {
+            C(self.0 + o.0, self.1 + o.1)
+        }
+        fn abs2(self) -> f64 {
+            self.0 * self.0 + self.1 * self.1
+        }
+    }
+
+    /// The printed band-pass's response at `f` Hz (4 kHz).
+    fn band(f: &BandCoeffs<f64>, fr: f64) -> C {
+        let z = |k: usize| C::cis(-(k as f64) * TAU * fr / 4000.0);
+        let (mut num, mut den) = (C(0.0, 0.0), C(1.0, 0.0));
+        for (k, b) in f.b.iter().enumerate() {
+            let s = if k == 2 { -b } else { *b };
+            num = num.add(z(k).mul(C(s, 0.0)));
+        }
+        for (k, c) in f.c.iter().enumerate() {
+            let s = if k % 2 == 0 { -c } else { *c };
+            den = den.add(z(k + 1).mul(C(s, 0.0)));
+        }
+        num.div(den)
+    }
 
     /// Against the analog prototype by hand: a 2-pole Butterworth low-pass taken to a
     /// band-pass of centre f0 = √(30·70) Hz and width B = 40 Hz has |H| = 1/√(1 + Ω⁴) with
@@ -115,26 +154,8 @@ mod tests {
     /// 200 Hz (the bilinear warping is below 0.3 % at 70 Hz of 4 kHz).
     #[test]
     fn band_pass_passes_the_band_and_stops_dc() {
-        let mut d = Double;
-        let f = BandCoeffs::new(&mut d);
-        let h = |fr: f64| {
-            let w = std::f64::consts::TAU * fr / 4000.0;
-            let z = |k: f64| (-(k * w)).sin_cos();
-            let (mut nr, mut ni, mut dr, mut di) = (0.0, 0.0, 1.0, 0.0);
-            for (k, b) in f.b.iter().enumerate() {
-                let s = if k == 2 { -1.0 } else { 1.0 };
-                let (si, co) = z(k as f64);
-                nr += s * b * co;
-                ni += s * b * si;
-            }
-            for (k, c) in f.c.iter().enumerate() {
-                let s = if k % 2 == 0 { -1.0 } else { 1.0 };
-                let (si, co) = z(k as f64 + 1.0);
-                dr += s * c * co;
-                di += s * c * si;
-            }
-            (nr * nr + ni * ni).sqrt() / (dr * dr + di * di).sqrt()
-        };
+        let f = BandCoeffs::new(&mut Double);
+        let h = |fr: f64| band(&f, fr).abs2().sqrt();
         let proto = |fr: f64| {
             let o = (fr * fr - 2100.0) / (fr * 40.0);
             1.0 / (1.0 + o.powi(4)).sqrt()
@@ -143,5 +164,64 @@ mod tests {
         for fr in [2100f64.sqrt(), 30.0, 70.0, 11.0, 200.0] {
             assert!((h(fr) / proto(fr) - 1.0).abs() < 0.02, "{fr} Hz: {} against {}", h(fr), proto(fr));
         }
+    }
+
+    /// Why §5.4.2.1's ζ₂ is not a bias of the band-pass (REPRODUCTION's sec-5.4.2.1): the
+    /// least-squares weights eq. 2.15 converges to, for one mode `s²/(s² + 2ζω s + ω²)`
+    /// (50 Hz, ζ 0.021: beam2's second) sampled at 400 Hz without aliasing, solve the normal
+    /// equations Σ Φ(f)·Re(P Pᴴ)·W = Σ Φ(f)·Re(P Yᴴ) over the input spectrum Φ: the 60 Hz 4th
+    /// order drive alone, or times the band-pass's |H|². Both give the frequency eq. 2.8
+    /// warps to, (fs/π)·tan(πf/fs), and the damping the bilinear model inflates to (§5.4:
+    /// ζ·2θ/sin 2θ, θ = πf/fs: 0.0233), within 0.2 % of each other: the band-pass acts on
+    /// both inputs and leaves the fixed point where it was.
+    #[test]
+    fn band_pass_leaves_the_least_squares_damping() {
+        let bp = BandCoeffs::new(&mut Double);
+        let (fs, f0, z0) = (400.0, 50.0, 0.021);
+        let zeta = |with_band: bool| {
+            let (mut r, mut q) = ([[0.0; 3]; 3], [0.0; 3]);
+            for i in 1..20_000 {
+                let fr = fs / 2.0 * f64::from(i) / 20_000.0;
+                let s = C(0.0, TAU * fr);
+                let w0 = TAU * f0;
+                let h = s.mul(s).div(C(w0 * w0, 0.0).add(s.mul(C(2.0 * z0 * w0, 0.0))).add(s.mul(s)));
+                let zi = C::cis(-TAU * fr / fs);
+                let d = C(1.0, 0.0).add(zi.mul(C(-1.0, 0.0)));
+                let p = [d.mul(d), zi.mul(h), zi.mul(zi).mul(h)];
+                let mut phi = 1.0 / (1.0 + (fr / 60.0).powi(8));
+                if with_band {
+                    phi *= band(&bp, fr).abs2();
+                }
+                for a in 0..3 {
+                    q[a] += phi * (p[a].0 * h.0 + p[a].1 * h.1);
+                    for b in 0..3 {
+                        r[a][b] += phi * (p[a].0 * p[b].0 + p[a].1 * p[b].1);
+                    }
+                }
+            }
+            let det = |m: [[f64; 3]; 3]| {
+                m[0][0] * (m[1][1] * m[2][2] - m[1][2] * m[2][1]) - m[0][1] * (m[1][0] * m[2][2] - m[1][2] * m[2][0])
+                    + m[0][2] * (m[1][0] * m[2][1] - m[1][1] * m[2][0])
+            };
+            let w: Vec<f64> = (0..3)
+                .map(|k| {
+                    let mut m = r;
+                    for (row, qi) in m.iter_mut().zip(q) {
+                        row[k] = qi;
+                    }
+                    det(m) / det(r)
+                })
+                .collect();
+            let (a1, a2) = (-w[1], -w[2]);
+            let omega = 2.0 * fs * ((1.0 + a1 + a2) / (1.0 - a1 + a2)).sqrt();
+            let f = omega / TAU;
+            assert!((f / ((fs / PI) * (PI * f0 / fs).tan()) - 1.0).abs() < 1e-3, "f {f} (band {with_band})");
+            2.0 * fs * (1.0 - a2) / (omega * (1.0 - a1 + a2))
+        };
+        let (plain, banded) = (zeta(false), zeta(true));
+        assert!((banded / plain - 1.0).abs() < 2e-3, "ζ {plain} without the band-pass, {banded} with it");
+        let theta = PI * f0 / fs;
+        let warped = z0 * 2.0 * theta / (2.0 * theta).sin();
+        assert!((plain / warped - 1.0).abs() < 0.01, "ζ {plain} against {warped}");
     }
 }
