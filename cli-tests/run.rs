@@ -828,6 +828,10 @@ fn samples_lost_while_an_isr_ran_are_counted_without_a_budget() {
     assert_eq!(n, lost - idle, "the board's count against the budget collector's: {line} / {s}");
     let json: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(d.join("p/PCSDOF.json")).unwrap()).unwrap();
     assert_eq!(json["run"]["cycles_per_isr"]["lost_in_isr"].as_u64(), Some(n), "{}", json["run"]);
+    // And a warning says what such losses do to the identification, with the service seen
+    // against the 4 kHz DM's period (25 MHz / 4000 = 6250 H1 cycles).
+    let w = plain.lines().find(|l| l.starts_with(&format!("warning     {n} DM samples were lost while the ISR ran"))).unwrap_or_else(|| panic!("{plain}"));
+    assert!(w.contains("the 4000 Hz DM's period") && w.contains("against the 6250-cycle period") && w.contains("unevenly spaced"), "{w}");
     // The seed kernel as printed loses none inside its ISR: the line says nothing of it.
     let seed = ok(&d, &["run", "--kernel", "sdof", "--bench", "sdof", "--points", "100", "--no-plots", "--no-progress", "--out", "s"]);
     assert!(!seed.contains("while an ISR ran"), "{seed}");

@@ -534,6 +534,24 @@ fn mode_lines(prep: &Prepared, out: &Outcome, o: &mut dyn Write) -> Result<(), s
     Ok(())
 }
 
+/// What samples lost inside ISRs mean for the identification (none: no warning). A DM
+/// sample that arrives while the ISR still runs overwrites the last one (§4.1.4's DM has no
+/// FIFO), and the seed kernels' `counter` counts ISR calls, not samples, so their points are
+/// then unevenly spaced in time: the identification no longer measures the algorithm.
+fn lost_in_isr_warning(lost_in_isr: u64, isr: Option<&c40_loader::host::output::IsrCycles>, dm_hz: f64) -> Option<String> {
+    if lost_in_isr == 0 {
+        return None;
+    }
+    let service = isr.map_or(String::new(), |c| {
+        let period = c.period.map_or(String::new(), |p| format!(" against the {p}-cycle period"));
+        format!(" (service up to {} H1 cycles{period})", c.max)
+    });
+    Some(format!(
+        "{lost_in_isr} DM samples were lost while the ISR ran: it overran the {:.0} Hz DM's period{service}, so the kernel's counter, which counts ISR calls, stepped on unevenly spaced samples and the identification is not the algorithm's; a slower DM gives the ISR time (`--decimate N` keeps the 4 kHz DM), and `identify --online` on a `--record-adc` recording replays what the kernel computes without the loss",
+        dm_hz
+    ))
+}
+
 /// The ISR's and the board's counts, the load, unmapped accesses and warnings.
 fn board_lines(prep: &Prepared, out: &Outcome, o: &mut dyn Write) -> Result<(), super::Error> {
     let r = &out.board;
@@ -551,6 +569,9 @@ fn board_lines(prep: &Prepared, out: &Outcome, o: &mut dyn Write) -> Result<(), 
     }
     for l in &out.isr_lines {
         writeln!(o, "            {l}")?;
+    }
+    if let Some(w) = r.dm.and_then(|dm| lost_in_isr_warning(dm.lost_in_isr, out.facts.cycles_per_isr.as_ref(), out.axis.adc_rate_hz)) {
+        writeln!(o, "warning     {w}")?;
     }
     for d in &out.facts.dma {
         writeln!(o, "dma         {d}")?;
