@@ -128,6 +128,7 @@ fn a_tustin_plants_verdicts_use_the_modes_own_values() {
         l.split("f = ").nth(1).unwrap().split(' ').next().unwrap().parse().unwrap()
     };
     let (f1, f2) = (bench_f(1), bench_f(2));
+    assert!(so.lines().filter(|l| l.trim_start().starts_with("corrected (§5.5")).all(|l| l.ends_with("(a Tustin plant has no warping: the values above are the modes')")), "{so}");
     assert!((f1 - 11.8).abs() < 0.1 && (f2 - 51.86).abs() < 0.1, "{f1} {f2}");
     let wants: Vec<f64> = so
         .lines()

@@ -501,7 +501,10 @@ fn mode_lines(prep: &Prepared, out: &Outcome, o: &mut dyn Write) -> Result<(), s
             let g = |v: &c40_loader::host::output::CorrectedValue| {
                 format!("f = {} Hz, ζ = {}", v.f_hz.map_or("-".into(), |v| format!("{v:.4}")), v.zeta.map_or("-".into(), |v| format!("{v:.5}")))
             };
-            writeln!(o, "            corrected (§5.5, eq. 5.6-5.8 at {:.2} Hz): final {}; mean of last 10 % {}", sum.corrected.fs_hz, g(&c.last), g(&c.average))?;
+            // §5.5 undoes the bilinear model's warping of a continuous structure; a Tustin
+            // plant has none, so there the uncorrected values are the modes'.
+            let tustin = if out.tustin { " (a Tustin plant has no warping: the values above are the modes')" } else { "" };
+            writeln!(o, "            corrected (§5.5, eq. 5.6-5.8 at {:.2} Hz): final {}; mean of last 10 % {}{tustin}", sum.corrected.fs_hz, g(&c.last), g(&c.average))?;
         }
     }
     let show = |m: &Option<c40_peripherals::identify::ModalEstimate>| match m {
