@@ -45,8 +45,8 @@ impl<V: Copy> Band<V> {
             let p = a.mul(f.c[i], self.y[i]);
             acc = if i % 2 == 1 { a.sub(acc, p) } else { a.add(acc, p) };
         }
-        for i in 0..5 {
-            let p = a.mul(f.b[i], x[i]);
+        for (i, (&b, &xi)) in f.b.iter().zip(x).enumerate() {
+            let p = a.mul(b, xi);
             acc = if i == 2 { a.sub(acc, p) } else { a.add(acc, p) };
         }
         self.out = a.mem(acc);
