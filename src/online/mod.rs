@@ -100,6 +100,37 @@ pub fn identify(s: &Setup, codes: &[[i16; 2]]) -> Result<Vec<Point>, String> {
     }
 }
 
+/// The ISR over the DM's frames (the calibration zeros, then the recording): `isr` gets
+/// each frame's volts TY, TU, and at `counter == N` (the kernel's decimation; a start at or
+/// past N would never match) also the frame's number, when it returns the point to store,
+/// if any; stops at `--points` stored points.
+fn each_frame<A: Arith>(a: &mut A, s: &Setup, codes: &[[i16; 2]], mut isr: impl FnMut(&mut A, A::V, A::V, Option<i64>) -> Option<Point>) -> Vec<Point> {
+    let zero = [0i16, 0];
+    let frames = (0..s.zero_frames).map(|_| &zero).chain(codes.iter());
+    let mut out = Vec::new();
+    let mut counter = s.counter_start % s.decimation;
+    let first = -(s.zero_frames as i64);
+    for (k, c) in frames.enumerate() {
+        if s.points.is_some_and(|p| out.len() >= p) {
+            break;
+        }
+        let ty = a.volts(c[0]);
+        let tu = a.volts(c[1]);
+        counter += 1;
+        let step = (counter == s.decimation).then(|| first + k as i64);
+        if step.is_some() {
+            counter = 0;
+        }
+        out.extend(isr(a, ty, tu, step));
+    }
+    out
+}
+
+/// A mode's ω, ζ and modal constant as stored.
+fn mode_f64<A: Arith>(a: &A, m: Mode<A::V>) -> [f64; 3] {
+    [a.f64(m.omega), a.f64(m.zeta), a.f64(m.ms)]
+}
+
 fn run<A: Arith>(a: &mut A, s: &Setup, codes: &[[i16; 2]]) -> Vec<Point> {
     if s.model == Model::Ddoff {
         return run_ddoff(a, s, codes);
@@ -114,36 +145,19 @@ fn run<A: Arith>(a: &mut A, s: &Setup, codes: &[[i16; 2]]) -> Vec<Point> {
     let mut ddof = Ddof::new(a);
     let alpha = a.global(s.alpha);
     let fs = a.k(&s.fs_text);
-    let zero = [0i16, 0];
-    let frames = (0..s.zero_frames).map(|_| &zero).chain(codes.iter());
-    let mut out = Vec::new();
-    // The kernel compares `counter == N`: a start at or past N would never match.
-    let mut counter = s.counter_start % s.decimation;
-    let first = -(s.zero_frames as i64);
-    for (k, c) in frames.enumerate() {
-        if s.points.is_some_and(|p| out.len() >= p) {
-            break;
-        }
-        let ty = a.volts(c[0]);
-        let tu = a.volts(c[1]);
+    each_frame(a, s, codes, |a, ty, tu, step| {
         fy.step(a, &filter, ty, s.filter);
         fu.step(a, &filter, tu, s.filter);
-        counter += 1;
-        if counter != s.decimation {
-            continue;
-        }
-        counter = 0;
-        let f = |a: &A, m: Mode<A::V>| [a.f64(m.omega), a.f64(m.zeta), a.f64(m.ms)];
+        let frame = step?;
         let (weights, modes) = if two {
             let m = ddof.step(a, fy.out, fu.out, alpha, fs);
-            (ddof.w.iter().map(|&w| a.f64(w)).collect(), vec![f(a, m[0]), f(a, m[1])])
+            (ddof.w.iter().map(|&w| a.f64(w)).collect(), vec![mode_f64(a, m[0]), mode_f64(a, m[1])])
         } else {
             let m = sdof.step(a, fy.out, fu.out, alpha, fs);
-            (sdof.w.iter().map(|&w| a.f64(w)).collect(), vec![f(a, m)])
+            (sdof.w.iter().map(|&w| a.f64(w)).collect(), vec![mode_f64(a, m)])
         };
-        out.push(Point { frame: first + k as i64, weights, modes });
-    }
-    out
+        Some(Point { frame, weights, modes })
+    })
 }
 
 /// C40DDOFF.C's ISR over the frames: the four filters at every frame, both identifications
@@ -152,33 +166,17 @@ fn run_ddoff<A: Arith>(a: &mut A, s: &Setup, codes: &[[i16; 2]]) -> Vec<Point> {
     let mut k = Separated::new(a);
     let alpha = [a.global(s.alpha), a.global(s.alpha2)];
     let fs = a.k(&s.fs_text);
-    let zero = [0i16, 0];
-    let frames = (0..s.zero_frames).map(|_| &zero).chain(codes.iter());
-    let mut out = Vec::new();
-    let mut counter = s.counter_start % s.decimation;
     let mut count2 = 0;
-    let first = -(s.zero_frames as i64);
-    for (n, c) in frames.enumerate() {
-        if s.points.is_some_and(|p| out.len() >= p) {
-            break;
-        }
-        let ty = a.volts(c[0]);
-        let tu = a.volts(c[1]);
+    each_frame(a, s, codes, |a, ty, tu, step| {
         k.filter(a, ty, tu, s.filter);
-        counter += 1;
-        if counter != s.decimation {
-            continue;
-        }
-        counter = 0;
+        let frame = step?;
         let m = k.step(a, alpha, fs);
         count2 += 1;
         if count2 != DDOFF_STORE_EVERY {
-            continue;
+            return None;
         }
         count2 = 0;
-        let f = |a: &A, m: Mode<A::V>| [a.f64(m.omega), a.f64(m.zeta), a.f64(m.ms)];
         let weights = k.first.w.iter().chain(&k.second.w).map(|&w| a.f64(w)).collect();
-        out.push(Point { frame: first + n as i64, weights, modes: vec![f(a, m[0]), f(a, m[1])] });
-    }
-    out
+        Some(Point { frame, weights, modes: vec![mode_f64(a, m[0]), mode_f64(a, m[1])] })
+    })
 }
