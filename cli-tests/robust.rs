@@ -737,9 +737,11 @@ fn a_closed_stdout_pipe_ends_the_command_quietly() {
     for args in [&["float", "to-c40", "1.5"][..], &["dis", "-"][..]] {
         let (reader, writer) = std::io::pipe().unwrap();
         drop(reader);
+        // (stdin an empty pipe, closed by `output`, not /dev/null: on a machine whose
+        // /dev/null had become a regular file `dis -` read another program's errors there.)
         let o = Command::new(env!("CARGO_BIN_EXE_c40emu"))
             .args(args)
-            .stdin(Stdio::null())
+            .stdin(Stdio::piped())
             .stdout(writer)
             .stderr(Stdio::piped())
             .output()
