@@ -15,7 +15,8 @@
 //! tens of percent from seed to seed).
 //!
 //! Why not, when not: the estimate is still moving (the mean of the 10 % before the last
-//! differs from the last by more than half the tolerance), or it settled away from the
+//! differs from the last by more than half the tolerance), still drifting (the same test
+//! against the 10 % window that ends half-way through the record), or it settled away from the
 //! bench's value (a bias: too few points for the kernel's step size, a rate where the
 //! model's assumptions fail), or the kernel stored nothing finite.
 
@@ -70,14 +71,30 @@ fn judge(name: &'static str, unit: &'static str, a: Option<&Vec<f32>>, scale: f6
     let w = n.saturating_sub(from);
     let got = a.and_then(|a| mean(a, from, n, scale));
     let before = a.and_then(|a| mean(a, from.saturating_sub(w), from, scale));
+    // The same-sized window ending half-way through the record: a slow NLMS drift moves
+    // too little from one 10 % window to the next to count as moving, but not over half
+    // the record (§5.4.2.1's ζ₂ at α₂ 0.015).
+    let mid = n / 2;
+    let half = (w > 0 && mid >= w && mid < from.saturating_sub(w)).then(|| a.and_then(|a| mean(a, mid - w, mid, scale))).flatten();
     let off = |v: f64| (v - want).abs() / want.abs();
     let converged = got.is_some_and(|g| off(g) <= tol);
-    let why = (!converged).then(|| match (got, before) {
-        (None, _) => "no finite estimate in the last 10 % of points".to_string(),
-        (Some(g), Some(b)) if (g - b).abs() > tol / 2.0 * want.abs() => {
+    let band = tol / 2.0 * want.abs();
+    let why = (!converged).then(|| match (got, before, half) {
+        (None, _, _) => "no finite estimate in the last 10 % of points".to_string(),
+        (Some(g), Some(b), _) if (g - b).abs() > band => {
             format!("still moving: {b:.4} in the 10 % before, {g:.4} in the last 10 % (more points or a larger α)")
         }
-        (Some(g), _) => format!(
+        (Some(g), _, Some(h)) if (g - h).abs() > band => {
+            let towards = (g - h).signum() == (want - h).signum();
+            format!(
+                "still drifting {} the bench's value: {h:.4} half-way through the record (points {}..{}), {g:.4} in the last 10 % ({})",
+                if towards { "towards" } else { "away from" },
+                mid - w,
+                mid - 1,
+                if towards { "more points or a larger α" } else { "not a settled bias: the rate or the step size" }
+            )
+        }
+        (Some(g), _, _) => format!(
             "settled {:.0} % {} the bench's value: a bias of the kernel at this rate and step size, not a drift",
             off(g) * 100.0,
             if g > want { "above" } else { "below" }
@@ -128,6 +145,16 @@ mod tests {
         let low = vec![0.7f32; 100];
         let p = judge("A", "", Some(&low), 1.0, 90, 1.0, 0.15);
         assert!(p.why.as_deref().unwrap().starts_with("settled 30 % below"), "{p:?}");
+        // A slow drift: each 10 % window moves less than half the tolerance band (0.075)
+        // from the one before, but the record's second half moves 0.3 — not "settled".
+        let slow: Vec<f32> = (0..100).map(|k| 0.4 + 0.006 * k as f32).collect();
+        let p = judge("A", "", Some(&slow), 1.0, 90, 1.5, 0.15);
+        let why = p.why.as_deref().unwrap();
+        // Half-way window: points 40..49, mean 0.4 + 0.006·44.5 = 0.667; last: 0.4 + 0.006·94.5 = 0.967.
+        assert!(!p.converged && why.starts_with("still drifting towards the bench's value: 0.6670 half-way through the record (points 40..49), 0.9670"), "{p:?}");
+        // The same drift away from the value.
+        let p = judge("A", "", Some(&slow), 1.0, 90, -1.0, 0.15);
+        assert!(p.why.as_deref().unwrap().starts_with("still drifting away"), "{p:?}");
         // Nothing finite stored.
         let bad = vec![f32::INFINITY; 100];
         assert!(judge("A", "", Some(&bad), 1.0, 90, 1.0, 0.15).why.unwrap().starts_with("no finite"));
