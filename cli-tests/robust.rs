@@ -537,7 +537,7 @@ fn robust10_a_0_hz_wav_header_is_invalid() {
 /// seed kernel's ISR is longer than the 48 kHz DM period. The fault now says so, with the
 /// period (H1 = CLKIN/2 = 25 MHz on the board's 50 MHz oscillator, reference
 /// c4x-timing-and-peripherals.md "Relation CLKIN → instruction cycle": 25e6 / 48000 cycles)
-/// and the highest rate whose period holds the service; that rate runs.
+/// and the nearest rate whose DM period holds the service; that rate runs.
 #[test]
 fn robust10_an_isr_longer_than_the_fs_period_is_named() {
     let d = dir("r10fs");
@@ -550,9 +550,11 @@ fn robust10_an_isr_longer_than_the_fs_period_is_named() {
     let tail = &o.stderr[o.stderr.find(&want).unwrap() + want.len()..];
     let took: u64 = tail.split(' ').next().unwrap().parse().unwrap();
     assert!(took > period, "{took}");
-    let fits = tail.split("--fs ").nth(1).and_then(|t| t.split(' ').next()).expect("a rate that fits");
+    let fits = tail.split("`--fs ").nth(1).and_then(|t| t.split('`').next()).expect("a rate that fits");
+    // Counter 1: the kernel's rate is the DM's (the nearest to 48 kHz whose period holds it).
     let r: u64 = fits.parse().unwrap();
     assert!(25_000_000 / r > took, "{r} Hz: {}", o.stderr);
+    assert!(tail.contains(&format!("(the {r} Hz DM, counter 1: a {}-cycle period)", 25_000_000 / r)), "{}", o.stderr);
     let o = run(&d, &["--fs", fits, "--points", "40", "--adc-lag", "0.01", "--out", "o2"]);
     assert_eq!(o.code, Some(0), "--fs {fits}: {}", o.stderr);
 }

@@ -833,6 +833,9 @@ fn samples_lost_while_an_isr_ran_are_counted_without_a_budget() {
     // against the 4 kHz DM's period (25 MHz / 4000 = 6250 H1 cycles).
     let w = plain.lines().find(|l| l.starts_with(&format!("warning     {n} DM samples were lost while the ISR ran"))).unwrap_or_else(|| panic!("{plain}"));
     assert!(w.contains("the 4000 Hz DM's period") && w.contains("against the 6250-cycle period") && w.contains("unevenly spaced"), "{w}");
+    // Every 100th ISR busy for 1500 loop passes: no DM's period is that long (4 kHz is the
+    // slowest, 6250 cycles), so the warning says the ISR must be shorter.
+    assert!(w.contains("no DM rate of §4.1.4 gives a period that long (the slowest, 4000 Hz, gives 6250 H1 cycles): the ISR itself must take less"), "{w}");
     // The seed kernel as printed loses none inside its ISR: the line says nothing of it.
     let seed = ok(&d, &["run", "--kernel", "sdof", "--bench", "sdof", "--points", "100", "--no-plots", "--no-progress", "--out", "s"]);
     assert!(!seed.contains("while an ISR ran"), "{seed}");

@@ -541,7 +541,8 @@ fn mode_lines(prep: &Prepared, out: &Outcome, o: &mut dyn Write) -> Result<(), s
 /// sample that arrives while the ISR still runs overwrites the last one (§4.1.4's DM has no
 /// FIFO), and the seed kernels' `counter` counts ISR calls, not samples, so their points are
 /// then unevenly spaced in time: the identification no longer measures the algorithm.
-fn lost_in_isr_warning(lost_in_isr: u64, isr: Option<&c40_loader::host::output::IsrCycles>, dm_hz: f64) -> Option<String> {
+/// `rate`: the kernel's rate (Hz) and whether it is an embedded kernel (`--fs` applies).
+fn lost_in_isr_warning(lost_in_isr: u64, isr: Option<&c40_loader::host::output::IsrCycles>, dm_hz: f64, rate: (f64, bool)) -> Option<String> {
     if lost_in_isr == 0 {
         return None;
     }
@@ -549,8 +550,9 @@ fn lost_in_isr_warning(lost_in_isr: u64, isr: Option<&c40_loader::host::output::
         let period = c.period.map_or(String::new(), |p| format!(" against the {p}-cycle period"));
         format!(" (service up to {} H1 cycles{period})", c.max)
     });
+    let instead = isr.map_or("a slower DM gives the ISR time".to_string(), |c| lab::kernel::fitting_rate(rate.0, c.max, rate.1));
     Some(format!(
-        "{lost_in_isr} DM samples were lost while the ISR ran: it overran the {:.0} Hz DM's period{service}, so the kernel's counter, which counts ISR calls, stepped on unevenly spaced samples and the identification is not the algorithm's; a slower DM gives the ISR time (`--decimate N` keeps the 4 kHz DM), and `identify --online` on a `--record-adc` recording replays what the kernel computes without the loss",
+        "{lost_in_isr} DM samples were lost while the ISR ran: it overran the {:.0} Hz DM's period{service}, so the kernel's counter, which counts ISR calls, stepped on unevenly spaced samples and the identification is not the algorithm's; {instead}; `identify --online` on a `--record-adc` recording replays what the kernel computes without the loss",
         dm_hz
     ))
 }
@@ -573,7 +575,7 @@ fn board_lines(prep: &Prepared, out: &Outcome, o: &mut dyn Write) -> Result<(), 
     for l in &out.isr_lines {
         writeln!(o, "            {l}")?;
     }
-    if let Some(w) = r.dm.and_then(|dm| lost_in_isr_warning(dm.lost_in_isr, out.facts.cycles_per_isr.as_ref(), out.axis.adc_rate_hz)) {
+    if let Some(w) = r.dm.and_then(|dm| lost_in_isr_warning(dm.lost_in_isr, out.facts.cycles_per_isr.as_ref(), out.axis.adc_rate_hz, (out.axis.kernel_rate_hz(), prep.source.is_some()))) {
         writeln!(o, "warning     {w}")?;
     }
     for d in &out.facts.dma {

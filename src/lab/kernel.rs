@@ -201,7 +201,17 @@ pub fn choose_rate(fs: f64) -> Result<RateChoice, String> {
     if fs < lo * (1.0 - 1e-9) || fs > hi * (1.0 + 1e-9) {
         return Err(format!("--fs {}: outside {lo}..{hi} Hz (the DM's rates of §4.1.4, 4 to 48 kHz, with a counter 1..=4000)", crate::lab::num(fs)));
     }
-    // The best counter for each DM rate, in table order (ascending rate).
+    let per_rate = per_rate(fs);
+    let exact = per_rate.iter().find(|(e, _)| *e <= 1e-12);
+    let close = per_rate.iter().find(|(e, _)| *e <= 1e-3);
+    let nearest = per_rate.iter().min_by(|a, b| a.0.total_cmp(&b.0));
+    exact.or(close).or(nearest).map(|b| b.1).ok_or_else(|| format!("--fs {fs}: no DM rate and decimation reach it"))
+}
+
+/// The best counter for each DM rate of the table for `fs`, with its relative error, in
+/// table order (ascending rate).
+fn per_rate(fs: f64) -> Vec<(f64, RateChoice)> {
+    use c40_peripherals::amelia::SEED_SETS;
     let mut per_rate: Vec<(f64, RateChoice)> = Vec::new();
     for &(dm, control, user_control) in SEED_SETS.iter() {
         let n0 = (f64::from(dm) / fs).round().clamp(1.0, 4000.0);
@@ -215,10 +225,59 @@ pub fn choose_rate(fs: f64) -> Result<RateChoice, String> {
             .min_by(|a, b| a.0.total_cmp(&b.0));
         per_rate.extend(best);
     }
-    let exact = per_rate.iter().find(|(e, _)| *e <= 1e-12);
-    let close = per_rate.iter().find(|(e, _)| *e <= 1e-3);
-    let nearest = per_rate.iter().min_by(|a, b| a.0.total_cmp(&b.0));
-    exact.or(close).or(nearest).map(|b| b.1).ok_or_else(|| format!("--fs {fs}: no DM rate and decimation reach it"))
+    per_rate
+}
+
+/// H1 cycles between two samples of a DM at `dm_hz` (H1 = CLKIN/2 = 25 MHz on the lab's
+/// 50 MHz C40): the time an ISR has before the next sample.
+pub fn dm_period_cycles(dm_hz: u32) -> u64 {
+    25_000_000 / u64::from(dm_hz.max(1))
+}
+
+/// The rate nearest `fs` (relative error; of equals the lower DM rate) among the DM rates of
+/// the table whose period is longer than `service` H1 cycles, so that an ISR taking
+/// `service` ends before the next sample; `None` when no DM rate has so long a period.
+pub fn rate_that_fits(fs: f64, service: u64) -> Option<RateChoice> {
+    per_rate(fs)
+        .into_iter()
+        .filter(|(_, c)| dm_period_cycles(c.dm_hz) > service)
+        .min_by(|a, b| a.0.total_cmp(&b.0).then(a.1.dm_hz.cmp(&b.1.dm_hz)))
+        .map(|(_, c)| c)
+}
+
+/// What to run instead of a rate whose DM the ISR overran (its longest service `service`
+/// H1 cycles, the kernel at `fs` Hz): the nearest rate whose DM period holds the service —
+/// as a `--fs` value that chooses that very DM and counter for an embedded kernel
+/// (`embedded`), as the DM rate and counter to program for the user's own.
+pub fn fitting_rate(fs: f64, service: u64, embedded: bool) -> String {
+    let Some(c) = rate_that_fits(fs, service) else {
+        let slowest = c40_peripherals::amelia::SEED_SETS.iter().map(|s| s.0).min().unwrap_or(4000);
+        return format!(
+            "no DM rate of §4.1.4 gives a period that long (the slowest, {slowest} Hz, gives {} H1 cycles): the ISR itself must take less",
+            dm_period_cycles(slowest)
+        );
+    };
+    let period = dm_period_cycles(c.dm_hz);
+    let hz = format!("{:.2}", c.fs_hz).trim_end_matches('0').trim_end_matches('.').to_string();
+    if !embedded {
+        return format!(
+            "the nearest rate whose DM period holds that service is {hz} Hz: the {} Hz DM with a counter of {} (a {period}-cycle period)",
+            c.dm_hz, c.decimation
+        );
+    }
+    // The shortest text of the rate that `--fs` turns into this very DM and counter.
+    let text = [2, 4, 6, 9, 12]
+        .into_iter()
+        .map(|d| {
+            let t = format!("{:.*}", d, c.fs_hz);
+            if t.contains('.') { t.trim_end_matches('0').trim_end_matches('.').to_string() } else { t }
+        })
+        .find(|t| t.parse::<f64>().ok().and_then(|f| choose_rate(f).ok()).is_some_and(|g| g.dm_hz == c.dm_hz && g.decimation == c.decimation))
+        .unwrap_or_else(|| crate::lab::num(c.fs_hz));
+    format!(
+        "the nearest rate whose DM period holds that service is {hz} Hz: `--fs {text}` (the {} Hz DM, counter {}: a {period}-cycle period)",
+        c.dm_hz, c.decimation
+    )
 }
 
 /// `--fs` on a seed kernel's C text: its AMELIA Control writes (`0xB30000`, `0xF30000`) and
@@ -388,6 +447,29 @@ mod tests {
         let src = "x = 0xB30000;\ny = 0xF30000;\nz = 0xA8E00000;\nfloat a=1, fs=200;\nif(counter == 20){}";
         let out = set_rate(src, "K.C", &choose_rate(64.0).unwrap()).unwrap();
         assert_eq!(out, "x = 0xB30000;\ny = 0xF30000;\nz = 0xA8A00000;\nfloat a=1, fs=64;\nif(counter == 125){}");
+    }
+
+    #[test]
+    fn the_rate_that_fits_a_service_is_the_nearest_with_a_long_enough_dm_period() {
+        // Periods, 25 MHz / DM rate: 4 kHz 6250, 6 kHz 4166, 8 kHz 3125, 12 kHz 2083,
+        // 16 kHz 1562 H1 cycles. Near 110 Hz the counters give 4000/36 = 111.11 (1.0 % off),
+        // 6000/55 = 109.09 (0.83 %), 8000/73 = 109.59 (0.37 %), 12000/109 = 110.09 (0.083 %),
+        // 32000/291 = 109.97 (0.031 %).
+        let pick = |service| rate_that_fits(110.0, service).map(|c| (c.dm_hz, c.decimation));
+        assert_eq!(pick(0), Some((32000, 291)));
+        assert_eq!(pick(2000), Some((12000, 109)));
+        assert_eq!(pick(2100), Some((8000, 73)));
+        // The two-mode kernel's 4295-cycle step: only the 4 kHz DM holds it.
+        assert_eq!(pick(4295), Some((4000, 36)));
+        assert_eq!(pick(6250), None);
+        // The advice names a `--fs` that chooses that very DM and counter.
+        let a = fitting_rate(110.0, 4295, true);
+        assert!(a.ends_with("is 111.11 Hz: `--fs 111.11` (the 4000 Hz DM, counter 36: a 6250-cycle period)"), "{a}");
+        let c = choose_rate(111.11).unwrap();
+        assert_eq!((c.dm_hz, c.decimation), (4000, 36));
+        assert!(fitting_rate(110.0, 4295, false).ends_with("is 111.11 Hz: the 4000 Hz DM with a counter of 36 (a 6250-cycle period)"));
+        let a = fitting_rate(110.0, 7000, true);
+        assert!(a.starts_with("no DM rate of §4.1.4 gives a period that long (the slowest, 4000 Hz, gives 6250 H1 cycles)"), "{a}");
     }
 
     #[test]

@@ -226,10 +226,8 @@ impl Prepared {
         if missed > 0 {
             why.push_str(&format!("; {missed} samples came before the ISR took the previous one"));
         }
-        let fits = c40_peripherals::amelia::SEED_SETS.iter().map(|s| s.0).filter(|&r| 25_000_000 / u64::from(r) > m && r < dm_hz).max();
-        if let Some(r) = fits {
-            why.push_str(&format!("; the highest DM rate whose period ({} cycles) exceeds the longest service seen ({m} cycles) is {r} Hz: --fs {r} or below", 25_000_000 / u64::from(r)));
-        }
+        why.push_str("; ");
+        why.push_str(&kernel::fitting_rate(self.axis.kernel_rate_hz(), m, self.source.is_some()));
         Some(why)
     }
 
