@@ -486,6 +486,11 @@ fn two_vectors_get_a_line_each_and_the_others_in_the_json() {
     }
     // The timer's ISR (one increment) is far shorter than the DM's.
     assert!(t["max"].as_u64().unwrap() < cpi["min"].as_u64().unwrap(), "{t} / {cpi}");
+    // Each against its own period: the DM's 25 MHz / 4000 = 6250 H1 cycles; timer 0's, in
+    // pulse mode on the internal clock (f(H1)/2; C3x guide §12.1), a TINT0 every
+    // 2 × 12500 = 25000 H1 cycles — which no one-increment ISR overruns.
+    assert_eq!((cpi["period"].as_u64(), t["period"].as_u64(), t["overruns"].as_u64()), (Some(6250), Some(25000), Some(0)), "{t}");
+    assert!(lines[0].ends_with("of a 6250-cycle period") && lines[1].ends_with("of the timer's 25000-cycle period"), "{console}");
     // The busiest's fields are a one-vector run's (the seed kernel's); the other's are those
     // and its vector, without the board's DM count.
     let (seed_console, seed) = run("s", &["--points", "100"]);

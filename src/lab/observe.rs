@@ -346,8 +346,8 @@ pub fn isr_cycles_at<B: Board>(chip: &C40<B>, dm_hz: u32) -> Option<(u8, IsrCycl
 }
 
 /// The other vectors' numbers, busiest first (a user's kernel with a timer interrupt
-/// beside the DM's, say), when the busiest has some; `period` and `overruns` are still
-/// against the DM's period, the time every ISR shares with the sample ISR.
+/// beside the DM's, say), when the busiest has some; `period` and `overruns` are against
+/// [`vector_period`].
 pub fn isr_cycles_others<B: Board>(chip: &C40<B>, dm_hz: u32) -> Vec<(u8, IsrCycles)> {
     let vectors = isr_vectors_by_use(chip);
     match vectors.first() {
@@ -358,23 +358,34 @@ pub fn isr_cycles_others<B: Board>(chip: &C40<B>, dm_hz: u32) -> Vec<(u8, IsrCyc
     }
 }
 
+/// The period a vector's ISR must fit: a timer's (TINT0 0x02, TINT1 0x2B) its TINT
+/// interval at the end of the run, `None` if it no longer counts; any other vector's the
+/// DM's (25 MHz / `dm_hz` H1 cycles), the time every ISR shares with the sample ISR.
+pub fn vector_period<B: Board>(chip: &C40<B>, v: u8, dm_hz: u32) -> Option<u64> {
+    match v {
+        0x02 => chip.timer_tint_interval(0),
+        0x2B => chip.timer_tint_interval(1),
+        _ => Some(25_000_000 / u64::from(dm_hz.max(1))),
+    }
+}
+
 /// `vector`'s numbers, `None` when none of its ISRs returned.
 fn isr_cycles_of<B: Board>(chip: &C40<B>, v: u8, dm_hz: u32) -> Option<IsrCycles> {
     let s = chip.isr_stats(v);
     if s.service.n == 0 {
         return None;
     }
-    let period = 25_000_000 / u64::from(dm_hz.max(1));
+    let period = vector_period(chip, v, dm_hz);
     let d = chip.isr_dist(v);
     Some(IsrCycles {
         min: s.service.min,
         mean: s.service.mean(),
         max: s.service.max,
         calls: s.service.n,
-        period: Some(period),
+        period,
         p99: d.service.percentile(99.0),
         worst_response: Some(s.response.max),
-        overruns: Some(d.response.count_above(period)),
+        overruns: period.map(|p| d.response.count_above(p)),
         // the board's count (the DM's), filled in by the lab
         lost_in_isr: None,
     })
@@ -394,7 +405,7 @@ pub fn isr_lines_at<B: Board>(chip: &C40<B>, dm_hz: u32) -> Vec<String> {
     let line = |(v, c): (u8, IsrCycles)| {
         let s = chip.isr_stats(v);
         format!(
-            "cycles per ISR (vector 0x{v:02X}, {} calls, H1): service min {} mean {:.1} p99 {} max {}; latency min {} max {}; worst response {} of a {}-cycle period",
+            "cycles per ISR (vector 0x{v:02X}, {} calls, H1): service min {} mean {:.1} p99 {} max {}; latency min {} max {}; worst response {}{}",
             c.calls,
             c.min,
             c.mean,
@@ -403,7 +414,11 @@ pub fn isr_lines_at<B: Board>(chip: &C40<B>, dm_hz: u32) -> Vec<String> {
             s.latency.min,
             s.latency.max,
             s.response.max,
-            c.period.unwrap_or(0)
+            match (c.period, v) {
+                (Some(p), 0x02 | 0x2B) => format!(" of the timer's {p}-cycle period"),
+                (Some(p), _) => format!(" of a {p}-cycle period"),
+                (None, _) => " (the timer no longer counts: no period)".to_string(),
+            }
         )
     };
     std::iter::once(busiest).chain(isr_cycles_others(chip, dm_hz)).map(line).collect()

@@ -273,6 +273,12 @@ impl<B: Board> C40<B> {
         self.sys.dma[c % 6].waits
     }
 
+    /// Timer `n`'s (0, 1) H1 cycles between two TINTn with its present control and period
+    /// ([`timer::Timer::tint_interval`]); `None` while it does not count.
+    pub fn timer_tint_interval(&self, n: usize) -> Option<u64> {
+        self.sys.timers[n % 2].tint_interval()
+    }
+
     /// Read any address without side effects.
     pub fn peek(&self, addr: u32) -> Option<u32> {
         self.sys.peek(addr)

@@ -116,6 +116,17 @@ impl Timer {
         Some(self.t0 + to_go * DIV)
     }
 
+    /// H1 cycles between two TINTn while the timer counts with its present period: one
+    /// match per `period` timer clocks (f(H1)/2), TINTn at each in pulse mode, at every
+    /// second (TSTAT's 0→1) in clock mode (C/P = 1). `None` while it holds or with period 0.
+    pub fn tint_interval(&self) -> Option<u64> {
+        if !self.counting || self.period == 0 {
+            return None;
+        }
+        let matches = if self.ctl & CP != 0 { 2 } else { 1 };
+        Some(u64::from(self.period) * DIV * matches)
+    }
+
     /// The match at `now` (= `next_match()`): counter to 0, TSTAT pulse/toggle. Returns
     /// true if TSTAT went 0→1 (TINTn).
     pub fn on_match(&mut self, now: u64) -> bool {
@@ -146,6 +157,8 @@ mod tests {
         assert!(t.on_match(120));
         assert_eq!(t.next_match(), Some(140));
         assert_eq!(t.read(0, 121) & GO, 0);
+        // TINT0 every 2 · 10 H1 cycles (the matches at 120, 140 above).
+        assert_eq!(t.tint_interval(), Some(20));
     }
 
     #[test]
@@ -156,6 +169,10 @@ mod tests {
         assert!(t.on_match(6));
         assert!(!t.on_match(12));
         assert!(t.on_match(18));
+        // TINT at 6 and 18: every 12 H1 cycles.
+        assert_eq!(t.tint_interval(), Some(12));
+        t.write(0, 0x241, 20); // hold
+        assert_eq!(t.tint_interval(), None);
     }
 
     #[test]
