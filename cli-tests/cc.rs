@@ -96,6 +96,27 @@ fn build_links_the_kernel_with_its_cmd_and_writes_the_map_next_to_the_output() {
     assert!(map.contains("<SDOF.OUT>") && map.contains(".cinit") && map.contains("rts40.lib(boot.obj)"), "{map}");
 }
 
+/// A program for `exec` needs no .cmd: without `--cmd` `build` links with the seed's
+/// C40SDOF.CMD (built in), writes FILE.out and no map.
+#[test]
+fn build_without_a_cmd_links_with_the_seeds_tim40_map() {
+    let d = tmpdir("buildnocmd");
+    let src = d.join("dot.c");
+    // 1·0.5 + 2·0.25 + 3·0.125 + 4·0.0625 = 1.625, exact in the C40's float.
+    std::fs::write(&src, "float x[4] = {1, 2, 3, 4};\nfloat h[4] = {0.5, 0.25, 0.125, 0.0625};\nfloat result;\nint main(void)\n{\n  int i; float acc = 0;\n  for (i = 0; i < 4; i++) acc += x[i] * h[i];\n  result = acc;\n  return 0;\n}\n").unwrap();
+    let (ok, _, err) = run(&[os("build"), src.as_os_str()]);
+    assert!(ok, "{err}");
+    assert!(err.contains("build: no --cmd: linking with the seed's C40SDOF.CMD"), "{err}");
+    let out = d.join("dot.out");
+    let c = c40_loader::coff::parse(&std::fs::read(&out).unwrap()).expect("an executable named after the source");
+    assert_eq!(c.sections.iter().find(|s| s.name == ".text").unwrap().paddr, 0x8000_0000, ".text > ERAM2");
+    assert_eq!(c.sections.iter().find(|s| s.name == ".bss").unwrap().paddr & 0xFFFF_0000, 0x0030_0000, ".bss > ERAM0");
+    assert!(!d.join("C40SDOF.MAP").exists() && !d.join("C40SDOF.OUT").exists());
+    let (ok, stdout, err) = run(&[os("exec"), out.as_os_str(), os("--dump"), os("_result:f")]);
+    assert!(ok, "{err}");
+    assert!(stdout.contains("_result = 1.625"), "{stdout}");
+}
+
 #[test]
 fn build_reports_compile_errors() {
     let d = tmpdir("buildbad");

@@ -5,6 +5,12 @@
 //! to the `.cmd`'s own directory) or, when not there, taken from the runtime built into
 //! the tool (`rts40.lib`, `prts40.lib`). `-o` overrides the `.cmd`'s output; the map the
 //! `.cmd` names (`-m`) is written next to the output.
+//!
+//! Without `--cmd` the program is linked with the seed's C40SDOF.CMD, built into the tool:
+//! the TIM-40 module's memory as the lab used it (`.text` in ERAM2 at 0x80000000, `.data`
+//! and `.bss` in ERAM0 at 0x300000, `.cinit` and the vectors in IRAM1, the stack in IRAM0),
+//! so a program for `c40emu exec` needs no linker command file of its own. The output is
+//! then FILE.out (not the `.cmd`'s C40SDOF.OUT) and no map is written.
 
 use std::path::{Path, PathBuf};
 
@@ -16,10 +22,10 @@ use c40_loader::coff;
 pub struct Args {
     /// C source file.
     pub file: PathBuf,
-    /// Linker command file.
+    /// Linker command file (default: the seed's C40SDOF.CMD, the TIM-40 module's memory).
     #[arg(long = "cmd")]
-    pub cmd: PathBuf,
-    /// Output executable (default: the `.cmd`'s `-o`).
+    pub cmd: Option<PathBuf>,
+    /// Output executable (default: the `.cmd`'s `-o`; FILE.out without `--cmd`).
     #[arg(short = 'o', long = "output")]
     pub output: Option<PathBuf>,
     /// Directory searched for #include files.
@@ -37,10 +43,17 @@ fn base(n: &str) -> &str {
 pub fn run(a: Args) -> Result<(), super::Error> {
     let src = c40_loader::input::read_input(&a.file).map_err(|e| format!("build: {}: {e}", a.file.display()))?;
     let src = String::from_utf8_lossy(&src).into_owned();
-    let cmd = c40_loader::input::read_input(&a.cmd).map_err(|e| format!("build: {}: {e}", a.cmd.display()))?;
-    let cmd = String::from_utf8_lossy(&cmd).into_owned();
-    let cmd_name = a.cmd.display().to_string();
-    let cmd_dir = a.cmd.parent().map(Path::to_path_buf).unwrap_or_default();
+    let (cmd, cmd_name, cmd_dir) = match &a.cmd {
+        Some(path) => {
+            let cmd = c40_loader::input::read_input(path).map_err(|e| format!("build: {}: {e}", path.display()))?;
+            (String::from_utf8_lossy(&cmd).into_owned(), path.display().to_string(), path.parent().map(Path::to_path_buf).unwrap_or_default())
+        }
+        None => {
+            let seed = c40emu::lab::kernel::seed_kernel("sdof").map_err(|e| format!("build: {e}"))?;
+            eprintln!("build: no --cmd: linking with the seed's C40SDOF.CMD (built in: the TIM-40 module's memory; .text in ERAM2 at 0x80000000, .data and .bss in ERAM0 at 0x300000, the stack in IRAM0)");
+            (seed.cmd.to_string(), "C40SDOF.CMD (built in)".to_string(), PathBuf::new())
+        }
+    };
     let parsed = cmdfile::parse(&cmd, &cmd_name).map_err(|d| d.to_string())?;
     let sum = parsed.summary();
     let mut libraries = Vec::new();
@@ -77,7 +90,8 @@ pub fn run(a: Args) -> Result<(), super::Error> {
         cc: CcOptions { include_dirs: a.include.clone(), defines: a.define.iter().map(|d| super::cc::parse_define(d)).collect(), listing: false },
         libraries,
         objects,
-        output: a.output.as_ref().map(|p| p.display().to_string()),
+        // (Without --cmd the built-in .cmd's C40SDOF.OUT is not the user's file's name.)
+        output: a.output.clone().or_else(|| a.cmd.is_none().then(|| a.file.with_extension("out"))).map(|p| p.display().to_string()),
     };
     let name = a.file.display().to_string();
     let built = cc::build_full(&src, &name, &cmd, &cmd_name, &opts, &mut cc::fs_loader(opts.cc.include_dirs.clone())).map_err(|e| format!("{e}\nbuild: failed"))?;
@@ -87,7 +101,7 @@ pub fn run(a: Args) -> Result<(), super::Error> {
     let out = a.output.clone().or_else(|| built.output.as_ref().map(PathBuf::from)).unwrap_or_else(|| a.file.with_extension("out"));
     let data = coff::to_bytes(&built.link.coff).map_err(|e| format!("build: {e}"))?;
     coff::write_file_atomic(&out, &data).map_err(|e| format!("build: {}: {}", out.display(), c40_loader::input::io_message(&e)))?;
-    if let Some(m) = &built.map {
+    if let Some(m) = built.map.as_ref().filter(|_| a.cmd.is_some()) {
         let p = out.parent().map(Path::to_path_buf).unwrap_or_default().join(base(m));
         coff::write_file_atomic(&p, built.link.map.as_bytes()).map_err(|e| format!("build: {}: {}", p.display(), c40_loader::input::io_message(&e)))?;
     }
