@@ -1,9 +1,9 @@
 //! `c40emu identify REC --online --model sdof|2dof|ddoff --fs HZ --alpha A [--alpha2 B]
 //! [--precision c40|double] [--filter on|off] [--calibration-frames Z] [--phase K] [--points N]
-//! [--csv F] [--json F]`: the seed kernels' on-line identification (C40SDOF.C, C40DDOF.C,
-//! C40DDOFF.C: conversion, pre-filter at the DM rate, `counter == N`, NLMS, eq. 2.8–2.10) on
-//! a recording's DM codes, in the
-//! C40's arithmetic as the compiled kernel does it or in double precision
+//! [--store-every K] [--csv F] [--json F]`: the seed kernels' on-line identification
+//! (C40SDOF.C, C40DDOF.C, C40DDOFF.C: conversion, pre-filter at the DM rate, `counter == N`,
+//! NLMS, eq. 2.8–2.10, the `count2 == K` store) on a recording's DM codes, in the C40's
+//! arithmetic as the compiled kernel does it or in double precision
 //! ([`c40emu::online`]).
 
 use std::fmt::Write as _;
@@ -36,11 +36,15 @@ pub struct Args {
     /// (--online; 3999 for a `run` at 4 kHz with the default 1 s --adc-lag).
     #[arg(long, value_name = "Z")]
     pub calibration_frames: Option<u64>,
-    /// Stop after N identification steps, those on calibration frames included (--online;
-    /// the run's --points, 3000 by default there).
+    /// Stop after N stored identification steps, those on calibration frames included
+    /// (--online; the run's --points, 3000 by default there).
     #[arg(long, value_name = "N")]
     pub points: Option<usize>,
-    /// Write every step (weights and modes) as CSV, atomically (--online).
+    /// Store the K-th of every K identification steps, as `run --kernel-opt store_every=K`
+    /// (--online; the kernel's own by default: 1 for sdof and 2dof, 2 for ddoff).
+    #[arg(long, value_name = "K")]
+    pub store_every: Option<u64>,
+    /// Write every stored step (weights and modes) as CSV, atomically (--online).
     #[arg(long, value_name = "FILE")]
     pub csv: Option<PathBuf>,
 }
@@ -66,6 +70,7 @@ pub fn refuse_online_only(a: &Args) -> Result<(), String> {
         ("--filter", a.filter.is_some()),
         ("--calibration-frames", a.calibration_frames.is_some()),
         ("--points", a.points.is_some()),
+        ("--store-every", a.store_every.is_some()),
         ("--csv", a.csv.is_some()),
     ];
     match given.iter().find(|g| g.1) {
@@ -102,6 +107,11 @@ pub fn run(a: super::Args) -> Result<(), crate::cmd::Error> {
         super::ModelArg::TwoDof => Model::TwoDof,
         super::ModelArg::Ddoff => Model::Ddoff,
     };
+    let store_every = o.store_every.unwrap_or(model.own_store_every());
+    let max = c40emu::lab::kernel_opts::MAX_STORE_EVERY;
+    if !(1..=u64::from(max)).contains(&store_every) {
+        return Err(format!("identify: --store-every {store_every}: must be 1..={max} (as run's --kernel-opt store_every)").into());
+    }
     let alpha2 = match (model, o.alpha2) {
         (Model::Ddoff, Some(b)) => b,
         (Model::Ddoff, None) => return Err("identify: --model ddoff needs --alpha2 B (C40DDOFF.C's alpha2, the second mode's step size; --alpha is its alpha1)".into()),
@@ -147,6 +157,7 @@ pub fn run(a: super::Args) -> Result<(), crate::cmd::Error> {
         alpha2,
         fs_text: fs_text(a.fs),
         filter: o.filter != Some(OnOff::Off),
+        store_every,
         points: o.points,
     };
     let pts = online::identify(&setup, &codes).map_err(|e| format!("identify: {shown}: {e}"))?;
@@ -168,9 +179,16 @@ fn report(a: &super::Args, s: &Setup, pts: &[Point], frames: u64, rate: f64) -> 
         Model::TwoDof => ("C40DDOF.C", "2.19"),
         Model::Ddoff => ("C40DDOFF.C", "2.15 per mode"),
     };
-    let (alphas, steps) = match s.model {
-        Model::Ddoff => (format!("alpha1 = {}, alpha2 = {}", s.alpha, s.alpha2), format!("{} steps stored (count2 == {}: every second step)", pts.len(), online::DDOFF_STORE_EVERY)),
-        _ => (format!("alpha = {}", s.alpha), format!("{} steps", pts.len())),
+    let alphas = match s.model {
+        Model::Ddoff => format!("alpha1 = {}, alpha2 = {}", s.alpha, s.alpha2),
+        _ => format!("alpha = {}", s.alpha),
+    };
+    // C40SDOF.C's store_every patch counts in `kept`, the others' in `count2`.
+    let count = if s.model == Model::Sdof { "kept" } else { "count2" };
+    let own = if s.store_every == s.model.own_store_every() { "the kernel's own" } else { "as --kernel-opt store_every" };
+    let steps = match s.store_every {
+        1 => format!("{} steps, every step stored ({own})", pts.len()),
+        k => format!("{} steps stored, step {k} of every {k} ({count} == {k}: store_every {k}, {own})", pts.len()),
     };
     println!("recording   {shown}: {frames} frames at {rate:.3} Hz; the kernel's counter == {}, after {} zero calibration frames; first step on a recorded frame: {}", s.decimation, s.zero_frames, first_rec.map_or("none".into(), |f| format!("frame {f}")));
     println!("online      {kernel}'s NLMS (eq. {eq}), {alphas}, fs = {}, filter {}, {} arithmetic; {steps}",
@@ -239,6 +257,7 @@ fn json(a: &super::Args, s: &Setup, pts: &[Point], frames: u64, rate: f64, diver
             "decimation": s.decimation,
             "calibration_frames": s.zero_frames,
             "counter_start": s.counter_start,
+            "store_every": s.store_every,
             "first_recorded_frame": first_rec,
             "diverged_at_step": diverged,
         },
@@ -271,8 +290,8 @@ fn num(v: f64, single: bool) -> String {
     }
 }
 
-/// `index,frame,W1…,omega1_rad_s,f1_hz,zeta1,modal_constant1…`: one row per step, `index`
-/// the kernel's array index (the run's CSV `i`).
+/// `index,frame,W1…,omega1_rad_s,f1_hz,zeta1,modal_constant1…,store_every`: one row per
+/// stored step, `index` the kernel's array index (the run's CSV `i`).
 fn csv(s: &Setup, pts: &[Point]) -> String {
     let c40 = s.precision == Precision::C40;
     let nw = pts.first().map_or(0, |p| p.weights.len());
@@ -284,7 +303,7 @@ fn csv(s: &Setup, pts: &[Point]) -> String {
     for m in 1..=nm {
         let _ = write!(t, ",omega{m}_rad_s,f{m}_hz,zeta{m},modal_constant{m}");
     }
-    t.push('\n');
+    t.push_str(",store_every\n");
     for (k, p) in pts.iter().enumerate() {
         let _ = write!(t, "{k},{}", p.frame);
         for w in &p.weights {
@@ -293,7 +312,7 @@ fn csv(s: &Setup, pts: &[Point]) -> String {
         for v in &p.modes {
             let _ = write!(t, ",{},{},{},{}", num(v[0], c40), v[0] / std::f64::consts::TAU, num(v[1], c40), num(v[2], c40));
         }
-        t.push('\n');
+        let _ = writeln!(t, ",{}", s.store_every);
     }
     t
 }
