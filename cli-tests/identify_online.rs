@@ -49,6 +49,86 @@ fn same_points(run: &Path, online: &Path, cols: &[&str]) -> usize {
     n
 }
 
+/// How many of the run's stored points (`i`) have the replay's row `index == i` equal in
+/// every named column, and the indices of those that differ.
+fn equal_points(run: &Path, online: &Path, cols: &[&str]) -> (usize, Vec<usize>) {
+    let (rh, rows) = csv(run);
+    let (oh, orows) = csv(online);
+    let ri = col(&rh, "i");
+    let (mut equal, mut differ) = (0, Vec::new());
+    for r in &rows {
+        let i: usize = r[ri].parse().unwrap();
+        match cols.iter().all(|c| orows[i][col(&oh, c)] == r[col(&rh, c)]) {
+            true => equal += 1,
+            false => differ.push(i),
+        }
+    }
+    (equal, differ)
+}
+
+/// A run made with `--kernel-opt store_every=3` (`run`'s options, `points` points) against `identify --online … --store-every 3` (`id_args`): bit for bit. Without
+/// `--store-every 3` the replay stores other steps: every row the store_every=3 replay has on
+/// a recorded frame (frame ≥ 0; on the calibration zeros the state may not move) differs.
+/// Returns the stdout of the `--store-every 3` replay.
+fn store_every_3(name: &str, run: &[&str], id: &[&str], points: usize, run_csv: &str, cols: &[&str]) -> String {
+    let d = test_dir(name);
+    let pts = points.to_string();
+    let pts = pts.as_str();
+    let mut args = vec!["run"];
+    args.extend_from_slice(run);
+    args.extend_from_slice(&["--kernel-opt", "store_every=3", "--points", pts, "--record-adc", "rec.csv", "--out", "o", "--no-plots", "--no-progress"]);
+    let (code, so, se) = c40emu(&d, &args);
+    assert_eq!(code, Some(0), "{so}\n{se}");
+    let replay = |extra: &[&str], out: &str| {
+        let mut args = vec!["identify", "rec.csv", "--online"];
+        args.extend_from_slice(id);
+        args.extend_from_slice(&["--precision", "c40", "--calibration-frames", CAL_FRAMES, "--points", pts, "--csv", out]);
+        args.extend_from_slice(extra);
+        let (code, so, se) = c40emu(&d, &args);
+        assert_eq!(code, Some(0), "{args:?}\n{so}\n{se}");
+        so
+    };
+    let so = replay(&["--store-every", "3", "--json", "on.json"], "on3.csv");
+    let run_csv = d.join("o").join(run_csv);
+    assert_eq!(same_points(&run_csv, &d.join("on3.csv"), cols), points - 1);
+    let j: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(d.join("on.json")).unwrap()).unwrap();
+    assert_eq!(j["online"]["store_every"], 3);
+    let (oh, orows) = csv(&d.join("on3.csv"));
+    assert!(orows.iter().all(|r| r[col(&oh, "store_every")] == "3"), "the CSV's store_every column");
+    let recorded: Vec<usize> = orows.iter().filter(|r| r[col(&oh, "frame")].parse::<i64>().unwrap() >= 0).map(|r| r[col(&oh, "index")].parse().unwrap()).collect();
+    assert!(recorded.len() >= 50, "{} stored steps on recorded frames", recorded.len());
+    replay(&[], "own.csv");
+    let (equal, differ) = equal_points(&run_csv, &d.join("own.csv"), cols);
+    assert!(recorded.iter().all(|i| differ.contains(i)), "without --store-every 3: {equal} of {} points equal the run's, differing {differ:?}", points - 1);
+    so
+}
+
+/// C40SDOF.C with the `kept` patch (`--kernel-opt store_every=3`; Table 5.1 Case 5's set-up)
+/// replayed with `--store-every 3`.
+#[test]
+fn online_c40_sdof_store_every_3_is_the_runs_own() {
+    let cols = ["W1", "W2", "W3", "omega1_rad_s", "f1_hz", "zeta1", "modal_constant1"];
+    let so = store_every_3("c40-cli-online-sdof-se3", &["--kernel", "sdof", "--bench", "sdof", "--decimate", "40", "--set", "alpha=0.1"],
+        &["--model", "sdof", "--fs", "100", "--alpha", "0.1"], 150, "PCSDOF.csv", &cols);
+    assert!(so.contains("150 steps stored, step 3 of every 3 (kept == 3"), "{so}");
+}
+
+/// C40DDOF.C with `if(count2 == 3)` replayed with `--store-every 3`.
+#[test]
+fn online_c40_ddof_store_every_3_is_the_runs_own() {
+    let cols = ["omega1_rad_s", "zeta1", "modal_constant1", "omega2_rad_s", "zeta2", "modal_constant2"];
+    let so = store_every_3("c40-cli-online-ddof-se3", &["--kernel", "ddof", "--bench", "2dof"], &["--model", "2dof", "--fs", "200", "--alpha", "0.1"], 200, "PCDDOF.csv", &cols);
+    assert!(so.contains("200 steps stored, step 3 of every 3 (count2 == 3"), "{so}");
+}
+
+/// C40DDOFF.C with `if(count2 == 3)` (its own is 2) replayed with `--store-every 3`.
+#[test]
+fn online_c40_ddoff_store_every_3_is_the_runs_own() {
+    let cols = ["omega1_rad_s", "zeta1", "modal_constant1", "omega2_rad_s", "zeta2", "modal_constant2"];
+    store_every_3("c40-cli-online-ddoff-se3", &["--kernel", "ddoff", "--bench", "beam2", "--decimate", "10", "--set", "alpha1=0.003", "--set", "alpha2=0.015"],
+        &["--model", "ddoff", "--fs", "400", "--alpha", "0.003", "--alpha2", "0.015"], 300, "PCDDOFF.csv", &cols);
+}
+
 /// The DM's zero calibration frames before a recording's frame 0 at 4 kHz with the default
 /// 1 s `--adc-lag` (README: "3999 at 4 kHz with the 1 s lag"; the run's ISR line says so).
 const CAL_FRAMES: &str = "3999";
@@ -150,12 +230,19 @@ fn online_bad_input_is_named() {
         (&["identify", "r.csv", "--online", "--model", "sdof", "--fs", "100", "--alpha", "0.1", "--skip", "3"], "--skip"),
         (&["identify", "r.csv", "--online", "--model", "sdof", "--fs", "100", "--alpha", "1e60"], "no C40 single"),
         (&["identify", "r.csv", "--online", "--model", "sdof", "--fs", "100", "--alpha", "0.1", "--csv", "no/such/dir/x.csv"], "--csv no/such/dir/x.csv"),
+        (&["identify", "r.csv", "--online", "--model", "sdof", "--fs", "100", "--alpha", "0.1", "--store-every", "0"], "--store-every 0: must be 1..=100000"),
+        (&["identify", "r.csv", "--online", "--model", "ddoff", "--fs", "100", "--alpha", "0.1", "--alpha2", "0.1", "--store-every", "100001"], "--store-every 100001"),
+        (&["identify", "r.csv", "--model", "sdof", "--fs", "100", "--store-every", "3"], "--store-every is an option of --online"),
     ];
     for (args, want) in cases {
         let (code, so, se) = c40emu(&d, args);
         assert_eq!(code, Some(1), "{args:?}\n{so}\n{se}");
         assert!(se.contains(want) && !se.contains("panicked"), "{args:?}: {se}");
     }
+    // Not a number: clap's usage error (exit 2), naming the option.
+    let (code, _, se) = c40emu(&d, &["identify", "r.csv", "--online", "--model", "sdof", "--fs", "100", "--alpha", "0.1", "--store-every=-1"]);
+    assert_eq!(code, Some(2), "{se}");
+    assert!(se.contains("'--store-every <K>'") && !se.contains("panicked"), "{se}");
     // A good line on the same file, and the --csv written (atomically: no leftovers).
     let (code, so, se) = c40emu(&d, &["identify", "r.csv", "--online", "--model", "sdof", "--fs", "400", "--alpha", "0.1", "--csv", "ok.csv"]);
     assert_eq!(code, Some(0), "{so}\n{se}");
