@@ -759,6 +759,10 @@ fn files_left_in_out_by_an_earlier_run_are_named() {
     assert_eq!(note, "note        o also holds 1 file this run did not write (an earlier run's?): spectrum.csv", "{second}");
     let third = ok(&d, &[&args[..], &["--spectrum"]].concat());
     assert!(!third.contains("did not write"), "{third}");
+    // The debugger's run writes the same outputs and says the same.
+    std::fs::write(d.join("s.txt"), "run\n").unwrap();
+    let dbg = ok(&d, &["debug", "--points", "200", "--no-plots", "--no-progress", "--out", "o", "--script", "s.txt", "--batch"]);
+    assert!(dbg.contains("note        o also holds 1 file this run did not write (an earlier run's?): spectrum.csv"), "{dbg}");
 }
 
 /// send_msg's DMA (channel 1, writes synchronised on OCRDY1) reports its words and the

@@ -160,6 +160,7 @@ pub fn run(a: Args) -> Result<(), super::Error> {
         lab::observe::write_budget_reports(r, &d.observe.budget_report).map_err(|e| format!("debug: {e}"))?;
     }
     super::run::report(&prep, &out, &written, wall)?;
+    super::run::stale_note(&a.run.out, &written)?;
     let summary = format!(
         "the host program has all its data ({} points); the run is over at cycle {}",
         prep.points, out.figures.emulated_cycles

@@ -382,7 +382,7 @@ pub fn run(a: Args) -> Result<(), super::Error> {
 /// A note naming the files in `dir` this run did not write, when there are any: an
 /// earlier run's `spectrum.csv` or `probes.csv` left beside this run's outputs is easily
 /// taken for this run's.
-fn stale_note(dir: &Path, written: &[PathBuf]) -> Result<(), super::Error> {
+pub(super) fn stale_note(dir: &Path, written: &[PathBuf]) -> Result<(), super::Error> {
     let Ok(entries) = std::fs::read_dir(dir) else { return Ok(()) };
     let mine: std::collections::HashSet<&std::ffi::OsStr> = written.iter().filter_map(|p| p.file_name()).collect();
     let mut others: Vec<String> = entries
