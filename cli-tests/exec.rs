@@ -57,6 +57,41 @@ fn dumps_symbols_and_cycles() {
     assert_eq!(cycles(&out2), cycles(&out));
 }
 
+/// `--json FILE`: the console's summary as values (the same numbers: 1 + … + 10 = 55,
+/// squares 1 4 9 16, 3.75 exact in the C40's float); deterministic without
+/// `--json-wall-time`, with it the speed as well; a run stopped by the cycle limit still
+/// writes its JSON, saying so.
+#[test]
+fn json_summary_has_the_consoles_numbers() {
+    let d = build("sum");
+    let (code, out, err) = c40emu(&d, &["exec", "sum.out", "--dump", "_result", "--dump", "squares:4", "--dump", "scaled:f", "--dump", "neg:x", "--json", "a.json"]);
+    assert_eq!(code, Some(0), "{out}\n{err}");
+    let text = std::fs::read_to_string(d.join("a.json")).unwrap();
+    let j: serde_json::Value = serde_json::from_str(&text).unwrap();
+    let cycles_line = out.lines().find(|l| l.starts_with("cycles: ")).unwrap();
+    assert!(cycles_line.starts_with(&format!("cycles: {} ({} instructions; ", j["cycles"], j["instructions"])), "{cycles_line} / {j}");
+    assert_eq!(j["stop"]["finished"], true);
+    assert!(j["stop"]["message"].as_str().unwrap().starts_with("halted (branch to self) at PC 0x8000"), "{j}");
+    let dumps = j["dumps"].as_array().unwrap();
+    assert_eq!(dumps[0]["values"], serde_json::json!([55]));
+    assert_eq!(dumps[1]["values"], serde_json::json!([1, 4, 9, 16]));
+    assert_eq!((dumps[1]["found_as"].as_str(), dumps[1]["format"].as_str()), (Some("_squares"), Some("i")));
+    assert_eq!(dumps[2]["values"], serde_json::json!([3.75]));
+    assert_eq!(dumps[3]["values"], serde_json::json!(["0xfffffff9"]));
+    assert!(j.get("speed").is_none() && j.get("wall_s").is_none(), "{j}");
+    // The same run gives the same file.
+    c40emu(&d, &["exec", "sum.out", "--dump", "_result", "--dump", "squares:4", "--dump", "scaled:f", "--dump", "neg:x", "--json", "b.json"]);
+    assert_eq!(std::fs::read_to_string(d.join("b.json")).unwrap(), text);
+    let (_, _, _) = c40emu(&d, &["exec", "sum.out", "--json", "w.json", "--json-wall-time"]);
+    let w: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(d.join("w.json")).unwrap()).unwrap();
+    assert!(w["speed"]["instructions_per_s"].as_f64().unwrap() > 0.0 && w["wall_s"].as_f64().unwrap() > 0.0, "{w}");
+    let (code, _, _) = c40emu(&d, &["exec", "sum.out", "--max-cycles", "50", "--json", "l.json"]);
+    assert_eq!(code, Some(1));
+    let l: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(d.join("l.json")).unwrap()).unwrap();
+    assert_eq!(l["stop"]["finished"], false);
+    assert!(l["stop"]["message"].as_str().unwrap().starts_with("stopped at the cycle limit"), "{l}");
+}
+
 #[test]
 fn unknown_symbol_is_an_error() {
     let d = build("sum");

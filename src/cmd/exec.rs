@@ -1,7 +1,8 @@
-//! `c40emu exec FILE.out [--max-cycles N] [--dump SYM[:COUNT][:i|u|f|x]]… [--no-fast-forward]`:
-//! run a COFF program on the chip with the TIM-40's memory (`c40_loader::exec`). Prints the
-//! dumped symbols and the cycle count; exits non-zero on a fault, a blocked comm port or
-//! the cycle limit.
+//! `c40emu exec FILE.out [--max-cycles N] [--dump SYM[:COUNT][:i|u|f|x]]… [--no-fast-forward]
+//! [--json FILE [--json-wall-time]]`: run a COFF program on the chip with the TIM-40's memory
+//! (`c40_loader::exec`). Prints the dumped symbols and the cycle count, and with `--json`
+//! writes the same as a file for scripts; exits non-zero on a fault, a blocked comm port or
+//! the cycle limit (after writing the JSON, which says why it stopped).
 
 use c40_loader::exec::{exec_coff_traced, DumpSpec, ExecOptions};
 use c40emu::lab::observe;
@@ -22,6 +23,14 @@ pub struct Args {
     /// Step idle loops instead of skipping them (same results, slower).
     #[arg(long)]
     pub no_fast_forward: bool,
+    /// Write the run's summary as JSON to FILE (written atomically): cycles, instructions,
+    /// why it stopped, the dumps' words and values, the DMA channels, cycles per ISR.
+    #[arg(long, value_name = "FILE")]
+    pub json: Option<std::path::PathBuf>,
+    /// Put the wall time and the speed (real-time factor, instructions/s) into the JSON; left
+    /// out by default, since they differ from run to run and the rest does not.
+    #[arg(long, requires = "json")]
+    pub json_wall_time: bool,
     /// Traces and the cycle-budget report (see `c40emu::lab::observe`).
     #[command(flatten)]
     pub observe: super::trace_args::TraceArgs,
@@ -53,6 +62,11 @@ pub fn run(a: Args) -> Result<(), super::Error> {
     print!("{r}");
     let speed = c40_loader::host::SpeedFacts::of(r.cycles, r.chip.instructions_executed(), r.chip.isr_cycles(), wall_s);
     println!("speed: {speed} ({wall_s:.2} s wall)");
+    if let Some(path) = &a.json {
+        let wall = a.json_wall_time.then_some((wall_s, speed));
+        let text = serde_json::to_string_pretty(&summary(&r, &shown.to_string(), wall)).map_err(|e| format!("exec: --json: {e}"))? + "\n";
+        c40_loader::coff::write_file_atomic(path, text.as_bytes()).map_err(|e| format!("exec: --json {}: {}", path.display(), c40_loader::input::io_message(&e)))?;
+    }
     if r.chip.isr_vectors().next().is_some() {
         println!("{}", observe::isr_line(&r.chip));
     }
@@ -65,4 +79,44 @@ pub fn run(a: Args) -> Result<(), super::Error> {
     } else {
         Err(format!("exec: {shown}: {}", r.stop_message()).into())
     }
+}
+
+/// `--json`'s document: what the console says, as values.
+fn summary(r: &c40_loader::exec::ExecReport, file: &str, wall: Option<(f64, c40_loader::host::SpeedFacts)>) -> serde_json::Value {
+    use c40_loader::exec::DumpFormat;
+    use serde_json::json;
+    let dumps: Vec<serde_json::Value> = r
+        .dumps
+        .iter()
+        .map(|d| {
+            let (letter, values): (&str, Vec<serde_json::Value>) = match d.spec.format {
+                DumpFormat::Int => ("i", d.words.iter().map(|&w| json!(w as i32)).collect()),
+                DumpFormat::Uint => ("u", d.words.iter().map(|&w| json!(w)).collect()),
+                DumpFormat::Hex => ("x", d.words.iter().map(|&w| json!(format!("0x{w:08x}"))).collect()),
+                // every C40 single is exactly an f64
+                DumpFormat::Float => ("f", d.words.iter().map(|&w| json!(c40_emulator::float::F40::from_single(w).to_f64())).collect()),
+            };
+            json!({ "symbol": d.spec.symbol, "found_as": d.name, "address": d.addr, "format": letter, "words": d.words, "values": values })
+        })
+        .collect();
+    let isr: Vec<serde_json::Value> = observe::isr_cycles_at(&r.chip, 4000)
+        .into_iter()
+        .chain(observe::isr_cycles_others(&r.chip, 4000))
+        .map(|(vector, cycles)| json!(c40_loader::host::output::VectorIsrCycles { vector, cycles }))
+        .collect();
+    let mut v = json!({
+        "file": file,
+        "cycles": r.cycles,
+        "emulated_s": r.cycles as f64 / 25.0e6,
+        "instructions": r.instructions,
+        "stop": { "finished": r.finished(), "message": r.stop_message() },
+        "dumps": dumps,
+        "dma": c40_loader::host::DmaFacts::of_chip(&r.chip),
+        "cycles_per_isr": isr,
+    });
+    if let Some((wall_s, speed)) = wall {
+        v["wall_s"] = json!(wall_s);
+        v["speed"] = json!(speed);
+    }
+    v
 }
