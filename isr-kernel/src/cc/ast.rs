@@ -28,6 +28,9 @@ pub enum BaseSpec {
     Double,
     Typedef(String),
     Enum { tag: Option<String>, items: Option<Vec<(String, Option<Expr>, Loc)>> },
+    /// `struct`/`union` (`union` true) with its tag and, when written, its member
+    /// declarations (no storage class, no initializers).
+    Struct { union: bool, tag: Option<String>, members: Option<Vec<Declaration>>, loc: Loc },
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -177,6 +180,8 @@ pub enum ExprKind {
     Cast(Box<TypeName>, Box<Expr>),
     SizeofExpr(Box<Expr>),
     SizeofType(Box<TypeName>),
+    /// `base.name` or `base->name` (`arrow`), the member name at `name_loc`.
+    Member { base: Box<Expr>, name: String, arrow: bool, name_loc: Loc },
 }
 
 #[derive(Clone, Debug, PartialEq)]

@@ -12,6 +12,7 @@
 mod decls;
 mod exprs;
 mod stmts;
+mod structs;
 
 use std::collections::{BTreeSet, HashMap};
 use std::rc::Rc;
@@ -31,6 +32,8 @@ enum Sym {
     Func { ty: Type, sym: String },
     Enum(u32),
     Typedef(Type),
+    /// A struct or union tag (keyed apart from ordinary names, see `structs`).
+    Tag(Rc<super::types::StructDef>),
 }
 
 /// What file scope knows of an object or function.
@@ -215,6 +218,7 @@ impl Sema {
                 }
                 Type::int()
             }
+            ast::BaseSpec::Struct { union, tag, members, loc } => self.struct_type(*union, tag.as_ref(), members.as_ref(), *loc)?,
         };
         t.konst |= s.qual.konst;
         t.vol |= s.qual.vol;
@@ -234,6 +238,9 @@ impl Sema {
                 Derived::Array(size) => {
                     if t.is_void() || t.is_func() {
                         return Err(Msg::error(loc, format!("array of `{t}` is not allowed")));
+                    }
+                    if t.is_struct() && t.size().is_none() {
+                        return Err(Msg::error(loc, format!("array of the incomplete type `{t}` (its members are not declared)")));
                     }
                     if t.size().is_none() {
                         return Err(Msg::error(loc, "array of arrays needs every size but the first"));
@@ -257,6 +264,9 @@ impl Sema {
                     if t.is_array() || t.is_func() {
                         return Err(Msg::error(loc, format!("a function cannot return `{t}`")));
                     }
+                    if t.is_struct() {
+                        return Err(Msg::error(loc, format!("returning `{t}` by value is not supported: pass a pointer to the struct to fill in")));
+                    }
                     let ps = if *prototype {
                         let mut v = Vec::new();
                         for p in params {
@@ -264,6 +274,9 @@ impl Sema {
                             let pt = self.apply(b, &p.derived, p.loc)?;
                             if pt.is_void() {
                                 return Err(Msg::error(p.loc, "a parameter cannot have type `void`"));
+                            }
+                            if pt.is_struct() {
+                                return Err(Msg::error(p.loc, format!("passing `{pt}` by value is not supported: pass a pointer to the struct")));
                             }
                             v.push(adjust_param(pt));
                         }

@@ -3,11 +3,16 @@
 //! unsigned), pointers, and `float` = `double` = the C4x single format. `sizeof` counts
 //! words, so `sizeof(char) == 1 == sizeof(long)`.
 //!
+//! A `struct` lays its members out in order, one word per scalar and `n` × the element's
+//! size for an array, with no padding (every type is word-aligned); a `union` is as large
+//! as its largest member, every member at offset 0 (reference §3.1: word granularity).
+//!
 //! Conversions (C89 §3.2.1): integer promotion keeps signed types signed and makes
 //! unsigned ones `unsigned int` (all integers are the same width, so an `unsigned char`
 //! does not fit in `int`); the usual arithmetic conversions give `float` if either operand
 //! is floating, else `unsigned int` if either is unsigned, else `int`.
 
+use std::cell::RefCell;
 use std::fmt;
 use std::rc::Rc;
 
@@ -30,6 +35,84 @@ pub enum TK {
     /// Element type and length (`None` = incomplete, `int a[]`).
     Array(Box<Type>, Option<u32>),
     Func(Rc<FuncSig>),
+    /// A `struct` or `union` (the same definition for every use of its tag).
+    Struct(Rc<StructDef>),
+}
+
+/// Largest object, in words (the arrays' limit too).
+pub const MAX_WORDS: u64 = 0x0100_0000;
+
+/// A struct or union type (C89 §3.5.2.1); incomplete until its member list is seen.
+/// Two uses are the same type exactly when they share the definition, so equality is
+/// identity (which also keeps comparisons of self-referential structs finite).
+pub struct StructDef {
+    pub tag: Option<String>,
+    pub union: bool,
+    members: RefCell<Option<Vec<Member>>>,
+}
+
+#[derive(Clone, Debug, PartialEq)]
+pub struct Member {
+    pub name: String,
+    pub ty: Type,
+    /// Word offset from the start of the object (0 for every member of a union).
+    pub off: u32,
+}
+
+impl StructDef {
+    pub fn new(tag: Option<String>, union: bool) -> Rc<StructDef> {
+        Rc::new(StructDef { tag, union, members: RefCell::new(None) })
+    }
+    /// Complete the type with its members (each of known size), laying them out.
+    pub fn complete(&self, members: Vec<(String, Type)>) {
+        let mut off = 0u32;
+        let mut v = Vec::new();
+        for (name, ty) in members {
+            let size = ty.size().unwrap_or(1);
+            v.push(Member { name, ty, off: if self.union { 0 } else { off } });
+            off = off.saturating_add(size);
+        }
+        *self.members.borrow_mut() = Some(v);
+    }
+    pub fn is_complete(&self) -> bool {
+        self.members.borrow().is_some()
+    }
+    pub fn members(&self) -> Option<Vec<Member>> {
+        self.members.borrow().clone()
+    }
+    pub fn member(&self, name: &str) -> Option<Member> {
+        self.members.borrow().as_ref()?.iter().find(|m| m.name == name).cloned()
+    }
+    /// Size in words: the sum of the members' (struct) or the largest (union).
+    pub fn size(&self) -> Option<u32> {
+        let b = self.members.borrow();
+        let mut n = 0u32;
+        for m in b.as_ref()? {
+            let s = m.ty.size()?;
+            n = if self.union { n.max(s) } else { n.checked_add(s)? };
+        }
+        Some(n)
+    }
+    /// `struct TAG` / `union TAG` / `struct <anonymous>`.
+    pub fn name(&self) -> String {
+        let kw = if self.union { "union" } else { "struct" };
+        match &self.tag {
+            Some(t) => format!("{kw} {t}"),
+            None => format!("{kw} <anonymous>"),
+        }
+    }
+}
+
+impl PartialEq for StructDef {
+    fn eq(&self, o: &StructDef) -> bool {
+        std::ptr::eq(self, o)
+    }
+}
+
+impl fmt::Debug for StructDef {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "{}", self.name())
+    }
 }
 
 #[derive(Clone, Debug, PartialEq)]
@@ -86,6 +169,15 @@ impl Type {
     pub fn is_func(&self) -> bool {
         matches!(self.k, TK::Func(_))
     }
+    pub fn is_struct(&self) -> bool {
+        matches!(self.k, TK::Struct(_))
+    }
+    pub fn struct_def(&self) -> Option<&Rc<StructDef>> {
+        match &self.k {
+            TK::Struct(d) => Some(d),
+            _ => None,
+        }
+    }
     pub fn is_unsigned(&self) -> bool {
         matches!(self.k, TK::Int(_, false)) || self.is_ptr()
     }
@@ -108,7 +200,7 @@ impl Type {
     }
     /// The COFF `n_type` of an object of this type (reference: c4x-toolchain-and-board.md,
     /// the symbol entry): the basic type in bits 0–3 (CHAR 2, SHORT 3, INT 4, LONG 5, FLOAT 6,
-    /// DOUBLE 7, UCHAR 12 … ULONG 15, VOID 1) and the derivations above it in 2-bit groups,
+    /// DOUBLE 7, STRUCT 8, UNION 9, UCHAR 12 … ULONG 15, VOID 1) and the derivations above it in 2-bit groups,
     /// the outermost first (DT_PTR 1, DT_FCN 2, DT_ARY 3): `float W[3]` is 0x36. What
     /// `cl30 -g` writes in its `.sym` lines; `--set` and the debugger read it.
     pub fn coff_type(&self) -> u16 {
@@ -134,17 +226,20 @@ impl Type {
                 (if *signed { b } else { b + 10 }, 0)
             }
             TK::Float(double) => (if *double { 7 } else { 6 }, 0),
+            TK::Struct(d) => (if d.union { 9 } else { 8 }, 0),
             TK::Ptr(t) => derive(1, t),
             TK::Func(f) => derive(2, &f.ret),
             TK::Array(t, _) => derive(3, t),
         }
     }
-    /// Size in words; `None` for void, functions and incomplete arrays.
+    /// Size in words; `None` for void, functions, incomplete arrays and incomplete
+    /// structs/unions.
     pub fn size(&self) -> Option<u32> {
         match &self.k {
             TK::Void | TK::Func(_) => None,
             TK::Int(..) | TK::Float(_) | TK::Ptr(_) => Some(1),
             TK::Array(e, n) => e.size()?.checked_mul((*n)?),
+            TK::Struct(d) => d.size(),
         }
     }
     /// Integer promotion / array and function decay: the type of the value an expression
@@ -165,6 +260,7 @@ impl Type {
             (TK::Void, TK::Void) => true,
             (TK::Int(a, s), TK::Int(b, t)) => a == b && s == t,
             (TK::Float(a), TK::Float(b)) => a == b,
+            (TK::Struct(a), TK::Struct(b)) => Rc::ptr_eq(a, b),
             (TK::Ptr(a), TK::Ptr(b)) => a.compatible(b),
             (TK::Array(a, n), TK::Array(b, m)) => a.compatible(b) && (n.is_none() || m.is_none() || n == m),
             (TK::Func(f), TK::Func(g)) => {
@@ -215,6 +311,7 @@ impl fmt::Display for Type {
                     format!("{q}{}{n}", if *s { "" } else { "unsigned " })
                 }
                 TK::Float(d) => format!("{q}{}", if *d { "double" } else { "float" }),
+                TK::Struct(d) => format!("{q}{}", d.name()),
                 TK::Ptr(inner) => {
                     let needs_paren = matches!(inner.k, TK::Array(..) | TK::Func(_));
                     *out = if needs_paren { format!("(*{}{})", q, out) } else { format!("*{}{}", q, out) };

@@ -19,7 +19,7 @@ const CORPUS: &[(&str, &str, &str)] = &[
     ("void main(void)\n{\n    float f;\n    f = f % 2.0;\n}\n", "4:11", "`%` needs integer operands"),
     ("void f(void) { return 1; }\nvoid main(void) {}\n", "1:23", "a `void` function cannot return a value"),
     ("void main(void)\n{\n    int a[3];\n    a = 0;\n}\n", "4:5", "an array cannot be assigned"),
-    ("struct s { int a; };\nvoid main(void) {}\n", "1:1", "`struct` types are not supported"),
+    ("struct s { int a : 4; };\nvoid main(void) {}\n", "1:18", "bit-fields are not supported"),
     ("void main(void)\n{\n    int x;\n    x = 0x;\n}\n", "4:9", "hexadecimal constant `0x` has no digits"),
     ("void main(void)\n{\n    char *s = \"abc;\n}\n", "3:15", "unterminated string literal"),
     ("/* unterminated\nvoid main(void) {}\n", "1:1", "unterminated comment (expected `*/`"),

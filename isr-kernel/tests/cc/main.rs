@@ -1,5 +1,5 @@
 //! The C compiler's integration tests in one binary: diagnostics, the differential integer
-//! and float tests, interrupt functions, the seed's kernels, and generated programs.
+//! and float tests, interrupt functions, the seed's kernels, generated programs, and structs/unions.
 //! `cc_common` is their shared compile-link-run helper.
 
 mod cc_common;
@@ -10,3 +10,4 @@ mod diff_int;
 mod isr;
 mod kernels;
 mod proptests;
+mod structs;

@@ -53,7 +53,12 @@ impl Parser<'_> {
                     signed = Some(s == "signed");
                 }
                 "struct" | "union" => {
-                    return Err(Msg::error(t.loc, format!("`{s}` types are not supported by this compiler (scalars, pointers and arrays only)")));
+                    if other.is_some() {
+                        return Err(Msg::error(t.loc, "two types in one declaration"));
+                    }
+                    self.bump();
+                    other = Some(self.struct_spec(s == "union", t.loc)?);
+                    continue;
                 }
                 "enum" => {
                     if other.is_some() {
@@ -146,6 +151,58 @@ impl Parser<'_> {
         }
         self.expect("}", "to end the enum")?;
         Ok(BaseSpec::Enum { tag, items: Some(items) })
+    }
+
+    /// `struct`/`union` specifier (C89 §3.5.2.1), the keyword already read: a tag, a
+    /// member list, or both. Bit-fields are refused (every member is whole words here).
+    fn struct_spec(&mut self, union: bool, loc: Loc) -> PResult<BaseSpec> {
+        let kw = if union { "union" } else { "struct" };
+        let tag = self.ident().map(str::to_string);
+        if tag.is_some() {
+            self.bump();
+        }
+        if !self.at("{") {
+            if tag.is_none() {
+                return Err(self.expected(&format!("a {kw} tag or `{{`")));
+            }
+            return Ok(BaseSpec::Struct { union, tag, members: None, loc });
+        }
+        self.enter()?;
+        self.bump();
+        let mut members = Vec::new();
+        while !self.at("}") {
+            if !self.starts_specs() {
+                self.leave();
+                return Err(self.expected(&format!("a member declaration or `}}` to end the {kw}")));
+            }
+            let mloc = self.loc();
+            let specs = self.specs()?;
+            if specs.storage.is_some() {
+                self.leave();
+                return Err(Msg::error(specs.loc, format!("a {kw} member cannot have a storage class")));
+            }
+            let mut decls = Vec::new();
+            while !self.at(";") {
+                if !self.at(":") {
+                    decls.push(InitDecl { decl: self.declarator(false)?, init: None });
+                }
+                if self.at(":") {
+                    self.leave();
+                    return Err(Msg::error(self.loc(), "bit-fields are not supported by this compiler (every member is whole 32-bit words): declare an `unsigned int` member and mask it"));
+                }
+                if !self.eat(",") {
+                    break;
+                }
+            }
+            self.expect(";", "after the member declaration")?;
+            members.push(Declaration { specs, decls, loc: mloc });
+        }
+        self.bump();
+        self.leave();
+        if members.is_empty() {
+            return Err(Msg::error(loc, format!("a {kw} needs at least one member (C89)")));
+        }
+        Ok(BaseSpec::Struct { union, tag, members: Some(members), loc })
     }
 
     // ------------------------------------------------------------------ declarators

@@ -221,7 +221,14 @@ impl Parser<'_> {
             } else if self.eat("--") {
                 e = Expr { kind: ExprKind::Unary(UnOp::PostDec, Box::new(e)), loc };
             } else if self.at(".") || self.at("->") {
-                break Err(Msg::error(loc, "`.` and `->` need struct types, which this compiler does not support"));
+                let arrow = self.at("->");
+                self.bump();
+                let name_loc = self.loc();
+                let Some(name) = self.ident() else {
+                    break Err(self.expected(&format!("a member name after `{}`", if arrow { "->" } else { "." })));
+                };
+                self.bump();
+                e = Expr { kind: ExprKind::Member { base: Box::new(e), name: name.to_string(), arrow, name_loc }, loc };
             } else {
                 break Ok(e);
             }

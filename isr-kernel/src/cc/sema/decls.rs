@@ -7,8 +7,12 @@ impl Sema {
     // ------------------------------------------------------------------ file scope
 
     pub(super) fn file_decl(&mut self, d: &ast::Declaration) -> PR<()> {
+        if let (ast::BaseSpec::Struct { union, tag: Some(tag), members: None, loc }, true) = (&d.specs.base, d.decls.is_empty()) {
+            return self.declare_tag(*union, tag, *loc);
+        }
         let base = self.base_type(&d.specs)?;
-        if d.decls.is_empty() && !matches!(d.specs.base, ast::BaseSpec::Enum { .. }) {
+        let names_tag = matches!(&d.specs.base, ast::BaseSpec::Struct { tag: Some(_), .. });
+        if d.decls.is_empty() && !matches!(d.specs.base, ast::BaseSpec::Enum { .. }) && !names_tag {
             self.warn(d.loc, "declaration declares nothing");
         }
         for id in &d.decls {
@@ -87,6 +91,9 @@ impl Sema {
                 ty = g.ty.clone();
             }
         }
+        if is_def && ty.is_struct() && ty.size().is_none() {
+            return Err(Msg::error(loc, format!("`{name}` has the incomplete type `{ty}` (declare its members first, or use a pointer)")));
+        }
         let words = match init {
             Some(i) => Some(self.static_init(&mut ty, i, loc)?),
             None => None,
@@ -132,7 +139,7 @@ impl Sema {
         Ok(out)
     }
 
-    fn init_words(&mut self, ty: &mut Type, init: &Init, loc: Loc, out: &mut Vec<InitWord>) -> PR<()> {
+    pub(super) fn init_words(&mut self, ty: &mut Type, init: &Init, loc: Loc, out: &mut Vec<InitWord>) -> PR<()> {
         match (&mut ty.k, init) {
             (TK::Array(elem, n), _) => {
                 // `char s[] = "…"`
@@ -162,23 +169,29 @@ impl Sema {
                     return Ok(());
                 }
                 let Init::List(items, lloc) = init else { unreachable_init(loc)? };
-                let esize = elem.size().unwrap_or(1) as usize;
                 if let Some(len) = *n {
                     if items.len() > len as usize {
                         return Err(Msg::error(*lloc, format!("too many initializers for an array of {len}")));
                     }
                 }
-                let start = out.len();
                 for it in items {
                     let mut et = (**elem).clone();
                     self.init_words(&mut et, it, loc, out)?;
                 }
                 let len = n.unwrap_or(items.len() as u32);
                 *n = Some(len);
-                while out.len() < start + esize * len as usize {
-                    out.push(zero_word(elem));
+                // Missing elements are zeros of the element type (float zero is not the word 0).
+                for _ in items.len()..len as usize {
+                    structs::zero_words(elem, out);
                 }
                 Ok(())
+            }
+            (TK::Struct(d), Init::List(items, lloc)) => {
+                let d = d.clone();
+                self.struct_init_words(&d, items, *lloc, loc, out)
+            }
+            (TK::Struct(d), Init::Expr(e)) => {
+                Err(Msg::error(e.loc, format!("`{}` needs a brace-enclosed initializer `{{ … }}` here", d.name())))
             }
             (_, Init::List(items, lloc)) => {
                 match items.as_slice() {

@@ -108,7 +108,7 @@ impl Sema {
 
     /// Check and type one expression (C89 §3.3). One arm per expression kind, kept whole
     /// so the conversion rules of each read beside the others.
-    fn expr(&mut self, e: &ast::Expr) -> PR<TExpr> {
+    pub(super) fn expr(&mut self, e: &ast::Expr) -> PR<TExpr> {
         let loc = e.loc;
         Ok(match &e.kind {
             ExprKind::Ident(n) => match self.lookup(n).cloned() {
@@ -124,7 +124,7 @@ impl Sema {
                 }
                 Some(Sym::Enum(v)) => int_c(v, Type::int(), loc),
                 Some(Sym::Typedef(_)) => return Err(Msg::error(loc, format!("`{n}` is a type name, not a value"))),
-                None => return Err(Msg::error(loc, format!("`{n}` is not declared"))),
+                Some(Sym::Tag(_)) | None => return Err(Msg::error(loc, format!("`{n}` is not declared"))),
             },
             ExprKind::Int { value, unsigned, decimal, .. } => {
                 // C89 §3.1.3.2 with int = long = 32 bits: a decimal constant is int if it fits,
@@ -195,6 +195,9 @@ impl Sema {
                 if v.ty.is_void() {
                     return Err(Msg::error(loc, "cannot cast a `void` expression to a value"));
                 }
+                if v.ty.is_struct() {
+                    return Err(Msg::error(loc, format!("cannot cast `{}` (only scalar values can be cast)", v.ty)));
+                }
                 if !to.is_scalar() {
                     return Err(Msg::error(loc, format!("cannot cast to `{to}` (only to scalar types or void)")));
                 }
@@ -215,14 +218,24 @@ impl Sema {
                 let n = self.sizeof(&t, loc)?;
                 int_c(n, Type::uint(), loc)
             }
+            ExprKind::Member { base, name, arrow, name_loc } => self.member(base, name, *arrow, loc, *name_loc)?,
         })
+    }
+
+    /// A call's argument: a scalar (a struct is not passed by value here).
+    fn arg(&mut self, a: &ast::Expr) -> PR<TExpr> {
+        let v = self.rval(a)?;
+        if v.ty.is_struct() {
+            return Err(Msg::error(a.loc, format!("passing `{}` by value is not supported: pass a pointer to the struct", v.ty)));
+        }
+        Ok(v)
     }
 
     fn sizeof(&self, t: &Type, loc: Loc) -> PR<u32> {
         t.size().ok_or_else(|| Msg::error(loc, format!("`sizeof` of `{t}`, which has no size")))
     }
 
-    fn deref(&mut self, p: TExpr, loc: Loc) -> PR<TExpr> {
+    pub(super) fn deref(&mut self, p: TExpr, loc: Loc) -> PR<TExpr> {
         let Some(t) = p.ty.pointee().cloned() else {
             return Err(Msg::error(loc, format!("cannot dereference `{}` (not a pointer)", p.ty)));
         };
@@ -462,6 +475,13 @@ impl Sema {
     fn assign(&mut self, op: Option<BinOp>, a: &ast::Expr, b: &ast::Expr, loc: Loc) -> PR<TExpr> {
         let lv = self.expr(a)?;
         self.lvalue(&lv, "assignment")?;
+        if lv.ty.is_struct() {
+            if let Some(op) = op {
+                return Err(Msg::error(loc, format!("`{}=` needs numbers, not `{}`", op.text(), lv.ty)));
+            }
+            let r = self.expr(b)?;
+            return self.struct_copy(lv, r, loc);
+        }
         let r = self.rval(b)?;
         let lt = lv.ty.unqual();
         let Some(op) = op else {
@@ -549,7 +569,7 @@ impl Sema {
                     return Err(Msg::error(loc, format!("{name} takes {n} argument{}, but {given} {} given", if n == 1 { "" } else { "s" }, if given == 1 { "was" } else { "were" })));
                 }
                 for (k, a) in args.iter().enumerate() {
-                    let v = self.rval(a)?;
+                    let v = self.arg(a)?;
                     let v = match ps.get(k) {
                         Some(t) => self.assign_conv(v, t, &format!("argument {}", k + 1))?,
                         None => {
@@ -562,7 +582,7 @@ impl Sema {
             }
             None => {
                 for a in args {
-                    let v = self.rval(a)?;
+                    let v = self.arg(a)?;
                     let t = v.ty.promoted();
                     targs.push(self.convert(v, &t));
                 }

@@ -195,6 +195,10 @@ impl Sema {
     }
 
     fn local_decl(&mut self, d: &ast::Declaration) -> PR<TS> {
+        if let (ast::BaseSpec::Struct { union, tag: Some(tag), members: None, loc }, true) = (&d.specs.base, d.decls.is_empty()) {
+            self.declare_tag(*union, tag, *loc)?;
+            return Ok(TS::Empty);
+        }
         let base = self.base_type(&d.specs)?;
         let mut out = Vec::new();
         for id in &d.decls {
@@ -236,7 +240,7 @@ impl Sema {
                     Some(i) => Some(self.static_init(&mut ty, i, loc)?),
                     None => None,
                 };
-                let size = ty.size().ok_or_else(|| Msg::error(loc, format!("the size of `{name}` is not known")))?;
+                let size = ty.size().ok_or_else(|| unknown_size(&name, &ty, loc))?;
                 self.items.push(Item::Global(Global { sym: sym.clone(), size, local: true, init: words, float: elem_float(&ty), coff_type: ty.coff_type(), loc }));
                 self.bind(&name, Sym::Obj { ty, place: Place::Global(sym) }, loc)?;
                 continue;
@@ -256,7 +260,7 @@ impl Sema {
                     }
                 }
             }
-            let size = ty.size().ok_or_else(|| Msg::error(loc, format!("the size of `{name}` is not known")))?;
+            let size = ty.size().ok_or_else(|| unknown_size(&name, &ty, loc))?;
             let off = self.frame_next;
             if off as i64 + size as i64 > 32000 {
                 return Err(Msg::error(loc, "local variables too large for the frame (more than 32000 words)"));
@@ -273,7 +277,7 @@ impl Sema {
     }
 
     /// Assignments that initialize an automatic object at `place + off`.
-    fn local_init(&mut self, ty: &Type, place: Place, off: i32, init: &Init, loc: Loc, out: &mut Vec<TExpr>) -> PR<()> {
+    pub(super) fn local_init(&mut self, ty: &Type, place: Place, off: i32, init: &Init, loc: Loc, out: &mut Vec<TExpr>) -> PR<()> {
         let Place::Frame(base) = place else { return Ok(()) };
         match (&ty.k, init) {
             (TK::Array(elem, n), _) => {
@@ -304,6 +308,7 @@ impl Sema {
                 }
                 Ok(())
             }
+            (TK::Struct(_), _) => self.struct_local_init(ty, base, off, init, loc, out),
             (_, Init::List(items, lloc)) => match items.as_slice() {
                 [one] => self.local_init(ty, place, off, one, loc, out),
                 _ => Err(Msg::error(*lloc, "a scalar needs exactly one initializer")),
@@ -318,8 +323,14 @@ impl Sema {
         }
     }
 
-    fn local_zero(&mut self, ty: &Type, base: i32, off: i32, loc: Loc, out: &mut Vec<TExpr>) {
+    pub(super) fn local_zero(&mut self, ty: &Type, base: i32, off: i32, loc: Loc, out: &mut Vec<TExpr>) {
         match &ty.k {
+            TK::Struct(d) => {
+                // A union's first member (C89 §3.5.7: as if assigned 0).
+                for m in d.members().unwrap_or_default().iter().take(if d.union { 1 } else { usize::MAX }) {
+                    self.local_zero(&m.ty, base, off + m.off as i32, loc, out);
+                }
+            }
             TK::Array(e, n) => {
                 let es = e.size().unwrap_or(1) as i32;
                 for k in 0..n.unwrap_or(0) as i32 {
@@ -332,5 +343,14 @@ impl Sema {
                 out.push(mk(ty.unqual(), TE::Assign(Box::new(lv), Box::new(z)), loc));
             }
         }
+    }
+}
+
+/// The error for an object whose size is not known.
+fn unknown_size(name: &str, ty: &Type, loc: Loc) -> Msg {
+    if ty.is_struct() {
+        Msg::error(loc, format!("`{name}` has the incomplete type `{ty}` (declare its members first, or use a pointer)"))
+    } else {
+        Msg::error(loc, format!("the size of `{name}` is not known"))
     }
 }
