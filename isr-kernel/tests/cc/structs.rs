@@ -150,6 +150,19 @@ fn global_and_static_initializers() {
 }
 
 #[test]
+fn missing_elements_are_zeros_of_their_own_type() {
+    // The zero of a float is the word 0x80000000 (the word 0 is 1.0): a missing row of a
+    // float matrix, or a missing struct element with a float member, is float zeros.
+    let m = run("struct P { int n; float x; };\n\
+        float mat[2][2] = { { 1.0 } };\n\
+        struct P ps[2] = { { 1, 2.0 } };\n\
+        void main(void) { }");
+    let one = cc_common::st(c("1.0"));
+    assert_eq!((0..4).map(|k| m.at("_mat", k)).collect::<Vec<_>>(), vec![one, 0x8000_0000, 0x8000_0000, 0x8000_0000]);
+    assert_eq!((0..4).map(|k| m.at("_ps", k)).collect::<Vec<_>>(), vec![1, cc_common::st(c("2.0")), 0, 0x8000_0000]);
+}
+
+#[test]
 fn local_initializers() {
     let m = run("struct In { int x, y; };\n\
         struct S { int a; struct In in[2]; float f; };\n\
@@ -240,6 +253,8 @@ const ERRORS: &[(&str, &str, &str)] = &[
     ("struct S { int a; };\nstruct S s;\nvoid main(void) { s += s; }\n", "3:21", "`+=` needs numbers, not `struct S`"),
     ("struct S { struct S inner; };\n", "1:21", "member `inner` has the incomplete type `struct S`"),
     ("struct S { int a; };\nstruct S s;\nint x;\nvoid main(void) { x = (int)s; }\n", "4:23", "cannot cast `struct S`"),
+    ("struct S { int a, b; };\nstruct S t[2] = { 1, 2 };\n", "2:19", "`struct S` needs a brace-enclosed initializer"),
+    ("struct S { int a; };\nstruct S s, t;\nvoid main(void) { s = t = s; }\n", "3:25", "must be an object"),
 ];
 
 #[test]

@@ -158,6 +158,10 @@ impl Sema {
     /// temporary. The result has no value (`a = b = c` is refused).
     pub(super) fn struct_copy(&mut self, dst: TExpr, src: TExpr, loc: Loc) -> PR<TExpr> {
         let d = dst.ty.struct_def().cloned().ok_or_else(|| Msg::error(loc, "internal: struct copy of a non-struct"))?;
+        // A struct assignment has no value here, so `a = b = c` ends up here too.
+        if !src.is_lvalue() && (src.ty.is_struct() || src.ty.is_void()) {
+            return Err(Msg::error(src.loc, format!("the value assigned to a `{}` must be an object (a variable, `*p`, `a[i]` or a member)", d.name())));
+        }
         if !src.ty.unqual().compatible(&dst.ty.unqual()) {
             return Err(Msg::error(src.loc, format!("incompatible types in assignment: cannot convert `{}` to `{}`", src.ty, dst.ty)));
         }
@@ -166,9 +170,6 @@ impl Sema {
         };
         if words > MAX_COPY {
             return Err(Msg::error(loc, format!("struct assignment of {words} words: at most {MAX_COPY} are copied inline (copy it with a loop)")));
-        }
-        if !src.is_lvalue() {
-            return Err(Msg::error(src.loc, format!("the value assigned to a `{}` must be an object (a variable, `*p`, `a[i]` or a member)", d.name())));
         }
         let mut steps = Vec::new();
         let sa = self.address_of(src, loc)?;
