@@ -3,7 +3,8 @@
 //! types of [`super::types`]), makes every conversion explicit, scales pointer
 //! arithmetic, folds integer constant expressions, lays out frames (locals at
 //! `*+FP(1…)`, arguments at `*-FP(2…)`, reference §3.3) and turns initializers into
-//! `.cinit` words (globals) or assignments (locals).
+//! `.cinit` words (globals) or assignments (locals). Structs and unions (`structs`) become
+//! address arithmetic on words, so later passes see only scalar lvalues.
 //!
 //! Errors stop the current function (or file-scope declaration); analysis goes on with the
 //! next one, so each function reports at most its first error.

@@ -279,6 +279,11 @@ pub(super) fn offset_addr(addr: TExpr, off: u32, to: Type, loc: Loc) -> TExpr {
         TE::Addr(p, o) => mk(pt, TE::Addr(p, o.wrapping_add(off as i32)), loc),
         TE::Int(v) => mk(pt, TE::Int(v.wrapping_add(off)), loc),
         k if off == 0 => mk(pt, k, loc),
+        // `p->a.b`: one constant offset, which `*+ARn`-style operands take whole.
+        TE::Bin(BOp::Add, base, c) if matches!(c.kind, TE::Int(_)) => {
+            let v = c.int_const().unwrap_or(0).wrapping_add(off);
+            mk(pt, TE::Bin(BOp::Add, base, Box::new(int_c(v, Type::int(), loc))), loc)
+        }
         k => {
             let a = TExpr { kind: k, ..addr };
             mk(pt, TE::Bin(BOp::Add, Box::new(a), Box::new(int_c(off, Type::int(), loc))), loc)
