@@ -166,15 +166,17 @@ fn missing_elements_are_zeros_of_their_own_type() {
 fn local_initializers() {
     let m = run("struct In { int x, y; };\n\
         struct S { int a; struct In in[2]; float f; };\n\
-        int r[7]; float rf;\n\
+        struct K { const int id; int v; } k0 = { 3, 4 };\n\
+        int r[8]; float rf;\n\
         void main(void) {\n\
           struct S l = { 11, { { 1, 2 }, { 3 } } };\n\
           struct S copy = l;\n\
+          struct K k1 = k0;\n\
           l.a = 0;\n\
           r[0] = l.a; r[1] = copy.a; r[2] = copy.in[0].x; r[3] = copy.in[0].y; r[4] = copy.in[1].x;\n\
-          r[5] = copy.in[1].y; r[6] = copy.f == 0.0; rf = copy.f;\n\
+          r[5] = copy.in[1].y; r[6] = copy.f == 0.0; rf = copy.f; r[7] = k1.id * k1.v;\n\
         }");
-    assert_eq!(ints(&m, "_r", 7), vec![0, 11, 1, 2, 3, 0, 1]);
+    assert_eq!(ints(&m, "_r", 8), vec![0, 11, 1, 2, 3, 0, 1, 12]);
     assert_eq!(m.word("_rf"), 0x8000_0000);
 }
 
@@ -255,6 +257,7 @@ const ERRORS: &[(&str, &str, &str)] = &[
     ("struct S { int a; };\nstruct S s;\nint x;\nvoid main(void) { x = (int)s; }\n", "4:23", "cannot cast `struct S`"),
     ("struct S { int a, b; };\nstruct S t[2] = { 1, 2 };\n", "2:19", "`struct S` needs a brace-enclosed initializer"),
     ("struct S { int a; };\nstruct S s, t;\nvoid main(void) { s = t = s; }\n", "3:25", "must be an object"),
+    ("struct S { int a; struct { const int k; } in; };\nstruct S s, t;\nvoid main(void) { s = t; }\n", "3:21", "has the `const` member `in.k`"),
 ];
 
 #[test]

@@ -480,7 +480,7 @@ impl Sema {
                 return Err(Msg::error(loc, format!("`{}=` needs numbers, not `{}`", op.text(), lv.ty)));
             }
             let r = self.expr(b)?;
-            return self.struct_copy(lv, r, loc);
+            return self.struct_copy(lv, r, false, loc);
         }
         let r = self.rval(b)?;
         let lt = lv.ty.unqual();

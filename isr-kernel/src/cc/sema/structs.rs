@@ -156,7 +156,8 @@ impl Sema {
     /// `dst = src` for structs: a word-by-word copy (LDI/STI keep every bit, floats
     /// too). An address with side effects or of some cost is computed once into a frame
     /// temporary. The result has no value (`a = b = c` is refused).
-    pub(super) fn struct_copy(&mut self, dst: TExpr, src: TExpr, loc: Loc) -> PR<TExpr> {
+    /// `init`: an initialization, which may set `const` members.
+    pub(super) fn struct_copy(&mut self, dst: TExpr, src: TExpr, init: bool, loc: Loc) -> PR<TExpr> {
         let d = dst.ty.struct_def().cloned().ok_or_else(|| Msg::error(loc, "internal: struct copy of a non-struct"))?;
         // A struct assignment has no value here, so `a = b = c` ends up here too.
         if !src.is_lvalue() && (src.ty.is_struct() || src.ty.is_void()) {
@@ -164,6 +165,9 @@ impl Sema {
         }
         if !src.ty.unqual().compatible(&dst.ty.unqual()) {
             return Err(Msg::error(src.loc, format!("incompatible types in assignment: cannot convert `{}` to `{}`", src.ty, dst.ty)));
+        }
+        if let Some(m) = const_member(&d).filter(|_| !init) {
+            return Err(Msg::error(loc, format!("assignment: `{}` has the `const` member `{m}`, so it cannot be assigned as a whole", d.name())));
         }
         let Some(words) = d.size() else {
             return Err(Msg::error(loc, format!("cannot assign the incomplete type `{}`", d.name())));
@@ -251,7 +255,7 @@ impl Sema {
             Init::Expr(e) => {
                 let src = self.expr(e)?;
                 let dst = mk(ty.unqual(), TE::Var(Place::Frame(base + off)), loc);
-                out.push(self.struct_copy(dst, src, e.loc)?);
+                out.push(self.struct_copy(dst, src, true, e.loc)?);
                 Ok(())
             }
             Init::List(items, lloc) => {
@@ -270,6 +274,24 @@ impl Sema {
             }
         }
     }
+}
+
+/// The first `const` member (at any depth) of a struct: such a struct is not a modifiable
+/// lvalue (C89 §3.2.2.1).
+fn const_member(d: &StructDef) -> Option<String> {
+    for m in d.members().unwrap_or_default() {
+        let mut t = &m.ty;
+        while let TK::Array(e, _) = &t.k {
+            t = e;
+        }
+        if t.konst {
+            return Some(m.name);
+        }
+        if let Some(inner) = t.struct_def().and_then(|i| const_member(i)) {
+            return Some(format!("{}.{inner}", m.name));
+        }
+    }
+    None
 }
 
 /// `addr + off` words, typed as a pointer to `to` (constant addresses folded).
