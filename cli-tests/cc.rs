@@ -128,3 +128,23 @@ fn build_reports_compile_errors() {
     assert!(err.contains("C40SDOF.C:1:19: error: `undefined_var` is not declared"), "{err}");
     assert!(!d.join("x.out").exists());
 }
+
+/// A program with structs (a linked list walked with `->`, a struct copy) built with
+/// `c40emu build` and run with `exec`: 10 + 20 + 30 = 60; the copy's float is 2.5.
+#[test]
+fn build_and_exec_a_program_with_structs() {
+    let d = tmpdir("buildstructs");
+    let src = d.join("list.c");
+    std::fs::write(&src, "struct node { int v; float f; struct node *next; };\n\
+        struct node a = { 10, 2.5 }, b = { 20 }, c = { 30 }, copy;\n\
+        int sum = 0; float copied;\n\
+        int main(void)\n{\n  struct node *p;\n  a.next = &b; b.next = &c; c.next = 0;\n\
+        for (p = &a; p; p = p->next) sum += p->v;\n  copy = a; copied = copy.f;\n  return 0;\n}\n").unwrap();
+    let (ok, _, err) = run(&[os("build"), src.as_os_str()]);
+    assert!(ok, "{err}");
+    let out = d.join("list.out");
+    let (ok, stdout, err) = run(&[os("exec"), out.as_os_str(), os("--dump"), os("_sum:i"), os("--dump"), os("_copied:f")]);
+    assert!(ok, "{err}");
+    assert!(stdout.contains("_sum = 60"), "{stdout}");
+    assert!(stdout.contains("_copied = 2.5"), "{stdout}");
+}
