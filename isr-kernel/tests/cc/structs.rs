@@ -257,6 +257,8 @@ const ERRORS: &[(&str, &str, &str)] = &[
     ("struct S { int a; };\nstruct S s;\nint x;\nvoid main(void) { x = (int)s; }\n", "4:23", "cannot cast `struct S`"),
     ("struct S { int a, b; };\nstruct S t[2] = { 1, 2 };\n", "2:19", "`struct S` needs a brace-enclosed initializer"),
     ("struct S { int a; };\nstruct S s, t;\nvoid main(void) { s = t = s; }\n", "3:25", "must be an object"),
+    ("struct S { int; };\n", "1:12", "a struct member needs a name"),
+    ("struct S { struct T { int x; }; };\n", "1:1", "a struct needs at least one named member"),
     ("struct S { int a; struct { const int k; } in; };\nstruct S s, t;\nvoid main(void) { s = t; }\n", "3:21", "has the `const` member `in.k`"),
 ];
 

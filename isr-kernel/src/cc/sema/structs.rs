@@ -83,6 +83,10 @@ impl Sema {
         let mut total: u64 = 0;
         for md in members {
             let base = self.base_type(&md.specs)?;
+            let declares_tag = matches!(&md.specs.base, ast::BaseSpec::Struct { tag: Some(_), .. } | ast::BaseSpec::Enum { .. });
+            if md.decls.is_empty() && !declares_tag {
+                return Err(Msg::error(md.loc, format!("a {kw} member needs a name")));
+            }
             for id in &md.decls {
                 let name = id.decl.name.clone().unwrap_or_default();
                 let mloc = id.decl.loc;
@@ -102,6 +106,9 @@ impl Sema {
                 }
                 list.push((name, ty));
             }
+        }
+        if list.is_empty() {
+            return Err(Msg::error(loc, format!("a {kw} needs at least one named member")));
         }
         d.complete(list);
         Ok(Type::new(TK::Struct(d)))
