@@ -92,6 +92,26 @@ fn json_summary_has_the_consoles_numbers() {
     assert!(l["stop"]["message"].as_str().unwrap().starts_with("stopped at the cycle limit"), "{l}");
 }
 
+/// A program that installs its ISR through IVTP (the PRSL's `install_int_vector`) runs under
+/// `exec` as under the lab's loader, which leaves IVTP at 0x2FF800 (at reset's 0 the table
+/// would be in the boot ROM's space: a bus error). Timer 0 in pulse mode on the internal
+/// clock, period 1250: a TINT0 every 2 × 1250 H1 cycles (the timer clock is f(H1)/2), so
+/// 100 ticks take 250000 cycles plus the set-up.
+#[test]
+fn a_timer_isr_installed_through_ivtp_runs() {
+    let d = temp_dir("timer");
+    let src = "#include <intpt40.h>\nlong ticks;\nvoid c_int02(void) { ticks = ticks + 1; }\nint main(void)\n{\n  install_int_vector((void *)c_int02, 0x02);\n  *((unsigned long *) 0x100028) = 1250;\n  *((unsigned long *) 0x100020) = 0x2C1;\n  set_iie(1);\n  INT_ENABLE();\n  while (ticks < 100) ;\n  return 0;\n}\n";
+    std::fs::write(d.join("tim.c"), src).unwrap();
+    let (code, out, err) = c40emu(&d, &["build", "tim.c"]);
+    assert_eq!(code, Some(0), "{out}\n{err}");
+    let (code, out, err) = c40emu(&d, &["exec", "tim.out", "--dump", "ticks"]);
+    assert_eq!(code, Some(0), "{out}\n{err}");
+    assert!(out.starts_with("ticks = 100\n"), "{out}");
+    let cycles: u64 = out.lines().find_map(|l| l.strip_prefix("cycles: ")).and_then(|l| l.split(' ').next()).unwrap().parse().unwrap();
+    assert!((250_000..251_000).contains(&cycles), "{cycles}: {out}");
+    assert!(out.contains("cycles per ISR (vector 0x02, 100 calls, H1)") && out.contains("of the timer's 2500-cycle period"), "{out}");
+}
+
 #[test]
 fn unknown_symbol_is_an_error() {
     let d = build("sum");

@@ -226,7 +226,11 @@ fn dump_symbol<'a>(coff: &'a Coff, name: &str) -> Option<&'a crate::coff::Symbol
         .find_map(|n| coff.symbols.iter().find(|s| s.name == *n && s.section != crate::coff::symbol::N_DEBUG))
 }
 
-/// Load `coff` onto a fresh chip (PC at the entry point).
+/// Load `coff` onto a fresh chip (PC at the entry point), with IVTP and TVTP where the
+/// lab's loader leaves them (NetAPI's boot-table trailer, 0x2FF800: `netapi::boot`), so a
+/// program that installs its interrupt vectors through IVTP (the PRSL's
+/// `install_int_vector`) runs under `exec` as it does under `run` and `debug`; at reset's 0
+/// the table would lie in the boot ROM's space, which the TIM-40 board does not map.
 pub fn load_chip(coff: &Coff) -> Result<C40<Tim40Board>, ExecError> {
     let mut chip = C40::new(Tim40Board::new());
     let mut bad = None;
@@ -239,6 +243,8 @@ pub fn load_chip(coff: &Coff) -> Result<C40<Tim40Board>, ExecError> {
         return Err(ExecError::Load(a));
     }
     chip.cpu.pc = entry.ok_or(ExecError::NoEntry)?;
+    chip.cpu.ivtp = crate::netapi::boot::NETAPI_TRAILER.ivtp;
+    chip.cpu.tvtp = crate::netapi::boot::NETAPI_TRAILER.tvtp;
     Ok(chip)
 }
 
