@@ -112,6 +112,21 @@ fn a_timer_isr_installed_through_ivtp_runs() {
     assert!(out.contains("cycles per ISR (vector 0x02, 100 calls, H1)") && out.contains("of the timer's 2500-cycle period"), "{out}");
 }
 
+/// Linked without a MEMORY directive the sections start at 0, which the module does not
+/// have: the message says what it has (the C4x's on-chip RAM blocks 0x2FF800-0x2FFFFF, the
+/// seed's .cmd's ERAM0 0x300000 and ERAM2 0x80000000) and how to link for it.
+#[test]
+fn a_program_linked_outside_the_modules_memory_is_told_where_it_is() {
+    let d = temp_dir("nomem");
+    std::fs::write(d.join("t.asm"), "        .global start\n        .text\nstart:  BR      $\n").unwrap();
+    assert_eq!(c40emu(&d, &["asm", "t.asm"]).0, Some(0));
+    assert_eq!(c40emu(&d, &["link", "t.obj", "-o", "t.out"]).0, Some(0));
+    let (code, _, err) = c40emu(&d, &["exec", "t.out"]);
+    assert_eq!(code, Some(1));
+    assert!(err.contains("section word at 0x00000000 is outside the TIM-40's memory (on-chip RAM 0x002ff800-0x002fffff, "), "{err}");
+    assert!(err.contains("0x00300000-0x0030ffff") && err.contains("0x80000000-0x80007fff") && err.contains("isr-kernel/cmd/C40SDOF.CMD"), "{err}");
+}
+
 #[test]
 fn unknown_symbol_is_an_error() {
     let d = build("sum");

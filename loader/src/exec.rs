@@ -203,12 +203,19 @@ pub enum ExecError {
     Coff(#[from] ReadError),
     #[error("the file has no entry point (an object, not an executable?)")]
     NoEntry,
-    #[error("section word at 0x{0:08x} is outside the TIM-40's memory")]
+    #[error("section word at 0x{0:08x} is outside the TIM-40's memory ({map}); link with a command file whose MEMORY places the sections there (the seed's isr-kernel/cmd/C40SDOF.CMD; `c40emu build FILE.c` without --cmd uses it)", map = memory_map())]
     Load(u32),
     #[error("--dump: no symbol {0:?} (nor _{0})")]
     UnknownSymbol(String),
     #[error("--dump {0}: word 0x{1:08x} of its range is outside the TIM-40's memory")]
     DumpUnmapped(String, u32),
+}
+
+/// The memory `exec` loads into: the on-chip RAM and the module's regions.
+fn memory_map() -> String {
+    let mut parts = vec!["on-chip RAM 0x002ff800-0x002fffff".to_string()];
+    parts.extend(c40_peripherals::tim40::REGIONS.iter().map(|r| format!("{} 0x{:08x}-0x{:08x}", r.name, r.base, r.base + r.words - 1)));
+    parts.join(", ")
 }
 
 /// Most words one `--dump` prints (issue #20: `sym:100000000` built a 6 GB table).
