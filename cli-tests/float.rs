@@ -102,3 +102,18 @@ fn errors_are_clean() {
     assert!(fails(&["float", "to-c40", "256", "--format", "short"]).contains("not representable in the short format"));
     assert!(fails(&["float", "to-c40", "1e-400", "--format", "extended"]).contains("extended"));
 }
+
+/// A value alone: a `0x…` word is read (from-c40), a decimal encoded as a single (to-c40),
+/// the same lines the subcommands print (the golden rows above: 0.1 → fc4ccccd; word 0 is
+/// 1.0, the C40's exponent-0 zero-fraction value).
+#[test]
+fn a_value_alone_is_read_or_encoded() {
+    assert_eq!(ok_line(&["float", "0.1"]), ok_line(&["float", "to-c40", "0.1"]));
+    assert_eq!(ok_line(&["float", "0x00000000"]), ok_line(&["float", "from-c40", "00000000"]));
+    assert!(ok_line(&["float", "0x00000000"]).starts_with("1  "));
+    assert_eq!(ok_line(&["float", "--", "-0.5"]), ok_line(&["float", "to-c40", "-0.5"]));
+    let e = fails(&["float", "abc"]);
+    assert!(e.contains("'abc' is not a decimal number") && e.contains("float to-c40 VALUE"), "{e}");
+    let e = fails(&["float", "1", "2"]);
+    assert!(e.contains("expected one value, got `1 2`"), "{e}");
+}

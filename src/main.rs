@@ -19,7 +19,7 @@ enum Cmd {
     Asm(cmd::asm::Args),
     /// Disassemble hex instruction words (TI syntax): `ADDR  WORD  TEXT` per word.
     Dis(cmd::dis::Args),
-    /// Convert between decimal values and the C40's float formats.
+    /// Convert between decimal values and the C40's float formats (`float VALUE` alone: a `0x…` word to decimal, a decimal to the single word; a negative one after `--`).
     #[command(subcommand)]
     Float(cmd::float::FloatCmd),
     /// Show the sections, symbols, relocations and code of a TI COFF file.

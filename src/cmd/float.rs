@@ -1,4 +1,6 @@
-//! `c40emu float to-c40 VALUE [--format short|single|extended]` and `float from-c40 HEX`.
+//! `c40emu float to-c40 VALUE [--format short|single|extended]` and `float from-c40 HEX`;
+//! `c40emu float VALUE` alone is `from-c40` for a `0x…` word and `to-c40` (single) for a
+//! decimal.
 //!
 //! Output (one line, stable — other tools diff against it):
 //! - `to-c40`: `<hex word>  <exact decimal value of that word>`; the word is 4 (short),
@@ -26,12 +28,24 @@ pub enum FloatCmd {
         #[arg(allow_hyphen_values = true)]
         hex: String,
     },
+    /// VALUE alone: a `0x…` word → decimal (from-c40), a decimal → single word (to-c40).
+    #[command(external_subcommand)]
+    Value(Vec<String>),
 }
 
 pub fn run(c: FloatCmd) -> Result<(), super::Error> {
     let line = match c {
         FloatCmd::ToC40 { value, format } => to_c40(&value, &format)?,
         FloatCmd::FromC40 { hex } => from_c40(&hex)?,
+        FloatCmd::Value(args) => match args.as_slice() {
+            [v] => match v.strip_prefix("0x").or_else(|| v.strip_prefix("0X")) {
+                Some(hex) => from_c40(hex)?,
+                None => to_c40(v, "single").map_err(|e| -> super::Error {
+                    format!("{e} (`c40emu float to-c40 VALUE [--format …]` or `float from-c40 HEX`; a `0x…` word alone is read as a C40 word)").into()
+                })?,
+            },
+            _ => return Err(format!("float: expected one value, got `{}` (`c40emu float to-c40 VALUE [--format …]`, `float from-c40 HEX`, or one value alone)", args.join(" ")).into()),
+        },
     };
     println!("{line}");
     Ok(())
