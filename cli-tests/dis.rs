@@ -58,3 +58,20 @@ fn bad_input_names_line_and_column() {
     assert!(!ok);
     assert!(err.contains("--base"), "{err}");
 }
+
+/// Words on the command line (no such files): the same lines as from stdin; an argument
+/// that is neither a file nor a hex word is "no such file".
+#[test]
+fn words_on_the_command_line() {
+    let (ok, out, err) = dis(&["1a950015", "0870002f"], "");
+    assert!(ok, "{err}");
+    let (_, from_stdin, _) = dis(&["-"], "1a950015 0870002f\n");
+    assert_eq!(out, from_stdin);
+    assert!(out.starts_with("00000000  1a950015  XOR ST,ST\n"), "{out}");
+    let (ok, out, _) = dis(&["2ff800:1a950015"], "");
+    assert!(ok && out.starts_with("002ff800  1a950015  "), "{out}");
+    let (ok, _, err) = dis(&["no-such-file.hex"], "");
+    assert!(!ok && err.contains("no-such-file.hex: no such file"), "{err}");
+    let (ok, _, err) = dis(&["no-such-file.hex", "1a950015"], "");
+    assert!(!ok && err.contains("one FILE (or `-`), or hex words"), "{err}");
+}

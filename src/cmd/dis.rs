@@ -1,4 +1,6 @@
-//! `c40emu dis [FILE|-] [--base ADDR]`: disassemble hex instruction words.
+//! `c40emu dis [FILE|-|WORD…] [--base ADDR]`: disassemble hex instruction words, from a
+//! file, stdin, or the command line (`c40emu dis 07608000 0f2b0000`: arguments that are no
+//! file and read as hex words are the words).
 //!
 //! Input: hex words (1–8 digits, optional `0x`), separated by whitespace or newlines.
 //! `ADDR:` sets the address of the words that follow (also `ADDR:WORD`); `;` or `#`
@@ -9,8 +11,10 @@ use std::io::Write;
 
 #[derive(clap::Args)]
 pub struct Args {
-    /// File of hex words (whitespace separated, optional `ADDR:` prefixes); `-` or none: stdin.
-    pub file: Option<std::path::PathBuf>,
+    /// File of hex words (whitespace separated, optional `ADDR:` prefixes); `-` or none:
+    /// stdin; or the hex words themselves (`dis 07608000 0f2b0000`).
+    #[arg(value_name = "FILE|WORD")]
+    pub file: Vec<std::path::PathBuf>,
     /// Address of the first word (hex).
     #[arg(long)]
     pub base: Option<String>,
@@ -21,7 +25,13 @@ pub fn run(a: Args) -> Result<(), super::Error> {
         Some(s) => c40_emulator::disasm::parse_hex(s).ok_or_else(|| format!("dis: --base: `{s}` is not a hex address"))?,
         None => 0,
     };
-    let (name, text) = match &a.file {
+    let words_given = !a.file.is_empty()
+        && a.file.iter().all(|p| !p.exists() && p.to_str().is_some_and(|t| c40_emulator::disasm::parse_hex_words(t, 0).is_ok_and(|w| !w.is_empty())));
+    if a.file.len() > 1 && !words_given {
+        return Err(format!("dis: one FILE (or `-`), or hex words; got `{}`", a.file.iter().map(|p| p.display().to_string()).collect::<Vec<_>>().join(" ")).into());
+    }
+    let (name, text) = match a.file.first() {
+        _ if words_given => ("<arguments>".to_string(), a.file.iter().map(|p| p.display().to_string()).collect::<Vec<_>>().join(" ")),
         Some(p) if p.as_os_str() != "-" => {
             let b = c40_loader::input::read_input(p).map_err(|e| format!("dis: {}: {e}", p.display()))?;
             let t = String::from_utf8(b).map_err(|_| format!("dis: {}: not text (hex words expected)", p.display()))?;
