@@ -473,6 +473,11 @@ impl Dmcb {
         }
     }
 
+    /// True when [`Dmcb::drain_trace`] has events to hand.
+    pub fn trace_pending(&self) -> bool {
+        self.trace.as_ref().is_some_and(|t| !t.is_empty())
+    }
+
     /// Takes every sample due at or before `now`.
     pub fn advance(&mut self, now: u64) -> Result<(), BoardFault> {
         if let Some(f) = &self.fault {

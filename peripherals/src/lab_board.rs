@@ -318,6 +318,10 @@ impl<M: Board> Board for LabBoard<M> {
         }
     }
 
+    fn trace_pending(&self) -> bool {
+        self.dsplink.dmcb().is_some_and(|d| d.trace_pending())
+    }
+
     fn isr_window(&mut self, w: c40_emulator::chip::IsrWindow) {
         if let Some(d) = self.dsplink.dmcb_mut() {
             d.set_isr_window(w);

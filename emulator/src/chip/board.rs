@@ -122,6 +122,11 @@ pub trait Board {
     fn set_trace(&mut self, _on: bool) {}
     /// Hand the events kept since the last call to `emit`, oldest first.
     fn drain_trace(&mut self, _emit: &mut dyn FnMut(&c40_traces::Event)) {}
+    /// False when [`Board::drain_trace`] would hand nothing (the chip then skips asking it
+    /// after a traced step). Default: true (always ask).
+    fn trace_pending(&self) -> bool {
+        true
+    }
     /// Hand the chip the board's plain RAM banks, contents included: from then on the
     /// chip reads, writes, peeks and pokes them itself (CPU and DMA), and the board is
     /// never asked about their addresses again except for [`Board::wait_states`], which

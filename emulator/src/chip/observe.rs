@@ -37,11 +37,42 @@ use super::system::Logged;
 use c40_traces::{CommWord, Dir, DmaState, DmaWord, Dsplink, Event, Instr, IrqTaken, Pin, PinChange, RegWrites, Reti, StallCause, Trace, Tracer};
 
 /// What a traced step is compared with afterwards: the registers and their extended-precision
-/// bytes (only when a sink reads `Instr::regs`: the budget collector does not) and the rule
-/// counters (`Cpu::rule_counters`: `base` is not among them, and `stall_rules` skips it).
+/// bytes (only when a sink reads `Instr::regs`: the budget collector does not).
 struct Before {
     regs: Option<([u32; 32], [i8; 32])>,
-    rules: [u64; N_RULES],
+}
+
+/// The rule counters (`Cpu::rule_counters`) as the last traced step left them, and their
+/// sum over the rules but `base`. Within one stepping loop only `Cpu::step` and the
+/// stall's `advance_to` add to them, and they only grow, so an unchanged sum means the step
+/// added to no rule but `base` — most steps: a sum instead of a copy and a compare each.
+struct RuleWatch {
+    prev: [u64; N_RULES],
+    sum: u64,
+}
+
+impl RuleWatch {
+    fn new(now: &[u64; N_RULES]) -> Self {
+        RuleWatch { prev: *now, sum: rule_sum(now) }
+    }
+
+    /// The step's stall cycles and rule, as [`stall_rules`] from the counters before it.
+    #[inline]
+    fn step(&mut self, now: &[u64; N_RULES]) -> (u64, usize) {
+        let sum = rule_sum(now);
+        if sum == self.sum {
+            return (0, 0);
+        }
+        let r = stall_rules(&self.prev, now);
+        (self.prev, self.sum) = (*now, sum);
+        r
+    }
+}
+
+/// Sum of the counters of the rules but `base` (wrapping: only equality is asked).
+#[inline]
+fn rule_sum(c: &[u64; N_RULES]) -> u64 {
+    c[1..].iter().fold(0u64, |s, &v| s.wrapping_add(v))
 }
 
 /// Count, min, max and sum of a cycle quantity.
@@ -339,6 +370,7 @@ impl<B: Board> C40<B> {
     fn step_loop(&mut self, mut trace: Option<&mut ChipTrace>) -> RunStop {
         let mut first = true;
         let want_regs = trace.as_ref().is_some_and(|t| t.tracer.wants_registers());
+        let mut rules = RuleWatch::new(self.cpu.rule_counters());
         loop {
             if trace.is_none() && !self.isr.stepping() {
                 return RunStop::Deadline;
@@ -363,7 +395,7 @@ impl<B: Board> C40<B> {
             // Build events only when a sink listens (a sinkless tracer costs the stepping).
             let on = trace.as_ref().is_some_and(|t| t.tracer.on());
             // (Built in place and passed by reference: this runs every traced step.)
-            let before = if on { Some(Before { regs: want_regs.then_some((self.cpu.r, self.cpu.exp)), rules: *self.cpu.rule_counters() }) } else { None };
+            let before = Before { regs: (on && want_regs).then_some((self.cpu.r, self.cpu.exp)) };
             let out = self.cpu.step(&mut self.sys);
             let stall = self.sys.take_stall();
             if stall != 0 {
@@ -387,8 +419,10 @@ impl<B: Board> C40<B> {
                     top.first = c0;
                 }
             }
+            // (every traced step, emitted or not: the watch must see each step's counters)
+            let pipe = if trace.is_some() { rules.step(self.cpu.rule_counters()) } else { (0, 0) };
             if let Some(t) = trace.as_deref_mut().filter(|_| on) {
-                self.emit_step(t, &out, before.as_ref(), (c0, end), stall);
+                self.emit_step(t, &out, &before, pipe, (c0, end), stall);
             }
             let returned = self.isr_step_return(trace.as_deref_mut(), &out, end);
             if trace.is_some() {
@@ -414,13 +448,13 @@ impl<B: Board> C40<B> {
     }
 
     /// Emits a traced step to `t`: its DSP-link accesses and its [`Instr`] (the registers
-    /// it changed against `before`, the stall and its cause from the rule counters); `span`
-    /// is its first and end cycle, `stall` the wait states the system added.
-    fn emit_step(&mut self, t: &mut ChipTrace, out: &StepOutcome, before: Option<&Before>, span: (u64, u64), stall: u64) {
+    /// it changed against `before`, the stall and its cause from the rule counters: `pipe`,
+    /// as [`stall_rules`]); `span` is its first and end cycle, `stall` the wait states the
+    /// system added.
+    fn emit_step(&mut self, t: &mut ChipTrace, out: &StepOutcome, before: &Before, pipe: (u64, usize), span: (u64, u64), stall: u64) {
         let (c0, end) = span;
         let mut regs = RegWrites::EMPTY;
-        let rules_before = before.map(|b| &b.rules);
-        if let Some((r, e)) = before.and_then(|b| b.regs.as_ref()) {
+        if let Some((r, e)) = before.regs.as_ref() {
             // Eight registers at a time: a step writes one or two, so most groups are
             // equal and one wide compare skips them (a traced run does this every step).
             let (cr, ce) = (&self.cpu.r, &self.cpu.exp);
@@ -445,7 +479,7 @@ impl<B: Board> C40<B> {
             }
         }
         // Stall cycles and their cause from the pipeline model's rule counters.
-        let (pipe_stall, rule) = rules_before.map_or((0, 0), |k| stall_rules(k, self.cpu.rule_counters()));
+        let (pipe_stall, rule) = pipe;
         let total_stall = pipe_stall + stall;
         let cause = if stall > 0 && stall >= pipe_stall {
             StallCause::WaitState
@@ -522,6 +556,10 @@ impl<B: Board> C40<B> {
 }
 
 fn flush_pins<B: Board>(t: Option<&mut ChipTrace>, sys: &mut super::System<B>) {
+    // Asked after every traced step; mostly nothing was logged.
+    if sys.pin_log_n == 0 && sys.word_log.is_empty() && !sys.board.trace_pending() {
+        return;
+    }
     let n = std::mem::take(&mut sys.pin_log_n) as usize;
     let Some(t) = t else {
         sys.word_log.clear();
@@ -559,10 +597,6 @@ fn flush_pins<B: Board>(t: Option<&mut ChipTrace>, sys: &mut super::System<B>) {
 /// The cycles the rules other than `base` added between two counter snapshots, and the
 /// rule that added most (its [`RuleId`] index; 0 = none).
 fn stall_rules(before: &[u64; N_RULES], after: &[u64; N_RULES]) -> (u64, usize) {
-    // Most steps add to no rule but `base` (one compare instead of the loop).
-    if before[1..] == after[1..] {
-        return (0, 0);
-    }
     let mut total = 0;
     let mut best = (0u64, 0usize);
     for i in 1..N_RULES {

@@ -68,7 +68,8 @@ pub struct BudgetCollector {
     instructions: u64,
     icycles: u64,
     isr_icycles: u64,
-    rules: BTreeMap<u16, RuleCount>,
+    /// Per rule id (index), grown to the largest id seen; ids with no hits are not reported.
+    rules: Vec<RuleCount>,
     log: Vec<Invocation>,
 }
 
@@ -125,7 +126,7 @@ impl BudgetCollector {
             instructions: 0,
             icycles: 0,
             isr_icycles: 0,
-            rules: BTreeMap::new(),
+            rules: Vec::new(),
             log: Vec::new(),
         }
     }
@@ -196,7 +197,12 @@ impl BudgetCollector {
             self.cur[k] += c;
         }
         if i.rule != NO_RULE {
-            let r = self.rules.entry(i.rule).or_default();
+            let id = i.rule as usize;
+            if id >= self.rules.len() {
+                // (bounded: ids are u16)
+                self.rules.resize(id + 1, RuleCount::default());
+            }
+            let r = &mut self.rules[id];
             r.hits += 1;
             r.cycles += i.stall as u64;
             if in_isr {
@@ -451,7 +457,10 @@ impl BudgetCollector {
     fn rule_reports(&self) -> Vec<RuleReport> {
         self.rules
             .iter()
-            .map(|(&id, c)| {
+            .enumerate()
+            .filter(|(_, c)| c.hits > 0)
+            .map(|(id, c)| {
+                let id = id as u16;
                 let info = self.cfg.rules.iter().find(|r| r.id == id);
                 RuleReport {
                     id,
@@ -504,17 +513,19 @@ fn find(t: &[(u32, u32)], a: u32) -> Option<usize> {
 
 /// [`find`] trying entry `*last` first, which answers when it is the last entry starting at
 /// or below `a` (consecutive instructions mostly stay in one function and one line);
-/// `*last` follows the answers.
+/// `*last` follows that entry, also when `a` is past its extent (code outside the table,
+/// such as a kernel's own loop, then stays as cheap).
 fn find_from(t: &[(u32, u32)], a: u32, last: &mut usize) -> Option<usize> {
     let k = *last;
     if k < t.len() && t[k].0 <= a && t.get(k + 1).is_none_or(|n| n.0 > a) {
         return (a < t[k].1).then_some(k);
     }
-    let r = find(t, a);
-    if let Some(k) = r {
-        *last = k;
+    let k = t.partition_point(|&(s, _)| s <= a);
+    if k == 0 {
+        return None;
     }
-    r
+    *last = k - 1;
+    (a < t[k - 1].1).then(|| k - 1)
 }
 
 impl Sink for BudgetCollector {
@@ -593,6 +604,28 @@ mod tests {
                 let mut l = last;
                 assert_eq!(find_from(&t, a, &mut l), find(&t, a), "a = {a}, last = {last}");
             }
+        }
+    }
+
+    #[test]
+    fn find_from_keeps_the_entry_below_a_gap() {
+        let t = [(10, 20), (30, 40)];
+        let mut l = 1;
+        // 25 is past entry 0's extent: no answer, but entry 0 is the one to try next
+        assert_eq!(find_from(&t, 25, &mut l), None);
+        assert_eq!(l, 0);
+        assert_eq!(find_from(&t, 26, &mut l), None);
+        assert_eq!(find_from(&t, 15, &mut l), Some(0));
+        assert_eq!(find_from(&t, 45, &mut l), None);
+        assert_eq!(l, 1);
+        // below every entry: no answer, the last tried stays
+        assert_eq!(find_from(&t, 5, &mut l), None);
+        assert_eq!(l, 1);
+        assert_eq!(find_from(&t, 30, &mut l), Some(1));
+        // a walk over every address, `l` carried along, answers as `find`
+        let mut l = 0;
+        for a in (0..50).chain((0..50).rev()) {
+            assert_eq!(find_from(&t, a, &mut l), find(&t, a), "a = {a}");
         }
     }
 }
