@@ -42,37 +42,41 @@ struct Before {
     regs: Option<([u32; 32], [i8; 32])>,
 }
 
-/// The rule counters (`Cpu::rule_counters`) as the last traced step left them, and their
-/// sum over the rules but `base`. Within one stepping loop only `Cpu::step` and the
-/// stall's `advance_to` add to them, and they only grow, so an unchanged sum means the step
-/// added to no rule but `base` — most steps: a sum instead of a copy and a compare each.
+/// The rule counters (`Cpu::rule_counters`) as the last traced step left them. Within one
+/// stepping loop only `Cpu::step` and the stall's `advance_to` change them, so they are
+/// what the next step starts from: most steps add to no rule but `base`, and then there is
+/// nothing to copy (before each step, as a snapshot would) and one wide compare answers.
 struct RuleWatch {
     prev: [u64; N_RULES],
-    sum: u64,
 }
 
 impl RuleWatch {
     fn new(now: &[u64; N_RULES]) -> Self {
-        RuleWatch { prev: *now, sum: rule_sum(now) }
+        RuleWatch { prev: *now }
     }
 
     /// The step's stall cycles and rule, as [`stall_rules`] from the counters before it.
     #[inline]
     fn step(&mut self, now: &[u64; N_RULES]) -> (u64, usize) {
-        let sum = rule_sum(now);
-        if sum == self.sum {
+        // (indexed over the fixed array, not a slice compare: unrolled, no memcmp call)
+        let mut d = 0;
+        for i in 1..N_RULES {
+            d |= self.prev[i] ^ now[i];
+        }
+        if d == 0 {
             return (0, 0);
         }
+        self.changed(now)
+    }
+
+    /// (Out of line: inlined, its loads are shared with the compare above and spilled.)
+    #[cold]
+    #[inline(never)]
+    fn changed(&mut self, now: &[u64; N_RULES]) -> (u64, usize) {
         let r = stall_rules(&self.prev, now);
-        (self.prev, self.sum) = (*now, sum);
+        self.prev = *now;
         r
     }
-}
-
-/// Sum of the counters of the rules but `base` (wrapping: only equality is asked).
-#[inline]
-fn rule_sum(c: &[u64; N_RULES]) -> u64 {
-    c[1..].iter().fold(0u64, |s, &v| s.wrapping_add(v))
 }
 
 /// Count, min, max and sum of a cycle quantity.
