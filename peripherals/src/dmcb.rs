@@ -474,6 +474,7 @@ impl Dmcb {
     }
 
     /// True when [`Dmcb::drain_trace`] has events to hand.
+    #[inline]
     pub fn trace_pending(&self) -> bool {
         self.trace.as_ref().is_some_and(|t| !t.is_empty())
     }

@@ -318,6 +318,7 @@ impl<M: Board> Board for LabBoard<M> {
         }
     }
 
+    #[inline]
     fn trace_pending(&self) -> bool {
         self.dsplink.dmcb().is_some_and(|d| d.trace_pending())
     }

@@ -559,11 +559,17 @@ impl<B: Board> C40<B> {
     }
 }
 
+/// (Asked after every traced step, and mostly nothing was logged: that test is inlined.)
+#[inline]
 fn flush_pins<B: Board>(t: Option<&mut ChipTrace>, sys: &mut super::System<B>) {
-    // Asked after every traced step; mostly nothing was logged.
     if sys.pin_log_n == 0 && sys.word_log.is_empty() && !sys.board.trace_pending() {
         return;
     }
+    flush_logged(t, sys);
+}
+
+#[inline(never)]
+fn flush_logged<B: Board>(t: Option<&mut ChipTrace>, sys: &mut super::System<B>) {
     let n = std::mem::take(&mut sys.pin_log_n) as usize;
     let Some(t) = t else {
         sys.word_log.clear();
