@@ -57,6 +57,7 @@ impl RuleWatch {
 
     /// The step's stall cycles and rule, as [`stall_rules`] from the counters before it.
     #[inline]
+    #[allow(clippy::needless_range_loop)] // indexed on purpose: see below
     fn step(&mut self, now: &[u64; N_RULES]) -> (u64, usize) {
         // (indexed over the fixed array, not a slice compare: unrolled, no memcmp call)
         let mut d = 0;
