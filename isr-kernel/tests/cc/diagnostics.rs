@@ -60,19 +60,7 @@ const CORPUS: &[(&str, &str, &str)] = &[
 #[test]
 fn each_mistake_gives_one_clear_diagnostic() {
     assert!(CORPUS.len() >= 20);
-    for (src, at, text) in CORPUS {
-        let r = std::panic::catch_unwind(|| cc::compile(src, "bad.c", &CcOptions::default()));
-        let r = r.unwrap_or_else(|_| panic!("panic on:\n{src}"));
-        let diags = match r {
-            Ok(asm) => panic!("no error for:\n{src}\n--- asm ---\n{asm}"),
-            Err(d) => d,
-        };
-        let errors: Vec<String> = diags.iter().filter(|d| d.is_error()).map(|d| d.to_string()).collect();
-        assert_eq!(errors.len(), 1, "one error for:\n{src}\ngot: {errors:#?}");
-        let want = format!("bad.c:{at}: error: ");
-        assert!(errors[0].starts_with(&want), "position of\n{src}\nwant {want}…, got {}", errors[0]);
-        assert!(errors[0].contains(text), "message for\n{src}\nwant …{text}…, got {}", errors[0]);
-    }
+    crate::cc_common::assert_one_error_each(CORPUS);
 }
 
 #[test]

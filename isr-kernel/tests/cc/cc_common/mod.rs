@@ -194,3 +194,21 @@ pub fn div(n: F40, d: F40) -> F40 {
 pub fn sqrt(x: F40) -> F40 {
     call_runtime("_sqrt", F40::ZERO, F40::ZERO, Some(st(x)))
 }
+
+/// Each `(source, line:col, text)` of `corpus` compiles (as `bad.c`) to exactly one error,
+/// at that place, containing that text — and never panics.
+pub fn assert_one_error_each(corpus: &[(&str, &str, &str)]) {
+    for (src, at, text) in corpus {
+        let r = std::panic::catch_unwind(|| cc::compile(src, "bad.c", &CcOptions::default()));
+        let r = r.unwrap_or_else(|_| panic!("panic on:\n{src}"));
+        let diags = match r {
+            Ok(asm) => panic!("no error for:\n{src}\n--- asm ---\n{asm}"),
+            Err(d) => d,
+        };
+        let errors: Vec<String> = diags.iter().filter(|d| d.is_error()).map(|d| d.to_string()).collect();
+        assert_eq!(errors.len(), 1, "one error for:\n{src}\ngot: {errors:#?}");
+        let want = format!("bad.c:{at}: error: ");
+        assert!(errors[0].starts_with(&want), "position of\n{src}\nwant {want}…, got {}", errors[0]);
+        assert!(errors[0].contains(text), "message for\n{src}\nwant …{text}…, got {}", errors[0]);
+    }
+}
