@@ -112,6 +112,31 @@ fn a_timer_isr_installed_through_ivtp_runs() {
     assert!(out.contains("cycles per ISR (vector 0x02, 100 calls, H1)") && out.contains("of the timer's 2500-cycle period"), "{out}");
 }
 
+/// A program that shortens its timer's period mid-run is judged against the period in
+/// force at each ISR return, not the last one for all: the 49 returns before the 50th ISR
+/// wrote period 15 (and cleared the counter) met 2 × 1250 = 2500 cycles with room to spare;
+/// from the 50th on the interval is 2 × 15 = 30 cycles, less than the ISR's own service,
+/// so every later return overran it. (Against the end's period, all would have.)
+#[test]
+fn a_timer_period_changed_mid_run_judges_each_isr_against_its_own() {
+    let d = temp_dir("timer-change");
+    let src = "#include <intpt40.h>\nlong ticks;\nvoid c_int02(void)\n{\n  ticks = ticks + 1;\n  if (ticks == 50) { *((unsigned long *) 0x100028) = 15; *((unsigned long *) 0x100024) = 0; }\n}\nint main(void)\n{\n  install_int_vector((void *)c_int02, 0x02);\n  *((unsigned long *) 0x100028) = 1250;\n  *((unsigned long *) 0x100020) = 0x2C1;\n  set_iie(1);\n  INT_ENABLE();\n  while (ticks < 100) ;\n  return 0;\n}\n";
+    std::fs::write(d.join("tim.c"), src).unwrap();
+    let (code, out, err) = c40emu(&d, &["build", "tim.c"]);
+    assert_eq!(code, Some(0), "{out}\n{err}");
+    // The ISRs then run back to back (service > interval): stop at a cycle limit.
+    let (_, out, err) = c40emu(&d, &["exec", "tim.out", "--max-cycles", "200000", "--json", "t.json"]);
+    let line = out.lines().find(|l| l.starts_with("cycles per ISR (vector 0x02")).unwrap_or_else(|| panic!("{out}\n{err}"));
+    assert!(line.contains("against the timer's period at each return (30–2500 cycles, 30 at the last;"), "{line}");
+    let j: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(d.join("t.json")).unwrap()).unwrap();
+    let c = &j["cycles_per_isr"][0];
+    let (calls, overruns, min) = (c["calls"].as_u64().unwrap(), c["overruns"].as_u64().unwrap(), c["min"].as_u64().unwrap());
+    assert!(min > 30 && c["worst_response"].as_u64().unwrap() < 2500, "{c}");
+    assert!(calls > 100, "{c}");
+    assert_eq!(calls - overruns, 49, "{c}");
+    assert_eq!(c["period"].as_u64(), Some(30), "{c}");
+}
+
 /// Linked without a MEMORY directive the sections start at 0, which the module does not
 /// have: the message says what it has (the C4x's on-chip RAM blocks 0x2FF800-0x2FFFFF, the
 /// seed's .cmd's ERAM0 0x300000 and ERAM2 0x80000000) and how to link for it.

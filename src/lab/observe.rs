@@ -359,14 +359,34 @@ pub fn isr_cycles_others<B: Board>(chip: &C40<B>, dm_hz: u32) -> Vec<(u8, IsrCyc
 }
 
 /// The period a vector's ISR must fit: a timer's (TINT0 0x02, TINT1 0x2B) its TINT
-/// interval at the end of the run, `None` if it no longer counts; any other vector's the
-/// DM's (25 MHz / `dm_hz` H1 cycles), the time every ISR shares with the sample ISR.
+/// interval at the last ISR return judged against it ([`C40::timer_isr_judge`]; each
+/// return is judged against the interval in force then), else at the end of the run,
+/// `None` if it no longer counts; any other vector's the DM's (25 MHz / `dm_hz` H1
+/// cycles), the time every ISR shares with the sample ISR.
 pub fn vector_period<B: Board>(chip: &C40<B>, v: u8, dm_hz: u32) -> Option<u64> {
-    match v {
-        0x02 => chip.timer_tint_interval(0),
-        0x2B => chip.timer_tint_interval(1),
-        _ => Some(25_000_000 / u64::from(dm_hz.max(1))),
+    match timer_of(v) {
+        Some(n) => match chip.timer_isr_judge(n) {
+            j if j.judged > 0 => Some(j.last_period),
+            _ => chip.timer_tint_interval(n),
+        },
+        None => Some(25_000_000 / u64::from(dm_hz.max(1))),
     }
+}
+
+/// The timer (0, 1) whose TINTn is vector `v`.
+fn timer_of(v: u8) -> Option<usize> {
+    match v {
+        0x02 => Some(0),
+        0x2B => Some(1),
+        _ => None,
+    }
+}
+
+/// A timer vector's shortest and longest TINT interval at its judged returns, when the
+/// program changed the period during the run.
+fn timer_period_range<B: Board>(chip: &C40<B>, v: u8) -> Option<(u64, u64)> {
+    let j = chip.timer_isr_judge(timer_of(v)?);
+    (j.judged > 0 && j.min_period != j.max_period).then_some((j.min_period, j.max_period))
 }
 
 /// `vector`'s numbers, `None` when none of its ISRs returned.
@@ -385,7 +405,10 @@ fn isr_cycles_of<B: Board>(chip: &C40<B>, v: u8, dm_hz: u32) -> Option<IsrCycles
         period,
         p99: d.service.percentile(99.0),
         worst_response: Some(s.response.max),
-        overruns: period.map(|p| d.response.count_above(p)),
+        overruns: match timer_of(v).map(|n| chip.timer_isr_judge(n)) {
+            Some(j) if j.judged > 0 => Some(j.overruns),
+            _ => period.map(|p| d.response.count_above(p)),
+        },
         // the board's count (the DM's), filled in by the lab
         lost_in_isr: None,
     })
@@ -414,10 +437,14 @@ pub fn isr_lines_at<B: Board>(chip: &C40<B>, dm_hz: u32) -> Vec<String> {
             s.latency.min,
             s.latency.max,
             s.response.max,
-            match (c.period, v) {
-                (Some(p), 0x02 | 0x2B) => format!(" of the timer's {p}-cycle period"),
-                (Some(p), _) => format!(" of a {p}-cycle period"),
-                (None, _) => " (the timer no longer counts: no period)".to_string(),
+            match (c.period, v, timer_period_range(chip, v)) {
+                (Some(p), _, Some((lo, hi))) => format!(
+                    " against the timer's period at each return ({lo}–{hi} cycles, {p} at the last; {} overran it)",
+                    c.overruns.unwrap_or(0)
+                ),
+                (Some(p), 0x02 | 0x2B, None) => format!(" of the timer's {p}-cycle period"),
+                (Some(p), _, None) => format!(" of a {p}-cycle period"),
+                (None, _, _) => " (the timer no longer counts: no period)".to_string(),
             }
         )
     };

@@ -121,6 +121,44 @@ pub struct IsrStats {
     pub worst: (u64, u64),
 }
 
+/// A timer ISR's (TINT0 0x02, TINT1 0x2B) response judged against its timer's TINT
+/// interval at the ISR's return — the period that times the next TINTn, so a program
+/// that changes its timer's period mid-run is judged against the period in force.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct TimerJudge {
+    /// Returns judged (the timer counted at the return).
+    pub judged: u64,
+    /// Returns whose response exceeded the interval in force.
+    pub overruns: u64,
+    /// Shortest and longest interval seen at a judged return.
+    pub min_period: u64,
+    pub max_period: u64,
+    /// The interval at the last judged return.
+    pub last_period: u64,
+}
+
+impl TimerJudge {
+    fn add(&mut self, response: u64, period: u64) {
+        if self.judged == 0 || period < self.min_period {
+            self.min_period = period;
+        }
+        self.max_period = self.max_period.max(period);
+        self.last_period = period;
+        self.judged += 1;
+        self.overruns += (response > period) as u64;
+    }
+}
+
+/// The timer (0 or 1) whose TINTn is `vector`, if it is one (the vector numbers: reference
+/// timing §6.2, `irq::V_TINT0`/`V_TINT1`).
+pub(crate) fn timer_of_vector(vector: u8) -> Option<usize> {
+    match vector {
+        super::irq::V_TINT0 => Some(0),
+        super::irq::V_TINT1 => Some(1),
+        _ => None,
+    }
+}
+
 /// Deepest ISR nesting the chip tracks (deeper entries are counted in `taken` only).
 const MAX_NEST: usize = 8;
 
@@ -156,6 +194,8 @@ pub(crate) struct IsrWatch {
     pub(crate) acked_at: [u64; 64],
     /// What the board is told of the outermost ISR ([`Board::isr_window`]).
     pub(crate) window: IsrWindow,
+    /// TINT0's and TINT1's ISRs against their timer's interval at each return.
+    pub(crate) timer_judge: [TimerJudge; 2],
 }
 
 impl Default for IsrWatch {
@@ -170,6 +210,7 @@ impl Default for IsrWatch {
             raised_at: [0; 64],
             acked_at: [0; 64],
             window: IsrWindow::default(),
+            timer_judge: [TimerJudge::default(); 2],
         }
     }
 }
@@ -224,8 +265,9 @@ impl IsrWatch {
         }
     }
 
-    /// The innermost ISR returned at `end`.
-    fn close(&mut self, end: u64) {
+    /// The innermost ISR returned at `end`; `timer_period` is the TINT interval of its
+    /// timer at `end` when the vector is a timer's and the timer counts.
+    fn close(&mut self, end: u64, timer_period: Option<u64>) {
         if self.overflow > 0 {
             self.overflow -= 1;
             return;
@@ -250,6 +292,9 @@ impl IsrWatch {
         let d = &mut self.dists[o.vector as usize & 63];
         d.service.add(svc);
         d.response.add(lat + svc);
+        if let (Some(n), Some(p)) = (timer_of_vector(o.vector), timer_period) {
+            self.timer_judge[n].add(lat + svc, p);
+        }
     }
 }
 
@@ -316,8 +361,15 @@ impl<B: Board> C40<B> {
         (0..64u8).filter(|&v| self.isr.stats[v as usize].taken > 0)
     }
 
+    /// Timer `n`'s (0 or 1) ISR returns judged against its TINT interval at each return
+    /// ([`TimerJudge`]).
+    pub fn timer_isr_judge(&self, n: usize) -> &TimerJudge {
+        &self.isr.timer_judge[n % 2]
+    }
+
     pub fn reset_isr_stats(&mut self) {
         *self.isr.stats = [IsrStats::default(); 64];
+        self.isr.timer_judge = [TimerJudge::default(); 2];
         self.isr.dists = vec![IsrDist::default(); 64];
     }
 
@@ -531,7 +583,9 @@ impl<B: Board> C40<B> {
     }
 
     fn isr_return(&mut self, trace: Option<&mut ChipTrace>, end: u64, pc: u32, target: u32) {
-        self.isr.close(end);
+        let timer = self.isr.top().and_then(|(v, _, _)| timer_of_vector(v));
+        let timer_period = timer.and_then(|n| self.sys.timers[n].tint_interval());
+        self.isr.close(end, timer_period);
         if !self.isr.active() {
             if let Some(a) = self.isr.window.open_since.take() {
                 self.isr.window.last_closed = Some((a, end));
@@ -647,5 +701,22 @@ fn stall_cause(rule: usize) -> StallCause {
         StallCause::Cache
     } else {
         StallCause::None
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Responses 40, 41, 25 against intervals 2500, 30, 30: only the second overran; the
+    /// range is 30..2500 and the last interval 30.
+    #[test]
+    fn a_timer_judge_counts_against_the_interval_in_force() {
+        let mut j = TimerJudge::default();
+        j.add(40, 2500);
+        j.add(41, 30);
+        j.add(25, 30);
+        assert_eq!(j, TimerJudge { judged: 3, overruns: 1, min_period: 30, max_period: 2500, last_period: 30 });
+        assert_eq!((timer_of_vector(0x02), timer_of_vector(0x2B), timer_of_vector(0x04)), (Some(0), Some(1), None));
     }
 }
