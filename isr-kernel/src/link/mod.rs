@@ -82,6 +82,7 @@ use c40_loader::coff::{Coff, Section, Symbol};
 use debug::debug_lines;
 use resolve::{Linker, Obj};
 use sections::{OSec, Src};
+use symbols::PieceOf;
 
 /// One input of a link.
 #[derive(Debug, Clone)]
@@ -240,7 +241,6 @@ pub fn link(inputs: &[Input], opts: &LinkOptions) -> Result<LinkOutput, Vec<Diag
             "-r (relocatable output) is not supported by this linker",
         )]);
     }
-    let l = resolve::load(inputs, opts);
     let Linker {
         objs,
         defs,
@@ -251,15 +251,7 @@ pub fn link(inputs: &[Input], opts: &LinkOptions) -> Result<LinkOutput, Vec<Diag
         mut warnings,
         provided,
         ..
-    } = l;
-
-    resolve::report_undefined(&objs, &undef, opts, &mut errors);
-    if objs.is_empty() {
-        errors.push(match &opts.inputs_named_in {
-            Some(f) => Diagnostic::in_file(f.clone(), "no input object files named here"),
-            None => Diagnostic::error("no input object files"),
-        });
-    }
+    } = load(inputs, opts);
 
     let (ranges, have_memory) = allocate::memory_ranges(opts, &mut errors);
 
@@ -278,29 +270,12 @@ pub fn link(inputs: &[Input], opts: &LinkOptions) -> Result<LinkOutput, Vec<Diag
 
     // 4. Final addresses of input sections and symbols.
     let (piece_of, common_addr) = symbols::piece_addresses(&osecs);
-    // Final value and output section number of symbol `s` of object `oi`.
-    let sym_final = |oi: usize, s: &Symbol| -> Option<(u32, i16)> {
-        if s.section > 0 {
-            let si = s.section as usize - 1;
-            let in_sec = objs[oi].coff.sections.get(si)?;
-            let &(i, base) = piece_of.get(&(oi, si))?;
-            let v = base as i64 + (s.value as i64 - in_sec.vaddr as i64);
-            Some((v as u32, i as i16 + 1))
-        } else {
-            Some((s.value, s.section))
-        }
-    };
+    let sym_final = |oi: usize, s: &Symbol| final_value(&objs, &piece_of, oi, s);
     let globals = symbols::globals(&objs, &defs, def_order, common_addr, &sym_final, &mut errors);
     let linker_syms = symbols::linker_symbols(
         &osecs, &defs, &commons, opts, cinit_sec, stack_sec, heap_sec,
     );
-    let lookup = |name: &str| -> Option<u32> {
-        globals
-            .iter()
-            .chain(&linker_syms)
-            .find(|g| g.name == name)
-            .map(|g| g.value)
-    };
+    let lookup = |name: &str| value_of(&globals, &linker_syms, name);
 
     let (entry, entry_symbol) = symbols::entry_point(&osecs, &undef, opts, &lookup, &mut errors);
 
@@ -312,15 +287,7 @@ pub fn link(inputs: &[Input], opts: &LinkOptions) -> Result<LinkOutput, Vec<Diag
     }
 
     // 6. The executable.
-    let mut c = Coff::new_executable(entry);
-    for (os, data) in osecs.iter().zip(out_data) {
-        let mut s = Section::new(os.name.clone(), os.flags);
-        s.paddr = os.load as u32;
-        s.vaddr = os.run as u32;
-        s.size = os.size as u32;
-        s.data = data;
-        c.sections.push(s);
-    }
+    let mut c = new_executable(entry, &osecs, out_data);
     let out_pos = output::symbols(&mut c, &objs, &defs, &globals, &linker_syms, &sym_final);
     debug_lines(&mut c, &objs, &osecs, &piece_of, &out_pos);
     c.finish_executable();
@@ -343,4 +310,55 @@ pub fn link(inputs: &[Input], opts: &LinkOptions) -> Result<LinkOutput, Vec<Diag
     out.map = map::format(&out, opts);
     let _ = provided;
     Ok(out)
+}
+
+/// Step 1: the inputs loaded and the libraries searched (`resolve`), then what is still
+/// undefined and a link without objects reported.
+fn load(inputs: &[Input], opts: &LinkOptions) -> Linker {
+    let mut l = resolve::load(inputs, opts);
+    resolve::report_undefined(&l.objs, &l.undef, opts, &mut l.errors);
+    if l.objs.is_empty() {
+        l.errors.push(match &opts.inputs_named_in {
+            Some(f) => Diagnostic::in_file(f.clone(), "no input object files named here"),
+            None => Diagnostic::error("no input object files"),
+        });
+    }
+    l
+}
+
+/// Final value and output section number of symbol `s` of object `oi`, its section's
+/// piece placed at `piece_of`.
+fn final_value(objs: &[Obj], piece_of: &PieceOf, oi: usize, s: &Symbol) -> Option<(u32, i16)> {
+    if s.section > 0 {
+        let si = s.section as usize - 1;
+        let in_sec = objs[oi].coff.sections.get(si)?;
+        let &(i, base) = piece_of.get(&(oi, si))?;
+        let v = base as i64 + (s.value as i64 - in_sec.vaddr as i64);
+        Some((v as u32, i as i16 + 1))
+    } else {
+        Some((s.value, s.section))
+    }
+}
+
+/// The value of global `name`: the inputs' globals first, then the linker-defined symbols.
+fn value_of(globals: &[Global], linker_syms: &[Global], name: &str) -> Option<u32> {
+    globals
+        .iter()
+        .chain(linker_syms)
+        .find(|g| g.name == name)
+        .map(|g| g.value)
+}
+
+/// The executable's section headers and raw data, one per output section in order.
+fn new_executable(entry: u32, osecs: &[OSec], out_data: Vec<Vec<u32>>) -> Coff {
+    let mut c = Coff::new_executable(entry);
+    for (os, data) in osecs.iter().zip(out_data) {
+        let mut s = Section::new(os.name.clone(), os.flags);
+        s.paddr = os.load as u32;
+        s.vaddr = os.run as u32;
+        s.size = os.size as u32;
+        s.data = data;
+        c.sections.push(s);
+    }
+    c
 }
