@@ -4,7 +4,7 @@
 //! section's size, alignment and STYP flags (the rules and their sources are in the module
 //! doc of [`super`]: "Sections", "Uninitialized", "Autoinitialization").
 
-use super::cmdfile::SecType;
+use super::cmdfile::{SecType, SectionSpec};
 use super::diag::Diagnostic;
 use super::layout;
 use super::resolve::Obj;
@@ -85,15 +85,38 @@ pub(super) fn build(
     errors: &mut Vec<Diagnostic>,
 ) -> (Vec<OSec>, Option<usize>, Option<usize>, Option<usize>) {
     let mut osecs = claim(objs, opts, warnings);
-    let find_or_make = |osecs: &mut Vec<OSec>, name: &str| -> usize {
-        if let Some(i) = osecs.iter().position(|x| x.name == name) {
-            return i;
-        }
-        let spec = opts.sections.iter().position(|s| s.name == name);
-        osecs.push(new_osec(name, spec));
-        osecs.len() - 1
-    };
-    let zero = |name: &str, size: u64, initialized: bool| PieceB {
+    add_commons(&mut osecs, commons, opts);
+    let cinit_sec = add_cinit_terminator(&mut osecs, opts);
+    let stack_sec = reserve(
+        &mut osecs,
+        opts,
+        ".stack",
+        opts.stack,
+        opts.autoinit != AutoInit::None || opts.stack.is_some(),
+    );
+    let heap_sec = reserve(&mut osecs, opts, ".sysmem", opts.heap, opts.heap.is_some());
+    // Drop listed output sections that received nothing.
+    osecs.retain(|x| !x.pieces.is_empty());
+
+    size_and_flag(&mut osecs, objs, opts, errors);
+    (osecs, cinit_sec, stack_sec, heap_sec)
+}
+
+/// The index of output section `name`, appended (with its SECTIONS entry, if any) when
+/// there is none yet.
+fn find_or_make(osecs: &mut Vec<OSec>, opts: &LinkOptions, name: &str) -> usize {
+    if let Some(i) = osecs.iter().position(|x| x.name == name) {
+        return i;
+    }
+    let spec = opts.sections.iter().position(|s| s.name == name);
+    osecs.push(new_osec(name, spec));
+    osecs.len() - 1
+}
+
+/// A piece of `size` words the linker adds to section `name` (`initialized`: zero words
+/// in the output's data).
+fn zero(name: &str, size: u64, initialized: bool) -> PieceB {
+    PieceB {
         src: Src::Zero { initialized },
         file: "*linker*".into(),
         section: name.into(),
@@ -101,10 +124,13 @@ pub(super) fn build(
         size,
         align: 1,
         initialized,
-    };
-    // Commons at the end of .bss.
+    }
+}
+
+/// Commons at the end of .bss.
+fn add_commons(osecs: &mut Vec<OSec>, commons: &BTreeMap<String, u32>, opts: &LinkOptions) {
     if !commons.is_empty() {
-        let bi = find_or_make(&mut osecs, ".bss");
+        let bi = find_or_make(osecs, opts, ".bss");
         for (n, sz) in commons {
             osecs[bi].pieces.push(PieceB {
                 src: Src::Common,
@@ -117,7 +143,11 @@ pub(super) fn build(
             });
         }
     }
-    // .cinit terminator.
+}
+
+/// The .cinit terminator (with `-c`/`-cr` and a non-empty `.cinit`); the index of `.cinit`
+/// when it got one.
+fn add_cinit_terminator(osecs: &mut [OSec], opts: &LinkOptions) -> Option<usize> {
     let mut cinit_sec = None;
     if opts.autoinit != AutoInit::None {
         if let Some(ci) = osecs
@@ -128,35 +158,31 @@ pub(super) fn build(
             cinit_sec = Some(ci);
         }
     }
-    // .stack / .sysmem minimum sizes.
-    let reserve =
-        |osecs: &mut Vec<OSec>, name: &str, want: Option<u32>, force: bool| -> Option<usize> {
-            let exists = osecs
-                .iter()
-                .position(|x| x.name == name && !x.pieces.is_empty());
-            if exists.is_none() && !force {
-                return None;
-            }
-            let i = find_or_make(osecs, name);
-            let have: u64 = osecs[i].pieces.iter().map(|p| p.size).sum();
-            let want = want.unwrap_or(DEFAULT_STACK) as u64;
-            if have < want {
-                osecs[i].pieces.push(zero("reserved", want - have, false));
-            }
-            Some(i)
-        };
-    let stack_sec = reserve(
-        &mut osecs,
-        ".stack",
-        opts.stack,
-        opts.autoinit != AutoInit::None || opts.stack.is_some(),
-    );
-    let heap_sec = reserve(&mut osecs, ".sysmem", opts.heap, opts.heap.is_some());
-    // Drop listed output sections that received nothing.
-    osecs.retain(|x| !x.pieces.is_empty());
+    cinit_sec
+}
 
-    size_and_flag(&mut osecs, objs, opts, errors);
-    (osecs, cinit_sec, stack_sec, heap_sec)
+/// .stack / .sysmem minimum sizes: `name` grown to `want` words (default
+/// `DEFAULT_STACK`) when it has input pieces or `force`; its index then.
+fn reserve(
+    osecs: &mut Vec<OSec>,
+    opts: &LinkOptions,
+    name: &str,
+    want: Option<u32>,
+    force: bool,
+) -> Option<usize> {
+    let exists = osecs
+        .iter()
+        .position(|x| x.name == name && !x.pieces.is_empty());
+    if exists.is_none() && !force {
+        return None;
+    }
+    let i = find_or_make(osecs, opts, name);
+    let have: u64 = osecs[i].pieces.iter().map(|p| p.size).sum();
+    let want = want.unwrap_or(DEFAULT_STACK) as u64;
+    if have < want {
+        osecs[i].pieces.push(zero("reserved", want - have, false));
+    }
+    Some(i)
 }
 
 /// Input sections to output sections: each SECTIONS entry in order, then the unclaimed input
@@ -168,73 +194,94 @@ fn claim(objs: &[Obj], opts: &LinkOptions, warnings: &mut Vec<Diagnostic>) -> Ve
         .map(|o| vec![false; o.coff.sections.len()])
         .collect();
     let mut osecs: Vec<OSec> = Vec::new();
-    let input_piece = |oi: usize, si: usize| -> PieceB {
-        let o = &objs[oi];
-        let s = &o.coff.sections[si];
-        PieceB {
-            src: Src::Input(oi, si),
-            file: o.name.clone(),
-            section: s.name.clone(),
-            offset: 0,
-            size: s.size as u64,
-            align: s.alignment() as u64,
-            initialized: !s.data.is_empty() && !s.is_bss(),
-        }
-    };
     for (spi, sp) in opts.sections.iter().enumerate() {
-        let mut os = new_osec(&sp.name, Some(spi));
-        if sp.takes_same_named() {
-            for (oi, o) in objs.iter().enumerate() {
-                for (si, s) in o.coff.sections.iter().enumerate() {
-                    if s.name == sp.name && !claimed[oi][si] {
-                        claimed[oi][si] = true;
-                        os.pieces.push(input_piece(oi, si));
-                    }
-                }
-            }
-        } else {
-            for is in sp.inputs.iter().flatten() {
-                let mut matched_file = false;
-                for (oi, o) in objs.iter().enumerate() {
-                    if let Some(f) = &is.file {
-                        if !file_matches(o, f) {
-                            continue;
-                        }
-                    }
-                    matched_file = true;
-                    for (si, s) in o.coff.sections.iter().enumerate() {
-                        let want = is
-                            .sections
-                            .as_ref()
-                            .is_none_or(|v| v.iter().any(|n| n == &s.name));
-                        if want && !claimed[oi][si] {
-                            claimed[oi][si] = true;
-                            os.pieces.push(input_piece(oi, si));
-                        }
-                    }
-                }
-                if !matched_file {
-                    if let Some(f) = &is.file {
-                        warnings.push(
-                            Diagnostic::at(
-                                &is.loc,
-                                format!("no input file `{f}` for output section `{}`", sp.name),
-                            )
-                            .warning(),
-                        );
-                    }
+        osecs.push(sections_entry(objs, spi, sp, &mut claimed, warnings));
+    }
+    claim_rest(objs, &mut claimed, &mut osecs);
+    osecs
+}
+
+/// Input section `si` of object `oi` as a piece of an output section.
+fn input_piece(objs: &[Obj], oi: usize, si: usize) -> PieceB {
+    let o = &objs[oi];
+    let s = &o.coff.sections[si];
+    PieceB {
+        src: Src::Input(oi, si),
+        file: o.name.clone(),
+        section: s.name.clone(),
+        offset: 0,
+        size: s.size as u64,
+        align: s.alignment() as u64,
+        initialized: !s.data.is_empty() && !s.is_bss(),
+    }
+}
+
+/// The output section of SECTIONS entry `spi`: the unclaimed input sections it names (or,
+/// without an input list, those of its name); a warning for a named file that is no input.
+fn sections_entry(
+    objs: &[Obj],
+    spi: usize,
+    sp: &SectionSpec,
+    claimed: &mut [Vec<bool>],
+    warnings: &mut Vec<Diagnostic>,
+) -> OSec {
+    let mut os = new_osec(&sp.name, Some(spi));
+    if sp.takes_same_named() {
+        for (oi, o) in objs.iter().enumerate() {
+            for (si, s) in o.coff.sections.iter().enumerate() {
+                if s.name == sp.name && !claimed[oi][si] {
+                    claimed[oi][si] = true;
+                    os.pieces.push(input_piece(objs, oi, si));
                 }
             }
         }
-        osecs.push(os);
+    } else {
+        for is in sp.inputs.iter().flatten() {
+            let mut matched_file = false;
+            for (oi, o) in objs.iter().enumerate() {
+                if let Some(f) = &is.file {
+                    if !file_matches(o, f) {
+                        continue;
+                    }
+                }
+                matched_file = true;
+                for (si, s) in o.coff.sections.iter().enumerate() {
+                    let want = is
+                        .sections
+                        .as_ref()
+                        .is_none_or(|v| v.iter().any(|n| n == &s.name));
+                    if want && !claimed[oi][si] {
+                        claimed[oi][si] = true;
+                        os.pieces.push(input_piece(objs, oi, si));
+                    }
+                }
+            }
+            if !matched_file {
+                if let Some(f) = &is.file {
+                    warnings.push(
+                        Diagnostic::at(
+                            &is.loc,
+                            format!("no input file `{f}` for output section `{}`", sp.name),
+                        )
+                        .warning(),
+                    );
+                }
+            }
+        }
     }
+    os
+}
+
+/// The input sections no SECTIONS entry claimed, each to the output section of its name
+/// (appended when there is none).
+fn claim_rest(objs: &[Obj], claimed: &mut [Vec<bool>], osecs: &mut Vec<OSec>) {
     for (oi, o) in objs.iter().enumerate() {
         for (si, s) in o.coff.sections.iter().enumerate() {
             if claimed[oi][si] {
                 continue;
             }
             claimed[oi][si] = true;
-            let p = input_piece(oi, si);
+            let p = input_piece(objs, oi, si);
             match osecs.iter_mut().find(|x| x.name == s.name) {
                 Some(x) => x.pieces.push(p),
                 None => {
@@ -245,7 +292,6 @@ fn claim(objs: &[Obj], opts: &LinkOptions, warnings: &mut Vec<Diagnostic>) -> Ve
             }
         }
     }
-    osecs
 }
 
 /// Offsets of the pieces, each output section's size, alignment and flags.
