@@ -90,53 +90,11 @@ fn at_addresses(
                 continue;
             };
             let addr = *addr as u64;
-            if !addr.is_multiple_of(os.align) {
-                errors.push(Diagnostic::at(
-                    &sp.loc,
-                    format!("output section `{}` at {addr:#x} is not aligned to its alignment of {} words", os.name, os.align),
-                ));
-                continue;
-            }
-            if addr + os.size > 1 << 32 {
-                errors.push(Diagnostic::at(
-                    &sp.loc,
-                    format!(
-                        "output section `{}` at {addr:#x} goes past the address space",
-                        os.name
-                    ),
-                ));
-                continue;
-            }
-            if have_memory
-                && os.size > 0
-                && !ranges
-                    .iter()
-                    .any(|r| r.origin <= addr && addr + os.size <= r.end)
-            {
-                errors.push(Diagnostic::at(
-                    &sp.loc,
-                    format!(
-                        "output section `{}` ({}) is not inside any configured MEMORY range",
-                        os.name,
-                        hex_range(addr, os.size)
-                    ),
-                ));
+            if let Some(msg) = address_problem(os, addr, ranges, have_memory, space) {
+                errors.push(Diagnostic::at(&sp.loc, msg));
                 continue;
             }
             if occupies(os.flags) {
-                if let Some(u) = space.overlap(addr, os.size) {
-                    errors.push(Diagnostic::at(
-                        &sp.loc,
-                        format!(
-                            "output section `{}` ({}) overlaps output section `{}` ({})",
-                            os.name,
-                            hex_range(addr, os.size),
-                            u.owner,
-                            hex_range(u.start, u.end - u.start)
-                        ),
-                    ));
-                    continue;
-                }
                 space.take(addr, os.size, &os.name);
             }
             let mem = ranges
@@ -154,6 +112,50 @@ fn at_addresses(
             }
         }
     }
+}
+
+/// Why output section `os` cannot go at `addr`: misaligned, past the address space, outside
+/// every MEMORY range (when there are any), or over a section already placed.
+fn address_problem(
+    os: &OSec,
+    addr: u64,
+    ranges: &[Range],
+    have_memory: bool,
+    space: &Space,
+) -> Option<String> {
+    if !addr.is_multiple_of(os.align) {
+        return Some(format!("output section `{}` at {addr:#x} is not aligned to its alignment of {} words", os.name, os.align));
+    }
+    if addr + os.size > 1 << 32 {
+        return Some(format!(
+            "output section `{}` at {addr:#x} goes past the address space",
+            os.name
+        ));
+    }
+    if have_memory
+        && os.size > 0
+        && !ranges
+            .iter()
+            .any(|r| r.origin <= addr && addr + os.size <= r.end)
+    {
+        return Some(format!(
+            "output section `{}` ({}) is not inside any configured MEMORY range",
+            os.name,
+            hex_range(addr, os.size)
+        ));
+    }
+    if occupies(os.flags) {
+        if let Some(u) = space.overlap(addr, os.size) {
+            return Some(format!(
+                "output section `{}` ({}) overlaps output section `{}` ({})",
+                os.name,
+                hex_range(addr, os.size),
+                u.owner,
+                hex_range(u.start, u.end - u.start)
+            ));
+        }
+    }
+    None
 }
 
 /// (b) Sections bound to a range, then (c) the rest.
