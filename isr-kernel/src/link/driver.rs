@@ -408,8 +408,29 @@ pub fn collect(args: &[String], cfg: &Config) -> Result<Collected, Vec<Diagnosti
         }
         Err(d) => return Err(vec![d]),
     }
-    let mut inputs = Vec::new();
     let entries = std::mem::take(&mut st.entries);
+    let inputs = read_inputs(&mut st, entries);
+    if !st.errors.is_empty() {
+        return Err(st.errors);
+    }
+    st.opts.inputs_named_in.get_or_insert_with(|| "<command line>".to_string());
+    let out = st.out.unwrap_or_else(|| cfg.cwd.join("a.out"));
+    st.opts.output_name = out
+        .file_name()
+        .map(|n| n.to_string_lossy().to_string())
+        .unwrap_or_default();
+    Ok(Collected {
+        inputs,
+        options: st.opts,
+        out_path: out,
+        map_path: st.map,
+    })
+}
+
+/// The inputs of `entries` in order: objects and libraries parsed, `-l` names found on the
+/// search path (a COFF file there is an object); each failure an error in `st`.
+fn read_inputs(st: &mut State, entries: Vec<Entry>) -> Vec<Input> {
+    let mut inputs = Vec::new();
     for e in entries {
         let (name, path, bytes) = match e {
             Entry::Object { name, path, bytes } => {
@@ -457,21 +478,7 @@ pub fn collect(args: &[String], cfg: &Config) -> Result<Collected, Vec<Diagnosti
             )),
         }
     }
-    if !st.errors.is_empty() {
-        return Err(st.errors);
-    }
-    st.opts.inputs_named_in.get_or_insert_with(|| "<command line>".to_string());
-    let out = st.out.unwrap_or_else(|| cfg.cwd.join("a.out"));
-    st.opts.output_name = out
-        .file_name()
-        .map(|n| n.to_string_lossy().to_string())
-        .unwrap_or_default();
-    Ok(Collected {
-        inputs,
-        options: st.opts,
-        out_path: out,
-        map_path: st.map,
-    })
+    inputs
 }
 
 /// [`collect`], [`super::link`], then write the output (atomically) and the map.
