@@ -25,6 +25,8 @@ impl Parser {
         Ok(None)
     }
 
+    /// The ranges of a MEMORY block (`kw`: where MEMORY is, for an unclosed block), each
+    /// checked: origin and length given, inside the 32-bit address space, its name new.
     pub(super) fn memory(&mut self, kw: &Loc) -> Result<Vec<MemRange>, Diagnostic> {
         let mut page = self.page_prefix()?.unwrap_or(0);
         self.expect_punct('{', "after MEMORY")?;
@@ -41,53 +43,9 @@ impl Parser {
                 continue;
             }
             let (name, loc) = self.name("a memory range name")?;
-            let mut attrs = None;
-            if self.eat_punct('(')? {
-                let mut a = String::new();
-                while let Some(s) = self.peek_ident(0)? {
-                    self.next_tok()?;
-                    a.push_str(&s);
-                }
-                if let Some(bad) = a.chars().find(|c| !"RWIXrwix".contains(*c)) {
-                    return self.err(
-                        &loc,
-                        format!("memory attribute `{bad}` of `{name}` is not one of R, W, I, X"),
-                    );
-                }
-                self.expect_punct(')', "after the memory attributes")?;
-                attrs = Some(a.to_ascii_uppercase());
-            }
+            let attrs = self.attributes(&name, &loc)?;
             self.expect_punct(':', &format!("after the memory range name `{name}`"))?;
-            let (mut origin, mut length, mut fill) = (None, None, None);
-            while let Some(key) = self.peek_ident(0)? {
-                if !self.is_punct(1, '=')? {
-                    break;
-                }
-                let (_, kl) = self.next_tok()?;
-                self.next_tok()?; // '='
-                match key.to_ascii_lowercase().as_str() {
-                    "origin" | "org" | "o" => origin = Some(self.expr_u32("origin")?),
-                    "length" | "len" | "l" => {
-                        let l = self.peek_tok(0)?.1.clone();
-                        let v = self.expr(0)?;
-                        if !(0..=1i64 << 32).contains(&v) {
-                            return self
-                                .err(&l, format!("length {v:#x} of `{name}` is out of range"));
-                        }
-                        length = Some(v as u64);
-                    }
-                    "fill" | "f" => fill = Some(self.expr_u32("fill value")?),
-                    _ => {
-                        return self.err(
-                            &kl,
-                            format!(
-                                "unknown MEMORY keyword `{key}` (expected origin, length or fill)"
-                            ),
-                        )
-                    }
-                }
-                self.eat_punct(',')?;
-            }
+            let (origin, length, fill) = self.range_keys(&name)?;
             let Some(origin) = origin else {
                 return self.err(&loc, format!("memory range `{name}` has no origin"));
             };
@@ -114,5 +72,63 @@ impl Parser {
             });
         }
         Ok(out)
+    }
+
+    /// A range's `(RWIX)` attributes, if it has any, in upper case.
+    fn attributes(&mut self, name: &str, loc: &Loc) -> Result<Option<String>, Diagnostic> {
+        if self.eat_punct('(')? {
+            let mut a = String::new();
+            while let Some(s) = self.peek_ident(0)? {
+                self.next_tok()?;
+                a.push_str(&s);
+            }
+            if let Some(bad) = a.chars().find(|c| !"RWIXrwix".contains(*c)) {
+                return self.err(
+                    loc,
+                    format!("memory attribute `{bad}` of `{name}` is not one of R, W, I, X"),
+                );
+            }
+            self.expect_punct(')', "after the memory attributes")?;
+            return Ok(Some(a.to_ascii_uppercase()));
+        }
+        Ok(None)
+    }
+
+    /// A range's `origin`/`length`/`fill` assignments, in any order, each maybe missing.
+    fn range_keys(
+        &mut self,
+        name: &str,
+    ) -> Result<(Option<u32>, Option<u64>, Option<u32>), Diagnostic> {
+        let (mut origin, mut length, mut fill) = (None, None, None);
+        while let Some(key) = self.peek_ident(0)? {
+            if !self.is_punct(1, '=')? {
+                break;
+            }
+            let (_, kl) = self.next_tok()?;
+            self.next_tok()?; // '='
+            match key.to_ascii_lowercase().as_str() {
+                "origin" | "org" | "o" => origin = Some(self.expr_u32("origin")?),
+                "length" | "len" | "l" => {
+                    let l = self.peek_tok(0)?.1.clone();
+                    let v = self.expr(0)?;
+                    if !(0..=1i64 << 32).contains(&v) {
+                        return self
+                            .err(&l, format!("length {v:#x} of `{name}` is out of range"));
+                    }
+                    length = Some(v as u64);
+                }
+                "fill" | "f" => fill = Some(self.expr_u32("fill value")?),
+                _ => {
+                    return self.err(
+                        &kl,
+                        format!(
+                            "unknown MEMORY keyword `{key}` (expected origin, length or fill)"
+                        ),
+                    )
+                }
+            }
+            self.eat_punct(',')?;
+        }
+        Ok((origin, length, fill))
     }
 }
