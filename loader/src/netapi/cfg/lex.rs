@@ -3,6 +3,8 @@
 //! (`…h` and `0x` hex, decimal).
 
 use super::*;
+use std::iter::Peekable;
+use std::str::Chars;
 
 #[derive(Debug, Clone, PartialEq)]
 pub(super) enum Tok {
@@ -38,8 +40,8 @@ pub(super) fn describe(t: &Tok) -> String {
     }
 }
 
-/// Tokenize a netapi.cfg file. One arm per token class, kept whole as lexers are, so every
-/// error names its line and column from one place.
+/// Tokenize a netapi.cfg file: one arm per token class (the longer ones in `comment`,
+/// `string` and `word`), so every error names its line and column from one place.
 pub(super) fn lex(text: &str, file: &str) -> Result<Vec<Token>, CfgError> {
     let mut out = Vec::new();
     let mut line = 1u32;
@@ -63,17 +65,7 @@ pub(super) fn lex(text: &str, file: &str) -> Result<Vec<Token>, CfgError> {
                 col += 1;
             }
             ';' => {
-                let mut s = String::new();
-                it.next();
-                col += 1;
-                while let Some(&d) = it.peek() {
-                    if d == '\n' {
-                        break;
-                    }
-                    s.push(d);
-                    it.next();
-                    col += 1;
-                }
+                let s = comment(&mut it, &mut col);
                 out.push(Token {
                     tok: Tok::Comment(s.trim().to_string()),
                     pos,
@@ -91,27 +83,12 @@ pub(super) fn lex(text: &str, file: &str) -> Result<Vec<Token>, CfgError> {
                 out.push(Token { tok, pos });
             }
             '"' => {
-                it.next();
-                col += 1;
-                let mut s = String::new();
-                loop {
-                    match it.next() {
-                        Some('"') => {
-                            col += 1;
-                            break;
-                        }
-                        Some('\n') | None => {
-                            return Err(err(
-                                pos,
-                                "unterminated string (no closing `\"` on this line)".into(),
-                            ))
-                        }
-                        Some(d) => {
-                            s.push(d);
-                            col += 1;
-                        }
-                    }
-                }
+                let Some(s) = string(&mut it, &mut col) else {
+                    return Err(err(
+                        pos,
+                        "unterminated string (no closing `\"` on this line)".into(),
+                    ));
+                };
                 out.push(Token {
                     tok: Tok::Str(s),
                     pos,
@@ -124,18 +101,7 @@ pub(super) fn lex(text: &str, file: &str) -> Result<Vec<Token>, CfgError> {
                 ));
             }
             _ => {
-                let mut s = String::new();
-                while let Some(&d) = it.peek() {
-                    if d.is_whitespace()
-                        || matches!(d, '{' | '}' | ':' | ',' | ';' | '"')
-                        || d.is_control()
-                    {
-                        break;
-                    }
-                    s.push(d);
-                    it.next();
-                    col += 1;
-                }
+                let s = word(&mut it, &mut col);
                 out.push(Token {
                     tok: Tok::Word(s),
                     pos,
@@ -148,6 +114,57 @@ pub(super) fn lex(text: &str, file: &str) -> Result<Vec<Token>, CfgError> {
         pos: Pos { line, col },
     });
     Ok(out)
+}
+
+/// The text of a `;` comment after the `;` (the rest of the line, not trimmed yet).
+fn comment(it: &mut Peekable<Chars<'_>>, col: &mut u32) -> String {
+    let mut s = String::new();
+    it.next();
+    *col += 1;
+    while let Some(&d) = it.peek() {
+        if d == '\n' {
+            break;
+        }
+        s.push(d);
+        it.next();
+        *col += 1;
+    }
+    s
+}
+
+/// The text of a `"…"` string; `None` when the line or the file ends before its `"`.
+fn string(it: &mut Peekable<Chars<'_>>, col: &mut u32) -> Option<String> {
+    it.next();
+    *col += 1;
+    let mut s = String::new();
+    loop {
+        match it.next() {
+            Some('"') => {
+                *col += 1;
+                break;
+            }
+            Some('\n') | None => return None,
+            Some(d) => {
+                s.push(d);
+                *col += 1;
+            }
+        }
+    }
+    Some(s)
+}
+
+/// A word: characters up to a blank, a control character or one of `{ } : , ; "`.
+fn word(it: &mut Peekable<Chars<'_>>, col: &mut u32) -> String {
+    let mut s = String::new();
+    while let Some(&d) = it.peek() {
+        if d.is_whitespace() || matches!(d, '{' | '}' | ':' | ',' | ';' | '"') || d.is_control() {
+            break;
+        }
+        s.push(d);
+        it.next();
+        *col += 1;
+    }
+    s
 }
 
 /// A number as the file writes it: `0300h` / `0002FF800h` (hex, trailing `h`, leading
