@@ -123,7 +123,8 @@ fn expr_fmt(rest: &str) -> (String, Option<Fmt>) {
 }
 
 /// Parse one command line. One arm per command (the table `help` prints), kept whole so
-/// the command language reads in one place.
+/// the command language reads in one place; the longer argument forms are `wp`, `disp`
+/// and `mem`.
 pub fn parse(line: &str) -> Result<Cmd, String> {
     let line = line.trim();
     if line.is_empty() || line.starts_with('#') || line.starts_with(';') {
@@ -172,23 +173,7 @@ pub fn parse(line: &str) -> Result<Cmd, String> {
         "bd" | "delete" => Ok(Cmd::Bd(need("a stop number (bl lists them), an address or *")?)),
         "bl" => none(Cmd::Bl),
         "br" => none(Cmd::Br),
-        "wp" | "watch" => {
-            let (addr, kind) = match a.as_slice() {
-                [x] => (x.clone(), WatchKind::Write),
-                [x, k] => (
-                    x.clone(),
-                    match k.to_ascii_lowercase().as_str() {
-                        "r" => WatchKind::Read,
-                        "w" => WatchKind::Write,
-                        "rw" | "wr" => WatchKind::ReadWrite,
-                        _ => return Err(format!("wp: `{k}`: r, w or rw")),
-                    },
-                ),
-                [] => return Err("wp: expected ADDR [r|w|rw]".into()),
-                _ => return Err("wp ADDR [r|w|rw]: too many arguments".into()),
-            };
-            Ok(Cmd::Wp(addr, kind))
-        }
+        "wp" | "watch" => wp(&a),
         "bi" => match a.as_slice() {
             [v] => Ok(Cmd::Bi(v.clone())),
             _ => Err("bi: expected one interrupt (IIOF1, TINT0, … or a vector number)".into()),
@@ -208,19 +193,7 @@ pub fn parse(line: &str) -> Result<Cmd, String> {
             _ => Err("wd: expected a watch-window number".into()),
         },
         "wr" => none(Cmd::Wr),
-        "disp" => {
-            let (sym, n, f) = match a.as_slice() {
-                [s] => (s.clone(), 1, None),
-                [s, x] => match x.parse::<u64>() {
-                    Ok(_) => (s.clone(), count(x, "disp", MAX_WORDS as u64)? as u32, None),
-                    Err(_) => (s.clone(), 1, Some(fmt(x)?)),
-                },
-                [s, n, f] => (s.clone(), count(n, "disp", MAX_WORDS as u64)? as u32, Some(fmt(f)?)),
-                [] => return Err("disp: expected SYM [COUNT] [fmt]".into()),
-                _ => return Err("disp SYM [COUNT] [fmt]: too many arguments".into()),
-            };
-            Ok(Cmd::Disp(sym, n, f))
-        }
+        "disp" => disp(&a),
         "?" | "eval" | "e" | "print" | "p" => {
             if rest.eq_ignore_ascii_case("clk") {
                 return Ok(Cmd::Clk);
@@ -228,19 +201,7 @@ pub fn parse(line: &str) -> Result<Cmd, String> {
             let (e, f) = expr_fmt(&need("an expression")?);
             Ok(Cmd::Eval(e, f))
         }
-        "mem" | "x" => {
-            let (addr, n, f) = match a.as_slice() {
-                [x] => (x.clone(), 16, Fmt::Hex),
-                [x, y] => match y.parse::<u64>() {
-                    Ok(_) => (x.clone(), count(y, "mem", MAX_WORDS as u64)? as u32, Fmt::Hex),
-                    Err(_) => (x.clone(), 16, fmt(y)?),
-                },
-                [x, n, f] => (x.clone(), count(n, "mem", MAX_WORDS as u64)? as u32, fmt(f)?),
-                [] => return Err("mem: expected ADDR [N] [fmt]".into()),
-                _ => return Err("mem ADDR [N] [fmt]: too many arguments".into()),
-            };
-            Ok(Cmd::Mem(addr, n, f))
-        }
+        "mem" | "x" => mem(&a),
         "dasm" | "u" => match a.as_slice() {
             [] => Ok(Cmd::Dasm(None, 10)),
             [x] => Ok(Cmd::Dasm(Some(x.clone()), 10)),
@@ -262,6 +223,55 @@ pub fn parse(line: &str) -> Result<Cmd, String> {
         "quit" | "q" | "exit" => none(Cmd::Quit),
         _ => Err(format!("unknown command `{word}` (help lists the commands)")),
     }
+}
+
+/// `wp ADDR [r|w|rw]`: a watchpoint, on writes by default.
+fn wp(a: &[String]) -> Result<Cmd, String> {
+    let (addr, kind) = match a {
+        [x] => (x.clone(), WatchKind::Write),
+        [x, k] => (
+            x.clone(),
+            match k.to_ascii_lowercase().as_str() {
+                "r" => WatchKind::Read,
+                "w" => WatchKind::Write,
+                "rw" | "wr" => WatchKind::ReadWrite,
+                _ => return Err(format!("wp: `{k}`: r, w or rw")),
+            },
+        ),
+        [] => return Err("wp: expected ADDR [r|w|rw]".into()),
+        _ => return Err("wp ADDR [r|w|rw]: too many arguments".into()),
+    };
+    Ok(Cmd::Wp(addr, kind))
+}
+
+/// `disp SYM [COUNT] [fmt]`: a number second is the count, anything else the format.
+fn disp(a: &[String]) -> Result<Cmd, String> {
+    let (sym, n, f) = match a {
+        [s] => (s.clone(), 1, None),
+        [s, x] => match x.parse::<u64>() {
+            Ok(_) => (s.clone(), count(x, "disp", MAX_WORDS as u64)? as u32, None),
+            Err(_) => (s.clone(), 1, Some(fmt(x)?)),
+        },
+        [s, n, f] => (s.clone(), count(n, "disp", MAX_WORDS as u64)? as u32, Some(fmt(f)?)),
+        [] => return Err("disp: expected SYM [COUNT] [fmt]".into()),
+        _ => return Err("disp SYM [COUNT] [fmt]: too many arguments".into()),
+    };
+    Ok(Cmd::Disp(sym, n, f))
+}
+
+/// `mem ADDR [N] [fmt]`: 16 words in hex by default; a number second is the count.
+fn mem(a: &[String]) -> Result<Cmd, String> {
+    let (addr, n, f) = match a {
+        [x] => (x.clone(), 16, Fmt::Hex),
+        [x, y] => match y.parse::<u64>() {
+            Ok(_) => (x.clone(), count(y, "mem", MAX_WORDS as u64)? as u32, Fmt::Hex),
+            Err(_) => (x.clone(), 16, fmt(y)?),
+        },
+        [x, n, f] => (x.clone(), count(n, "mem", MAX_WORDS as u64)? as u32, fmt(f)?),
+        [] => return Err("mem: expected ADDR [N] [fmt]".into()),
+        _ => return Err("mem ADDR [N] [fmt]: too many arguments".into()),
+    };
+    Ok(Cmd::Mem(addr, n, f))
 }
 
 /// Command words that may have `=` in their arguments (everything else with one is an
