@@ -20,7 +20,7 @@
 use std::fmt::{self, Display, Formatter, Write};
 
 use crate::decode::decode;
-use crate::isa::{find_row, Class, ImmKind, Ind, Instr, Op, PSrc, Src, Target};
+use crate::isa::{find_row, Class, Cond, ImmKind, Ind, Instr, Op, PSrc, Src, Target};
 use crate::regs::{EXP_REG_NAMES, REG_NAMES};
 
 /// The TI text of a decoded (or assembler-built) instruction.
@@ -186,36 +186,83 @@ fn mnemonic(op: Op, f: impl Fn(&Class) -> bool) -> &'static str {
     find_row(op, f).map(|d| d.mnemonic).unwrap_or("???")
 }
 
+/// A general-form instruction (`OP src,dst`, one-operand and register-only forms) as its
+/// table row prints it.
+fn fmt_gen(f: &mut Formatter<'_>, op: Op, src: &Src, dst: u8) -> fmt::Result {
+    let Some(d) = find_row(op, |c| {
+        matches!(c, Class::General { .. } | Class::RegOnly { .. })
+    }) else {
+        return write!(f, "{op:?} {},{}", Opnd(src, ImmKind::Signed), Reg(dst));
+    };
+    match d.class {
+        Class::RegOnly { .. } => write!(f, "{} {}", d.mnemonic, Reg(dst)),
+        Class::General { imm, dst: dset, .. } => {
+            let s = Opnd(src, imm);
+            match dset {
+                crate::isa::RegSet::Fixed(_) | crate::isa::RegSet::None => {
+                    // `NOP` without operand is the register-0 form (0c800000).
+                    if op == Op::NOP && *src == Src::Reg(0) {
+                        f.write_str("NOP")
+                    } else {
+                        write!(f, "{} {s}", d.mnemonic)
+                    }
+                }
+                _ => write!(f, "{} {s},{}", d.mnemonic, Reg(dst)),
+            }
+        }
+        _ => Ok(()),
+    }
+}
+
+/// A triadic instruction: `OP src2,src1[,dst]` (TI's text order).
+fn fmt_tri(
+    f: &mut Formatter<'_>,
+    op: Op,
+    src1: &Src,
+    src2: &Src,
+    dst: u8,
+    type2: bool,
+) -> fmt::Result {
+    let d = find_row(op, |c| matches!(c, Class::Triadic { type2: t, .. } if *t == type2));
+    let (m, has_dst) = match d {
+        Some(&crate::isa::InsnDef { mnemonic, class: Class::Triadic { dst, .. }, .. }) => {
+            (mnemonic, dst)
+        }
+        _ => ("???", true),
+    };
+    write!(f, "{m} {},{}", Opnd(src2, ImmKind::Signed), Opnd(src1, ImmKind::Signed))?;
+    if has_dst {
+        write!(f, ",{}", Reg(dst))?;
+    }
+    Ok(())
+}
+
+/// A branch, call or repeat: its table row's mnemonic (with the condition where it has
+/// one) and the register or absolute target.
+fn fmt_branch(f: &mut Formatter<'_>, op: Op, cond: Cond, target: Target) -> fmt::Result {
+    let Some(d) = find_row(op, |c| match target {
+        Target::Reg(_) => !matches!(c, Class::Rel24 { .. }),
+        Target::Abs(_) => !matches!(c, Class::RptbReg),
+    }) else {
+        return write!(f, "{op:?} ???");
+    };
+    f.write_str(d.mnemonic)?;
+    if d.is_conditional() {
+        write!(f, "{}{}", cond.name(), d.suffix)?;
+    }
+    match target {
+        Target::Reg(r) => write!(f, " {}", Reg(r)),
+        Target::Abs(a) => write!(f, " {}", Hex(a)),
+    }
+}
+
 impl Display for Instr {
     /// One arm per instruction form, in binutils' operand syntax (the golden rows), kept
-    /// whole beside `encode` and `decode_row`.
+    /// whole beside `encode` and `decode_row`; the longer forms are `fmt_gen`, `fmt_tri` and
+    /// `fmt_branch`.
     fn fmt(&self, f: &mut Formatter<'_>) -> fmt::Result {
         match *self {
-            Instr::Gen { op, ref src, dst } => {
-                let Some(d) = find_row(op, |c| {
-                    matches!(c, Class::General { .. } | Class::RegOnly { .. })
-                }) else {
-                    return write!(f, "{op:?} {},{}", Opnd(src, ImmKind::Signed), Reg(dst));
-                };
-                match d.class {
-                    Class::RegOnly { .. } => write!(f, "{} {}", d.mnemonic, Reg(dst)),
-                    Class::General { imm, dst: dset, .. } => {
-                        let s = Opnd(src, imm);
-                        match dset {
-                            crate::isa::RegSet::Fixed(_) | crate::isa::RegSet::None => {
-                                // `NOP` without operand is the register-0 form (0c800000).
-                                if op == Op::NOP && *src == Src::Reg(0) {
-                                    f.write_str("NOP")
-                                } else {
-                                    write!(f, "{} {s}", d.mnemonic)
-                                }
-                            }
-                            _ => write!(f, "{} {s},{}", d.mnemonic, Reg(dst)),
-                        }
-                    }
-                    _ => Ok(()),
-                }
-            }
+            Instr::Gen { op, ref src, dst } => fmt_gen(f, op, src, dst),
             Instr::Store { op, src, ref dst } => {
                 let m = mnemonic(op, |c| matches!(c, Class::Store { .. }));
                 write!(f, "{m} {},{}", Reg(src), Opnd(dst, ImmKind::Signed))
@@ -224,18 +271,7 @@ impl Display for Instr {
                 write!(f, "STIK {},{}", imm as i32, Opnd(dst, ImmKind::Signed))
             }
             Instr::Tri { op, ref src1, ref src2, dst, type2 } => {
-                let d = find_row(op, |c| matches!(c, Class::Triadic { type2: t, .. } if *t == type2));
-                let (m, has_dst) = match d {
-                    Some(&crate::isa::InsnDef { mnemonic, class: Class::Triadic { dst, .. }, .. }) => {
-                        (mnemonic, dst)
-                    }
-                    _ => ("???", true),
-                };
-                write!(f, "{m} {},{}", Opnd(src2, ImmKind::Signed), Opnd(src1, ImmKind::Signed))?;
-                if has_dst {
-                    write!(f, ",{}", Reg(dst))?;
-                }
-                Ok(())
+                fmt_tri(f, op, src1, src2, dst, type2)
             }
             Instr::CondLoad { op, cond, ref src, dst } => {
                 let imm = if op == Op::LDFcond { ImmKind::Float } else { ImmKind::Signed };
@@ -266,22 +302,7 @@ impl Display for Instr {
                 let a = mnemonic(add_op, |c| matches!(c, Class::Triadic { .. }));
                 write!(f, "{m} {ma},{mb},{} || {a} {aa},{ab},{}", Reg(d1), Reg(d2))
             }
-            Instr::Branch { op, cond, target } => {
-                let Some(d) = find_row(op, |c| match target {
-                    Target::Reg(_) => !matches!(c, Class::Rel24 { .. }),
-                    Target::Abs(_) => !matches!(c, Class::RptbReg),
-                }) else {
-                    return write!(f, "{op:?} ???");
-                };
-                f.write_str(d.mnemonic)?;
-                if d.is_conditional() {
-                    write!(f, "{}{}", cond.name(), d.suffix)?;
-                }
-                match target {
-                    Target::Reg(r) => write!(f, " {}", Reg(r)),
-                    Target::Abs(a) => write!(f, " {}", Hex(a)),
-                }
-            }
+            Instr::Branch { op, cond, target } => fmt_branch(f, op, cond, target),
             Instr::DecBranch { op, cond, ar, target } => {
                 let suffix = if op == Op::DBcondD { "D" } else { "" };
                 write!(f, "DB{}{suffix} AR{ar},", cond.name())?;
