@@ -343,8 +343,8 @@ impl Decimal {
     pub const MAX_LEN: usize = 10_000;
 
     /// Parse `[+-]digits[.digits][(e|E)[+-]digits]` (at least one mantissa digit; a bare
-    /// `.5` or `5.` is fine). Surrounding whitespace is ignored. One scan over the text,
-    /// kept whole so that each error names the character it stopped at.
+    /// `.5` or `5.` is fine). Surrounding whitespace is ignored. One scan over the text: the
+    /// sign, `mantissa`, then `exponent`.
     pub fn parse(text: &str) -> Result<Decimal, DecimalError> {
         let t = text.trim();
         if t.is_empty() {
@@ -367,13 +367,28 @@ impl Decimal {
             }
             _ => false,
         };
+        let (digits, ndigits, nmant, frac_len) = Self::mantissa(b, &mut i);
+        if nmant == 0 {
+            return Err(bad());
+        }
+        let mut exp10: i64 = 0;
+        if i < b.len() {
+            exp10 = Self::exponent(b, i).ok_or_else(bad)?;
+        }
+        Ok(Decimal { neg, digits, ndigits, exp10: exp10 - frac_len })
+    }
+
+    /// The mantissa's digits from `b[*i]` on, up to the first byte that is neither a digit
+    /// nor the first `.`: its significant digits as an integer, how many there are, how
+    /// many digits in all and how many after the point; `*i` left at that byte.
+    fn mantissa(b: &[u8], i: &mut usize) -> (Big, i64, i32, i64) {
         let mut digits = Big(Vec::new());
         let (mut ndigits, mut nmant, mut frac_len) = (0i64, 0, 0i64);
         let mut seen_point = false;
         // accumulate 9 digits at a time
         let (mut chunk, mut chunk_len) = (0u32, 0u32);
-        while i < b.len() {
-            match b[i] {
+        while *i < b.len() {
+            match b[*i] {
                 c @ b'0'..=b'9' => {
                     nmant += 1;
                     if seen_point {
@@ -392,45 +407,46 @@ impl Decimal {
                 b'.' if !seen_point => seen_point = true,
                 _ => break,
             }
-            i += 1;
+            *i += 1;
         }
         if chunk_len > 0 {
             digits.mul_add_small(10u32.pow(chunk_len), chunk);
         }
-        if nmant == 0 {
-            return Err(bad());
-        }
+        (digits, ndigits, nmant, frac_len)
+    }
+
+    /// The exponent `(e|E)[+-]digits` that must make up all of `b[i..]` (saturated far
+    /// outside every format); `None` when it does not.
+    fn exponent(b: &[u8], mut i: usize) -> Option<i64> {
         let mut exp10: i64 = 0;
-        if i < b.len() {
-            if b[i] != b'e' && b[i] != b'E' {
-                return Err(bad());
-            }
-            i += 1;
-            let eneg = match b.get(i) {
-                Some(b'-') => {
-                    i += 1;
-                    true
-                }
-                Some(b'+') => {
-                    i += 1;
-                    false
-                }
-                _ => false,
-            };
-            let start = i;
-            while i < b.len() && b[i].is_ascii_digit() {
-                // saturate: anything this large is far outside every format anyway
-                exp10 = (exp10 * 10 + (b[i] - b'0') as i64).min(1_000_000_000_000);
-                i += 1;
-            }
-            if i == start || i != b.len() {
-                return Err(bad());
-            }
-            if eneg {
-                exp10 = -exp10;
-            }
+        if b[i] != b'e' && b[i] != b'E' {
+            return None;
         }
-        Ok(Decimal { neg, digits, ndigits, exp10: exp10 - frac_len })
+        i += 1;
+        let eneg = match b.get(i) {
+            Some(b'-') => {
+                i += 1;
+                true
+            }
+            Some(b'+') => {
+                i += 1;
+                false
+            }
+            _ => false,
+        };
+        let start = i;
+        while i < b.len() && b[i].is_ascii_digit() {
+            // saturate: anything this large is far outside every format anyway
+            exp10 = (exp10 * 10 + (b[i] - b'0') as i64).min(1_000_000_000_000);
+            i += 1;
+        }
+        if i == start || i != b.len() {
+            return None;
+        }
+        if eneg {
+            exp10 = -exp10;
+        }
+        Some(exp10)
     }
 
     /// True for any spelling of zero (`0`, `-0.0`, `0e99` …).
