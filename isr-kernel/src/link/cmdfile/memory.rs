@@ -95,6 +95,7 @@ impl Parser {
     }
 
     /// A range's `origin`/`length`/`fill` assignments, in any order, each maybe missing.
+    #[allow(clippy::type_complexity)]
     fn range_keys(
         &mut self,
         name: &str,
