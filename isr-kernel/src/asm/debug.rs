@@ -6,9 +6,9 @@
 //! |---|---|
 //! | `.file "x.c"` | the C_FILE symbol's name (instead of the assembly file's) |
 //! | `.sym name, value, type, class[, size]` | class 2/3 (C_EXT/C_STAT) of a label of this file: that symbol's `n_type`; any other class (C_AUTO, C_REG, C_ARG, …): a symbol of that class (N_ABS, or the section of a relocatable value), in the function's symbol group when inside `.func` |
-//! | `.stag`/`.utag`/`.etag name[, size]` | C_STRTAG/C_UNTAG/C_ENTAG symbol (N_DEBUG), aux `x_size` |
-//! | `.member name, value[, type, class, size]` | C_MOS (or the given class) symbol, value = offset |
-//! | `.eos` | `.eos` C_EOS symbol, aux `x_tagndx` = the tag's index, `x_size` |
+//! | `.stag`/`.utag`/`.etag name[, size]` | C_STRTAG/C_UNTAG/C_ENTAG symbol (N_DEBUG), aux `x_size` (bits), `x_endndx` = the index after its `.eos` |
+//! | `.member name, value[, type, class, size, tag, dims…]` | C_MOS (or the given class: C_MOU 11, C_MOE 16) symbol, value = offset in bits; aux `x_size` (bits), `x_tagndx` of `tag`, `x_dimen` |
+//! | `.eos` | `.eos` C_EOS symbol (value = the size in bits), aux `x_tagndx` = the tag's index, `x_size` |
 //! | `.func L` / `.endfunc L` | the function symbol (+ aux: `x_fsize`, `x_endndx`) then `.bf` (C_FCN, aux `x_lnno` = L) … `.ef` (aux `x_lnno` = L); a line-number entry 0 naming the function |
 //! | `.block L` / `.endblock L` | `.bb` / `.eb` (C_BLOCK, aux `x_lnno` = L) |
 //! | `.line n[, addr]` | a line-number entry (`n`, the current address or `addr`) in the function's section |
@@ -16,8 +16,15 @@
 //! The function symbol of a `.func` is the last `.sym` of a function type (DT_FCN) seen since
 //! the previous function, else the first label defined after the `.func`. `.line`
 //! numbers are relative to the `.func` line (`.line 1` is that line): see
-//! [`c40_loader::coff::line_table`]. Tag indices in `.sym`/`.member` aux entries
-//! (`x_tagndx` of a struct-typed symbol) are not filled (0).
+//! [`c40_loader::coff::line_table`].
+//!
+//! The fields after the size are `tag, dim1, dim2, …` as TI's cl30 `-g` writes them
+//! (`.member _v,64,8,8,96,_pt` for a `struct pt` member, `.member _w,0,54,8,96,,3` for
+//! `float w[3]`; sizes and offsets in bits, reference §1.7): a tag names a `.stag`/`.utag`/
+//! `.etag` of this file (before or after) and becomes the aux `x_tagndx`, up to four
+//! dimensions go to `x_dimen`. A `.sym` of a label of this file with a tag or dimensions
+//! gives that label's symbol the aux entry (`x_tagndx`, `x_size`, `x_dimen`); without them
+//! a label's `.sym` only sets its `n_type`.
 //! `.block` is TI's debug directive here, not gas' synonym of `.space`.
 
 use c40_loader::coff::{lnno_aux, Aux, LineNumber, StorageClass, Symbol, N_ABS, N_DEBUG};
@@ -37,12 +44,27 @@ pub(crate) enum DVal {
 
 #[derive(Clone, Debug)]
 pub(crate) enum DEntry {
-    Sym { name: String, value: DVal, typ: u16, class: u8, size: u32, loc: Loc },
+    Sym { name: String, value: DVal, typ: u16, class: u8, size: u32, desc: Desc, loc: Loc },
     Tag { name: String, class: u8, size: u32 },
     Eos { size: u32, tag: Option<usize> },
     FuncStart(usize),
     FuncEnd(usize),
     Block { begin: bool, line: u16, sect: usize, off: u32 },
+}
+
+/// The tag and dimensions of a `.sym`/`.member` (fields 6 and after).
+#[derive(Clone, Debug, Default)]
+pub(crate) struct Desc {
+    pub tag: Option<String>,
+    pub dims: Vec<u16>,
+}
+
+/// A label described by a `.sym` with a tag or dimensions: its aux entry.
+#[derive(Clone, Debug)]
+pub(crate) struct LabelDesc {
+    pub size: u32,
+    pub desc: Desc,
+    pub loc: Loc,
 }
 
 #[derive(Clone, Debug)]
@@ -64,6 +86,8 @@ pub(crate) struct DebugInfo {
     pub funcs: Vec<Func>,
     /// `.sym` types of this file's labels (class C_EXT/C_STAT/C_LABEL).
     pub types: std::collections::HashMap<String, u16>,
+    /// `.sym` tags and dimensions of this file's labels.
+    pub labels: std::collections::HashMap<String, LabelDesc>,
     open: Option<usize>,
     /// The last function-typed `.sym` since the previous function.
     fn_sym: Option<String>,
@@ -180,7 +204,10 @@ impl Asm<'_> {
                     ".utag" => 12,
                     _ => 15,
                 };
-                self.debug.entries.push(DEntry::Tag { name: n.to_string(), class, size: size.clamp(0, u16::MAX as i64) as u32 });
+                if self.debug.open_tag.is_some() {
+                    return self.error(loc, format!("{d} inside a structure (missing .eos)"));
+                }
+                self.debug.entries.push(DEntry::Tag { name: n.to_string(), class, size: size.clamp(0, u32::MAX as i64) as u32 });
                 self.debug.open_tag = Some(self.debug.entries.len() - 1);
             }
             ".eos" => {
@@ -218,20 +245,54 @@ impl Asm<'_> {
                         None => return,
                     }
                 };
+                let desc = self.debug_desc(&parts, loc);
                 if d == ".sym" && is_function_type(typ) {
                     self.debug.fn_sym = Some(name.clone());
                 }
                 // A label of this file described by its own name: annotate it.
                 if let (".sym", DVal::Sym(v), 2 | 3 | 6) = (d, &value, class) {
                     if *v == name {
+                        if desc.tag.is_some() || !desc.dims.is_empty() {
+                            let size = size.clamp(0, u32::MAX as i64) as u32;
+                            self.debug.labels.insert(name.clone(), LabelDesc { size, desc, loc });
+                        }
                         self.debug.types.insert(name, typ as u16);
                         return;
                     }
                 }
-                self.debug.entries.push(DEntry::Sym { name, value, typ: typ as u16, class: class as u8, size: size.clamp(0, u32::MAX as i64) as u32, loc });
+                self.debug.entries.push(DEntry::Sym { name, value, typ: typ as u16, class: class as u8, size: size.clamp(0, u32::MAX as i64) as u32, desc, loc });
             }
             _ => unreachable!("not a debug directive: {d}"),
         }
+    }
+
+    /// Fields 6 and after of a `.sym`/`.member`: the tag name (may be empty) and the
+    /// dimensions (COFF keeps four: more are an error).
+    fn debug_desc(&mut self, parts: &[(&str, u32)], loc: Loc) -> Desc {
+        let mut desc = Desc::default();
+        if let Some(&(t, c)) = parts.get(5) {
+            let t = t.trim();
+            if !t.is_empty() {
+                if super::valid_symbol(t) {
+                    desc.tag = Some(t.to_string());
+                } else {
+                    self.error(loc.at(c), format!("`{t}` is not a tag name"));
+                }
+            }
+        }
+        for (k, &(t, c)) in parts.iter().enumerate().skip(6) {
+            let Some(v) = self.eval_abs_text((t, c), loc) else { continue };
+            if k >= 10 {
+                self.error(loc.at(c), "COFF keeps at most four dimensions (x_dimen)");
+                break;
+            }
+            if !(0..=0xFFFF).contains(&v) {
+                self.error(loc.at(c), format!("dimension {v} out of range 0..65535"));
+                continue;
+            }
+            desc.dims.push(v as u16);
+        }
+        desc
     }
 
     /// `name` is not an `.asg` substitution symbol (it would have been replaced).
@@ -293,9 +354,11 @@ impl Asm<'_> {
         let mut tag_pos: std::collections::HashMap<usize, usize> = Default::default();
         let mut func_pos: Vec<Option<usize>> = vec![None; self.debug.funcs.len()];
         let entries = self.debug.entries.clone();
+        // Tag references (`.member`/`.sym` field 6) resolve to a tag anywhere in the file.
+        let mut tag_refs: Vec<(usize, String, Loc)> = Vec::new();
         for (k, e) in entries.iter().enumerate() {
             match e {
-                DEntry::Sym { name, value, typ, class, size, loc } => {
+                DEntry::Sym { name, value, typ, class, size, desc, loc } => {
                     let (v, sec) = match value {
                         DVal::Abs(v) => (*v as u32, N_ABS),
                         DVal::Sym(s) => match self.dsym(s) {
@@ -308,8 +371,11 @@ impl Asm<'_> {
                     };
                     let mut s = Symbol::new(name.clone(), v, sec, StorageClass(*class));
                     s.typ = *typ;
-                    if *size > 0 {
-                        s.aux.push(lnno_aux(0, 0, (*size).min(u16::MAX as u32) as u16));
+                    if *size > 0 || desc.tag.is_some() || !desc.dims.is_empty() {
+                        s.aux.push(desc_aux(*size, &desc.dims));
+                    }
+                    if let Some(t) = &desc.tag {
+                        tag_refs.push((out.syms.len(), t.clone(), *loc));
                     }
                     out.syms.push(s);
                 }
@@ -320,15 +386,18 @@ impl Asm<'_> {
                         12 => 9,
                         _ => 10,
                     };
-                    s.aux.push(lnno_aux(0, 0, *size as u16));
+                    s.aux.push(lnno_aux(0, 0, (*size).min(u16::MAX as u32) as u16));
                     tag_pos.insert(k, out.syms.len());
+                    out.tag_names.entry(name.clone()).or_insert(out.syms.len());
                     out.syms.push(s);
                 }
                 DEntry::Eos { size, tag } => {
                     let mut s = Symbol::new(".eos", *size, N_ABS, StorageClass::C_EOS);
-                    s.aux.push(lnno_aux(0, 0, *size as u16));
-                    if let Some(p) = tag.and_then(|t| tag_pos.get(&t)) {
-                        out.patch_tag.push((out.syms.len(), *p));
+                    s.aux.push(lnno_aux(0, 0, (*size).min(u16::MAX as u32) as u16));
+                    if let Some(&p) = tag.and_then(|t| tag_pos.get(&t)) {
+                        out.patch_tag.push((out.syms.len(), p));
+                        // The tag's x_endndx: the entry after its .eos.
+                        out.patch_end.push((p, out.syms.len() + 1));
                     }
                     out.syms.push(s);
                 }
@@ -373,8 +442,40 @@ impl Asm<'_> {
                 }
             }
         }
+        for (p, t, loc) in tag_refs {
+            match out.tag_names.get(&t) {
+                Some(&q) => out.patch_tag.push((p, q)),
+                None => out.errors.push((loc, format!("tag `{t}` is not defined in this file (.stag/.utag/.etag)"))),
+            }
+        }
+        let mut missing: Vec<(Loc, String)> = (self.debug.labels.values())
+            .filter_map(|l| l.desc.tag.as_ref().filter(|t| !out.tag_names.contains_key(*t)).map(|t| (l.loc, t.clone())))
+            .collect();
+        missing.sort_by_key(|(l, _)| (l.file, l.line, l.col));
+        for (loc, t) in missing {
+            out.errors.push((loc, format!("tag `{t}` is not defined in this file (.stag/.utag/.etag)")));
+        }
         out
     }
+
+    /// The aux entry of a label that a `.sym` gave a tag or dimensions (its `x_tagndx` is
+    /// filled by [`fix_debug_indices`]).
+    pub(crate) fn label_aux(&self, name: &str) -> Option<Aux> {
+        let l = self.debug.labels.get(name)?;
+        Some(desc_aux(l.size, &l.desc.dims))
+    }
+}
+
+/// A symbol's aux entry: `x_size` (bits, as a u16: TI's field), `x_dimen` (SysV layout:
+/// tag index 0..4, lnno 4..6, size 6..8, dimensions 8..16).
+fn desc_aux(size: u32, dims: &[u16]) -> Aux {
+    let mut a = lnno_aux(0, 0, size.min(u16::MAX as u32) as u16);
+    if let Aux::Raw(b) = &mut a {
+        for (k, d) in dims.iter().take(4).enumerate() {
+            b[8 + 2 * k..10 + 2 * k].copy_from_slice(&d.to_le_bytes());
+        }
+    }
+    a
 }
 
 /// What [`Asm::debug_symbols`] makes.
@@ -385,16 +486,19 @@ pub(crate) struct DebugOut {
     pub placed: Vec<String>,
     /// `(section, position of the function symbol in syms, entries)`.
     pub lines: Vec<(usize, usize, Vec<LineNumber>)>,
-    /// `(function symbol, position after its .ef)`: aux `x_endndx`.
+    /// `(function symbol, position after its .ef)`, `(tag, position after its .eos)`:
+    /// aux `x_endndx`.
     pub patch_end: Vec<(usize, usize)>,
-    /// `(.eos, its tag)`: aux `x_tagndx`.
+    /// `(.eos, its tag)`, `(member or symbol, the tag it names)`: aux `x_tagndx`.
     pub patch_tag: Vec<(usize, usize)>,
+    /// Tag name → its position in `syms` (the first, if a name is used twice).
+    pub tag_names: std::collections::HashMap<String, usize>,
     pub errors: Vec<(Loc, String)>,
 }
 
 /// Turn the positions in `out` (relative to `first`, the position of `out.syms[0]` in the
 /// object's symbol list) into file indices.
-pub(crate) fn fix_debug_indices(coff: &mut c40_loader::coff::Coff, first: usize, out: &DebugOut) {
+pub(crate) fn fix_debug_indices(coff: &mut c40_loader::coff::Coff, first: usize, out: &DebugOut, labels: &std::collections::HashMap<String, LabelDesc>) {
     let idx = coff.symbol_file_indices();
     let total: u32 = coff.symbols.iter().map(|s| s.entries() as u32).sum();
     let at = |p: usize| idx.get(first + p).copied().unwrap_or(total);
@@ -407,6 +511,15 @@ pub(crate) fn fix_debug_indices(coff: &mut c40_loader::coff::Coff, first: usize,
     for &(e, t) in &out.patch_tag {
         let v = at(t);
         if let Some(Aux::Raw(b)) = coff.symbols[first + e].aux.first_mut() {
+            b[0..4].copy_from_slice(&v.to_le_bytes());
+        }
+    }
+    // Labels with a tagged `.sym` (after the debug symbols in the file).
+    for p in first + out.syms.len()..coff.symbols.len() {
+        let Some(t) = labels.get(&coff.symbols[p].name).and_then(|l| l.desc.tag.as_ref()) else { continue };
+        let Some(&q) = out.tag_names.get(t) else { continue };
+        let v = at(q);
+        if let Some(Aux::Raw(b)) = coff.symbols[p].aux.first_mut() {
             b[0..4].copy_from_slice(&v.to_le_bytes());
         }
     }

@@ -279,6 +279,7 @@ impl Asm<'_> {
                 };
                 let mut sym = Symbol::new(s.name.clone(), value, section, class);
                 sym.typ = self.debug.types.get(&s.name).copied().unwrap_or(0);
+                sym.aux.extend(self.label_aux(&s.name));
                 if s.global {
                     gdef.push(sym);
                 } else {
@@ -303,7 +304,7 @@ impl Asm<'_> {
             coff.symbols.push(Symbol::new(self.syms.list[id].name.clone(), 0, N_UNDEF, StorageClass::C_EXT));
         }
         if !dbg.syms.is_empty() || !dbg.lines.is_empty() {
-            super::debug::fix_debug_indices(&mut coff, dbg_first, &dbg);
+            super::debug::fix_debug_indices(&mut coff, dbg_first, &dbg, &self.debug.labels);
             // The section symbols' aux entries count the line numbers now there.
             for i in 0..nsect {
                 let n = coff.sections[i].lines.len().min(u16::MAX as usize) as u16;

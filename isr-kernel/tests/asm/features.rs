@@ -287,3 +287,39 @@ fn ti_debug_directives_become_coff_symbols_and_line_numbers() {
     assert!(asm_err("\t.func 3\n_g:\tnop\n").contains(".func without .endfunc"));
     assert!(asm_err("\t.eos\n").contains(".eos without"));
 }
+
+/// cl30 -g's structure records (TI assembly tools, "Symbolic Debugging Directives"; sizes
+/// and offsets in bits, reference §1.7): the tag's aux `x_size` and `x_endndx` (the entry
+/// after its `.eos`), members' values and aux sizes, a struct member's and a global's
+/// `x_tagndx`, an array member's `x_dimen`. Indices by hand: every entry here has one aux
+/// entry, so symbol k of the table is at index 2k (.file 0, _pt 2, _x 4, _y 6, .eos 8, _box 10).
+#[test]
+fn structure_records_become_tags_members_and_tag_indices() {
+    let src = "\t.file \"s.c\"\n\t.stag _pt,64\n\t.member _x,0,6,8,32\n\t.member _y,32,4,8,32\n\t.eos\n\
+               \t.stag _box,128\n\t.member _a,0,8,8,64,_pt\n\t.member _w,64,52,8,64,,2\n\t.eos\n\
+               \t.utag _u,32\n\t.member _i,0,4,11,32\n\t.eos\n\
+               \t.global _state\n\t.bss _state,4\n\t.sym _state,_state,8,2,128,_box\n";
+    let c = asm(src).coff;
+    let raw = |n: &str| match sym(&c, n).aux.first() {
+        Some(c40_loader::coff::Aux::Raw(b)) => *b,
+        other => panic!("{n}: {other:?}"),
+    };
+    let u32_at = |b: [u8; 18], o: usize| u32::from_le_bytes([b[o], b[o + 1], b[o + 2], b[o + 3]]);
+    let u16_at = |b: [u8; 18], o: usize| u16::from_le_bytes([b[o], b[o + 1]]);
+    assert_eq!((sym(&c, "_pt").class, u16_at(raw("_pt"), 6), u32_at(raw("_pt"), 12)), (StorageClass(10), 64, 10));
+    assert_eq!((sym(&c, "_y").class, sym(&c, "_y").value, u16_at(raw("_y"), 6)), (StorageClass(8), 32, 32));
+    assert_eq!((sym(&c, "_box").class, u16_at(raw("_box"), 6), u32_at(raw("_box"), 12)), (StorageClass(10), 128, 18));
+    assert_eq!((sym(&c, "_a").value, u32_at(raw("_a"), 0), u16_at(raw("_a"), 6)), (0, 2, 64));
+    assert_eq!((sym(&c, "_w").value, u16_at(raw("_w"), 6), u16_at(raw("_w"), 8)), (64, 64, 2));
+    assert_eq!((sym(&c, "_u").class, sym(&c, "_i").class), (StorageClass(12), StorageClass(11)));
+    let eos: Vec<(u32, u32)> = c.symbols.iter().filter(|s| s.name == ".eos").map(|s| (s.value, u32_at(match s.aux.first() {
+        Some(c40_loader::coff::Aux::Raw(b)) => *b,
+        _ => [0; 18],
+    }, 0))).collect();
+    assert_eq!(eos, vec![(64, 2), (128, 10), (32, 18)]);
+    // The global names _box (index 10) and keeps its size in bits.
+    assert_eq!((sym(&c, "_state").class, sym(&c, "_state").typ, u32_at(raw("_state"), 0), u16_at(raw("_state"), 6)), (StorageClass::C_EXT, 8, 10, 128));
+    // A tag that is not there, and nesting, are errors at the directive.
+    assert!(asm_err("\t.member _a,0,8,8,64,_nope\n").contains("tag `_nope` is not defined"));
+    assert!(asm_err("\t.stag _a,32\n\t.stag _b,32\n").contains("inside a structure"));
+}
