@@ -2,7 +2,9 @@
 //! line-number entries go to its output section with the piece's address added, an
 //! entry 0 (a function) naming the function symbol's index in the output; the aux
 //! entries that hold symbol indices (a function's `x_endndx`, an `.eos`'s `x_tagndx`) are
-//! moved the same way (COFF layout: `c40_loader::coff::lines`).
+//! moved the same way, and so are a tag's `x_endndx` and the `x_tagndx` of a symbol or
+//! member of struct/union type (`c40_loader::coff::tags`) (COFF layout:
+//! `c40_loader::coff::lines`).
 
 use std::collections::HashMap;
 
@@ -55,12 +57,32 @@ pub(super) fn debug_lines(
     }
     // Aux entries holding symbol indices: recompute them from the output's own order.
     let n = c.symbols.len();
+    let mut origin: Vec<Option<usize>> = vec![None; n];
+    for (&(oi, _), &p) in out_pos {
+        if let Some(o) = origin.get_mut(p) {
+            *o = Some(oi);
+        }
+    }
     for p in 0..n {
         let is_fn = c.symbols.get(p + 1).is_some_and(|b| b.name == ".bf" && b.class == StorageClass::C_FCN);
         if is_fn {
             let end = (p + 1..n).find(|&q| c.symbols[q].name == ".ef").map_or(total, |q| idx.get(q + 1).copied().unwrap_or(total));
             if let Some(Aux::Raw(b)) = c.symbols[p].aux.first_mut() {
                 b[12..16].copy_from_slice(&end.to_le_bytes());
+            }
+        }
+        if matches!(c.symbols[p].class.0, 10 | 12 | 15) {
+            let end = (p + 1..n).find(|&q| c.symbols[q].class == StorageClass::C_EOS).map_or(total, |q| idx.get(q + 1).copied().unwrap_or(total));
+            if let Some(Aux::Raw(b)) = c.symbols[p].aux.first_mut() {
+                b[12..16].copy_from_slice(&end.to_le_bytes());
+            }
+        } else if matches!(c.symbols[p].typ & 0xF, 8 | 9) && c.symbols[p].class != StorageClass::C_EOS {
+            let Some(oi) = origin[p] else { continue };
+            if let Some(Aux::Raw(b)) = c.symbols[p].aux.first_mut() {
+                let old = u32::from_le_bytes([b[0], b[1], b[2], b[3]]);
+                if old != 0 {
+                    b[0..4].copy_from_slice(&map(oi, old).unwrap_or(0).to_le_bytes());
+                }
             }
         }
         if c.symbols[p].class == StorageClass::C_EOS {

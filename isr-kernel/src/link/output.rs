@@ -70,7 +70,14 @@ pub(super) fn symbols(
         }
         let mut s = Symbol::new(g.name.clone(), g.value, g.section, StorageClass::C_EXT);
         if let Some(&(oi, si)) = defs.get(&g.name) {
-            s.typ = objs[oi].coff.symbols[si].typ;
+            let d = &objs[oi].coff.symbols[si];
+            s.typ = d.typ;
+            // A struct/union object keeps the aux entry naming its tag (debug::debug_lines
+            // moves the index).
+            if matches!(d.typ & 0xF, 8 | 9) && g.origin != "*linker*" {
+                s.aux = d.aux.clone();
+                out_pos.insert((oi, objs[oi].coff.symbol_file_indices()[si]), c.symbols.len());
+            }
         }
         c.symbols.push(s);
     }

@@ -18,6 +18,7 @@ pub mod read;
 pub mod reloc;
 pub mod section;
 pub mod symbol;
+pub mod tags;
 pub mod write;
 
 pub use lines::{aux_lnno, line_table, lnno_aux, CLine};
@@ -26,6 +27,7 @@ pub use read::{parse, ReadError};
 pub use reloc::{Reloc, RelocType};
 pub use section::{styp, LineNumber, Placement, Section};
 pub use symbol::{Aux, StorageClass, Symbol, N_ABS, N_DEBUG, N_UNDEF};
+pub use tags::{struct_fields, Field};
 pub use write::{to_bytes, write_file_atomic, WriteError};
 
 /// A whole TI COFF file.
