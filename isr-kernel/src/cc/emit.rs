@@ -115,6 +115,8 @@ pub fn program(prog: &Program, listing: Option<&Listing<'_>>, source_name: &str)
 
 /// The `.bss` reservation of each global, and its `.cinit` record if it has an initializer.
 fn globals(prog: &Program, show: &dyn Fn(u32, u32, u32) -> Vec<String>, out: &mut Vec<String>, cinit: &mut Vec<String>) {
+    let tags = super::tags::Tags::for_program(prog);
+    out.extend(tags.lines.iter().cloned());
     for it in &prog.items {
         if let Item::Global(g) = it {
             out.extend(show(g.loc.file, g.loc.line, g.loc.line));
@@ -127,7 +129,8 @@ fn globals(prog: &Program, show: &dyn Fn(u32, u32, u32) -> Vec<String>, out: &mu
                 // that the executable's symbol says the C type: `--set alpha=0` on a float
                 // must store 0.0, not the word 0 (which is 1.0).
                 let class = if g.local { 3 } else { 2 };
-                out.push(format!("\t.sym\t{0},{0},{1},{class},{2}", g.sym, g.coff_type, 32 * g.size.max(1)));
+                let rest = g.ty.as_ref().map(|t| tags.suffix(t)).unwrap_or_default();
+                out.push(format!("\t.sym\t{0},{0},{1},{class},{2}{rest}", g.sym, g.coff_type, 32 * g.size.max(1)));
             }
             if let Some(words) = &g.init {
                 cinit.push(format!("\t.word\t{},{}", words.len(), g.sym));

@@ -209,6 +209,8 @@ pub struct Global {
     pub float: bool,
     /// The COFF `n_type` of its C type (`.sym` in the assembly), 0 for a string literal.
     pub coff_type: u16,
+    /// Its C type (`None` for a string literal): the struct/union records it needs.
+    pub ty: Option<Type>,
     pub loc: Loc,
 }
 

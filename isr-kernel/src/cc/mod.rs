@@ -27,6 +27,7 @@ pub mod parse;
 pub mod pp;
 pub mod regs;
 pub mod sema;
+pub mod tags;
 pub mod types;
 
 use std::path::{Path, PathBuf};

@@ -11,3 +11,4 @@ mod isr;
 mod kernels;
 mod proptests;
 mod structs;
+mod struct_debug;

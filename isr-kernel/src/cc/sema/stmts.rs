@@ -241,7 +241,7 @@ impl Sema {
                     None => None,
                 };
                 let size = ty.size().ok_or_else(|| unknown_size(&name, &ty, loc))?;
-                self.items.push(Item::Global(Global { sym: sym.clone(), size, local: true, init: words, float: elem_float(&ty), coff_type: ty.coff_type(), loc }));
+                self.items.push(Item::Global(Global { sym: sym.clone(), size, local: true, init: words, float: elem_float(&ty), coff_type: ty.coff_type(), ty: Some(ty.clone()), loc }));
                 self.bind(&name, Sym::Obj { ty, place: Place::Global(sym) }, loc)?;
                 continue;
             }
