@@ -60,6 +60,9 @@ pub struct Sema {
     globals: HashMap<String, GInfo>,
     items: Vec<Item>,
     referenced: BTreeSet<String>,
+    /// File-scope tentative definitions of a struct/union type not complete yet
+    /// (`struct S s;` before `struct S { … };`, C89 §3.7.2): checked at the end.
+    tentative: Vec<(String, Loc)>,
     pub errors: Vec<Msg>,
     pub warnings: Vec<Msg>,
     next_label: LabelId,
@@ -115,6 +118,7 @@ impl Sema {
             globals: HashMap::new(),
             items: Vec::new(),
             referenced: BTreeSet::new(),
+            tentative: Vec::new(),
             errors: Vec::new(),
             warnings: Vec::new(),
             next_label: 0,
@@ -143,8 +147,9 @@ impl Sema {
                 self.errors.push(e);
             }
         }
+        self.complete_tentative();
         for (name, g) in &self.globals {
-            if !g.func && g.item.is_some() && g.ty.size().is_none() {
+            if !g.func && g.item.is_some() && g.ty.size().is_none() && !g.ty.is_struct() {
                 if let Some(Item::Global(gl)) = g.item.and_then(|i| self.items.get(i)) {
                     self.errors.push(Msg::error(gl.loc, format!("the size of `{name}` is not known (array without a size)")));
                 }
@@ -262,34 +267,49 @@ impl Sema {
                     Type::new(TK::Array(Box::new(t), n))
                 }
                 Derived::Func { params, variadic, prototype } => {
-                    if t.is_array() || t.is_func() {
-                        return Err(Msg::error(loc, format!("a function cannot return `{t}`")));
-                    }
-                    if t.is_struct() {
-                        return Err(Msg::error(loc, format!("returning `{t}` by value is not supported: pass a pointer to the struct to fill in")));
-                    }
-                    let ps = if *prototype {
-                        let mut v = Vec::new();
-                        for p in params {
-                            let b = self.base_type(&p.specs)?;
-                            let pt = self.apply(b, &p.derived, p.loc)?;
-                            if pt.is_void() {
-                                return Err(Msg::error(p.loc, "a parameter cannot have type `void`"));
-                            }
-                            if pt.is_struct() {
-                                return Err(Msg::error(p.loc, format!("passing `{pt}` by value is not supported: pass a pointer to the struct")));
-                            }
-                            v.push(adjust_param(pt));
-                        }
-                        Some(v)
-                    } else {
-                        None
-                    };
-                    Type::new(TK::Func(Rc::new(FuncSig { ret: t, params: ps, variadic: *variadic })))
+                    // A tag first declared in the parameter list is local to it (C89
+                    // §3.1.2.1 prototype scope): a later file-scope tag is another type.
+                    self.scopes.push(HashMap::new());
+                    let r = self.params(params, *variadic, *prototype, t, loc);
+                    self.scopes.pop();
+                    r?
                 }
             };
         }
         Ok(t)
+    }
+
+    /// The function type of a declarator's parameter list (`t`: the return type), in the
+    /// prototype scope [`Sema::apply`] opened.
+    fn params(&mut self, params: &[ast::Param], variadic: bool, prototype: bool, t: Type, loc: Loc) -> PR<Type> {
+        if t.is_array() || t.is_func() {
+            return Err(Msg::error(loc, format!("a function cannot return `{t}`")));
+        }
+        if t.is_struct() {
+            return Err(Msg::error(loc, format!("returning `{t}` by value is not supported: pass a pointer to the struct to fill in")));
+        }
+        let ps = if prototype {
+            let mut v = Vec::new();
+            for p in params {
+                let before = self.scopes.last().map_or(0, HashMap::len);
+                let b = self.base_type(&p.specs)?;
+                if self.scopes.last().map_or(0, HashMap::len) > before {
+                    self.warn(p.specs.loc, format!("`{b}` declared inside a parameter list is visible only in this declaration (a later `{b}` outside is another type)"));
+                }
+                let pt = self.apply(b, &p.derived, p.loc)?;
+                if pt.is_void() {
+                    return Err(Msg::error(p.loc, "a parameter cannot have type `void`"));
+                }
+                if pt.is_struct() {
+                    return Err(Msg::error(p.loc, format!("passing `{pt}` by value is not supported: pass a pointer to the struct")));
+                }
+                v.push(adjust_param(pt));
+            }
+            Some(v)
+        } else {
+            None
+        };
+        Ok(Type::new(TK::Func(Rc::new(FuncSig { ret: t, params: ps, variadic }))))
     }
 
     fn type_name(&mut self, tn: &ast::TypeName, loc: Loc) -> PR<Type> {
@@ -413,4 +433,14 @@ pub fn fold_int(op: BOp, x: u32, y: u32, unsigned: bool) -> Option<u32> {
 #[allow(dead_code)]
 fn qual_of(q: Qual) -> (bool, bool) {
     (q.konst, q.vol)
+}
+
+/// Why two types that print the same differ: a tag declared in a parameter list or a block
+/// is a type of its own (C89 §3.1.2.1, §3.5.2.3). Empty when the texts differ.
+fn same_name_hint(a: &Type, b: &Type) -> &'static str {
+    if a.to_string() == b.to_string() {
+        " (two different types of that name: a tag first declared in a parameter list or a block names a type of its own there)"
+    } else {
+        ""
+    }
 }

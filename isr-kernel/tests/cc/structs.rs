@@ -227,7 +227,8 @@ fn struct_globals_get_coff_struct_and_union_types() {
     let src = "struct S { int a; float f; };\n union U { int i; float f; };\n\
         struct S s; struct S sa[4]; union U u; union U *up;\n void main(void) { }\n";
     let asm = cc::compile(src, "t.c", &CcOptions::default()).unwrap();
-    for want in ["\t.sym\t_s,_s,8,2,64", "\t.sym\t_sa,_sa,56,2,256", "\t.sym\t_u,_u,9,2,32", "\t.sym\t_up,_up,25,2,32"] {
+    // Each names its tag as cl30 -g does (cc17: the structure records), an array its length.
+    for want in ["\t.sym\t_s,_s,8,2,64,_S", "\t.sym\t_sa,_sa,56,2,256,_S,4", "\t.sym\t_u,_u,9,2,32,_U", "\t.sym\t_up,_up,25,2,32,_U"] {
         assert!(asm.lines().any(|l| l == want), "missing {want:?} in\n{asm}");
     }
 }
@@ -265,4 +266,50 @@ const ERRORS: &[(&str, &str, &str)] = &[
 #[test]
 fn struct_mistakes_give_one_error_at_file_line_col() {
     crate::cc_common::assert_one_error_each(ERRORS);
+}
+
+/// C89 §3.7.2: `struct S s;` at file scope is a tentative definition; the type completed
+/// later in the file gives its size. S = {int a; float f; int v[2]} = 4 words, and the
+/// global declared between them (`after`) is not overlapped: s.v[1] = 7 and after = 99.
+#[test]
+fn tentative_struct_definition_completed_later() {
+    let m = run("struct S s;\nint after;\nstruct S { int a; float f; int v[2]; };\nint r[3];\n\
+        void main(void) { after = 99; s.a = 5; s.v[1] = 7; s.f = 0.5; r[0] = sizeof s; r[1] = s.a + s.v[1]; r[2] = after; }");
+    assert_eq!(ints(&m, "_r", 3), vec![4, 12, 99]);
+    assert_eq!((m.at("_s", 0), m.at("_s", 3), flt(&m, "_s", 1)), (5, 7, 0.5));
+    for want in ["\t.bss\t_s,4", "\t.sym\t_s,_s,8,2,128,_S"] {
+        assert!(m.asm.lines().any(|l| l == want), "missing {want:?}:\n{}", m.asm);
+    }
+    // Never completed, or with internal linkage (§3.7.2 forbids an incomplete one): one
+    // error where it was declared.
+    crate::cc_common::assert_one_error_each(&[
+        ("struct S s;\nint x;\n", "1:10", "`s` has the incomplete type `struct S` at the end of the file"),
+        ("struct S;\nstatic struct S s;\nstruct S { int a; };\n", "2:17", "`s` has the incomplete type `struct S`"),
+        ("struct S s = { 1 };\nstruct S { int a; };\n", "1:10", "`s` has the incomplete type `struct S`"),
+    ]);
+}
+
+/// A tag first declared in a prototype's parameter list is local to that prototype (C89
+/// §3.1.2.1): a warning there, and the later file-scope `struct T` is another type — the
+/// call passing one warns at the argument, the definition with the file-scope type is a
+/// conflicting redeclaration (as gcc: "declared inside parameter list", "conflicting types").
+#[test]
+fn a_tag_declared_in_a_parameter_list_is_local_to_it() {
+    let src = "void f(struct T *p);\nstruct T { int a; };\nstruct T t;\nvoid main(void) { f(&t); }\n";
+    let mut l = cc::memory_loader(vec![]);
+    let c = cc::compile_full(src, "p.c", &CcOptions::default(), &mut l).unwrap();
+    let w: Vec<String> = c.warnings.iter().map(|d| d.to_string()).collect();
+    assert!(w.iter().any(|m| m.starts_with("p.c:1:8: warning: `struct T` declared inside a parameter list")), "{w:?}");
+    assert!(w.iter().any(|m| m.starts_with("p.c:4:21: warning: argument 1 from `struct T *` to `struct T *`: incompatible pointer types (two different types")), "{w:?}");
+    crate::cc_common::assert_one_error_each(&[(
+        "void f(struct T *p);\nstruct T { int a; };\nvoid f(struct T *p) { p->a = 1; }\n",
+        "3:6",
+        "conflicting types for `f`",
+    )]);
+    // Declared before the prototype, the tag is the file's: no warning, and the call is fine.
+    let ok = "struct T;\nvoid f(struct T *p);\nstruct T { int a; };\nstruct T t;\nvoid f(struct T *p) { p->a = 4; }\nvoid main(void) { f(&t); }\n";
+    let c = cc::compile_full(ok, "q.c", &CcOptions::default(), &mut l).unwrap();
+    assert!(c.warnings.is_empty(), "{:?}", c.warnings.iter().map(|d| d.to_string()).collect::<Vec<_>>());
+    let m = run(ok);
+    assert_eq!(m.int("_t"), 4);
 }

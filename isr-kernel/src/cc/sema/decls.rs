@@ -53,7 +53,7 @@ impl Sema {
                 return Err(Msg::error(loc, format!("`{name}` redeclared as a function (it is a variable)")));
             }
             if !g.ty.compatible(&ty) {
-                return Err(Msg::error(loc, format!("conflicting types for `{name}`: `{ty}`, earlier `{}`", g.ty)));
+                return Err(Msg::error(loc, format!("conflicting types for `{name}`: `{ty}`, earlier `{}`{}", g.ty, same_name_hint(&ty, &g.ty))));
             }
             // A prototype refines an earlier unprototyped declaration.
             if ty.func().is_some_and(|f| f.params.is_some()) {
@@ -92,7 +92,14 @@ impl Sema {
             }
         }
         if is_def && ty.is_struct() && ty.size().is_none() {
-            return Err(Msg::error(loc, format!("`{name}` has the incomplete type `{ty}` (declare its members first, or use a pointer)")));
+            // C89 §3.7.2: without an initializer this is a tentative definition, whose
+            // type may be completed later in the file; one with internal linkage may not.
+            if init.is_some() || local || self.scopes.len() > 1 {
+                return Err(Msg::error(loc, format!("`{name}` has the incomplete type `{ty}` (declare its members first, or use a pointer)")));
+            }
+            if !self.tentative.iter().any(|(n, _)| n == name) {
+                self.tentative.push((name.to_string(), loc));
+            }
         }
         let words = match init {
             Some(i) => Some(self.static_init(&mut ty, i, loc)?),
@@ -105,12 +112,13 @@ impl Sema {
         };
         let mut item = item;
         if is_def {
-            let gl = Global { sym: sym.clone(), size: size.unwrap_or(0), local, init: words.clone(), float: elem_float(&ty), coff_type: ty.coff_type(), loc };
+            let gl = Global { sym: sym.clone(), size: size.unwrap_or(0), local, init: words.clone(), float: elem_float(&ty), coff_type: ty.coff_type(), ty: Some(ty.clone()), loc };
             match item {
                 Some(i) => {
                     if let Some(Item::Global(old)) = self.items.get_mut(i) {
                         old.size = gl.size;
                         old.coff_type = gl.coff_type;
+                        old.ty = gl.ty.clone();
                         if words.is_some() {
                             old.init = words;
                         }
@@ -130,6 +138,24 @@ impl Sema {
             self.bind(name, Sym::Obj { ty, place: Place::Global(sym) }, loc)?;
         }
         Ok(())
+    }
+
+    /// End of the file: each tentative definition of an incomplete struct/union type
+    /// takes the size its type has now, or is an error where it was declared.
+    pub(super) fn complete_tentative(&mut self) {
+        for (name, loc) in std::mem::take(&mut self.tentative) {
+            let Some(g) = self.globals.get(&name) else { continue };
+            let (ty, item) = (g.ty.clone(), g.item);
+            let Some(size) = ty.size() else {
+                self.errors.push(Msg::error(loc, format!("`{name}` has the incomplete type `{ty}` at the end of the file (declare its members, or use a pointer)")));
+                continue;
+            };
+            if let Some(Item::Global(gl)) = item.and_then(|i| self.items.get_mut(i)) {
+                gl.size = size;
+                gl.coff_type = ty.coff_type();
+                gl.ty = Some(ty);
+            }
+        }
     }
 
     /// The `.cinit` words of a static initializer; completes `int a[] = {…}`.

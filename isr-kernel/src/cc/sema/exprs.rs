@@ -88,7 +88,7 @@ impl Sema {
                     _ => false,
                 };
                 if !ok {
-                    self.warn(e.loc, format!("{ctx} from `{from}` to `{to}`: incompatible pointer types"));
+                    self.warn(e.loc, format!("{ctx} from `{from}` to `{to}`: incompatible pointer types{}", same_name_hint(&from, to)));
                 }
                 return Ok(self.convert(e, to));
             }
@@ -145,7 +145,7 @@ impl Sema {
                 let mut words: Vec<InitWord> = s.iter().map(|&c| InitWord::Word(c)).collect();
                 words.push(InitWord::Word(0));
                 let n = words.len() as u32;
-                self.items.push(Item::Global(Global { sym: sym.clone(), size: n, local: true, init: Some(words), float: false, coff_type: 0, loc }));
+                self.items.push(Item::Global(Global { sym: sym.clone(), size: n, local: true, init: Some(words), float: false, coff_type: 0, ty: None, loc }));
                 mk(Type::new(TK::Array(Box::new(Type::new(TK::Int(IntKw::Char, true))), Some(n))), TE::Var(Place::Global(sym)), loc)
             }
             ExprKind::Unary(op, a) => self.unary(*op, a, loc)?,
