@@ -148,3 +148,46 @@ fn build_and_exec_a_program_with_structs() {
     assert!(stdout.contains("_sum = 60"), "{stdout}");
     assert!(stdout.contains("_copied = 2.5"), "{stdout}");
 }
+
+/// `exec --dump state` of a struct global prints each member by the COFF structure records
+/// the compiler writes (`.stag`/`.member`/`.eos`), floats as floats and ints as ints; a
+/// `:COUNT` or format letter dumps words as before. Values by hand: the C40 single 2.0 is
+/// exponent 1, mantissa 0 = 0x01000000 = 16777216 read as an int (the union's other member).
+#[test]
+fn exec_dumps_a_struct_global_member_by_member() {
+    let d = tmpdir("structdump");
+    let src = d.join("st.c");
+    std::fs::write(&src, "struct pt { float x; int y; };\nunion num { int i; float f; };\n\
+        typedef struct { struct pt a; float w[3]; union num n; struct pt *next; unsigned k; } Box;\n\
+        Box state;\nstruct pt pts[2];\n\
+        int main(void)\n{\n  state.a.x = 0.125; state.a.y = -3; state.w[0] = 1.5; state.w[1] = -0.03125; state.w[2] = 4.0;\n\
+        state.n.f = 2.0; state.next = &pts[1]; state.k = 7; pts[0].x = 0.0; pts[1].x = -0.5; pts[0].y = 9; pts[1].y = 0;\n  return 0;\n}\n").unwrap();
+    let (ok, _, err) = run(&[os("build"), src.as_os_str()]);
+    assert!(ok, "{err}");
+    let out = d.join("st.out");
+    let c = c40_loader::coff::parse(&std::fs::read(&out).unwrap()).unwrap();
+    let pts = c.symbols.iter().find(|s| s.name == "_pts").expect("_pts").value;
+    let json = d.join("st.json");
+    let (ok, stdout, err) = run(&[os("exec"), out.as_os_str(), os("--dump"), os("state"), os("--dump"), os("pts"), os("--dump"), os("state:f"), os("--json"), json.as_os_str()]);
+    assert!(ok, "{err}");
+    let next = format!("state.next = {}", pts + 2);
+    let want = [
+        "state.a.x = 0.125",
+        "state.a.y = -3",
+        "state.w[0..3] = 1.5 -0.03125 4.0",
+        "state.n.i = 16777216",
+        "state.n.f = 2.0",
+        next.as_str(),
+        "state.k = 7",
+        "pts[0].x = 0.0",
+        "pts[0].y = 9",
+        "pts[1].x = -0.5",
+        "pts[1].y = 0",
+        "state = 0.125",
+    ];
+    let got: Vec<&str> = stdout.lines().take(want.len()).collect();
+    assert_eq!(got, want, "{stdout}");
+    // The JSON's dump covers the whole object: 8 words.
+    let j: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    assert_eq!(j["dumps"][0]["words"].as_array().map(Vec::len), Some(8), "{j}");
+}

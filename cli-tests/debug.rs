@@ -401,3 +401,23 @@ fn set_follows_the_globals_c_type() {
     assert!(t.contains(" = 0x00000007 (7)\n") && t.contains("c40> ? counter\ncounter = 7\n"), "{t}");
     let _ = std::fs::remove_dir_all(&d);
 }
+
+/// `? state` of a struct global shows each member by the COFF structure records the
+/// compiler writes (floats as floats, ints as ints); a format letter keeps the one word.
+/// The seed kernel with one more global, initialized in .cinit (so read after `main`
+/// starts): 0.125, -3, {7, 8}.
+#[test]
+fn eval_shows_a_struct_global_member_by_member() {
+    let d = dir("debug-struct");
+    let (out, src) = (d.join("K.OUT"), d.join("K.C"));
+    let text = std::fs::read_to_string(root().join("isr-kernel/kernels/C40SDOF.C")).unwrap();
+    std::fs::write(&src, text + "\nstruct dbg { float x; int y; unsigned w[2]; } dbgst = { 0.125, -3, { 7, 8 } };\n").unwrap();
+    let cmd = root().join("isr-kernel/cmd/C40SDOF.CMD");
+    ok(&c40emu(&["build", &src.display().to_string(), "--cmd", &cmd.display().to_string(), "-o", &out.display().to_string()]));
+    let args: Vec<String> = [out.display().to_string(), "--kernel".into(), "sdof".into(), "--no-plots".into(), "--out".into(), d.join("o").display().to_string()].into();
+    let t = debug(&d, "struct", &args, "ba main\nrun\n? dbgst\n? dbgst,x\nquit\n");
+    let after: Vec<&str> = t.lines().skip_while(|l| *l != "c40> ? dbgst").skip(1).take(4).collect();
+    assert_eq!(after, ["dbgst.x = 0.125", "dbgst.y = -3", "dbgst.w[0..2] = 7 8", "c40> ? dbgst,x"], "{t}");
+    assert!(t.lines().any(|l| l.starts_with("dbgst = 0x")), "{t}");
+    let _ = std::fs::remove_dir_all(&d);
+}

@@ -17,7 +17,8 @@ pub struct Args {
     pub max_cycles: u64,
     /// Print COUNT words at symbol SYM (with or without its leading underscore) after the
     /// run, as i (signed), u (unsigned), f (C40 float) or x (hex); without a letter as the
-    /// symbol's C type says (float → f, unsigned or pointer → u), else i.
+    /// symbol's C type says (float → f, unsigned or pointer → u), else i. A struct or
+    /// union given by name alone prints each member (`state.x1 = 0.125`), by its type.
     #[arg(long, value_name = "SYM[:COUNT][:i|u|f|x]")]
     pub dump: Vec<String>,
     /// Step idle loops instead of skipping them (same results, slower).
@@ -41,10 +42,11 @@ pub const DEFAULT_MAX_CYCLES: u64 = 250_000_000;
 
 pub fn run(a: Args) -> Result<(), super::Error> {
     let shown = a.file.display();
-    let dumps = a.dump.iter().map(|s| s.parse::<DumpSpec>()).collect::<Result<Vec<_>, _>>()?;
+    let mut dumps = a.dump.iter().map(|s| s.parse::<DumpSpec>()).collect::<Result<Vec<_>, _>>()?;
     let bytes = c40_loader::input::read_input(&a.file).map_err(|e| format!("exec: {shown}: {e}"))?;
-    let opts = ExecOptions { max_cycles: (a.max_cycles > 0).then_some(a.max_cycles), fast_forward: !a.no_fast_forward, dumps };
     let coff = c40_loader::coff::parse(&bytes).map_err(|e| format!("exec: {shown}: {e}"))?;
+    let fields = struct_dumps(&coff, &a.dump, &mut dumps);
+    let opts = ExecOptions { max_cycles: (a.max_cycles > 0).then_some(a.max_cycles), fast_forward: !a.no_fast_forward, dumps };
     let spec = a.observe.spec();
     observe::check(&spec).map_err(|e| format!("exec: {e}"))?;
     if let (Some(f), false) = (&spec.trace_filter, spec.trace.is_empty()) {
@@ -59,7 +61,7 @@ pub fn run(a: Args) -> Result<(), super::Error> {
     if let Some(b) = &budget {
         observe::write_budget_reports(b, &spec.budget_report).map_err(|e| format!("exec: {e}"))?;
     }
-    print!("{r}");
+    print_report(&mut r, &fields);
     let speed = c40_loader::host::SpeedFacts::of(r.cycles, r.chip.instructions_executed(), r.chip.isr_cycles(), wall_s);
     println!("speed: {speed} ({wall_s:.2} s wall)");
     if let Some(path) = &a.json {
@@ -79,6 +81,49 @@ pub fn run(a: Args) -> Result<(), super::Error> {
     } else {
         Err(format!("exec: {shown}: {}", r.stop_message()).into())
     }
+}
+
+/// For each `--dump` that names a struct/union object alone (no `:COUNT`, no format), its
+/// fields from the COFF structure records ([`c40_loader::coff::tags`]); its dump then
+/// covers the whole object.
+fn struct_dumps(coff: &c40_loader::coff::Coff, raw: &[String], dumps: &mut [DumpSpec]) -> Vec<Option<Vec<c40_loader::coff::Field>>> {
+    let find = |name: &str| {
+        let alt = format!("_{name}");
+        [name, alt.as_str()].iter().find_map(|n| coff.symbols.iter().position(|s| s.name == *n && s.section != c40_loader::coff::N_DEBUG))
+    };
+    raw.iter()
+        .zip(dumps.iter_mut())
+        .map(|(r, d)| {
+            if r.contains(':') {
+                return None;
+            }
+            let f = c40_loader::coff::struct_fields(coff, find(&d.symbol)?).filter(|f| !f.is_empty())?;
+            d.count = f.iter().map(|x| (x.offset + x.count) as usize).max().unwrap_or(1).min(c40_loader::exec::MAX_DUMP_WORDS);
+            Some(f)
+        })
+        .collect()
+}
+
+/// The report, a struct dump as one line per field (`state.x1 = 0.125`).
+fn print_report(r: &mut c40_loader::exec::ExecReport, fields: &[Option<Vec<c40_loader::coff::Field>>]) {
+    use c40_loader::exec::{Dump, DumpFormat};
+    for (d, f) in r.dumps.iter().zip(fields) {
+        let Some(f) = f else {
+            println!("{d}");
+            continue;
+        };
+        for x in f {
+            let words: Vec<u32> = (x.offset..x.offset + x.count).filter_map(|i| d.words.get(i as usize).copied()).collect();
+            let sep = if x.path.starts_with('[') { "" } else { "." };
+            let format = DumpFormat::of_coff_type(x.typ).unwrap_or(DumpFormat::Int);
+            let spec = DumpSpec { symbol: format!("{}{sep}{}", d.spec.symbol, x.path), count: words.len(), format, by_type: false };
+            println!("{}", Dump { spec, name: d.name.clone(), addr: d.addr + x.offset, words });
+        }
+    }
+    // The rest of the report (cycles, DMA) without the dumps printed above.
+    let dumps = std::mem::take(&mut r.dumps);
+    print!("{r}");
+    r.dumps = dumps;
 }
 
 /// `--json`'s document: what the console says, as values.

@@ -15,6 +15,9 @@ pub struct Sym {
     /// The COFF basic type (bits 0–3 of `n_type`: 4 int, 5 long, 6 float, 7 double, …;
     /// 0 when the object carries no type, as the embedded compiler's).
     pub basic_type: u16,
+    /// A struct/union object's fields, from the COFF structure records
+    /// ([`c40_loader::coff::tags`]): `? state` shows each.
+    pub fields: Option<Vec<c40_loader::coff::Field>>,
 }
 
 /// One C line's code starts at `addr`.
@@ -53,7 +56,7 @@ impl Program {
                 p.text.push((s.vaddr, s.vaddr.wrapping_add(s.size)));
             }
         }
-        for s in &coff.symbols {
+        for (pos, s) in coff.symbols.iter().enumerate() {
             let named = s.class == StorageClass::C_EXT || s.class == StorageClass::C_STAT || s.class == StorageClass::C_LABEL;
             if !named || s.section <= 0 || s.name.starts_with('.') || s.name.starts_with('$') {
                 continue;
@@ -62,7 +65,8 @@ impl Program {
             if s.name == sec.name {
                 continue;
             }
-            let sym = Sym { name: s.name.clone(), addr: s.value, code: sec.is_text(), basic_type: s.typ & 0xF };
+            let fields = c40_loader::coff::struct_fields(coff, pos).filter(|f| !f.is_empty());
+            let sym = Sym { name: s.name.clone(), addr: s.value, code: sec.is_text(), basic_type: s.typ & 0xF, fields };
             // the first definition of a name wins (statics of two files may share one)
             if !p.by_name.contains_key(&sym.name) {
                 p.by_name.insert(sym.name.clone(), p.syms.len());

@@ -131,6 +131,7 @@ impl Session {
             }
             Cmd::Wr => self.watch.clear(),
             Cmd::Disp(sym, n, f) => self.disp(chip, &sym, n, f)?,
+            Cmd::Eval(e, None) if self.prog.lookup(e.trim()).is_some_and(|s| s.fields.is_some()) => self.show_fields(chip, e.trim())?,
             Cmd::Eval(e, f) => {
                 let v = expr::eval(&e, &self.view(chip))?;
                 say!(self, "{e} = {}", show::value(v, f.unwrap_or(self.fmt_of(&e))));
@@ -287,6 +288,28 @@ impl Session {
         let f = f.unwrap_or(self.fmt_of(sym));
         say!(self, "{sym} at {}, {n} word{}, {}:", self.place(addr), if n == 1 { "" } else { "s" }, f.name());
         self.rows(chip, addr, n, f, true)
+    }
+
+    /// `? state` of a struct/union object: each field by its type (`state.x1 = 0.125`,
+    /// `state.w[0..3] = 1 2 3`).
+    fn show_fields(&mut self, chip: &Chip, name: &str) -> Result<(), String> {
+        let Some(s) = self.prog.lookup(name) else { return Ok(()) };
+        let (base, fields) = (s.addr, s.fields.clone().unwrap_or_default());
+        for x in fields {
+            let f = if (x.typ >> 4) & 3 == 1 { Fmt::Unsigned } else { Fmt::for_type(x.typ & 0xF) };
+            let f = if f == Fmt::All { Fmt::Dec } else { f };
+            let mut vals = Vec::new();
+            for k in 0..x.count {
+                let at = base.wrapping_add(x.offset + k);
+                vals.push(show::value(Val::word(chip.peek(at).ok_or_else(|| no_memory(at))?), f));
+            }
+            let sep = if x.path.starts_with('[') { "" } else { "." };
+            match x.count {
+                1 => say!(self, "{name}{sep}{} = {}", x.path, vals[0]),
+                n => say!(self, "{name}{sep}{}[0..{n}] = {}", x.path, vals.join(" ")),
+            }
+        }
+        Ok(())
     }
 
     /// Memory rows of 4 words: `ADDR:  w w w w` (`indexed`: `[k] w` entries).
