@@ -442,6 +442,13 @@ impl Asm<'_> {
                 }
             }
         }
+        self.resolve_tags(&mut out, tag_refs);
+        out
+    }
+
+    /// Tag references of `.member`/`.sym` entries (position in `out.syms`) and of labels
+    /// become `x_tagndx` patches, or errors where a tag is not in the file.
+    fn resolve_tags(&self, out: &mut DebugOut, tag_refs: Vec<(usize, String, Loc)>) {
         for (p, t, loc) in tag_refs {
             match out.tag_names.get(&t) {
                 Some(&q) => out.patch_tag.push((p, q)),
@@ -455,7 +462,6 @@ impl Asm<'_> {
         for (loc, t) in missing {
             out.errors.push((loc, format!("tag `{t}` is not defined in this file (.stag/.utag/.etag)")));
         }
-        out
     }
 
     /// The aux entry of a label that a `.sym` gave a tag or dimensions (its `x_tagndx` is

@@ -57,12 +57,8 @@ pub(super) fn debug_lines(
     }
     // Aux entries holding symbol indices: recompute them from the output's own order.
     let n = c.symbols.len();
-    let mut origin: Vec<Option<usize>> = vec![None; n];
-    for (&(oi, _), &p) in out_pos {
-        if let Some(o) = origin.get_mut(p) {
-            *o = Some(oi);
-        }
-    }
+    // Output position → the object it came from.
+    let origin: HashMap<usize, usize> = out_pos.iter().map(|(&(oi, _), &p)| (p, oi)).collect();
     for p in 0..n {
         let is_fn = c.symbols.get(p + 1).is_some_and(|b| b.name == ".bf" && b.class == StorageClass::C_FCN);
         if is_fn {
@@ -71,25 +67,41 @@ pub(super) fn debug_lines(
                 b[12..16].copy_from_slice(&end.to_le_bytes());
             }
         }
-        if matches!(c.symbols[p].class.0, 10 | 12 | 15) {
-            let end = (p + 1..n).find(|&q| c.symbols[q].class == StorageClass::C_EOS).map_or(total, |q| idx.get(q + 1).copied().unwrap_or(total));
-            if let Some(Aux::Raw(b)) = c.symbols[p].aux.first_mut() {
-                b[12..16].copy_from_slice(&end.to_le_bytes());
-            }
-        } else if matches!(c.symbols[p].typ & 0xF, 8 | 9) && c.symbols[p].class != StorageClass::C_EOS {
-            let Some(oi) = origin[p] else { continue };
-            if let Some(Aux::Raw(b)) = c.symbols[p].aux.first_mut() {
-                let old = u32::from_le_bytes([b[0], b[1], b[2], b[3]]);
-                if old != 0 {
-                    b[0..4].copy_from_slice(&map(oi, old).unwrap_or(0).to_le_bytes());
-                }
-            }
-        }
+        tag_aux(c, p, &idx, total, origin.get(&p).and_then(|&oi| map_aux(oi, c, p, &map)));
         if c.symbols[p].class == StorageClass::C_EOS {
             let tag = (0..p).rev().find(|&q| matches!(c.symbols[q].class.0, 10 | 12 | 15)).map_or(0, |q| idx[q]);
             if let Some(Aux::Raw(b)) = c.symbols[p].aux.first_mut() {
                 b[0..4].copy_from_slice(&tag.to_le_bytes());
             }
         }
+    }
+}
+
+/// The output index of the tag that symbol `p` (of object `oi`) names in its aux
+/// `x_tagndx`, when it is of struct/union type and names one.
+fn map_aux(oi: usize, c: &Coff, p: usize, map: &dyn Fn(usize, u32) -> Option<u32>) -> Option<u32> {
+    let s = &c.symbols[p];
+    if !matches!(s.typ & 0xF, 8 | 9) || matches!(s.class.0, 10 | 12 | 15) || s.class == StorageClass::C_EOS {
+        return None;
+    }
+    let Some(Aux::Raw(b)) = s.aux.first() else { return None };
+    let old = u32::from_le_bytes([b[0], b[1], b[2], b[3]]);
+    (old != 0).then(|| map(oi, old).unwrap_or(0))
+}
+
+/// A tag's `x_endndx` (the entry after its `.eos`), or a struct/union symbol's or
+/// member's `x_tagndx` (`moved`: its tag's output index).
+fn tag_aux(c: &mut Coff, p: usize, idx: &[u32], total: u32, moved: Option<u32>) {
+    let n = c.symbols.len();
+    let (at, v) = if matches!(c.symbols[p].class.0, 10 | 12 | 15) {
+        let end = (p + 1..n).find(|&q| c.symbols[q].class == StorageClass::C_EOS).map_or(total, |q| idx.get(q + 1).copied().unwrap_or(total));
+        (12, end)
+    } else if let Some(t) = moved {
+        (0, t)
+    } else {
+        return;
+    };
+    if let Some(Aux::Raw(b)) = c.symbols[p].aux.first_mut() {
+        b[at..at + 4].copy_from_slice(&v.to_le_bytes());
     }
 }
