@@ -190,4 +190,17 @@ fn exec_dumps_a_struct_global_member_by_member() {
     // The JSON's dump covers the whole object: 8 words.
     let j: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
     assert_eq!(j["dumps"][0]["words"].as_array().map(Vec::len), Some(8), "{j}");
+    // objdump -t lists the records: the tag (N_DEBUG), a member at bit 32, the .eos of a
+    // 64-bit struct, the union's member (C_MOU) at 0.
+    let (ok, syms, err) = run(&[os("objdump"), os("-t"), out.as_os_str()]);
+    assert!(ok, "{err}");
+    for want in [
+        "(sec -2)(ty    8)(scl  10 C_STRTAG ) (nx 1) 0x00000000 _pt",
+        "(sec -1)(ty    4)(scl   8 C_MOS    ) (nx 1) 0x00000020 _y",
+        "(sec -1)(ty    0)(scl 102 C_EOS    ) (nx 1) 0x00000040 .eos",
+        "(sec -2)(ty    9)(scl  12 C_UNTAG  ) (nx 1) 0x00000000 _num",
+        "(sec -1)(ty    6)(scl  11 C_MOU    ) (nx 1) 0x00000000 _f",
+    ] {
+        assert!(syms.contains(want), "{want} missing:\n{syms}");
+    }
 }
