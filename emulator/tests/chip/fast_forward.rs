@@ -631,3 +631,68 @@ fn replayed_steps_meet_changes_between_slices() {
     assert!(replayed >= 12, "only {replayed} of 16 programs replayed paths");
     assert!(resumed > 100, "replays went on across slices {resumed} times");
 }
+
+/// A breakpoint set (and removed) between two slices while the loop it is in is being
+/// replayed (`cpu/replay_step.rs`: the replayed step reads no decode-cache entry, so it
+/// must see the breakpoint some other way). The loop `L: ADDI 1,R0; ADDI 1,R1; BR L` runs
+/// from on-chip RAM with nothing else going on: ADDI takes one cycle, the standard
+/// branch BR four (the pipeline drained; C3x guide p. 13-79 Bcond "Cycles 4" and p. 7-9,
+/// as `../shared/reference/c4x-timing-and-peripherals.md` sets out for the C4x), so a
+/// pass is 6 cycles, and the stop before `ADDI 1,R1` with R1 = n
+/// passes done comes 6·n cycles after the one with R1 = 0 (the stop before `L` one cycle
+/// earlier still); a run stops at the first arrival at a breakpoint, so within one pass
+/// of where it resumed.
+#[test]
+fn a_breakpoint_set_inside_a_replayed_loop_stops_on_the_cycle_of_the_loop_arithmetic() {
+    const L: u32 = 0x2FFA00;
+    const PASS: u64 = 1 + 1 + 4;
+    let machine = || {
+        let mut c = chip(TestBoard::new(), L);
+        c.fast_forward = false;
+        load(&mut c, L, &[addi(1, R0), addi(1, R1), br(L)]);
+        c
+    };
+    // The stop with R1 = 0: the breakpoint is there from the start, before any replay.
+    let mut c = machine();
+    c.add_breakpoint(L + 1);
+    assert_eq!(c.run_until(1_000), Stop::Break { pc: L + 1 });
+    assert_eq!((c.cpu.r[R0 as usize], c.cpu.r[R1 as usize]), (1, 0));
+    let t0 = c.cycles();
+    assert_eq!(c.cpu.loop_replays(), 0, "the first pass is no replay");
+
+    let mut c = machine();
+    assert_eq!(c.run_until(30_000), Stop::Limit);
+    assert_eq!(c.run_until(31_000), Stop::Limit);
+    assert!(c.cpu.loop_replays() > 0 && c.cpu.replays_resumed() > 0, "the loop is replayed across slices");
+    let resume = c.cycles();
+    c.add_breakpoint(L + 1);
+    let mut last = None;
+    for _ in 0..5 {
+        assert_eq!(c.run_until(40_000), Stop::Break { pc: L + 1 });
+        assert_eq!(c.cpu.pc, L + 1);
+        let n = c.cpu.r[R1 as usize] as u64;
+        assert_eq!(c.cpu.r[R0 as usize] as u64, n + 1, "stopped between the two ADDIs");
+        assert_eq!(c.cycles(), t0 + PASS * n, "{n} passes after the first stop");
+        match last {
+            None => assert!((resume..resume + PASS).contains(&c.cycles()), "the first arrival after the breakpoint stops"),
+            Some(m) => assert_eq!(n, m + 1, "every pass stops"),
+        }
+        last = Some(n);
+    }
+    // Removed: the loop runs on without stopping (and is replayed again).
+    assert!(c.remove_breakpoint(L + 1));
+    let (replays, resumed) = (c.cpu.loop_replays(), c.cpu.replays_resumed());
+    assert_eq!(c.run_until(60_000), Stop::Limit);
+    assert_eq!(c.run_until(61_000), Stop::Limit);
+    assert!(c.cpu.loop_replays() > replays || c.cpu.replays_resumed() > resumed, "replayed again");
+    // Another address of the loop, now: the branch target.
+    let resume = c.cycles();
+    c.add_breakpoint(L);
+    assert_eq!(c.run_until(70_000), Stop::Break { pc: L });
+    let n = c.cpu.r[R1 as usize] as u64;
+    assert_eq!(c.cpu.r[R0 as usize] as u64, n, "stopped before the pass's first ADDI");
+    assert_eq!(c.cycles(), t0 + PASS * n - 1, "one ADDI before the stop of the same pass at L + 1");
+    // (Here the slice ended with L next: a breakpoint at PC stops before its fetch, at
+    // once, `chip::debug`.)
+    assert!((resume..resume + PASS).contains(&c.cycles()), "stop at {} after resuming at {resume}", c.cycles());
+}
