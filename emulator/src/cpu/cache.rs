@@ -7,7 +7,6 @@
 
 use super::exec::Pre;
 use super::timing::Static;
-use super::trace::POOL;
 use crate::isa::{Instr, Op};
 
 /// Entries (a power of two).
@@ -42,75 +41,26 @@ struct Entry {
     bp: bool,
 }
 
-/// What a replayed step runs for a path-pool entry (`cpu/trace.rs`), kept beside the
-/// pool at the entry's index so that the replayed step reads no decode-cache entry: the
-/// entry's key (`addr << 32 | word`, which the step checks against the word it fetched)
-/// determines it, since decoding, [`Pre::of`] and [`Static::of`] are functions of the
-/// address and word alone. Written whenever a pool entry is (`Table::fill`), from the
-/// decode-cache entry of the instruction recorded. Half a cache line, so that the entries
-/// of straight-line code (written one after the other) share lines; the instruction's
-/// full pipeline facts, read only where the replay leaves the step, are apart
-/// ([`Table::tim`]).
-#[derive(Clone, Copy)]
-#[repr(align(32))]
-pub(crate) struct Dec {
-    pub form: Form,
-    /// [`Static::mem`].
-    pub mem: bool,
-}
+/// The entries, lent to the execute loop as a whole (`DecodeCache::table_mut`), so
+/// that the per-instruction lookups test nothing but the tag.
+pub(crate) struct Table<'a>(&'a mut [Entry; ENTRIES]);
 
-/// A decoded instruction as the execute paths take it: its pre-resolved form if it has
-/// one (never flow control), else the instruction.
-#[derive(Clone, Copy)]
-pub(crate) enum Form {
-    Pre(Pre),
-    Instr(Instr),
-}
-
-impl Form {
-    #[inline(always)]
-    pub(crate) fn of(instr: &Instr, pre: &Option<Pre>) -> Form {
-        match pre {
-            Some(m) => Form::Pre(*m),
-            None => Form::Instr(*instr),
-        }
-    }
-}
-
-const _: () = assert!(std::mem::size_of::<Dec>() == 32, "a pool entry's decoded form is half a cache line");
-
-/// The entries and the path pool's decoded forms, lent to the execute loop as a whole
-/// (`DecodeCache::table_mut`), so that the per-instruction lookups test nothing but the
-/// tag.
-pub(crate) struct Table<'a> {
-    e: &'a mut [Entry; ENTRIES],
-    pool: &'a mut [Dec; POOL],
-    tims: &'a mut [Static; POOL],
-}
-
-/// `entries`, `pool` and `tims` are `None` only in the placeholder left in the CPU while the real
-/// cache is lent to the execute loop (no allocation for it); the fixed-size arrays let
-/// slot indexing (`addr & MASK`) go without bounds checks.
+/// `entries` is `None` only in the placeholder left in the CPU while the real cache is
+/// lent to the execute loop (no allocation for it); the fixed-size array lets slot
+/// indexing (`addr & MASK`) go without bounds checks.
 #[derive(Clone, Default)]
 pub(crate) struct DecodeCache {
     entries: Option<Box<[Entry; ENTRIES]>>,
-    pool: Option<Box<[Dec; POOL]>>,
-    tims: Option<Box<[Static; POOL]>>,
-}
-
-fn boxed<T: Copy, const N: usize>(v: T) -> Box<[T; N]> {
-    match vec![v; N].into_boxed_slice().try_into() {
-        Ok(b) => b,
-        Err(_) => unreachable!("length is N"),
-    }
 }
 
 impl DecodeCache {
     pub(crate) fn new() -> Self {
-        let nop = Instr::Plain { op: Op::NOP };
-        let e = Entry { key: 0, instr: nop, pre: None, tim: Static::default(), bp: false };
-        let d = Dec { form: Form::Instr(nop), mem: false };
-        let mut c = DecodeCache { entries: Some(boxed(e)), pool: Some(boxed(d)), tims: Some(boxed(Static::default())) };
+        let e = Entry { key: 0, instr: Instr::Plain { op: Op::NOP }, pre: None, tim: Static::default(), bp: false };
+        let entries: Box<[Entry; ENTRIES]> = match vec![e; ENTRIES].into_boxed_slice().try_into() {
+            Ok(b) => b,
+            Err(_) => unreachable!("length is ENTRIES"),
+        };
+        let mut c = DecodeCache { entries: Some(entries) };
         c.clear();
         c
     }
@@ -118,9 +68,9 @@ impl DecodeCache {
     /// The entries (never the placeholder's).
     #[inline(always)]
     pub(crate) fn table_mut(&mut self) -> Table<'_> {
-        match (&mut self.entries, &mut self.pool, &mut self.tims) {
-            (Some(e), Some(pool), Some(tims)) => Table { e, pool, tims },
-            _ => unreachable!("the placeholder cache is never looked up"),
+        match &mut self.entries {
+            Some(t) => Table(t),
+            None => unreachable!("the placeholder cache is never looked up"),
         }
     }
 
@@ -133,8 +83,7 @@ impl DecodeCache {
     }
 
     /// Make every entry miss: slot `i` gets a tag whose low bits are not `i`, which no
-    /// address mapping to slot `i` can equal. (The pool's decoded forms stay: each is
-    /// its pool entry's.)
+    /// address mapping to slot `i` can equal.
     pub(crate) fn clear(&mut self) {
         if let Some(t) = &mut self.entries {
             for (i, e) in t.iter_mut().enumerate() {
@@ -171,52 +120,7 @@ impl DecodeCache {
     }
 }
 
-impl DecodeCache {
-    /// [`Table::fill`] of an instruction the decode cache does not hold (the step API's
-    /// given instruction).
-    pub(crate) fn fill_given(&mut self, w: u32, instr: &Instr, tim: &Static) {
-        let pre = Pre::of(instr);
-        self.table_mut().put(w, Form::of(instr, &pre), tim);
-    }
-}
-
 impl Table<'_> {
-    /// The decoded form of pool entry `i`.
-    #[inline(always)]
-    pub(crate) fn dec(&self, i: u32) -> &Dec {
-        &self.pool[i as usize & (POOL - 1)]
-    }
-
-    /// The pipeline facts of pool entry `i`'s instruction.
-    #[inline(always)]
-    pub(crate) fn tim(&self, i: u32) -> &Static {
-        &self.tims[i as usize & (POOL - 1)]
-    }
-
-    fn put(&mut self, w: u32, form: Form, tim: &Static) {
-        let w = w as usize & (POOL - 1);
-        self.pool[w] = Dec { form, mem: tim.mem };
-        self.tims[w] = *tim;
-    }
-
-    /// Pool entry `w` was just written for the instruction in `slot` (the one in
-    /// flight): its decoded form goes beside it.
-    #[cold]
-    #[inline(never)]
-    pub(crate) fn fill(&mut self, w: u32, slot: usize) {
-        let e = self.e[slot & (ENTRIES - 1)];
-        self.put(w, Form::of(&e.instr, &e.pre), &e.tim);
-    }
-
-    /// [`Table::fill`] from the decoded form of pool entry `i` (the replayed step's
-    /// instruction, recorded again after its replay ended).
-    #[cold]
-    #[inline(never)]
-    pub(crate) fn fill_from(&mut self, w: u32, i: u32) {
-        let (d, tim) = (self.pool[i as usize & (POOL - 1)], self.tims[i as usize & (POOL - 1)]);
-        self.put(w, d.form, &tim);
-    }
-
     #[inline(always)]
     pub(crate) fn hit(&self, slot: usize, addr: u32, word: u32) -> bool {
         self.hit_key(slot, key(addr, word))
@@ -225,38 +129,38 @@ impl Table<'_> {
     /// [`Table::hit`] of `key(addr, word)`.
     #[inline(always)]
     pub(crate) fn hit_key(&self, slot: usize, key: u64) -> bool {
-        self.e[slot & (ENTRIES - 1)].key == key
+        self.0[slot & (ENTRIES - 1)].key == key
     }
 
     /// `slot` holds `addr`'s decoded `word`, poisoned for a breakpoint.
     #[inline]
     pub(crate) fn poisoned_hit(&self, slot: usize, addr: u32, word: u32) -> bool {
-        let e = &self.e[slot & (ENTRIES - 1)];
+        let e = &self.0[slot & (ENTRIES - 1)];
         e.bp && e.key == key(addr ^ 1, word)
     }
 
     #[inline(always)]
     pub(crate) fn entry(&self, slot: usize) -> (u32, &Instr, &Option<Pre>) {
-        let e = &self.e[slot & (ENTRIES - 1)];
+        let e = &self.0[slot & (ENTRIES - 1)];
         (e.key as u32, &e.instr, &e.pre)
     }
 
     #[inline(always)]
     pub(crate) fn timing(&self, slot: usize) -> &Static {
-        &self.e[slot & (ENTRIES - 1)].tim
+        &self.0[slot & (ENTRIES - 1)].tim
     }
 
     #[inline]
     pub(crate) fn insert(&mut self, slot: usize, addr: u32, word: u32, instr: Instr) {
         let pre = Pre::of(&instr);
         let tim = Static::of(&instr);
-        self.e[slot & (ENTRIES - 1)] = Entry { key: key(addr, word), instr, pre, tim, bp: false };
+        self.0[slot & (ENTRIES - 1)] = Entry { key: key(addr, word), instr, pre, tim, bp: false };
     }
 
     /// Undo [`Table::poison`] on a poisoned `slot` (its breakpoint is gone).
     #[inline]
     pub(crate) fn unpoison(&mut self, slot: usize) {
-        let e = &mut self.e[slot & (ENTRIES - 1)];
+        let e = &mut self.0[slot & (ENTRIES - 1)];
         if e.bp {
             e.key ^= ADDR_BIT0;
             e.bp = false;
@@ -266,7 +170,7 @@ impl Table<'_> {
     /// Poison the entry of `addr` (see [`DecodeCache::poison`]).
     #[inline]
     pub(crate) fn poison(&mut self, addr: u32) {
-        let e = &mut self.e[DecodeCache::slot(addr)];
+        let e = &mut self.0[DecodeCache::slot(addr)];
         if (e.key >> 32) as u32 == addr {
             e.key ^= ADDR_BIT0;
             e.bp = true;

@@ -638,11 +638,7 @@ impl Cpu {
                 out.word = word;
                 let tim = timing::Static::of(&instr);
                 // no scheduler memo for an instruction not from memory
-                let flow = self.execute_counted(bus, out, pc, word, &instr, &tim, u64::MAX).map_err(|_| self.fault)?;
-                if let Some(w) = self.pipe.take_recorded() {
-                    self.cache.fill_given(w, &instr, &tim);
-                }
-                flow
+                self.execute_counted(bus, out, pc, word, &instr, &tim, u64::MAX).map_err(|_| self.fault)?
             }
             None => {
                 // Lend the decode cache out so the instruction executes in place.
@@ -652,13 +648,8 @@ impl Cpu {
                         let (word, instr, _) = cache.entry(slot);
                         let tim = cache.timing(slot);
                         out.word = word;
-                        let r = self
-                            .execute_counted(bus, out, pc, word, instr, tim, (pc as u64) << 32 | word as u64)
-                            .map_err(|_| self.fault);
-                        if let Some(w) = self.pipe.take_recorded() {
-                            cache.table_mut().fill(w, slot);
-                        }
-                        r
+                        self.execute_counted(bus, out, pc, word, instr, tim, (pc as u64) << 32 | word as u64)
+                            .map_err(|_| self.fault)
                     }
                     Err(f) => Err(f),
                 };

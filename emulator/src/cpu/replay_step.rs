@@ -7,22 +7,17 @@
 //! and ST.CE, the decoded form, execution, the flow kind and data accesses (`post`'s
 //! replay check), and the loop's stops (breakpoints, flag writes, RETI, halt loops).
 //! Nothing else of the general step runs: no fetch classification, no held-word test
-//! beyond `busy`, none of `pre`'s general path, and no decode-cache look-up: the
-//! decoded form is the entry's own (`cache::Dec`, beside the pool), a function of the
-//! entry's key, which the fetched word has just met. Only while breakpoints are set
-//! (chip runs; they change only between calls) does the step look at the decode cache,
-//! whose poisoned entries show them.
+//! beyond `busy`, none of `pre`'s general path.
 //!
 //! Whatever this loop does not handle it leaves, before doing anything for that step,
 //! to the general loop body (`cpu/run.rs`), which then takes the step as it always
 //! did: an acceptable interrupt or IDLE, an RPTS repetition, a fetch that is not plain
 //! memory (it is made once, there), an instruction that does not meet the next entry
-//! (the entry's alternative, the end of the replay), while breakpoints are set a
-//! decode-cache miss (a breakpoint's entry is poisoned, so breakpoints are seen there
-//! too). So both give the same state,
+//! (the entry's alternative, the end of the replay), a decode-cache miss (a breakpoint's
+//! entry is poisoned, so breakpoints are seen there too). So both give the same state,
 //! step for step (tests `timing_replay`, `chip_fast_forward`, `trace_cross_check`).
 
-use super::cache::{DecodeCache, Form, Table};
+use super::cache::{DecodeCache, Table};
 use super::run::{reti_exit, Exit};
 use super::{flow, Cpu, Flow, NoRecord, Rpts, Stop};
 use crate::bus::Bus;
@@ -39,11 +34,10 @@ pub(super) struct Locals {
 impl Cpu {
     /// Replayed steps while the replay holds; returns the loop's exit, or `None` when
     /// the next step is the general body's (nothing of it done yet). The limits are
-    /// `run_loop`'s; `BRK`: breakpoints are set. (One body, in `run_loop`'s order, so
-    /// that the two read side by side: every test and stop here is one of the general
-    /// body's.)
+    /// `run_loop`'s. (One body, in `run_loop`'s order, so that the two read side by
+    /// side: every test and stop here is one of the general body's.)
     #[inline(never)]
-    pub(super) fn replay_steps<B: Bus, const CHIP: bool, const BRK: bool>(
+    pub(super) fn replay_steps<B: Bus, const CHIP: bool>(
         &mut self,
         cache: &mut Table<'_>,
         bus: &mut B,
@@ -83,19 +77,20 @@ impl Cpu {
                 break None;
             }
             let Some(word) = bus.fetch_pure(p) else { break None };
+            let slot = DecodeCache::slot(p);
             let key = super::cache::key(p, word);
-            if BRK && !cache.hit_key(DecodeCache::slot(p), key) {
+            if !cache.hit_key(slot, key) {
                 break None;
             }
-            let Some(i) = self.pipe.replay_enter(key, st) else { break None };
-            let d = cache.dec(i);
-            self.pipe.replay_open(d.mem);
+            let tim = cache.timing(slot);
+            let Some(i) = self.pipe.replay_enter(key, st, tim) else { break None };
             if !CHIP {
                 l.n += 1;
             }
-            let r = match &d.form {
-                Form::Pre(m) => self.execute_pre(bus, &mut rec, p, word, m),
-                Form::Instr(instr) => self.execute(bus, &mut rec, p, word, instr),
+            let (_, instr, pre) = cache.entry(slot);
+            let r = match pre {
+                Some(m) => self.execute_pre(bus, &mut rec, p, word, m),
+                None => self.execute(bus, &mut rec, p, word, instr),
             };
             let flow = match r {
                 Ok(flow) => flow,
@@ -104,14 +99,7 @@ impl Cpu {
             let next = self.sequence(p, flow);
             // (A peripheral-bus write in the step may have ended the replay: `post`
             // then takes its general path.)
-            let on = self.pipe.replay_leave(i, d.mem, flow.kind()) || {
-                let on = self.pipe.replay_leave_slow(cache.tim(i), flow.kind(), key);
-                if let Some(w) = self.pipe.take_recorded() {
-                    // (`post`'s general path recorded the instruction.)
-                    cache.fill_from(w, i);
-                }
-                on
-            };
+            let on = self.pipe.replay_leave(i, tim, flow.kind(), key);
             k += 1;
             if flow.kind() >= super::FLOW_IDLE {
                 if flow == Flow::SWI {
@@ -123,8 +111,7 @@ impl Cpu {
                 if let Rpts::Active { .. } = self.rpts {
                     if !CHIP {
                         // The rest of the RPTS in one go, as the general body does.
-                        let d = cache.dec(i);
-                        match self.repeat(bus, &mut rec, p, word, &d.form, cache.tim(i), max_instructions, &mut l.n, limit_t) {
+                        match self.repeat(bus, &mut rec, p, word, instr, pre, tim, max_instructions, &mut l.n, limit_t) {
                             Ok((j, done)) => {
                                 k += j;
                                 if done {
@@ -141,10 +128,7 @@ impl Cpu {
                         }
                         continue;
                     }
-                    // (A pre-resolved form is never a branch.)
-                } else if matches!(&cache.dec(i).form, Form::Instr(instr) if flow::is_halt_loop(instr))
-                    && self.acceptable_interrupt().is_none()
-                {
+                } else if flow::is_halt_loop(instr) && self.acceptable_interrupt().is_none() {
                     break Some(Exit::Halt { pc: p });
                 }
             }

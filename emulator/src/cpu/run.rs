@@ -20,7 +20,7 @@
 //! (`cpu/replay_step.rs`), which hands every step it does not handle back to the body
 //! here before doing anything for it.
 
-use super::cache::{DecodeCache, Form, Table};
+use super::cache::{DecodeCache, Table};
 use super::replay_step::Locals;
 use super::exec;
 use super::{flow, timing, Cpu, Fault, Flow, NoRecord, Rpts, Stop, StopReason};
@@ -182,12 +182,7 @@ impl Cpu {
             // until one needs this general body.
             if self.pipe.replaying() {
                 let mut l = Locals { pc, executed, n, armed };
-                // Breakpoints change only between calls.
-                let e = if CHIP && !self.breakpoints.is_empty() {
-                    self.replay_steps::<B, CHIP, true>(&mut cache, bus, &mut l, max_instructions, limit_t)
-                } else {
-                    self.replay_steps::<B, CHIP, false>(&mut cache, bus, &mut l, max_instructions, limit_t)
-                };
+                let e = self.replay_steps::<B, CHIP>(&mut cache, bus, &mut l, max_instructions, limit_t);
                 Locals { pc, executed, n, armed } = l;
                 if let Some(e) = e {
                     break e;
@@ -257,10 +252,6 @@ impl Cpu {
             };
             let next = self.sequence(pc, flow);
             self.pipe.post(tim, flow.kind(), key);
-            if let Some(w) = self.pipe.take_recorded() {
-                cache.fill(w, slot);
-            }
-            let (_, instr, pre) = cache.entry(slot);
             executed += 1;
             // SWI and IDLE (the last two flow kinds) in one test.
             if flow.kind() >= super::FLOW_IDLE {
@@ -275,8 +266,7 @@ impl Cpu {
                     // deadline is tested between repetitions exactly as between
                     // instructions.
                     if !CHIP {
-                        let form = Form::of(instr, pre);
-                        match self.repeat(bus, &mut rec, pc, word, &form, cache.timing(slot), max_instructions, &mut n, limit_t) {
+                        match self.repeat(bus, &mut rec, pc, word, instr, pre, tim, max_instructions, &mut n, limit_t) {
                             Ok((k, done)) => {
                                 executed += k;
                                 if done {
@@ -342,28 +332,27 @@ impl Cpu {
         rec: &mut NoRecord,
         pc: u32,
         word: u32,
-        form: &Form,
+        instr: &crate::isa::Instr,
+        pre: &Option<exec::Pre>,
         tim: &timing::Static,
         max_instructions: u64,
         n: &mut u64,
         limit_t: u64,
     ) -> Result<(u64, bool), u64> {
         self.pipe.trace_break();
-        if let Form::Pre(m) = form {
-            if m.float_ext() {
-                let mut ctx = exec::Ctx { cpu: self, bus, rec, pc, word };
-                let (k, r) = ctx.mac_repeat_f(m, max_instructions - *n, tim, limit_t);
-                *n += k;
-                return match r {
-                    Err(Stop) => Err(k),
-                    Ok(true) => {
-                        self.rpts = Rpts::Off;
-                        self.busy = self.delay_left != 0;
-                        Ok((k, true))
-                    }
-                    Ok(false) => Ok((k, false)),
-                };
-            }
+        if let Some(m) = pre.filter(|m| m.float_ext()) {
+            let mut ctx = exec::Ctx { cpu: self, bus, rec, pc, word };
+            let (k, r) = ctx.mac_repeat_f(&m, max_instructions - *n, tim, limit_t);
+            *n += k;
+            return match r {
+                Err(Stop) => Err(k),
+                Ok(true) => {
+                    self.rpts = Rpts::Off;
+                    self.busy = self.delay_left != 0;
+                    Ok((k, true))
+                }
+                Ok(false) => Ok((k, false)),
+            };
         }
         let mut k = 0;
         let mut done = false;
@@ -371,9 +360,9 @@ impl Cpu {
             *n += 1;
             self.pipe.rep_begin();
             let mut ctx = exec::Ctx { cpu: self, bus, rec, pc, word };
-            let ok = match form {
-                Form::Pre(m) => ctx.pre_step(m).is_ok(),
-                Form::Instr(instr) => ctx.exec(instr).is_ok(),
+            let ok = match pre {
+                Some(m) => ctx.pre_step(m).is_ok(),
+                None => ctx.exec(instr).is_ok(),
             };
             if !ok {
                 self.pipe.rep_stop();

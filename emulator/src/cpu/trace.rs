@@ -111,10 +111,6 @@ pub(crate) struct Paths {
     /// A peripheral-bus write happened: the epoch is read again before the next
     /// instruction, and no replay starts or recording goes on until then.
     pub recheck: bool,
-    /// The entry the instruction in flight was just recorded in (`NONE`: none): the
-    /// caller of `Pipe::post`, which holds the decode cache, writes its decoded form
-    /// beside it (`cache::Dec`, `Pipe::take_recorded`) before the next instruction.
-    pub fill: u32,
 }
 
 fn boxed<T: Copy + Default>() -> Box<[T; POOL]> {
@@ -143,7 +139,6 @@ impl Default for Paths {
             gen: 1,
             epoch: None,
             recheck: false,
-            fill: NONE,
         }
     }
 }

@@ -38,63 +38,43 @@ impl Pipe {
     /// its access record and returns true; else changes nothing (the general step then
     /// tries the alternative or ends the replay). Returns the entry's index for
     /// [`Pipe::replay_leave`].
-    /// (The access record is opened by [`Pipe::replay_open`], once the caller has the
-    /// entry's decoded form.)
     #[inline(always)]
-    pub(crate) fn replay_enter(&mut self, key: u64, st: u32) -> Option<u32> {
+    pub(crate) fn replay_enter(&mut self, key: u64, st: u32, s: &Static) -> Option<u32> {
         let i = self.tr.i;
         if !self.fits_pre(i, key, st, true) {
             return None;
         }
-        Some(i)
-    }
-
-    /// [`Pipe::replay_enter`]'s access record, for an instruction that can access data
-    /// memory (`Static::mem`).
-    #[inline(always)]
-    pub(crate) fn replay_open(&mut self, mem: bool) {
-        if mem {
+        if s.mem {
             self.ram = 0;
             self.n_ext = 0;
             self.ext_sig = 0;
         }
-    }
-
-    /// The pool entry the last `post` recorded the instruction in, if any (see
-    /// `Paths::fill`); asked after every `post`.
-    #[inline(always)]
-    pub(crate) fn take_recorded(&mut self) -> Option<u32> {
-        if self.tr.fill == NONE {
-            return None;
-        }
-        Some(std::mem::replace(&mut self.tr.fill, NONE))
+        Some(i)
     }
 
     /// `post` of a replayed step (`cpu/replay_step.rs`): the replay's check and apply
-    /// (`mem`: the instruction's `Static::mem`); false if they did not take the step,
-    /// which then goes to [`Pipe::replay_leave_slow`]. `i` is `replay_enter`'s entry:
-    /// while the replay is on, execution leaves `tr.i` alone (only `pre`/`post` and a
-    /// replay's end move it, and a peripheral-bus write in the step ends the replay), so
-    /// it need not be read again.
+    /// inline, the rest of [`Pipe::post`] (the entry's alternative, the end of the
+    /// replay, the general path after a peripheral-bus write ended it) out of line.
+    /// Returns whether the replay goes on. `i` is `replay_enter`'s entry: while the
+    /// replay is on, execution leaves `tr.i` alone (only `pre`/`post` and a replay's
+    /// end move it, and a peripheral-bus write in the step ends the replay), so it need
+    /// not be read again.
     #[inline(always)]
-    pub(crate) fn replay_leave(&mut self, i: u32, mem: bool, flow: u64) -> bool {
+    pub(crate) fn replay_leave(&mut self, i: u32, s: &Static, flow: u64, key: u64) -> bool {
         if self.tr.on {
             debug_assert_eq!(i, self.tr.i, "the replay moved during execution");
-            if self.fits_post(i, mem, flow) {
+            if self.fits_post(i, s, flow) {
                 self.apply(i);
                 return true;
             }
         }
-        false
+        self.post_out_of_line(s, flow, key);
+        self.tr.on
     }
 
-    /// The rest of [`Pipe::post`] for a replayed step that [`Pipe::replay_leave`] did
-    /// not take (the entry's alternative, the end of the replay, the general path after
-    /// a peripheral-bus write ended it), out of line. Returns whether the replay goes on.
     #[inline(never)]
-    pub(crate) fn replay_leave_slow(&mut self, s: &Static, flow: u64, key: u64) -> bool {
+    fn post_out_of_line(&mut self, s: &Static, flow: u64, key: u64) {
         self.post(s, flow, key);
-        self.tr.on
     }
 
     /// (The entry's input identity is the state's: it follows the entry applied last,
@@ -147,17 +127,17 @@ impl Pipe {
     #[inline(always)]
     pub(super) fn replay_post(&mut self, s: &Static, flow: u64) -> Option<u64> {
         let i = self.tr.i;
-        if self.fits_post(i, s.mem, flow) {
+        if self.fits_post(i, s, flow) {
             return Some(self.apply(i));
         }
         self.alt_post(s, flow)
     }
 
     #[inline(always)]
-    fn fits_post(&self, i: u32, mem: bool, flow: u64) -> bool {
+    fn fits_post(&self, i: u32, s: &Static, flow: u64) -> bool {
         let e = self.tr.step(i);
         let data = (e.ram ^ self.ram) as u64 | (e.ext ^ self.ext_sig);
-        e.flow as u64 == flow && (!mem || data == 0)
+        e.flow as u64 == flow && (!s.mem || data == 0)
     }
 
     #[cold]
@@ -167,7 +147,7 @@ impl Pipe {
         if let Some((p, a)) = self.alt_of_last() {
             let c = self.tr.step(a);
             let same = c.key == e.key && c.in_id == e.in_id && c.ce_mask == e.ce_mask && c.fc == e.fc;
-            if same && self.fits_post(a, s.mem, flow) {
+            if same && self.fits_post(a, s, flow) {
                 self.take_alt(p, a);
                 return Some(self.apply(a));
             }
@@ -402,8 +382,6 @@ impl Pipe {
             (_, _, Some(l)) => l,
             _ => {
                 let w = self.tr.alloc();
-                debug_assert_eq!(self.tr.fill, NONE, "a recorded entry's decoded form was not written");
-                self.tr.fill = w;
                 let (r0, a0) = m.attr[0];
                 self.tr.steps[w as usize & (POOL - 1)] = Step {
                     key: m.key,
