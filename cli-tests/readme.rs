@@ -30,7 +30,7 @@
 //! cannot run at all is in [`SKIP`] with its reason. [`readme_every_command_is_run_or_skipped`]
 //! fails when a README section with commands has no test here, or a skip names no README line.
 //! The other lines of the code blocks are not run: the test command (`cargo test --release
-//! --workspace`, checked to be `.ci/run`'s), fuzzing (nightly, minutes), `scripts/speed` and
+//! --workspace`, checked to be `.ci/run`'s), fuzzing (nightly, minutes), `scripts/speed`, `scripts/pgo-profile` and
 //! the benchmarks (minutes of measurement).
 use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
