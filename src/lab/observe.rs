@@ -364,7 +364,7 @@ pub fn isr_cycles_others<B: Board>(chip: &C40<B>, dm_hz: u32) -> Vec<(u8, IsrCyc
 /// `None` if it no longer counts; any other vector's the DM's (25 MHz / `dm_hz` H1
 /// cycles), the time every ISR shares with the sample ISR.
 pub fn vector_period<B: Board>(chip: &C40<B>, v: u8, dm_hz: u32) -> Option<u64> {
-    match timer_of(v) {
+    match c40_emulator::chip::timer_of_vector(v) {
         Some(n) => match chip.timer_isr_judge(n) {
             j if j.judged > 0 => Some(j.last_period),
             _ => chip.timer_tint_interval(n),
@@ -373,19 +373,10 @@ pub fn vector_period<B: Board>(chip: &C40<B>, v: u8, dm_hz: u32) -> Option<u64> 
     }
 }
 
-/// The timer (0, 1) whose TINTn is vector `v`.
-fn timer_of(v: u8) -> Option<usize> {
-    match v {
-        0x02 => Some(0),
-        0x2B => Some(1),
-        _ => None,
-    }
-}
-
 /// A timer vector's shortest and longest TINT interval at its judged returns, when the
 /// program changed the period during the run.
 fn timer_period_range<B: Board>(chip: &C40<B>, v: u8) -> Option<(u64, u64)> {
-    let j = chip.timer_isr_judge(timer_of(v)?);
+    let j = chip.timer_isr_judge(c40_emulator::chip::timer_of_vector(v)?);
     (j.judged > 0 && j.min_period != j.max_period).then_some((j.min_period, j.max_period))
 }
 
@@ -405,7 +396,7 @@ fn isr_cycles_of<B: Board>(chip: &C40<B>, v: u8, dm_hz: u32) -> Option<IsrCycles
         period,
         p99: d.service.percentile(99.0),
         worst_response: Some(s.response.max),
-        overruns: match timer_of(v).map(|n| chip.timer_isr_judge(n)) {
+        overruns: match c40_emulator::chip::timer_of_vector(v).map(|n| chip.timer_isr_judge(n)) {
             Some(j) if j.judged > 0 => Some(j.overruns),
             _ => period.map(|p| d.response.count_above(p)),
         },

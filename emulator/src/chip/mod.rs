@@ -71,7 +71,7 @@ pub mod timer;
 pub use board::{AccessKind, Board, CommLink, ExtAccess, ExtBus, IsrWindow, PlainBank, Reply};
 pub use debug::{OpenIsr, WatchHit, WatchKind};
 pub use isr_dist::{CycleDist, IsrDist};
-pub use observe::{ChipTrace, CycleStats, IsrStats, TimerJudge};
+pub use observe::{timer_of_vector, ChipTrace, CycleStats, IsrStats, TimerJudge};
 pub use system::{Blocked, System};
 
 use crate::cpu::hooks::RunStop;

@@ -151,7 +151,7 @@ impl TimerJudge {
 
 /// The timer (0 or 1) whose TINTn is `vector`, if it is one (the vector numbers: reference
 /// timing §6.2, `irq::V_TINT0`/`V_TINT1`).
-pub(crate) fn timer_of_vector(vector: u8) -> Option<usize> {
+pub fn timer_of_vector(vector: u8) -> Option<usize> {
     match vector {
         super::irq::V_TINT0 => Some(0),
         super::irq::V_TINT1 => Some(1),
