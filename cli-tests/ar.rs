@@ -143,7 +143,7 @@ fn bad_input_is_one_message_and_the_library_stays() {
     ok(&d, &["ar", "-a", "k.lib", "a.asm"]);
     assert_eq!(fails(&d, &["ar", "-x", "k.lib", "b.asm"]), "c40emu: ar: k.lib: no member `b.asm`");
     assert_eq!(fails(&d, &["ar", "-q", "k.lib"]), "c40emu: ar: `-q` is not a command (a, r, d, t or x)");
-    assert_eq!(fails(&d, &["ar", "-tz", "k.lib"]), "c40emu: ar: unknown option `z` in `-tz` (the option is v)");
+    assert_eq!(fails(&d, &["ar", "-tz", "k.lib"]), "c40emu: ar: unknown option `z` in `-tz` (the options are e, q, s, u and v)");
     assert_eq!(fails(&d, &["ar", "-d", "k.lib"]), "c40emu: ar: `-d` needs the files or members to work on");
     assert_eq!(fails(&d, &["ar", "-t"]), "c40emu: ar: missing the library name");
     // A hostile archive naming a member `../evil` extracts nothing.
@@ -160,4 +160,125 @@ fn bad_input_is_one_message_and_the_library_stays() {
     let e = fails(&sub, &["ar", "-x", "../evil.lib"]);
     assert!(e.starts_with("c40emu: ar: ../evil.lib: member `../evil` cannot be a member name"), "{e}");
     assert!(!d.join("evil").exists());
+}
+
+/// Set `f`'s modification time to `secs` after 1970.
+fn set_mtime(f: &Path, secs: u64) {
+    let t = std::time::UNIX_EPOCH + std::time::Duration::from_secs(secs);
+    std::fs::OpenOptions::new().write(true).open(f).unwrap().set_modified(t).unwrap();
+}
+
+#[test]
+fn a_library_name_without_extension_gets_lib_unless_e() {
+    let d = temp_dir("ext");
+    std::fs::write(d.join("a.asm"), "x").unwrap();
+    ok(&d, &["ar", "-a", "mylib", "a.asm"]);
+    assert!(d.join("mylib.lib").is_file());
+    assert!(!d.join("mylib").exists());
+    // Every command takes the name the same way; messages name the file used.
+    assert_eq!(ok(&d, &["ar", "t", "mylib"]), "a.asm\n");
+    assert_eq!(fails(&d, &["ar", "-x", "mylib", "b.asm"]), "c40emu: ar: mylib.lib: no member `b.asm`");
+    // -e: the name as given; a name with an extension is never changed.
+    ok(&d, &["ar", "-ae", "rawlib", "a.asm"]);
+    assert!(d.join("rawlib").is_file());
+    assert!(!d.join("rawlib.lib").exists());
+    assert_eq!(ok(&d, &["ar", "-t", "-e", "rawlib"]), "a.asm\n");
+    ok(&d, &["ar", "-a", "objs.a", "a.asm"]);
+    assert!(d.join("objs.a").is_file());
+    assert!(!d.join("objs.a.lib").exists());
+}
+
+#[test]
+fn quiet_silences_the_status_lines_not_the_listings() {
+    let d = temp_dir("quiet");
+    std::fs::write(d.join("a.asm"), "x").unwrap();
+    std::fs::write(d.join("b.asm"), "yy").unwrap();
+    assert_eq!(ok(&d, &["ar", "-avq", "q.lib", "a.asm"]), "");
+    assert_eq!(ok(&d, &["ar", "-rv", "-q", "q.lib", "b.asm"]), "");
+    assert_eq!(ok(&d, &["ar", "-dqv", "q.lib", "a.asm"]), "");
+    assert_eq!(ok(&d, &["ar", "-xqv", "q.lib", "--out", "o"]), "");
+    assert_eq!(std::fs::read(d.join("o/b.asm")).unwrap(), b"yy");
+    // What -t is asked for is not status.
+    assert_eq!(ok(&d, &["ar", "-tq", "q.lib"]), "b.asm\n");
+    assert_eq!(ok(&d, &["ar", "-tvq", "q.lib"]), format!("{:>10}  b.asm\n", 2));
+}
+
+#[test]
+fn s_lists_the_global_symbols_the_object_members_define() {
+    let d = temp_dir("syms");
+    // Globals defined: _a1, _a2 (a.obj), _b (b.obj). `_ext` is only referenced and `local`
+    // is not global: neither is in the index.
+    std::fs::write(d.join("a.asm"), "\t.global _a1, _a2, _ext\n\t.text\n_a1:\tcall _ext\n_a2:\trets\nlocal:\trets\n").unwrap();
+    std::fs::write(d.join("b.asm"), "\t.global _b\n\t.data\n_b:\t.word 1\n").unwrap();
+    std::fs::write(d.join("M.asm"), "M\t.macro\n\t.endm\n").unwrap();
+    for n in ["a", "b"] {
+        ok(&d, &["asm", &format!("{n}.asm"), "-o", &format!("{n}.obj")]);
+    }
+    assert_eq!(ok(&d, &["ar", "-as", "s.lib", "a.obj", "M.asm", "b.obj"]), "_a1 in a.obj\n_a2 in a.obj\n_b in b.obj\n");
+    // With -t the members, then the symbols; after -d the library as it now is.
+    assert_eq!(ok(&d, &["ar", "-ts", "s.lib"]), "a.obj\nM.asm\nb.obj\n_a1 in a.obj\n_a2 in a.obj\n_b in b.obj\n");
+    assert_eq!(ok(&d, &["ar", "-d", "-s", "s.lib", "a.obj"]), "_b in b.obj\n");
+    // -q does not silence it; a library of macros alone has no symbols.
+    assert_eq!(ok(&d, &["ar", "-rsqv", "s.lib", "a.obj"]), "_b in b.obj\n_a1 in a.obj\n_a2 in a.obj\n");
+    ok(&d, &["ar", "-a", "m.lib", "M.asm"]);
+    assert_eq!(ok(&d, &["ar", "-ts", "m.lib"]), "M.asm\n");
+}
+
+#[test]
+fn u_replaces_a_member_only_with_a_newer_file() {
+    let d = temp_dir("update");
+    let x = d.join("x.asm");
+    std::fs::write(&x, "old").unwrap();
+    set_mtime(&x, 1_000_000_000);
+    assert_eq!(ok(&d, &["ar", "-ruv", "u.lib", "x.asm"]), "creating u.lib\na - x.asm\n");
+    // The member's header records the file's time: name[16] then mtime[12], by hand.
+    let lib = std::fs::read(d.join("u.lib")).unwrap();
+    assert_eq!(&lib[8..36], b"x.asm/          1000000000  ");
+
+    // An older file, or one of the same time, leaves the member (and the library) as it was.
+    std::fs::write(&x, "new").unwrap();
+    for t in [999_999_900, 1_000_000_000] {
+        set_mtime(&x, t);
+        assert_eq!(ok(&d, &["ar", "-r", "-uv", "u.lib", "x.asm"]), "u - x.asm kept (the member is not older than the file)\n");
+        assert_eq!(std::fs::read(d.join("u.lib")).unwrap(), lib, "mtime {t}");
+    }
+    // A newer file replaces it and its time is recorded; a file not there yet is added.
+    set_mtime(&x, 1_000_000_100);
+    std::fs::write(d.join("y.asm"), "y").unwrap();
+    assert_eq!(ok(&d, &["ar", "-ruv", "u.lib", "x.asm", "y.asm"]), "r - x.asm\na - y.asm\n");
+    let lib = std::fs::read(d.join("u.lib")).unwrap();
+    assert_eq!(&lib[8..36], b"x.asm/          1000000100  ");
+    ok(&d, &["ar", "-x", "u.lib", "x.asm", "--out", "o"]);
+    assert_eq!(std::fs::read(d.join("o/x.asm")).unwrap(), b"new");
+
+    // -r without -u writes date 0, which any file is newer than.
+    ok(&d, &["ar", "-r", "u.lib", "x.asm"]);
+    assert_eq!(&std::fs::read(d.join("u.lib")).unwrap()[8..36], b"x.asm/          0           ");
+    set_mtime(&x, 5);
+    assert_eq!(ok(&d, &["ar", "-ruv", "u.lib", "x.asm"]), "r - x.asm\n");
+}
+
+#[test]
+fn u_without_r_and_unknown_options_are_refused_and_nothing_is_written() {
+    let d = temp_dir("badopt");
+    std::fs::write(d.join("a.asm"), "x").unwrap();
+    assert_eq!(
+        fails(&d, &["ar", "-au", "n.lib", "a.asm"]),
+        "c40emu: ar: option `u` (replace only older members) needs the command r, not `-au`"
+    );
+    assert!(!d.join("n.lib").exists());
+    ok(&d, &["ar", "-a", "k.lib", "a.asm"]);
+    let before = std::fs::read(d.join("k.lib")).unwrap();
+    assert_eq!(
+        fails(&d, &["ar", "-d", "-u", "k.lib", "a.asm"]),
+        "c40emu: ar: option `u` (replace only older members) needs the command r, not `-d`"
+    );
+    assert_eq!(
+        fails(&d, &["ar", "tu", "k.lib"]),
+        "c40emu: ar: option `u` (replace only older members) needs the command r, not `tu`"
+    );
+    assert_eq!(fails(&d, &["ar", "-rk", "k.lib", "a.asm"]), "c40emu: ar: unknown option `k` in `-rk` (the options are e, q, s, u and v)");
+    assert_eq!(fails(&d, &["ar", "-r", "-sw", "k.lib", "a.asm"]), "c40emu: ar: unknown option `w` in `-sw` (the options are e, q, s, u and v)");
+    assert_eq!(std::fs::read(d.join("k.lib")).unwrap(), before);
+    assert_eq!(std::fs::read_dir(&d).unwrap().count(), 2, "no other file written");
 }

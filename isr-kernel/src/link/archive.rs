@@ -11,8 +11,9 @@
 //! - an optional member named `//`: long member names, each ended by `/\n`; a member whose
 //!   name is `/123` takes its name from offset 123 there. Short names are written `name/`.
 //!
-//! The writer makes a reproducible file (mtime, uid, gid 0, mode 644) with a symbol index of
-//! every defined `C_EXT` symbol of every member that is a COFF object, so `-x` rereading can
+//! The writer makes a reproducible file (uid, gid 0, mode 644, mtime 0 unless a date was set
+//! for the member with [`Archive::set_date`], as the archiver's `-u` does) with a symbol index
+//! of every defined `C_EXT` symbol of every member that is a COFF object, so `-x` rereading can
 //! go by the index. The reader accepts archives without an index (e.g. made by a GNU `ar`
 //! that does not know TI COFF) and builds the index from the members itself.
 
@@ -34,6 +35,9 @@ pub struct Archive {
     pub members: Vec<Member>,
     /// (symbol, index into `members`) in index order.
     pub index: Vec<(String, usize)>,
+    /// Each member's header date (mtime, seconds since 1970; 0: none recorded), by member
+    /// number; kept in step with `members` by `add`/`replace`/`delete`.
+    dates: Vec<u64>,
 }
 
 /// The external symbols a COFF object defines (C_EXT with a section or absolute), which is
@@ -59,7 +63,8 @@ impl Archive {
                 }
             }
         }
-        Archive { members, index }
+        let dates = vec![0; members.len()];
+        Archive { members, index, dates }
     }
 
     /// Members of COFF objects, named `name`, given as models.
@@ -87,6 +92,8 @@ impl Archive {
             return Err(format!("`{}` is already a member (replace it with -r)", m.name));
         }
         self.members.push(m);
+        self.dates.resize(self.members.len() - 1, 0);
+        self.dates.push(0);
         self.reindex();
         Ok(())
     }
@@ -98,10 +105,14 @@ impl Archive {
         let replaced = match self.position(&m.name) {
             Some(i) => {
                 self.members[i] = m;
+                // The old date was the old contents'.
+                self.set_date(i, 0);
                 true
             }
             None => {
                 self.members.push(m);
+                self.dates.resize(self.members.len() - 1, 0);
+                self.dates.push(0);
                 false
             }
         };
@@ -113,14 +124,34 @@ impl Archive {
     pub fn delete(&mut self, name: &str) -> Result<(), String> {
         let i = self.position(name).ok_or_else(|| format!("no member `{name}`"))?;
         self.members.remove(i);
+        if i < self.dates.len() {
+            self.dates.remove(i);
+        }
         self.reindex();
         Ok(())
+    }
+
+    /// Member `i`'s header date (seconds since 1970), 0 when none was recorded.
+    pub fn date(&self, i: usize) -> u64 {
+        self.dates.get(i).copied().unwrap_or(0)
+    }
+
+    /// Record `date` (seconds since 1970) in member `i`'s header; no member `i`: nothing. The
+    /// header's field holds 12 decimal digits, so a later date is stored as 999999999999.
+    pub fn set_date(&mut self, i: usize, date: u64) {
+        if i < self.members.len() {
+            self.dates.resize(self.members.len(), 0);
+            self.dates[i] = date.min(999_999_999_999);
+        }
     }
 
     /// The symbol index again after the members changed (it holds member numbers).
     fn reindex(&mut self) {
         let members = std::mem::take(&mut self.members);
+        let mut dates = std::mem::take(&mut self.dates);
+        dates.resize(members.len(), 0);
         *self = Self::from_members(members);
+        self.dates = dates;
     }
 
     /// Serialize (see the module doc).
@@ -159,11 +190,11 @@ impl Archive {
 
         let mut out = Vec::with_capacity(off);
         out.extend_from_slice(MAGIC);
-        let put = |out: &mut Vec<u8>, name: &str, data: &[u8]| {
+        let put = |out: &mut Vec<u8>, name: &str, date: u64, data: &[u8]| {
             out.extend_from_slice(
                 format!(
                     "{name:<16}{:<12}{:<6}{:<6}{:<8}{:<10}`\n",
-                    0,
+                    date,
                     0,
                     0,
                     644,
@@ -187,13 +218,13 @@ impl Archive {
                 body.extend_from_slice(s.as_bytes());
                 body.push(0);
             }
-            put(&mut out, "/", &body);
+            put(&mut out, "/", 0, &body);
         }
         if !long.is_empty() {
-            put(&mut out, "//", &long);
+            put(&mut out, "//", 0, &long);
         }
-        for (m, n) in self.members.iter().zip(&names) {
-            put(&mut out, n, &m.data);
+        for (i, (m, n)) in self.members.iter().zip(&names).enumerate() {
+            put(&mut out, n, self.date(i), &m.data);
         }
         out
     }
@@ -208,13 +239,13 @@ impl Archive {
         if !Self::is_archive(bytes) {
             return Err("not an archive (no `!<arch>` header)".into());
         }
-        let Raw { members, index, offsets } = Raw::read(bytes)?;
+        let Raw { members, index, offsets, dates } = Raw::read(bytes)?;
         match index {
             Some(ix) => {
                 let index = parse_index(&ix, &offsets)?;
-                Ok(Archive { members, index })
+                Ok(Archive { members, index, dates })
             }
-            None => Ok(Self::from_members(members)),
+            None => Ok(Archive { dates, ..Self::from_members(members) }),
         }
     }
 }
@@ -247,12 +278,15 @@ struct Raw {
     index: Option<Vec<u8>>,
     /// The header offset of each member.
     offsets: Vec<usize>,
+    /// The header date of each member (a field that is not a decimal number: 0, unknown —
+    /// only the archiver's `-u` looks at it, and then replaces such a member).
+    dates: Vec<u64>,
 }
 
 impl Raw {
     fn read(bytes: &[u8]) -> Result<Raw, String> {
         let mut off = MAGIC.len();
-        let mut raw = Raw { members: Vec::new(), index: None, offsets: Vec::new() };
+        let mut raw = Raw { members: Vec::new(), index: None, offsets: Vec::new(), dates: Vec::new() };
         let mut long: Vec<u8> = Vec::new();
         while off < bytes.len() {
             if bytes.len() - off < HDR {
@@ -288,6 +322,7 @@ impl Raw {
                 long = data.to_vec();
             } else {
                 raw.offsets.push(off);
+                raw.dates.push(field(16, 28).parse().unwrap_or(0));
                 raw.members.push(Member {
                     name: member_name(&name, &long, off)?,
                     data: data.to_vec(),
@@ -408,6 +443,30 @@ mod tests {
         let empty = Archive::default();
         assert_eq!(empty.to_bytes(), b"!<arch>\n");
         assert_eq!(Archive::parse(b"!<arch>\n").unwrap(), empty);
+    }
+
+    #[test]
+    fn a_member_date_is_written_read_back_and_dropped_on_replace() {
+        let mut a = Archive::default();
+        a.add(text("k.asm", "abc")).unwrap();
+        a.add(text("j.asm", "d")).unwrap();
+        a.set_date(1, 1_700_000_000);
+        // The second header, by hand: after `!<arch>\n`, a 60-byte header and "abc\n".
+        let b = a.to_bytes();
+        let h2 = &b[8 + 60 + 4..8 + 60 + 4 + 60];
+        assert_eq!(&h2[..28], b"j.asm/          1700000000  ");
+        let back = Archive::parse(&b).unwrap();
+        assert_eq!((back.date(0), back.date(1)), (0, 1_700_000_000));
+        assert_eq!(back, a);
+        // Deleting the first member moves the date with its member.
+        let mut c = back.clone();
+        c.delete("k.asm").unwrap();
+        assert_eq!(c.date(0), 1_700_000_000);
+        // New contents drop the old date; an out-of-range date is clamped to the field.
+        assert!(c.replace(text("j.asm", "e")).unwrap());
+        assert_eq!(c.date(0), 0);
+        c.set_date(0, u64::MAX);
+        assert_eq!(Archive::parse(&c.to_bytes()).unwrap().date(0), 999_999_999_999);
     }
 
     #[test]
