@@ -12,7 +12,9 @@
 //!
 //! Options (TI's letters, in the command word or as `-e`, `-qs`, ...):
 //! - `e`: take the library name as given. Without it a name with no extension gets `.lib`,
-//!   TI's default library extension (`-a mylib f.obj` writes `mylib.lib`).
+//!   TI's default library extension (`-a mylib f.obj` writes `mylib.lib`; stated for TI's
+//!   C6000 archiver in 3L's Diamond manual, help.3l.com/Sundance/libraries.htm — no stored
+//!   ar30 page gives it).
 //! - `q`: quiet. This archiver prints no banner; `q` silences its status lines (the ones `v`
 //!   adds for `a`/`r`/`d`/`x`), not the listings `t` and `s` are asked for.
 //! - `s`: after the command, list the library's symbol index — every global symbol its COFF
