@@ -169,7 +169,7 @@ fn set_mtime(f: &Path, secs: u64) {
 }
 
 #[test]
-fn a_library_name_without_extension_gets_lib_unless_e() {
+fn a_library_name_without_extension_gets_lib_and_a_member_name_obj_unless_e() {
     let d = temp_dir("ext");
     std::fs::write(d.join("a.asm"), "x").unwrap();
     ok(&d, &["ar", "-a", "mylib", "a.asm"]);
@@ -178,14 +178,21 @@ fn a_library_name_without_extension_gets_lib_unless_e() {
     // Every command takes the name the same way; messages name the file used.
     assert_eq!(ok(&d, &["ar", "t", "mylib"]), "a.asm\n");
     assert_eq!(fails(&d, &["ar", "-x", "mylib", "b.asm"]), "c40emu: ar: mylib.lib: no member `b.asm`");
-    // -e: the name as given; a name with an extension is never changed.
-    ok(&d, &["ar", "-ae", "rawlib", "a.asm"]);
-    assert!(d.join("rawlib").is_file());
-    assert!(!d.join("rawlib.lib").exists());
-    assert_eq!(ok(&d, &["ar", "-t", "-e", "rawlib"]), "a.asm\n");
+    // A name with an extension is never changed.
     ok(&d, &["ar", "-a", "objs.a", "a.asm"]);
     assert!(d.join("objs.a").is_file());
     assert!(!d.join("objs.a.lib").exists());
+    // A member named without an extension is the .obj file; -e takes it as given.
+    std::fs::write(d.join("f.obj"), "obj").unwrap();
+    std::fs::write(d.join("f"), "bare").unwrap();
+    ok(&d, &["ar", "-a", "m.lib", "f"]);
+    ok(&d, &["ar", "-ae", "m.lib", "f"]);
+    assert_eq!(ok(&d, &["ar", "-tv", "m.lib"]), format!("{:>10}  f.obj\n{:>10}  f\n", 3, 4));
+    ok(&d, &["ar", "-x", "m.lib", "f", "--out", "o"]);
+    assert_eq!(std::fs::read(d.join("o/f.obj")).unwrap(), b"obj");
+    assert!(!d.join("o/f").exists());
+    ok(&d, &["ar", "-de", "m.lib", "f"]);
+    assert_eq!(ok(&d, &["ar", "-t", "m.lib"]), "f.obj\n");
 }
 
 #[test]

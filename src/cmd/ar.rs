@@ -11,10 +11,14 @@
 //! path component.
 //!
 //! Options (TI's letters, in the command word or as `-e`, `-qs`, ...):
-//! - `e`: take the library name as given. Without it a name with no extension gets `.lib`,
-//!   TI's default library extension (`-a mylib f.obj` writes `mylib.lib`; stated for TI's
-//!   C6000 archiver in 3L's Diamond manual, help.3l.com/Sundance/libraries.htm — no stored
-//!   ar30 page gives it).
+//! A library name without an extension gets `.lib`, TI's default library extension
+//! (`-a mylib f.obj` writes `mylib.lib`; stated for TI's C6000 archiver in 3L's Diamond manual,
+//! help.3l.com/Sundance/libraries.htm — no stored ar30 page gives it).
+//! - `e`: take member (file) names as given. Without it a name with no extension is taken
+//!   with TI's default object extension, `.obj` (`-a mylib f` adds `f.obj`). This is how TI's
+//!   later archiver guides give `-e` ("not to use the default extension .obj for member
+//!   names"); no stored page states it for ar30, so it is the recollection of two readers
+//!   of those guides, not a cited page.
 //! - `q`: quiet. This archiver prints no banner; `q` silences its status lines (the ones `v`
 //!   adds for `a`/`r`/`d`/`x`), not the listings `t` and `s` are asked for.
 //! - `s`: after the command, list the library's symbol index — every global symbol its COFF
@@ -43,7 +47,7 @@ pub struct Args {
     #[arg(long = "out", value_name = "DIR")]
     pub out: Option<PathBuf>,
     /// COMMAND[OPTIONS] LIBRARY [FILES...]: command a (add), r (replace or add), d (delete),
-    /// t (table of contents), x (extract); options e (no `.lib` added), q (quiet), s (list
+    /// t (table of contents), x (extract); options e (no `.obj` added to member names), q (quiet), s (list
     /// the symbol index), u (with r: only newer files), v (verbose), e.g. `-a lib.lib x.obj`,
     /// `-ru lib x.obj`, `-ts lib.lib`, `-x lib.lib --out DIR`.
     #[arg(required = true, allow_hyphen_values = true, num_args = 1.., value_name = "ARGS")]
@@ -62,7 +66,7 @@ enum Command {
 /// The options after the command letter (SPRU035 "Archiver Description"; see the module doc).
 #[derive(Default)]
 struct Options {
-    /// `e`: the library name as given, no `.lib` added.
+    /// `e`: member names as given, no `.obj` added.
     no_ext: bool,
     /// `q`: no status lines.
     quiet: bool,
@@ -96,14 +100,23 @@ fn option(o: &mut Options, c: char, from: &str) -> Result<(), String> {
     Ok(())
 }
 
-/// The library's file name: TI's archiver adds `.lib` to a name without an extension unless
-/// `-e` is given.
-fn library_path(name: String, no_ext: bool) -> PathBuf {
+/// The library's file name: TI's archiver adds `.lib` to a name without an extension.
+fn library_path(name: String) -> PathBuf {
     let p = PathBuf::from(&name);
-    if no_ext || p.extension().is_some() || p.file_name().is_none() {
+    if p.extension().is_some() || p.file_name().is_none() {
         return p;
     }
     PathBuf::from(name + ".lib")
+}
+
+/// A member's (file's) name: TI's archiver adds `.obj` to a name without an extension
+/// unless `-e` is given.
+fn member_name(name: String, no_ext: bool) -> String {
+    let p = Path::new(&name);
+    if no_ext || p.extension().is_some() || p.file_name().is_none() {
+        return name;
+    }
+    name + ".obj"
 }
 
 /// The command word, options, `--out`, library and files, in that order (`--out` anywhere).
@@ -144,8 +157,8 @@ fn parse(a: Args) -> Result<Parsed, String> {
     if opt.update && cmd != Command::Replace {
         return Err(format!("ar: option `u` (replace only older members) needs the command r, not `{word}`"));
     }
-    let lib = library_path(rest.next().ok_or("ar: missing the library name")?, opt.no_ext);
-    let files: Vec<String> = rest.collect();
+    let lib = library_path(rest.next().ok_or("ar: missing the library name")?);
+    let files: Vec<String> = rest.map(|f| member_name(f, opt.no_ext)).collect();
     if files.is_empty() && matches!(cmd, Command::Add | Command::Replace | Command::Delete) {
         return Err(format!("ar: `{word}` needs the files or members to work on"));
     }
