@@ -152,6 +152,11 @@ pub fn parse_filter(spec: &str, funcs: &[(String, u32, u32)]) -> Result<Filter, 
     Ok(f)
 }
 
+/// Set (to anything but `0`), every traced run steps each instruction, even a budget
+/// report alone (which otherwise keeps the fast loop): its events, and so its report, are
+/// the same either way.
+pub const STEPPING_ENV: &str = "C40EMU_BUDGET_STEPPING";
+
 /// The observers of one run.
 pub struct Observers {
     pub budget: Option<Shared<BudgetCollector>>,
@@ -321,7 +326,13 @@ pub fn build(
     obs.budget = Some(b);
     let mut t = ChipTrace::new(tracer);
     use c40_peripherals::dsplink::{DSPLINK_BASE, DSPLINK_WORDS};
-    t.dsplink = Some(DSPLINK_BASE..DSPLINK_BASE + DSPLINK_WORDS);
+    // DSP-link events only for the trace files (the budget reads none): without them a
+    // budget-only run keeps the chip's fast loop (`chip::observe`'s logged runs).
+    if obs.traced {
+        t.dsplink = Some(DSPLINK_BASE..DSPLINK_BASE + DSPLINK_WORDS);
+    }
+    // The stepping loop for every instruction anyway: the oracle of the logged runs' test.
+    t.stepping = std::env::var_os(STEPPING_ENV).is_some_and(|v| !v.is_empty() && v != "0");
     // Fast-forward skips only main-loop passes: keep it when no trace would show them.
     t.keep_fast_forward = a.trace.is_empty() || filter.isrs.is_some();
     Ok((Some(t), obs))

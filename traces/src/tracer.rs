@@ -43,6 +43,16 @@ pub trait Sink {
     fn wants_registers(&self) -> bool {
         true
     }
+    /// True when the sink reads of a run no more than the cycle-budget collector does:
+    /// [`Instr`](crate::Instr)'s cycle, PC, word, cycles, stall, cause and rule (no
+    /// registers), [`IrqTaken`](crate::IrqTaken), [`Reti`](crate::Reti) and the board's
+    /// events, in their order, and nothing else of a step (no DSP-link or bus access).
+    /// A tracer whose sinks all say so lets the chip keep its fast execute loop and
+    /// hand it the instruction events at the end of each run slice. Asked when the
+    /// sink is added.
+    fn instr_fields_only(&self) -> bool {
+        false
+    }
 }
 
 impl<S: Sink + ?Sized> Sink for &mut S {
@@ -56,6 +66,9 @@ impl<S: Sink + ?Sized> Sink for &mut S {
     fn wants_registers(&self) -> bool {
         (**self).wants_registers()
     }
+    fn instr_fields_only(&self) -> bool {
+        (**self).instr_fields_only()
+    }
 }
 
 impl<S: Sink + ?Sized> Sink for Box<S> {
@@ -68,6 +81,9 @@ impl<S: Sink + ?Sized> Sink for Box<S> {
     }
     fn wants_registers(&self) -> bool {
         (**self).wants_registers()
+    }
+    fn instr_fields_only(&self) -> bool {
+        (**self).instr_fields_only()
     }
 }
 
@@ -98,6 +114,9 @@ impl<S: Sink> Sink for Shared<S> {
     }
     fn wants_registers(&self) -> bool {
         self.0.borrow().wants_registers()
+    }
+    fn instr_fields_only(&self) -> bool {
+        self.0.borrow().instr_fields_only()
     }
 }
 
@@ -306,6 +325,8 @@ pub struct Tracer<'a> {
     on: bool,
     /// Some sink reads `Instr::regs` ([`Sink::wants_registers`]).
     regs: bool,
+    /// Some sink reads more than the instruction fields ([`Sink::instr_fields_only`]).
+    more: bool,
     events: u64,
 }
 
@@ -316,6 +337,7 @@ impl<'a> Tracer<'a> {
             entries: Vec::new(),
             on: false,
             regs: false,
+            more: false,
             events: 0,
         }
     }
@@ -329,6 +351,7 @@ impl<'a> Tracer<'a> {
     pub fn add_filtered(&mut self, sink: impl Sink + 'a, filter: Filter) -> &mut Self {
         let all = filter.is_all();
         self.regs |= sink.wants_registers();
+        self.more |= !sink.instr_fields_only();
         self.entries.push(Entry {
             filter,
             all,
@@ -358,6 +381,12 @@ impl<'a> Tracer<'a> {
     /// Whether an emitter must fill `Instr::regs`: some sink reads them.
     pub fn wants_registers(&self) -> bool {
         self.regs
+    }
+
+    /// Whether every sink reads no more than the instruction fields
+    /// ([`Sink::instr_fields_only`]; true without sinks).
+    pub fn instr_fields_only(&self) -> bool {
+        !self.more
     }
 
     /// Events delivered to `emit` so far (before filtering).

@@ -517,15 +517,18 @@ impl<B: Board> C40<B> {
     /// One run of the CPU up to `sys.deadline`: the stepping loop while a trace listens
     /// (or an ISR's RETIcondD slots are still to come), else the CPU's own loop, which
     /// stops at the RETI of a measured ISR.
+    /// A trace that needs only the instruction fields keeps the fast loop, logged
+    /// (`observe`'s logged runs).
     fn run_slice(&mut self) -> RunStop {
-        if self.trace.is_some() || self.isr.stepping() {
+        let logged = self.trace.is_some() && self.logged_slice();
+        if (self.trace.is_some() && !logged) || self.isr.stepping() {
             return self.step_until();
         }
         self.entry_cycle = u64::MAX;
-        let watch = self.observe_isrs && self.isr.active();
+        let watch = (self.observe_isrs || logged) && self.isr.active();
         self.cpu.set_watch_reti(watch);
         let (c0, i0) = (self.cpu.cycles, self.cpu.instructions);
-        let r = self.cpu.run_until(&mut self.sys);
+        let r = if logged { self.run_logged() } else { self.cpu.run_until(&mut self.sys) };
         if watch && self.cpu.instructions > i0 {
             // the first step was an instruction (an entry would have stopped the run)
             self.isr.first_step(c0);

@@ -25,12 +25,34 @@
 //! without a trace (`tests/trace_identical.rs`); fast-forward over idle loops is switched
 //! off while a trace listens unless [`ChipTrace::keep_fast_forward`] (skipped passes would
 //! be missing from an instruction trace).
+//!
+//! # Logged runs
+//! A trace whose sinks read no more than the instruction fields
+//! ([`c40_traces::Tracer::instr_fields_only`]: the cycle-budget collector), with no
+//! DSP-link range, keeps the fast execute loop ([`crate::cpu::Cpu::run_until_logged`]:
+//! the replayed step too): the loop logs each instruction as the stepping loop sees it
+//! (`cpu/steplog.rs`), and at the end of the slice, before anything else is emitted
+//! (`IrqTaken`, `Reti`, the board's and the pins' events), the chip turns the records into
+//! [`Instr`] events in order. So every event and its place in the stream are the
+//! stepping loop's (test `budget_logged`):
+//! - the slice ends where the stepping loop's events could come between two steps: at an
+//!   interrupt entry, at every RETIcond(D) of an open ISR (`watch_reti`, kept on for the
+//!   trace whether or not ISR statistics are), after a step that left a board event
+//!   ([`System::log_steps`]: the stepping loop emits it right after the step) or any
+//!   access that ends a slice anyway, and when the log is full; ending a slice early
+//!   changes nothing (`cpu::hooks`), not even the fast-forward's probes, which start only
+//!   at the slice boundaries they would start at anyway;
+//! - what it does not do the stepping loop does: a fast-forward probe pass (its end
+//!   decides the next probe's time), a RETIcondD's delay slots, the debugger's stops;
+//! - a READY stall (charged after the step by the system) is the last step's: the log
+//!   completes that record ([`crate::cpu::steplog::StepLog::stalled`]).
 
 use super::isr_dist::IsrDist;
 use super::{Board, IsrWindow, C40};
 use crate::cpu::hooks::RunStop;
 use crate::bus::{AccessKind, Bus};
-use crate::cpu::timing::{RuleId, N_RULES};
+use crate::cpu::steplog::RuleWatch;
+use crate::cpu::timing::RuleId;
 use crate::cpu::{StepEvent, StepOutcome};
 use crate::regs::num;
 use super::system::Logged;
@@ -40,44 +62,6 @@ use c40_traces::{CommWord, Dir, DmaState, DmaWord, Dsplink, Event, Instr, IrqTak
 /// bytes (only when a sink reads `Instr::regs`: the budget collector does not).
 struct Before {
     regs: Option<([u32; 32], [i8; 32])>,
-}
-
-/// The rule counters (`Cpu::rule_counters`) as the last traced step left them. Within one
-/// stepping loop only `Cpu::step` and the stall's `advance_to` change them, so they are
-/// what the next step starts from: most steps add to no rule but `base`, and then there is
-/// nothing to copy (before each step, as a snapshot would) and one wide compare answers.
-struct RuleWatch {
-    prev: [u64; N_RULES],
-}
-
-impl RuleWatch {
-    fn new(now: &[u64; N_RULES]) -> Self {
-        RuleWatch { prev: *now }
-    }
-
-    /// The step's stall cycles and rule, as [`stall_rules`] from the counters before it.
-    #[inline]
-    #[allow(clippy::needless_range_loop)] // indexed on purpose: see below
-    fn step(&mut self, now: &[u64; N_RULES]) -> (u64, usize) {
-        // (indexed over the fixed array, not a slice compare: unrolled, no memcmp call)
-        let mut d = 0;
-        for i in 1..N_RULES {
-            d |= self.prev[i] ^ now[i];
-        }
-        if d == 0 {
-            return (0, 0);
-        }
-        self.changed(now)
-    }
-
-    /// (Out of line: inlined, its loads are shared with the compare above and spilled.)
-    #[cold]
-    #[inline(never)]
-    fn changed(&mut self, now: &[u64; N_RULES]) -> (u64, usize) {
-        let r = stall_rules(&self.prev, now);
-        self.prev = *now;
-        r
-    }
 }
 
 /// Count, min, max and sum of a cycle quantity.
@@ -308,13 +292,18 @@ pub struct ChipTrace {
     /// Addresses of the board's DSPLINK (the caller knows the board): CPU data accesses
     /// there are reported as [`Dsplink`] events (`wait` = the access's wait states).
     pub dsplink: Option<std::ops::Range<u32>>,
+    /// Step every instruction even where the sinks would take the logged run (see the
+    /// module doc): the oracle the logged run is tested against.
+    pub stepping: bool,
     /// Pin levels last reported (bits 0–3 IIOF0–3, bit 4 NMI); `None` before the first.
     pins: Option<u8>,
+    /// The logged run may be used ([`C40::attach_trace`]).
+    logged: bool,
 }
 
 impl ChipTrace {
     pub fn new(tracer: Tracer<'static>) -> Self {
-        ChipTrace { tracer, keep_fast_forward: false, dsplink: None, pins: None }
+        ChipTrace { tracer, keep_fast_forward: false, dsplink: None, stepping: false, pins: None, logged: false }
     }
 }
 
@@ -331,6 +320,7 @@ impl<B: Board> C40<B> {
         self.sys.dma_active = (0..6).filter(|&c| self.sys.dma_is_active(c)).fold(0, |m, c| m | 1 << c);
         self.sys.pin_log_n = 0;
         t.pins = Some(self.sys.pins | (self.sys.nmi_pin as u8) << 4);
+        t.logged = !t.stepping && t.dsplink.is_none() && !t.tracer.wants_registers() && t.tracer.instr_fields_only();
         self.trace = Some(Box::new(t));
     }
 
@@ -406,6 +396,48 @@ impl<B: Board> C40<B> {
                 isr_pc: self.cpu.pc,
             }));
         }
+    }
+
+    /// This slice may be a logged run (see the module doc): a trace that allows it, and
+    /// no fast-forward probe or debugger stop the stepping loop takes.
+    #[inline]
+    pub(crate) fn logged_slice(&self) -> bool {
+        self.trace.as_ref().is_some_and(|t| t.logged) && self.probe.is_none() && !self.dbg.any && !self.sys.watch.on
+    }
+
+    /// The CPU's run of a logged slice: the step log turned into [`Instr`] events, then
+    /// what the stepping loop emits after a step (the logged pins and board events),
+    /// except at the stops where it emits that later (interrupt entry, IDLE, SWI, fault)
+    /// or after the return (RETI: [`C40::isr_reti`]).
+    pub(crate) fn run_logged(&mut self) -> RunStop {
+        self.sys.log_steps = true;
+        let r = self.cpu.run_until_logged(&mut self.sys);
+        self.sys.log_steps = false;
+        if let Some(t) = self.trace.as_deref_mut().filter(|t| t.tracer.on()) {
+            for s in self.cpu.step_log() {
+                let pipe_stall = s.stall.saturating_sub(s.sys_stall);
+                let cause = if s.sys_stall > 0 && s.sys_stall >= pipe_stall {
+                    StallCause::WaitState
+                } else {
+                    stall_cause(s.rule as usize)
+                };
+                t.tracer.emit(&Event::Instr(Instr {
+                    cycle: s.c0,
+                    pc: s.pc,
+                    word: s.word,
+                    cycles: s.cycles,
+                    stall: s.stall,
+                    cause,
+                    rule: s.rule as _,
+                    regs: RegWrites::EMPTY,
+                }));
+            }
+        }
+        match r {
+            RunStop::Interrupt(_) | RunStop::Idle { .. } | RunStop::Swi { .. } | RunStop::Fault(_) | RunStop::Reti { .. } => {}
+            _ => self.flush_pins(),
+        }
+        r
     }
 
     /// Report pin changes the system logged (traced runs only).
@@ -604,12 +636,20 @@ impl<B: Board> C40<B> {
     /// The fast run stopped at a measured ISR's RETIcond(D) at `pc` (see
     /// `cpu::hooks`): close the ISR now, or after the delayed form's three slots (the
     /// stepping loop counts them).
+    /// A logged run's trace gets the `Reti` (with the cycle the stepping loop gives it:
+    /// the end of the returning step) and then, as after the stepping loop's step, the
+    /// pins' and board's events.
     pub(crate) fn isr_reti(&mut self, pc: u32, target: u32, delayed: bool) {
         if delayed {
             self.isr.pending_reti = Some(PendingReti { slots: 3, pc, target });
         } else {
             let end = self.cpu.cycles;
-            self.isr_return(None, end, pc, target);
+            let mut trace = self.trace.take();
+            self.isr_return(trace.as_deref_mut(), end, pc, target);
+            self.trace = trace;
+        }
+        if self.trace.is_some() {
+            self.flush_pins();
         }
     }
 }
@@ -657,21 +697,6 @@ fn flush_logged<B: Board>(t: Option<&mut ChipTrace>, sys: &mut super::System<B>)
         prev = now;
     }
     t.pins = Some(prev);
-}
-
-/// The cycles the rules other than `base` added between two counter snapshots, and the
-/// rule that added most (its [`RuleId`] index; 0 = none).
-fn stall_rules(before: &[u64; N_RULES], after: &[u64; N_RULES]) -> (u64, usize) {
-    let mut total = 0;
-    let mut best = (0u64, 0usize);
-    for i in 1..N_RULES {
-        let d = after[i].saturating_sub(before[i]);
-        total += d;
-        if d > best.0 {
-            best = (d, i);
-        }
-    }
-    (total, best.1)
 }
 
 /// The trace's stall cause for a timing rule (C4x guide §8: program-flow, register and

@@ -108,6 +108,10 @@ pub struct System<B: Board> {
     pub(crate) pin_fell: [u64; 4],
     /// Log pin changes for a trace (`observe`): (cycle, IIOF0–3 | NMI << 4) after each.
     pub(crate) log_pins: bool,
+    /// The chip runs a logged slice (`observe`'s logged runs): a board device access
+    /// that left a trace event ends the slice after its step, where the stepping loop
+    /// would emit it.
+    pub(crate) log_steps: bool,
     pub(crate) pin_log: [(u64, u8); PIN_LOG],
     pub(crate) pin_log_n: u8,
     /// Comm-port and DMA words moved while a trace listens (`log_pins`), in order, for the
@@ -230,6 +234,7 @@ impl<B: Board> System<B> {
             dma_bus_errors: 0,
             pin_fell: [0; 4],
             log_pins: false,
+            log_steps: false,
             pin_log: [(0, 0); PIN_LOG],
             pin_log_n: 0,
             word_log: Vec::new(),
@@ -548,7 +553,7 @@ impl<B: Board> System<B> {
     #[inline]
     fn after_device_access(&mut self, event_before: Option<u64>) {
         let pins = self.sample_pins();
-        if pins || self.board.next_event() != event_before {
+        if pins || self.board.next_event() != event_before || (self.log_steps && self.board.trace_pending()) {
             self.touch();
         }
     }

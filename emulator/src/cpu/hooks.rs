@@ -28,6 +28,7 @@
 //! one step (test `chip_slicing`).
 
 use super::run::Exit;
+use super::steplog::StepRec;
 use super::{Cpu, Fault};
 use crate::bus::Bus;
 
@@ -58,21 +59,39 @@ pub enum RunStop {
 impl Cpu {
     /// Run until one of the [`RunStop`] conditions (see the module doc for the contract).
     pub fn run_until<B: Bus>(&mut self, bus: &mut B) -> RunStop {
-        match self.run_slice(bus) {
-            Exit::Interrupt(v) => RunStop::Interrupt(v),
-            Exit::FlagWrite => RunStop::FlagWrite,
-            Exit::Reti { pc, target, delayed } => RunStop::Reti { pc, target, delayed },
-            Exit::Break { pc } => RunStop::Break { pc },
-            Exit::Halt { pc } => RunStop::Halt { pc },
-            Exit::Idle { pc } => RunStop::Idle { pc },
-            Exit::Swi { pc } => RunStop::Swi { pc },
-            Exit::Fault(f) => RunStop::Fault(f),
-            Exit::Deadline | Exit::Limit | Exit::CycleLimit => RunStop::Deadline,
-        }
+        run_stop(self.run_slice(bus))
+    }
+
+    /// [`Cpu::run_until`] logging every instruction (`cpu/steplog.rs`; the records are
+    /// [`Cpu::step_log`] until the next run). A full log ends the run with
+    /// [`RunStop::Deadline`].
+    pub(crate) fn run_until_logged<B: Bus>(&mut self, bus: &mut B) -> RunStop {
+        run_stop(self.run_slice_logged(bus))
+    }
+
+    /// The records of the last [`Cpu::run_until_logged`], in order.
+    pub(crate) fn step_log(&self) -> &[StepRec] {
+        &self.log.recs
     }
 
     /// Stop the chip's runs after a RETIcond(D) that returns (the chip's ISR measurement).
     pub(crate) fn set_watch_reti(&mut self, on: bool) {
         self.watch_reti = on;
+    }
+}
+
+/// The chip's view of the loop's exit.
+#[inline(always)]
+fn run_stop(e: Exit) -> RunStop {
+    match e {
+        Exit::Interrupt(v) => RunStop::Interrupt(v),
+        Exit::FlagWrite => RunStop::FlagWrite,
+        Exit::Reti { pc, target, delayed } => RunStop::Reti { pc, target, delayed },
+        Exit::Break { pc } => RunStop::Break { pc },
+        Exit::Halt { pc } => RunStop::Halt { pc },
+        Exit::Idle { pc } => RunStop::Idle { pc },
+        Exit::Swi { pc } => RunStop::Swi { pc },
+        Exit::Fault(f) => RunStop::Fault(f),
+        Exit::Deadline | Exit::Limit | Exit::CycleLimit => RunStop::Deadline,
     }
 }

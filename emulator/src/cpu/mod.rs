@@ -70,6 +70,7 @@ mod exec;
 mod replay_step;
 mod run;
 mod sequence;
+pub(crate) mod steplog;
 /// The RETIcond(D) word patterns (for the chip's ISR watch).
 pub(crate) mod run_words {
     pub(crate) use super::run::{RETI, RETID, RETI_MASK};
@@ -234,6 +235,8 @@ pub struct Cpu {
     pub(crate) watch_reti: bool,
     /// Addresses the chip's run stops before (see `run`).
     breakpoints: Vec<u32>,
+    /// The step log of [`Cpu::run_until_logged`] (`cpu/steplog.rs`).
+    pub(crate) log: Box<steplog::StepLog>,
 }
 
 impl Default for Cpu {
@@ -289,6 +292,7 @@ impl Cpu {
             flag_write: false,
             watch_reti: false,
             breakpoints: Vec::new(),
+            log: Box::default(),
         }
     }
 
@@ -301,7 +305,7 @@ impl Cpu {
         let Cpu {
             r, exp, pc, ivtp, tvtp, cycles, instructions, delay_left, busy, delay_taken, delay_target, rpts,
             idle, irq_pending, int_gate, last_cost, entry_start, fault, cache: _, pipe, last_ack, flag_write,
-            watch_reti, breakpoints: _,
+            watch_reti, breakpoints: _, log,
         } = self;
         (*r, *exp) = ([0; 32], [0; 32]);
         (*pc, *ivtp, *tvtp, *cycles, *instructions) = (0, 0, 0, 0, 0);
@@ -311,6 +315,8 @@ impl Cpu {
         *fault = Fault::Bus { pc: 0, addr: 0, write: false };
         pipe.reset();
         (*last_ack, *flag_write, *watch_reti) = (0, false, false);
+        // (its records are the last slice's, taken by the chip; the next slice starts it anew)
+        log.recs.clear();
     }
 
     // ----------------------------------------------------------------- register file

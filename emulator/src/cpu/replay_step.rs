@@ -37,7 +37,7 @@ impl Cpu {
     /// `run_loop`'s. (One body, in `run_loop`'s order, so that the two read side by
     /// side: every test and stop here is one of the general body's.)
     #[inline(never)]
-    pub(super) fn replay_steps<B: Bus, const CHIP: bool>(
+    pub(super) fn replay_steps<B: Bus, const CHIP: bool, const LOG: bool>(
         &mut self,
         cache: &mut Table<'_>,
         bus: &mut B,
@@ -60,6 +60,7 @@ impl Cpu {
             if !CHIP && self.pipe.le >= limit_t {
                 break Some(Exit::CycleLimit);
             }
+            let mut c0 = 0;
             if CHIP {
                 let dl = bus.deadline();
                 let now = self.pipe.cycles();
@@ -67,6 +68,7 @@ impl Cpu {
                     break Some(Exit::Deadline);
                 }
                 bus.set_cycle(now);
+                c0 = now;
             }
             let st = self.r[super::num::ST as usize];
             if (st | 1 << 31) & self.int_gate != 0 && (self.idle || self.acceptable_interrupt().is_some()) {
@@ -107,6 +109,7 @@ impl Cpu {
                 }
                 self.int_gate = self.interrupt_gate();
             }
+            let full = LOG && self.log.push(c0, self.pipe.cycles(), p, word, &self.pipe.counters);
             if next == p {
                 if let Rpts::Active { .. } = self.rpts {
                     if !CHIP {
@@ -145,6 +148,9 @@ impl Cpu {
                 }
             }
             p = next;
+            if full {
+                break Some(Exit::Deadline);
+            }
             if !on {
                 break None;
             }

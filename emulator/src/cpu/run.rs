@@ -77,7 +77,7 @@ impl Cpu {
     /// the same instructions with the same cycle counts as one `run` (slicing never
     /// changes timing).
     pub fn run_cycles<B: Bus>(&mut self, bus: &mut B, cycle_limit: u64, max_instructions: u64) -> StopReason {
-        match self.run_lent::<B, false>(bus, max_instructions, cycle_limit) {
+        match self.run_lent::<B, false, false>(bus, max_instructions, cycle_limit) {
             Exit::Limit => StopReason::Limit,
             Exit::Halt { pc } => StopReason::Halt { pc },
             Exit::Idle { pc } => StopReason::Idle { pc },
@@ -90,15 +90,21 @@ impl Cpu {
 
     /// The chip's run: no step limit, the bus's deadline and the chip's stop reasons.
     pub(crate) fn run_slice<B: Bus>(&mut self, bus: &mut B) -> Exit {
-        self.run_lent::<B, true>(bus, u64::MAX, u64::MAX)
+        self.run_lent::<B, true, false>(bus, u64::MAX, u64::MAX)
+    }
+
+    /// [`Cpu::run_slice`] keeping the step log (`cpu/steplog.rs`): a record per
+    /// instruction, the slice ending when the log is full.
+    pub(crate) fn run_slice_logged<B: Bus>(&mut self, bus: &mut B) -> Exit {
+        self.run_lent::<B, true, true>(bus, u64::MAX, u64::MAX)
     }
 
     /// The decode cache is lent to the loop for its whole duration, so instructions
     /// execute in place from their cache entries (no copies).
     #[inline(always)]
-    fn run_lent<B: Bus, const CHIP: bool>(&mut self, bus: &mut B, max_instructions: u64, cycle_limit: u64) -> Exit {
+    fn run_lent<B: Bus, const CHIP: bool, const LOG: bool>(&mut self, bus: &mut B, max_instructions: u64, cycle_limit: u64) -> Exit {
         let mut cache = std::mem::take(&mut self.cache);
-        let r = self.run_loop::<B, CHIP>(&mut cache, bus, max_instructions, cycle_limit);
+        let r = self.run_loop::<B, CHIP, LOG>(&mut cache, bus, max_instructions, cycle_limit);
         self.cache = cache;
         r
     }
@@ -154,7 +160,7 @@ impl Cpu {
     /// anything that reads them: interrupt entry), so the per-instruction path stores
     /// nothing but the machine state the instruction itself changes.
     #[inline(always)]
-    fn run_loop<B: Bus, const CHIP: bool>(
+    fn run_loop<B: Bus, const CHIP: bool, const LOG: bool>(
         &mut self,
         cache: &mut DecodeCache,
         bus: &mut B,
@@ -162,6 +168,7 @@ impl Cpu {
         cycle_limit: u64,
     ) -> Exit {
         debug_assert!(!CHIP || (max_instructions == u64::MAX && cycle_limit == u64::MAX));
+        debug_assert!(CHIP || !LOG);
         let mut rec = NoRecord;
         let mut cache = cache.table_mut();
         self.sync_time();
@@ -177,12 +184,15 @@ impl Cpu {
         // Breakpoints are not checked at the step the run starts with (resuming from one).
         let mut armed = false;
         self.int_gate = self.interrupt_gate();
+        if LOG {
+            self.log.begin(&self.pipe.counters);
+        }
         let stop = 'run: loop {
             // While a replay is on, the steps are replayed steps (`cpu/replay_step.rs`)
             // until one needs this general body.
             if self.pipe.replaying() {
                 let mut l = Locals { pc, executed, n, armed };
-                let e = self.replay_steps::<B, CHIP>(&mut cache, bus, &mut l, max_instructions, limit_t);
+                let e = self.replay_steps::<B, CHIP, LOG>(&mut cache, bus, &mut l, max_instructions, limit_t);
                 Locals { pc, executed, n, armed } = l;
                 if let Some(e) = e {
                     break e;
@@ -195,6 +205,8 @@ impl Cpu {
             if !CHIP && self.pipe.le >= limit_t {
                 break Exit::CycleLimit;
             }
+            // (the step's first cycle, for the step log)
+            let mut c0 = 0;
             if CHIP {
                 // The fetch slot is never after `cycles`: compare it only near the deadline.
                 let dl = bus.deadline();
@@ -203,6 +215,7 @@ impl Cpu {
                     break Exit::Deadline;
                 }
                 bus.set_cycle(now);
+                c0 = now;
             }
             if !CHIP {
                 n += 1;
@@ -260,6 +273,8 @@ impl Cpu {
                 }
                 self.int_gate = self.interrupt_gate();
             }
+            // (a full log ends the slice after the step's own stops)
+            let full = LOG && self.log.push(c0, self.pipe.cycles(), pc, word, &self.pipe.counters);
             if next == pc {
                 if let Rpts::Active { .. } = self.rpts {
                     // The chip runs each repetition as a step of its own (below), so the
@@ -297,6 +312,9 @@ impl Cpu {
                 }
             }
             pc = next;
+            if full {
+                break Exit::Deadline;
+            }
         };
         // A path replay in progress stays on: the next call goes on with it while the
         // bus's timing epoch holds (`Pipe::begin_call`); its lazy fields are written
@@ -311,6 +329,11 @@ impl Cpu {
             let stall = bus.take_stall();
             if stall != 0 {
                 self.advance_to(self.cycles + stall);
+                // (the stall is the last step's when that was a logged instruction)
+                let logged = matches!(stop, Exit::Deadline | Exit::FlagWrite | Exit::Reti { .. } | Exit::Halt { .. });
+                if LOG && logged {
+                    self.log.stalled(stall, self.cycles, &self.pipe.counters);
+                }
             }
         }
         stop

@@ -578,6 +578,12 @@ impl Sink for BudgetCollector {
     fn wants_registers(&self) -> bool {
         false
     }
+
+    /// Its path rules `None` and `Executed` read only the instruction fields (the others
+    /// look at bus accesses or at any event).
+    fn instr_fields_only(&self) -> bool {
+        matches!(self.rule, PathRule::None | PathRule::Executed(_))
+    }
 }
 
 #[cfg(test)]
