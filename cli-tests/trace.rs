@@ -515,3 +515,80 @@ fn two_vectors_get_a_line_each_and_the_others_in_the_json() {
     assert_eq!(j["vectors"], serde_json::json!([]), "the collector measured every vector");
     let _ = std::fs::remove_dir_all(&d);
 }
+
+/// A budget report alone keeps the chip's fast loop, logging each instruction
+/// (`emulator/src/chip/observe.rs`, "Logged runs"); the stepping loop, which the
+/// `C40EMU_BUDGET_STEPPING` switch forces, is the independent oracle: each report format
+/// and every run file must be byte for byte the same, and the console the same but for
+/// its wall-time lines. An SDOF run (0.9 s emulated, 300 points), a DDOF run of the
+/// identification path (0.6 s) and an `exec` of a timer ISR whose period shrinks below
+/// its service time (so interrupts follow their RETI at once, the fast-forward probing
+/// in between).
+#[test]
+fn budget_report_on_the_fast_loop_equals_the_stepping_loops() {
+    let d = dir("logged");
+    let p = |n: &str| d.join(n).display().to_string();
+    let reports = |stem: &str| ["json", "txt", "svg"].map(|e| p(&format!("{stem}.{e}")));
+    let run = |stepping: bool, args: &[&str], stem: &str| {
+        let r = reports(stem);
+        let mut a: Vec<&str> = args.to_vec();
+        for f in &r {
+            a.extend(["--budget-report", f.as_str()]);
+        }
+        let mut c = Command::new(env!("CARGO_BIN_EXE_c40emu"));
+        c.args(&a);
+        if stepping {
+            c.env("C40EMU_BUDGET_STEPPING", "1");
+        } else {
+            c.env_remove("C40EMU_BUDGET_STEPPING");
+        }
+        let o = c.output().unwrap();
+        let console: String = String::from_utf8_lossy(&o.stdout)
+            .lines()
+            .filter(|l| !l.starts_with("speed") && !l.starts_with("time"))
+            .map(|l| l.replace(stem, "STEM") + "\n")
+            .collect();
+        (o.status.code(), console, r.map(|f| std::fs::read(f).unwrap()))
+    };
+    let same_dirs = |a: &str, b: &str| {
+        let mut names: Vec<_> = std::fs::read_dir(d.join(a)).unwrap().map(|e| e.unwrap().file_name()).collect();
+        names.sort();
+        assert!(!names.is_empty());
+        for n in names {
+            let (x, y) = (std::fs::read(d.join(a).join(&n)).unwrap(), std::fs::read(d.join(b).join(&n)).unwrap());
+            assert!(x == y, "{a}/{n:?} differs from {b}/{n:?}");
+        }
+    };
+    for (name, kernel, points) in [("sdof", "sdof", "300"), ("ddof", "ddof", "120")] {
+        let opt = format!("record_points={points}");
+        let args = |out: String| {
+            vec!["run".to_string(), "--kernel".into(), kernel.into(), "--kernel-opt".into(), opt.clone(), "--no-plots".into(),
+                "--no-progress".into(), "--out".into(), out]
+        };
+        let (fa, sa) = (args(p(&format!("{name}-fast"))), args(p(&format!("{name}-step"))));
+        let fa: Vec<&str> = fa.iter().map(String::as_str).collect();
+        let sa: Vec<&str> = sa.iter().map(String::as_str).collect();
+        let fast = run(false, &fa, &format!("{name}-fast"));
+        let step = run(true, &sa, &format!("{name}-step"));
+        assert_eq!(fast.0, Some(0), "{}", fast.1);
+        assert_eq!(fast.1, step.1, "{name}: the console");
+        for (k, (x, y)) in fast.2.iter().zip(&step.2).enumerate() {
+            assert!(x == y, "{name}: report {k} differs");
+        }
+        same_dirs(&format!("{name}-fast"), &format!("{name}-step"));
+        // A report of this run: ISR invocations measured, ≥ 0.5 s of emulated time.
+        let j: serde_json::Value = serde_json::from_slice(&fast.2[0]).unwrap();
+        assert!(j["service"]["count"].as_u64().unwrap() >= 2000, "{name}: {}", j["service"]);
+    }
+    let src = "#include <intpt40.h>\nlong ticks;\nvoid c_int02(void)\n{\n  ticks = ticks + 1;\n  if (ticks == 50) { *((unsigned long *) 0x100028) = 15; *((unsigned long *) 0x100024) = 0; }\n}\nint main(void)\n{\n  install_int_vector((void *)c_int02, 0x02);\n  *((unsigned long *) 0x100028) = 1250;\n  *((unsigned long *) 0x100020) = 0x2C1;\n  set_iie(1);\n  INT_ENABLE();\n  while (ticks < 100) ;\n  return 0;\n}\n";
+    std::fs::write(d.join("tim.c"), src).unwrap();
+    ok(&c40emu(&["build", &p("tim.c"), "-o", &p("tim.out")]));
+    let exec = |stem: &str| vec!["exec".to_string(), p("tim.out"), "--max-cycles".into(), "200000".into(), "--json".into(), p(&format!("{stem}.e.json"))];
+    let (fa, sa) = (exec("x-fast"), exec("x-step"));
+    let fast = run(false, &fa.iter().map(String::as_str).collect::<Vec<_>>(), "x-fast");
+    let step = run(true, &sa.iter().map(String::as_str).collect::<Vec<_>>(), "x-step");
+    assert_eq!((fast.0, &fast.1), (step.0, &step.1), "exec: the console");
+    assert!(fast.2 == step.2, "exec: the reports differ");
+    assert_eq!(std::fs::read(p("x-fast.e.json")).unwrap(), std::fs::read(p("x-step.e.json")).unwrap());
+    let _ = std::fs::remove_dir_all(&d);
+}
