@@ -8,6 +8,8 @@
 //!   `sym=NAME` (the function's address range from the COFF symbols; repeatable),
 //!   `isrs=N` (the first N ISR invocations) or `isrs=A..B` (invocations A..B, 0-based).
 //! - `--budget-report FILE` (repeatable): `.json`, `.txt` or `.svg` (see `c40_traces::budget`).
+//!   Without a trace file the chip keeps its fast loop, logging each instruction
+//!   (`c40_emulator::chip::observe`, "Logged runs"); [`STEPPING_ENV`] steps every one.
 //! - `--fail-over-budget`: exit non-zero when any invocation overruns the sample period
 //!   (or a sample is late or lost while an ISR ran). Samples lost while no ISR ran
 //!   (interrupts disabled by the program) are reported, not failed.

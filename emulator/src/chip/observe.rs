@@ -28,24 +28,24 @@
 //!
 //! # Logged runs
 //! A trace whose sinks read no more than the instruction fields
-//! ([`c40_traces::Tracer::instr_fields_only`]: the cycle-budget collector), with no
-//! DSP-link range, keeps the fast execute loop ([`crate::cpu::Cpu::run_until_logged`]:
+//! (`c40_traces::Tracer::instr_fields_only`: the cycle-budget collector), with no
+//! DSP-link range, keeps the fast execute loop (`Cpu::run_until_logged`:
 //! the replayed step too): the loop logs each instruction as the stepping loop sees it
 //! (`cpu/steplog.rs`), and at the end of the slice, before anything else is emitted
 //! (`IrqTaken`, `Reti`, the board's and the pins' events), the chip turns the records into
 //! [`Instr`] events in order. So every event and its place in the stream are the
-//! stepping loop's (test `budget_logged`):
+//! stepping loop's (cli test `trace::budget_report_on_the_fast_loop_equals_the_stepping_loops`):
 //! - the slice ends where the stepping loop's events could come between two steps: at an
 //!   interrupt entry, at every RETIcond(D) of an open ISR (`watch_reti`, kept on for the
 //!   trace whether or not ISR statistics are), after a step that left a board event
-//!   ([`System::log_steps`]: the stepping loop emits it right after the step) or any
+//!   (`System::log_steps`: the stepping loop emits it right after the step) or any
 //!   access that ends a slice anyway, and when the log is full; ending a slice early
 //!   changes nothing (`cpu::hooks`), not even the fast-forward's probes, which start only
 //!   at the slice boundaries they would start at anyway;
 //! - what it does not do the stepping loop does: a fast-forward probe pass (its end
 //!   decides the next probe's time), a RETIcondD's delay slots, the debugger's stops;
 //! - a READY stall (charged after the step by the system) is the last step's: the log
-//!   completes that record ([`crate::cpu::steplog::StepLog::stalled`]).
+//!   completes that record (`StepLog::stalled`).
 
 use super::isr_dist::IsrDist;
 use super::{Board, IsrWindow, C40};

@@ -4,7 +4,7 @@
 //! the replayed step (`cpu/replay_step.rs`) instead of stepping every instruction.
 //!
 //! Each record is what the stepping loop (`chip/observe.rs`) computes for the step: its
-//! first cycle and its cycle count from [`Cpu::cycles`] before and after it, and the stall
+//! first cycle and its cycle count from `Cpu::cycles` before and after it, and the stall
 //! and dominant rule from the rule counters before and after it ([`stall_rules`]). The
 //! stepping loop takes the system's stall (comm-port READY) after each step; the fast
 //! loop only after its last one (a READY wait ends the slice: `cpu::hooks` rule 3), so the
