@@ -8,6 +8,8 @@
 //!   `sym=NAME` (the function's address range from the COFF symbols; repeatable),
 //!   `isrs=N` (the first N ISR invocations) or `isrs=A..B` (invocations A..B, 0-based).
 //! - `--budget-report FILE` (repeatable): `.json`, `.txt` or `.svg` (see `c40_traces::budget`).
+//!   Without a trace file the chip keeps its fast loop, logging each instruction
+//!   (`c40_emulator::chip::observe`, "Logged runs"); [`STEPPING_ENV`] steps every one.
 //! - `--fail-over-budget`: exit non-zero when any invocation overruns the sample period
 //!   (or a sample is late or lost while an ISR ran). Samples lost while no ISR ran
 //!   (interrupts disabled by the program) are reported, not failed.
@@ -151,6 +153,11 @@ pub fn parse_filter(spec: &str, funcs: &[(String, u32, u32)]) -> Result<Filter, 
     }
     Ok(f)
 }
+
+/// Set (to anything but `0`), every traced run steps each instruction, even a budget
+/// report alone (which otherwise keeps the fast loop): its events, and so its report, are
+/// the same either way.
+pub const STEPPING_ENV: &str = "C40EMU_BUDGET_STEPPING";
 
 /// The observers of one run.
 pub struct Observers {
@@ -321,7 +328,13 @@ pub fn build(
     obs.budget = Some(b);
     let mut t = ChipTrace::new(tracer);
     use c40_peripherals::dsplink::{DSPLINK_BASE, DSPLINK_WORDS};
-    t.dsplink = Some(DSPLINK_BASE..DSPLINK_BASE + DSPLINK_WORDS);
+    // DSP-link events only for the trace files (the budget reads none): without them a
+    // budget-only run keeps the chip's fast loop (`chip::observe`'s logged runs).
+    if obs.traced {
+        t.dsplink = Some(DSPLINK_BASE..DSPLINK_BASE + DSPLINK_WORDS);
+    }
+    // The stepping loop for every instruction anyway: the oracle of the logged runs' test.
+    t.stepping = std::env::var_os(STEPPING_ENV).is_some_and(|v| !v.is_empty() && v != "0");
     // Fast-forward skips only main-loop passes: keep it when no trace would show them.
     t.keep_fast_forward = a.trace.is_empty() || filter.isrs.is_some();
     Ok((Some(t), obs))
