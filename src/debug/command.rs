@@ -38,7 +38,7 @@ pub enum Cmd {
     Wd(usize),
     /// `wr`: clear the watch window.
     Wr,
-    /// `disp SYM [COUNT] [fmt]`.
+    /// `disp SYM [COUNT] [fmt]` (COUNT 0: not given; a struct shows its members).
     Disp(String, u32, Option<Fmt>),
     /// `? EXPR [fmt]` / `eval EXPR [fmt]`.
     Eval(String, Option<Fmt>),
@@ -247,10 +247,10 @@ fn wp(a: &[String]) -> Result<Cmd, String> {
 /// `disp SYM [COUNT] [fmt]`: a number second is the count, anything else the format.
 fn disp(a: &[String]) -> Result<Cmd, String> {
     let (sym, n, f) = match a {
-        [s] => (s.clone(), 1, None),
+        [s] => (s.clone(), 0, None),
         [s, x] => match x.parse::<u64>() {
             Ok(_) => (s.clone(), count(x, "disp", MAX_WORDS as u64)? as u32, None),
-            Err(_) => (s.clone(), 1, Some(fmt(x)?)),
+            Err(_) => (s.clone(), 0, Some(fmt(x)?)),
         },
         [s, n, f] => (s.clone(), count(n, "disp", MAX_WORDS as u64)? as u32, Some(fmt(f)?)),
         [] => return Err("disp: expected SYM [COUNT] [fmt]".into()),

@@ -11,6 +11,9 @@
 //!   at its address, as in C), a code symbol its address; `&SYM` is the address,
 //!   `SYM[i]` the word at address + i, `*EXPR` the word at an address. Where the command
 //!   wants an address (`mem`, `dasm`, `ba`, `wp`, `disp`), every symbol is its address;
+//! - members of a struct/union global (from its COFF structure records): `state.a.x`,
+//!   `pts[i + 1].y`, `state.w[2]` are the member's word (its address where the command
+//!   wants one, and after `&`); a member that is itself a struct is its first word;
 //! - operators, C's precedence: unary `- ~ ! * &`, `* / %`, `+ -`, `<< >>` (arithmetic),
 //!   `&`, `^`, `|`; parentheses.
 
@@ -45,7 +48,14 @@ pub trait Env {
     fn sym(&self, name: &str) -> Option<(u32, bool)>;
     /// The word at `addr` (an error names the address).
     fn mem(&self, addr: u32) -> Result<u32, String>;
+    /// The address of a member path from symbol `name` (`None`: the symbol is not a
+    /// struct/union object; an error names the member and the tag, or the bounds).
+    fn member(&self, _name: &str, _steps: &[Step]) -> Option<Result<u32, String>> {
+        None
+    }
 }
+
+pub use c40_loader::coff::Step;
 
 #[derive(Clone, Debug, PartialEq)]
 enum Tok {
@@ -55,7 +65,7 @@ enum Tok {
     Op(&'static str),
 }
 
-const OPS: [&str; 17] = ["<<", ">>", "+", "-", "*", "/", "%", "&", "|", "^", "~", "!", "(", ")", "[", "]", ","];
+const OPS: [&str; 18] = ["<<", ">>", "+", "-", "*", "/", "%", "&", "|", "^", "~", "!", "(", ")", "[", "]", ",", "."];
 
 fn lex(s: &str) -> Result<Vec<Tok>, String> {
     let b = s.as_bytes();
@@ -138,6 +148,16 @@ pub fn eval_addr(text: &str, env: &dyn Env) -> Result<u32, String> {
         Val::Word { bits, .. } => Ok(bits),
         Val::Float(_) => Err(format!("`{text}`: an address, not a float")),
     }
+}
+
+/// `text` as a member path alone (`state.a.x`, `pts[i].y`, indexes evaluated): the symbol
+/// and the steps; `None` when it is anything else (a bare symbol, an expression).
+pub fn member_path(text: &str, env: &dyn Env) -> Option<(String, Vec<Step>)> {
+    let toks = lex(text).ok()?;
+    let Some(Tok::Ident(n)) = toks.first().cloned() else { return None };
+    let mut p = Parser { toks, i: 1, env, addr: false, text };
+    let r = p.steps(&n, 0).ok()??;
+    (p.i == p.toks.len()).then_some(r)
 }
 
 fn run(text: &str, env: &dyn Env, addr: bool) -> Result<Val, String> {
@@ -250,8 +270,10 @@ impl Parser<'_> {
                 match self.toks.get(self.i).cloned() {
                     Some(Tok::Ident(n)) => {
                         self.i += 1;
-                        let (a, _) = self.symbol(&n)?;
-                        Ok(Val::word(a))
+                        match self.path(&n, depth)? {
+                            Some(a) => Ok(Val::word(a)),
+                            None => Ok(Val::word(self.symbol(&n)?.0)),
+                        }
                     }
                     _ => Err(format!("`{}`: `&` takes a symbol", self.text)),
                 }
@@ -262,6 +284,64 @@ impl Parser<'_> {
 
     fn symbol(&self, n: &str) -> Result<(u32, bool), String> {
         self.env.sym(n).ok_or_else(|| format!("unknown symbol `{n}`"))
+    }
+
+    /// A member path from `n` (`state.a.x`, `pts[1].y`: the lexer keeps `a.b` one name),
+    /// if `n` starts one: the member's address. `None` leaves `n` to the plain rules
+    /// (a register, a symbol, `SYM[i]` of a symbol that is no struct).
+    fn path(&mut self, n: &str, depth: usize) -> Result<Option<u32>, String> {
+        let start = self.i;
+        let Some((base, steps)) = self.steps(n, depth)? else { return Ok(None) };
+        match self.env.member(&base, &steps) {
+            Some(r) => r.map(Some),
+            None if steps.len() == 1 && matches!(steps[0], Step::Index(_)) && base == n => {
+                // `SYM[i]` of a plain symbol: the word rule of `postfix`
+                self.i = start;
+                Ok(None)
+            }
+            None => {
+                self.symbol(&base)?;
+                let m = steps.iter().find_map(|s| match s {
+                    Step::Member(m) => Some(format!("no member `{m}`")),
+                    Step::Index(_) => None,
+                });
+                Err(format!("`{base}` is not a struct or union: {}", m.unwrap_or_else(|| "one index only".into())))
+            }
+        }
+    }
+
+    /// The symbol and the steps of a path from `n`; `None` when no step follows.
+    fn steps(&mut self, n: &str, depth: usize) -> Result<Option<(String, Vec<Step>)>, String> {
+        let whole = self.env.sym(n).is_some() || self.env.reg(n).is_some();
+        let (base, mut steps) = match n.split_once('.') {
+            Some((b, rest)) if !whole && !b.is_empty() => (b, rest.split('.').map(|m| Step::Member(m.to_string())).collect()),
+            _ => (n, Vec::new()),
+        };
+        loop {
+            match self.peek_op() {
+                Some("[") => {
+                    self.i += 1;
+                    let k = self.binary(0, depth + 1)?.int()?;
+                    self.expect("]")?;
+                    steps.push(Step::Index(k));
+                }
+                Some(".") => {
+                    self.i += 1;
+                    match self.toks.get(self.i).cloned() {
+                        Some(Tok::Ident(m)) => {
+                            self.i += 1;
+                            steps.extend(m.split('.').map(|x| Step::Member(x.to_string())));
+                        }
+                        _ => return Err(format!("`{}`: expected a member name after `.`", self.text)),
+                    }
+                }
+                _ => break,
+            }
+        }
+        if steps.iter().any(|s| matches!(s, Step::Member(m) if m.is_empty())) {
+            return Err(format!("`{}`: an empty member name", self.text));
+        }
+        Ok((!steps.is_empty()).then(|| (base.to_string(), steps)))
     }
 
     fn postfix(&mut self, depth: usize) -> Result<Val, String> {
@@ -276,6 +356,9 @@ impl Parser<'_> {
                 Ok(v)
             }
             Some(Tok::Ident(n)) => {
+                if let Some(a) = self.path(&n, depth)? {
+                    return Ok(Val::word(if self.addr { a } else { self.env.mem(a)? }));
+                }
                 if self.peek_op() == Some("[") {
                     self.i += 1;
                     let k = self.binary(0, depth + 1)?.int()?;

@@ -115,6 +115,7 @@ macro_rules! say {
 
 // the commands (after `say!`, which they use)
 mod exec;
+mod members;
 
 enum After {
     Stay,
@@ -204,6 +205,10 @@ impl Env for View<'_> {
 
     fn mem(&self, addr: u32) -> Result<u32, String> {
         self.chip.peek(addr).ok_or_else(|| no_memory(addr))
+    }
+
+    fn member(&self, name: &str, steps: &[expr::Step]) -> Option<Result<u32, String>> {
+        self.prog.member(name, steps).map(|r| r.map(|(a, _)| a))
     }
 }
 
@@ -455,22 +460,24 @@ impl Session {
     }
 
     fn show_watch(&mut self, chip: &Chip) {
-        let lines: Vec<String> = self
-            .watch
-            .iter()
-            .enumerate()
-            .map(|(i, (e, f))| match expr::eval(e, &self.view(chip)) {
-                Ok(v) => format!("  [{}] {e} = {}", i + 1, show::value(v, f.unwrap_or(self.fmt_of(e)))),
-                Err(m) => format!("  [{}] {e}: {m}", i + 1),
-            })
-            .collect();
+        let mut lines = Vec::new();
+        for (i, (e, f)) in self.watch.iter().enumerate() {
+            match self.value_lines(chip, e, *f) {
+                Ok(v) => lines.extend(v.into_iter().map(|l| format!("  [{}] {l}", i + 1))),
+                Err(m) => lines.push(format!("  [{}] {e}: {m}", i + 1)),
+            }
+        }
         for l in lines {
             say!(self, "{l}");
         }
     }
 
-    /// The default format of an expression: its symbol's type when it is one symbol.
-    fn fmt_of(&self, e: &str) -> Fmt {
+    /// The default format of an expression: its symbol's type when it is one symbol, its
+    /// member's when it is a member path (`state.a.x`).
+    fn fmt_of(&self, chip: &Chip, e: &str) -> Fmt {
+        if let Some(t) = self.member_type(chip, e) {
+            return members::coff_fmt(t);
+        }
         let e = e.trim().trim_start_matches('&');
         self.prog.lookup(e).filter(|s| !s.code).map_or(Fmt::All, |s| Fmt::for_type(s.basic_type))
     }

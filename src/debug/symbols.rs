@@ -4,7 +4,7 @@
 
 use std::collections::HashMap;
 
-use c40_loader::coff::{symbol::StorageClass, Coff};
+use c40_loader::coff::{symbol::StorageClass, Coff, Layout, Step};
 
 /// A symbol with its address and whether it names code.
 #[derive(Clone, Debug, PartialEq)]
@@ -18,6 +18,8 @@ pub struct Sym {
     /// A struct/union object's fields, from the COFF structure records
     /// ([`c40_loader::coff::tags`]): `? state` shows each.
     pub fields: Option<Vec<c40_loader::coff::Field>>,
+    /// The same object's members by name (`state.a.x`, `pts[1].y`).
+    pub layout: Option<std::sync::Arc<Layout>>,
 }
 
 /// One C line's code starts at `addr`.
@@ -66,7 +68,8 @@ impl Program {
                 continue;
             }
             let fields = c40_loader::coff::struct_fields(coff, pos).filter(|f| !f.is_empty());
-            let sym = Sym { name: s.name.clone(), addr: s.value, code: sec.is_text(), basic_type: s.typ & 0xF, fields };
+            let layout = fields.as_ref().and_then(|_| c40_loader::coff::layout(coff, pos)).map(std::sync::Arc::new);
+            let sym = Sym { name: s.name.clone(), addr: s.value, code: sec.is_text(), basic_type: s.typ & 0xF, fields, layout };
             // the first definition of a name wins (statics of two files may share one)
             if !p.by_name.contains_key(&sym.name) {
                 p.by_name.insert(sym.name.clone(), p.syms.len());
@@ -109,6 +112,14 @@ impl Program {
     pub fn lookup(&self, name: &str) -> Option<&Sym> {
         let i = self.by_name.get(name).or_else(|| self.by_name.get(&format!("_{name}")))?;
         Some(&self.syms[*i])
+    }
+
+    /// Where a member path from symbol `name` leads: its address and layout (`None`: no
+    /// such symbol, or one that is no struct/union object).
+    pub fn member(&self, name: &str, steps: &[Step]) -> Option<Result<(u32, &Layout), String>> {
+        let s = self.lookup(name)?;
+        let l = s.layout.as_deref()?;
+        Some(l.find(name, steps).map(|(off, m)| (s.addr.wrapping_add(off), m)))
     }
 
     /// True if `addr` is in a code section.

@@ -12,6 +12,7 @@
 //! each section, line numbers of each section, symbol table, string table.
 
 pub mod header;
+pub mod layout;
 pub mod lines;
 pub mod name;
 pub mod read;
@@ -27,6 +28,7 @@ pub use read::{parse, ReadError};
 pub use reloc::{Reloc, RelocType};
 pub use section::{styp, LineNumber, Placement, Section};
 pub use symbol::{Aux, StorageClass, Symbol, N_ABS, N_DEBUG, N_UNDEF};
+pub use layout::{layout, Layout, Step};
 pub use tags::{struct_fields, Field};
 pub use write::{to_bytes, write_file_atomic, WriteError};
 

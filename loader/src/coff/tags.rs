@@ -29,7 +29,7 @@ pub const MAX_FIELDS: usize = 4096;
 const MAX_DEPTH: u32 = 16;
 
 /// The bits of a symbol's first aux entry as a tag index, size and dimensions.
-fn aux_desc(s: &Symbol) -> Option<(u32, u16, [u16; 4])> {
+pub(super) fn aux_desc(s: &Symbol) -> Option<(u32, u16, [u16; 4])> {
     let Some(Aux::Raw(b)) = s.aux.first() else { return None };
     let tag = u32::from_le_bytes([b[0], b[1], b[2], b[3]]);
     let size = u16::from_le_bytes([b[6], b[7]]);
@@ -41,14 +41,14 @@ fn aux_desc(s: &Symbol) -> Option<(u32, u16, [u16; 4])> {
 }
 
 /// Is `typ` (with its derivations) a struct or union, or an array of them?
-fn basic(typ: u16) -> u16 {
+pub(super) fn basic(typ: u16) -> u16 {
     typ & 0xF
 }
-fn outer(typ: u16) -> u16 {
+pub(super) fn outer(typ: u16) -> u16 {
     (typ >> 4) & 3
 }
 /// `typ` with its outermost derivation removed (COFF keeps the outermost in bits 4–5).
-fn inner(typ: u16) -> u16 {
+pub(super) fn inner(typ: u16) -> u16 {
     (typ & 0xF) | ((typ >> 2) & !0xF)
 }
 
@@ -70,7 +70,7 @@ pub fn struct_fields(coff: &Coff, pos: usize) -> Option<Vec<Field>> {
 }
 
 /// The position of the tag at file index `i`, if a C_STRTAG/C_UNTAG entry is there.
-fn tag_at(coff: &Coff, at: &HashMap<u32, usize>, i: u32) -> Option<usize> {
+pub(super) fn tag_at(coff: &Coff, at: &HashMap<u32, usize>, i: u32) -> Option<usize> {
     let p = *at.get(&i)?;
     matches!(coff.symbols[p].class, StorageClass::C_STRTAG | StorageClass::C_UNTAG).then_some(p)
 }

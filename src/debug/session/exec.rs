@@ -118,9 +118,10 @@ impl Session {
     fn look(&mut self, chip: &mut Chip, cmd: Cmd) -> Result<(), String> {
         match cmd {
             Cmd::Wa(e, f) => {
-                let v = expr::eval(&e, &self.view(chip))?;
-                let fm = f.unwrap_or(self.fmt_of(&e));
-                say!(self, "  [{}] {e} = {}", self.watch.len() + 1, show::value(v, fm));
+                let n = self.watch.len() + 1;
+                for l in self.value_lines(chip, &e, f)? {
+                    say!(self, "  [{n}] {l}");
+                }
                 self.watch.push((e, f));
             }
             Cmd::Wd(n) => {
@@ -131,10 +132,10 @@ impl Session {
             }
             Cmd::Wr => self.watch.clear(),
             Cmd::Disp(sym, n, f) => self.disp(chip, &sym, n, f)?,
-            Cmd::Eval(e, None) if self.prog.lookup(e.trim()).is_some_and(|s| s.fields.is_some()) => self.show_fields(chip, e.trim())?,
             Cmd::Eval(e, f) => {
-                let v = expr::eval(&e, &self.view(chip))?;
-                say!(self, "{e} = {}", show::value(v, f.unwrap_or(self.fmt_of(&e))));
+                for l in self.value_lines(chip, &e, f)? {
+                    say!(self, "{l}");
+                }
             }
             Cmd::Clk => self.clk(chip),
             Cmd::Mem(a, n, f) => {
@@ -283,33 +284,26 @@ impl Session {
         }
     }
 
+    /// `disp SYM [N] [fmt]` (`n` 0: no count given): N words from SYM; a struct/union
+    /// object (or a member path to one, or to an array) without a count member by member.
     fn disp(&mut self, chip: &Chip, sym: &str, n: u32, f: Option<Fmt>) -> Result<(), String> {
-        let addr = expr::eval_addr(sym, &self.view(chip))?;
-        let f = f.unwrap_or(self.fmt_of(sym));
-        say!(self, "{sym} at {}, {n} word{}, {}:", self.place(addr), if n == 1 { "" } else { "s" }, f.name());
-        self.rows(chip, addr, n, f, true)
-    }
-
-    /// `? state` of a struct/union object: each field by its type (`state.x1 = 0.125`,
-    /// `state.w[0..3] = 1 2 3`).
-    fn show_fields(&mut self, chip: &Chip, name: &str) -> Result<(), String> {
-        let Some(s) = self.prog.lookup(name) else { return Ok(()) };
-        let (base, fields) = (s.addr, s.fields.clone().unwrap_or_default());
-        for x in fields {
-            let f = if (x.typ >> 4) & 3 == 1 { Fmt::Unsigned } else { Fmt::for_type(x.typ & 0xF) };
-            let f = if f == Fmt::All { Fmt::Dec } else { f };
-            let mut vals = Vec::new();
-            for k in 0..x.count {
-                let at = base.wrapping_add(x.offset + k);
-                vals.push(show::value(Val::word(chip.peek(at).ok_or_else(|| no_memory(at))?), f));
-            }
-            let sep = if x.path.starts_with('[') { "" } else { "." };
-            match x.count {
-                1 => say!(self, "{name}{sep}{} = {}", x.path, vals[0]),
-                n => say!(self, "{name}{sep}{}[0..{n}] = {}", x.path, vals.join(" ")),
+        if n == 0 {
+            if let Some((addr, fields)) = self.aggregate(chip, sym)? {
+                let words = fields.iter().map(|x| x.offset + x.count).max().unwrap_or(0);
+                let what = self.member_at(chip, sym)?.map_or_else(|| self.prog.lookup(sym.trim()).and_then(|s| s.layout.as_ref().map(|l| l.kind())), |(_, l)| Some(l.kind()));
+                let what = what.map_or(String::new(), |k| format!(", {k}"));
+                say!(self, "{sym} at {}{what}, {words} word{}:", self.place(addr), if words == 1 { "" } else { "s" });
+                for l in self.field_lines(chip, sym.trim(), addr, &fields, f)? {
+                    say!(self, "  {l}");
+                }
+                return Ok(());
             }
         }
-        Ok(())
+        let n = n.max(1);
+        let addr = expr::eval_addr(sym, &self.view(chip))?;
+        let f = f.unwrap_or(self.fmt_of(chip, sym));
+        say!(self, "{sym} at {}, {n} word{}, {}:", self.place(addr), if n == 1 { "" } else { "s" }, f.name());
+        self.rows(chip, addr, n, f, true)
     }
 
     /// Memory rows of 4 words: `ADDR:  w w w w` (`indexed`: `[k] w` entries).
@@ -371,9 +365,10 @@ impl Session {
     /// COFF type is known (the embedded compiler writes them, `cl30 -g` too): a decimal
     /// integer given to a float becomes that float (`alpha = 0` is 0.0, not the word 0,
     /// which is 1.0), a fraction given to an integer is refused; else the value's own word.
-    fn typed_word(&self, t: &str, v: &str, val: Val) -> Result<u32, String> {
-        let name = t.trim().split('[').next().unwrap_or("").trim();
-        let basic = self.prog.lookup(name).filter(|s| !s.code).map_or(0, |s| s.basic_type);
+    fn typed_word(&self, chip: &Chip, t: &str, v: &str, val: Val) -> Result<u32, String> {
+        let member = self.member_type(chip, t);
+        let name = if member.is_some() { t.trim() } else { t.trim().split('[').next().unwrap_or("").trim() };
+        let basic = member.map(|t| if (t >> 4) & 3 == 0 { t & 0xF } else { 0 }).unwrap_or_else(|| self.prog.lookup(name).filter(|s| !s.code).map_or(0, |s| s.basic_type));
         match (basic, &val) {
             (6 | 7, Val::Word { .. }) => {
                 if let Ok(i) = v.trim().parse::<i64>() {
@@ -419,12 +414,13 @@ impl Session {
             }
             (_, None) => {
                 let addr = expr::eval_addr(t, &self.view(chip))?;
-                let w = self.typed_word(t, v, val)?;
+                let w = self.typed_word(chip, t, v, val)?;
                 if !chip.poke(addr, w) {
                     return Err(not_writable(chip, addr));
                 }
                 // (The value as its type reads it; an untyped word as a float, as before.)
-                let shown = match self.fmt_of(t.split('[').next().unwrap_or("")) {
+                let typed = if self.member_type(chip, t).is_some() { t } else { t.split('[').next().unwrap_or("") };
+                let shown = match self.fmt_of(chip, typed) {
                     Fmt::All => show::single(w),
                     f => show::value(Val::word(w), f),
                 };
