@@ -421,3 +421,80 @@ fn eval_shows_a_struct_global_member_by_member() {
     assert!(t.lines().any(|l| l.starts_with("dbgst = 0x")), "{t}");
     let _ = std::fs::remove_dir_all(&d);
 }
+
+/// The lines a command printed in a transcript: after its `c40> CMD` echo, up to the next
+/// prompt.
+fn after<'a>(t: &'a str, cmd: &str) -> Vec<&'a str> {
+    let echo = format!("c40> {cmd}");
+    t.lines().skip_while(|l| *l != echo).skip(1).take_while(|l| !l.starts_with("c40> ")).collect()
+}
+
+/// Members by path in `?`, `disp`, the watch window and `set`. Values from the program's
+/// own initialisers; offsets by hand (struct dbg2: a.g 0, a.n 1, w 2–4, p[0] 5–6, p[1]
+/// 7–8, k 9); the words `set` stores in C40 single precision by hand (C4x guide §5.3.3:
+/// 0.5 = 2^-1 × 1.0 → exponent −1 = 0xFF, sign 0, fraction 0 → 0xFF000000; 3.0 = 2^1 ×
+/// 1.5 → 0x01400000).
+#[test]
+fn members_by_path_in_eval_disp_watch_and_set() {
+    let d = dir("debug-members");
+    let (out, src) = (d.join("K.OUT"), d.join("K.C"));
+    let text = std::fs::read_to_string(root().join("isr-kernel/kernels/C40SDOF.C")).unwrap();
+    let extra = "\nstruct pt { float x; int y; };\nstruct inner { float g; int n; };\n\
+        struct dbg2 { struct inner a; float w[3]; struct pt p[2]; unsigned k; } dbgs = { { 0.25, -7 }, { 1.5, -0.03125, 4.0 }, { { 0.5, 1 }, { -2.0, 2 } }, 9 };\n\
+        struct pt pts[2] = { { 0.75, 10 }, { -1.25, 11 } };\n";
+    std::fs::write(&src, text + extra).unwrap();
+    let cmd = root().join("isr-kernel/cmd/C40SDOF.CMD");
+    ok(&c40emu(&["build", &src.display().to_string(), "--cmd", &cmd.display().to_string(), "-o", &out.display().to_string()]));
+    let c = c40_loader::coff::parse(&std::fs::read(&out).unwrap()).unwrap();
+    let base = c.symbols.iter().find(|s| s.name == "_dbgs").expect("_dbgs").value;
+    let args: Vec<String> = [out.display().to_string(), "--kernel".into(), "sdof".into(), "--no-plots".into(), "--out".into(), d.join("o").display().to_string()].into();
+    let script = "ba main\nrun\n? dbgs.a.g\n? dbgs.a\n? dbgs.w[2]\n? dbgs.w\n? dbgs.p[1].x\n? pts[1].y\n? pts[0]\n? &dbgs.k,x\n\
+        ? dbgs.p[1 + 0].y + 1\n? dbgs.zz\n? dbgs.a.zz\n? pts[2].x\n? pts.x\n? W1.x\n\
+        disp dbgs\ndisp dbgs.w\nwa dbgs.a\nwa pts[1].x\nset dbgs.a.g = 0.5\ndbgs.p[0].y = 42\nset dbgs.w[1] = 3\nset dbgs.a.n = 0.5\n? dbgs.a.g,x\nstep\nquit\n";
+    let t = debug(&d, "members", &args, script);
+    let want: [(&str, &[&str]); 17] = [
+        ("? dbgs.a.g", &["dbgs.a.g = 0.25"]),
+        ("? dbgs.a", &["dbgs.a.g = 0.25", "dbgs.a.n = -7"]),
+        ("? dbgs.w[2]", &["dbgs.w[2] = 4"]),
+        ("? dbgs.w", &["dbgs.w[0..3] = 1.5 -0.03125 4"]),
+        ("? dbgs.p[1].x", &["dbgs.p[1].x = -2"]),
+        ("? pts[1].y", &["pts[1].y = 11"]),
+        ("? pts[0]", &["pts[0].x = 0.75", "pts[0].y = 10"]),
+        ("? &dbgs.k,x", &[&format!("&dbgs.k = 0x{:08X}", base + 9)]),
+        ("? dbgs.p[1 + 0].y + 1", &["dbgs.p[1 + 0].y + 1 = 0x00000003  (d 3, f 1.0000004)"]),
+        ("? dbgs.zz", &["error: `dbgs` (struct dbg2) has no member `zz`"]),
+        ("? dbgs.a.zz", &["error: `dbgs.a` (struct inner) has no member `zz`"]),
+        ("? pts[2].x", &["error: `pts[2]`: index out of bounds (`pts` has 2 elements, 0 to 1)"]),
+        ("? pts.x", &["error: `pts` is an array of 2: it has no member `x`"]),
+        ("? W1.x", &["error: `W1` is not a struct or union: no member `x`"]),
+        ("wa dbgs.a", &["  [1] dbgs.a.g = 0.25", "  [1] dbgs.a.n = -7"]),
+        ("set dbgs.a.g = 0.5", &[&format!("{:08x} <_dbgs> = 0xFF000000 (0.5)", base)]),
+        ("set dbgs.w[1] = 3", &[&format!("{:08x} <_dbgs+3> = 0x01400000 (3)", base + 3)]),
+    ];
+    for (cmd, lines) in want {
+        assert_eq!(after(&t, cmd), lines, "{cmd}:\n{t}");
+    }
+    assert_eq!(
+        after(&t, "disp dbgs"),
+        [
+            format!("dbgs at {base:08x} <_dbgs>, struct dbg2, 10 words:").as_str(),
+            "  dbgs.a.g = 0.25",
+            "  dbgs.a.n = -7",
+            "  dbgs.w[0..3] = 1.5 -0.03125 4",
+            "  dbgs.p[0].x = 0.5",
+            "  dbgs.p[0].y = 1",
+            "  dbgs.p[1].x = -2",
+            "  dbgs.p[1].y = 2",
+            "  dbgs.k = 9",
+        ],
+        "{t}"
+    );
+    assert_eq!(after(&t, "disp dbgs.w")[1..], ["  dbgs.w[0..3] = 1.5 -0.03125 4"], "{t}");
+    assert_eq!(after(&t, "dbgs.p[0].y = 42"), [format!("{:08x} <_dbgs+6> = 0x0000002A (42)", base + 6)], "{t}");
+    assert_eq!(after(&t, "set dbgs.a.n = 0.5"), ["error: `dbgs.a.n` is an integer: 0.5 is not one (give a whole number)"], "{t}");
+    assert_eq!(after(&t, "? dbgs.a.g,x"), ["dbgs.a.g = 0xFF000000"], "{t}");
+    // the watch window at the next stop: the member that `set` changed, by path
+    let stop = after(&t, "step");
+    assert!(stop.ends_with(&["  [1] dbgs.a.g = 0.5", "  [1] dbgs.a.n = -7", "  [2] pts[1].x = -1.25"]), "{t}");
+    let _ = std::fs::remove_dir_all(&d);
+}

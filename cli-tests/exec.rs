@@ -277,3 +277,47 @@ fn dump_follows_the_globals_c_type() {
     let lines: Vec<&str> = out.lines().collect();
     assert_eq!(lines[..5], ["alpha = 0.25", "u = 4000000000", "k = -3", "alpha = 0xfe000000", &format!("alpha = {}", 0xFE00_0000u32 as i32)], "{out}");
 }
+
+/// `exec --dump STRUCT --json`: the dump carries each member by its type (path, address,
+/// format, words, values). Values from the C initialisers; the words of the floats by hand
+/// in C40 single precision (C4x guide §5.3.3: 0.25 = 2^-2 → 0xFE000000, -2.0 = (−2 + 0) × 2^0
+/// → exponent 0, sign 1, fraction 0 → 0x00800000).
+#[test]
+fn json_dump_of_a_struct_has_each_member() {
+    let d = temp_dir("json-members");
+    std::fs::write(
+        d.join("m.c"),
+        "struct pt { float x; int y; };\nstruct box { struct pt a; float w[2]; struct pt p[2]; unsigned k; };\n\
+         struct box bx = { { 0.25, -7 }, { 1.5, 4.0 }, { { 0.5, 1 }, { -2.0, 2 } }, 9 };\n\
+         int main(void)\n{\n  return 0;\n}\n",
+    )
+    .unwrap();
+    let (code, _, err) = c40emu(&d, &["build", "m.c"]);
+    assert_eq!(code, Some(0), "build: {err}");
+    let (code, out, err) = c40emu(&d, &["exec", "m.out", "--dump", "bx", "--json", "m.json"]);
+    assert_eq!(code, Some(0), "exec: {err}");
+    assert!(out.contains("bx.p[1].x = -2.0"), "{out}");
+    let j: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(d.join("m.json")).unwrap()).unwrap();
+    let dump = &j["dumps"][0];
+    let base = dump["address"].as_u64().unwrap();
+    let m = dump["members"].as_array().expect("members");
+    let got: Vec<(String, u64, String, serde_json::Value)> = m
+        .iter()
+        .map(|x| (x["path"].as_str().unwrap().to_string(), x["address"].as_u64().unwrap() - base, x["format"].as_str().unwrap().to_string(), x["values"].clone()))
+        .collect();
+    let v = |s: &str| serde_json::from_str::<serde_json::Value>(s).unwrap();
+    let want = [
+        ("bx.a.x", 0, "f", v("[0.25]")),
+        ("bx.a.y", 1, "i", v("[-7]")),
+        ("bx.w", 2, "f", v("[1.5, 4.0]")),
+        ("bx.p[0].x", 4, "f", v("[0.5]")),
+        ("bx.p[0].y", 5, "i", v("[1]")),
+        ("bx.p[1].x", 6, "f", v("[-2.0]")),
+        ("bx.p[1].y", 7, "i", v("[2]")),
+        ("bx.k", 8, "u", v("[9]")),
+    ];
+    let want: Vec<(String, u64, String, serde_json::Value)> = want.into_iter().map(|(p, o, f, v)| (p.to_string(), o, f.to_string(), v)).collect();
+    assert_eq!(got, want, "{j}");
+    assert_eq!(m[0]["words"], v("[4261412864]"), "0xFE000000");
+    assert_eq!(m[5]["words"], v("[8388608]"), "0x00800000");
+}

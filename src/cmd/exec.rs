@@ -66,7 +66,7 @@ pub fn run(a: Args) -> Result<(), super::Error> {
     println!("speed: {speed} ({wall_s:.2} s wall)");
     if let Some(path) = &a.json {
         let wall = a.json_wall_time.then_some((wall_s, speed));
-        let text = serde_json::to_string_pretty(&summary(&r, &shown.to_string(), wall)).map_err(|e| format!("exec: --json: {e}"))? + "\n";
+        let text = serde_json::to_string_pretty(&summary(&r, &fields, &shown.to_string(), wall)).map_err(|e| format!("exec: --json: {e}"))? + "\n";
         c40_loader::coff::write_file_atomic(path, text.as_bytes()).map_err(|e| format!("exec: --json {}: {}", path.display(), c40_loader::input::io_message(&e)))?;
     }
     if r.chip.isr_vectors().next().is_some() {
@@ -126,22 +126,49 @@ fn print_report(r: &mut c40_loader::exec::ExecReport, fields: &[Option<Vec<c40_l
     r.dumps = dumps;
 }
 
-/// `--json`'s document: what the console says, as values.
-fn summary(r: &c40_loader::exec::ExecReport, file: &str, wall: Option<(f64, c40_loader::host::SpeedFacts)>) -> serde_json::Value {
+/// Words as JSON values in a dump format: its letter and the values.
+fn json_values(format: c40_loader::exec::DumpFormat, words: &[u32]) -> (&'static str, Vec<serde_json::Value>) {
     use c40_loader::exec::DumpFormat;
+    use serde_json::json;
+    match format {
+        DumpFormat::Int => ("i", words.iter().map(|&w| json!(w as i32)).collect()),
+        DumpFormat::Uint => ("u", words.iter().map(|&w| json!(w)).collect()),
+        DumpFormat::Hex => ("x", words.iter().map(|&w| json!(format!("0x{w:08x}"))).collect()),
+        // every C40 single is exactly an f64
+        DumpFormat::Float => ("f", words.iter().map(|&w| json!(c40_emulator::float::F40::from_single(w).to_f64())).collect()),
+    }
+}
+
+/// A struct dump's members as JSON, each by its type: `{"path": "state.a.x", "address",
+/// "format", "words", "values"}`.
+fn json_members(d: &c40_loader::exec::Dump, fields: &[c40_loader::coff::Field]) -> Vec<serde_json::Value> {
+    use c40_loader::exec::DumpFormat;
+    fields
+        .iter()
+        .map(|x| {
+            let words: Vec<u32> = (x.offset..x.offset + x.count).filter_map(|i| d.words.get(i as usize).copied()).collect();
+            let sep = if x.path.starts_with('[') { "" } else { "." };
+            let (letter, values) = json_values(DumpFormat::of_coff_type(x.typ).unwrap_or(DumpFormat::Int), &words);
+            let path = format!("{}{sep}{}", d.spec.symbol, x.path);
+            serde_json::json!({ "path": path, "address": d.addr + x.offset, "format": letter, "words": words, "values": values })
+        })
+        .collect()
+}
+
+/// `--json`'s document: what the console says, as values (a struct dump's members too).
+fn summary(r: &c40_loader::exec::ExecReport, fields: &[Option<Vec<c40_loader::coff::Field>>], file: &str, wall: Option<(f64, c40_loader::host::SpeedFacts)>) -> serde_json::Value {
     use serde_json::json;
     let dumps: Vec<serde_json::Value> = r
         .dumps
         .iter()
-        .map(|d| {
-            let (letter, values): (&str, Vec<serde_json::Value>) = match d.spec.format {
-                DumpFormat::Int => ("i", d.words.iter().map(|&w| json!(w as i32)).collect()),
-                DumpFormat::Uint => ("u", d.words.iter().map(|&w| json!(w)).collect()),
-                DumpFormat::Hex => ("x", d.words.iter().map(|&w| json!(format!("0x{w:08x}"))).collect()),
-                // every C40 single is exactly an f64
-                DumpFormat::Float => ("f", d.words.iter().map(|&w| json!(c40_emulator::float::F40::from_single(w).to_f64())).collect()),
-            };
-            json!({ "symbol": d.spec.symbol, "found_as": d.name, "address": d.addr, "format": letter, "words": d.words, "values": values })
+        .zip(fields)
+        .map(|(d, f)| {
+            let (letter, values) = json_values(d.spec.format, &d.words);
+            let mut v = json!({ "symbol": d.spec.symbol, "found_as": d.name, "address": d.addr, "format": letter, "words": d.words, "values": values });
+            if let Some(f) = f {
+                v["members"] = json!(json_members(d, f));
+            }
+            v
         })
         .collect();
     let isr: Vec<serde_json::Value> = observe::isr_cycles_at(&r.chip, 4000)

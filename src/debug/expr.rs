@@ -412,6 +412,14 @@ mod tests {
                 _ => Err(format!("0x{a:08X}: no memory there")),
             }
         }
+        fn member(&self, n: &str, steps: &[Step]) -> Option<Result<u32, String>> {
+            let m = |s: &str| Step::Member(s.to_string());
+            (n == "S").then(|| match steps {
+                [a] if *a == m("a") => Ok(0x300010),
+                [Step::Index(1), x] if *x == m("x") => Ok(0x300011),
+                _ => Err("no such member".into()),
+            })
+        }
     }
 
     fn w(s: &str) -> u32 {
@@ -445,6 +453,22 @@ mod tests {
         assert_eq!(w("*AR0"), 0x40);
         assert_eq!(w("main"), 0x80000000);
         assert_eq!(eval_addr("W1+1", &E).unwrap(), 0x300011);
+    }
+
+    #[test]
+    fn member_paths_are_words_or_addresses() {
+        assert_eq!(w("S.a"), 7);
+        assert_eq!(w("S[1].x"), 9);
+        assert_eq!(w("S[2 - 1].x + 1"), 10);
+        assert_eq!(w("&S[1].x"), 0x300011);
+        assert_eq!(eval_addr("S.a", &E).unwrap(), 0x300010);
+        assert_eq!(member_path("S[1].x", &E), Some(("S".into(), vec![Step::Index(1), Step::Member("x".into())])));
+        assert_eq!(member_path("S.a + 1", &E), None);
+        assert_eq!(member_path("W1", &E), None);
+        for (e, want) in [("S.q", "no such member"), ("W1.x", "`W1` is not a struct or union: no member `x`"), ("S.", "member name")] {
+            let m = eval(e, &E).unwrap_err();
+            assert!(m.contains(want), "{e}: {m}");
+        }
     }
 
     #[test]

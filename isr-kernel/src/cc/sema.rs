@@ -75,6 +75,11 @@ pub struct Sema {
     labels: HashMap<String, (LabelId, bool, Loc)>,
     ret: Type,
     in_func: bool,
+    /// A function definition's declarator is being read: its own parameter list's scope
+    /// (the tags declared there) is kept in `def_scope` for the body (C89 §3.1.2.1: a
+    /// definition's parameters have the block scope of its body).
+    defining: bool,
+    def_scope: Option<HashMap<String, Sym>>,
 }
 
 fn mk(ty: Type, kind: TE, loc: Loc) -> TExpr {
@@ -130,6 +135,8 @@ impl Sema {
             labels: HashMap::new(),
             ret: Type::void(),
             in_func: false,
+            defining: false,
+            def_scope: None,
         }
     }
 
@@ -233,7 +240,7 @@ impl Sema {
 
     fn apply(&mut self, base: Type, derived: &[Derived], loc: Loc) -> PR<Type> {
         let mut t = base;
-        for d in derived.iter().rev() {
+        for (i, d) in derived.iter().enumerate().rev() {
             t = match d {
                 Derived::Ptr(q) => {
                     let mut p = Type::ptr(t);
@@ -269,9 +276,15 @@ impl Sema {
                 Derived::Func { params, variadic, prototype } => {
                     // A tag first declared in the parameter list is local to it (C89
                     // §3.1.2.1 prototype scope): a later file-scope tag is another type.
+                    // A definition's own list (the first derivation) keeps its scope for
+                    // the body.
+                    let definition = i == 0 && std::mem::take(&mut self.defining);
                     self.scopes.push(HashMap::new());
-                    let r = self.params(params, *variadic, *prototype, t, loc);
-                    self.scopes.pop();
+                    let r = self.params(params, *variadic, *prototype, t, loc, definition);
+                    let scope = self.scopes.pop();
+                    if definition {
+                        self.def_scope = scope;
+                    }
                     r?
                 }
             };
@@ -281,7 +294,7 @@ impl Sema {
 
     /// The function type of a declarator's parameter list (`t`: the return type), in the
     /// prototype scope [`Sema::apply`] opened.
-    fn params(&mut self, params: &[ast::Param], variadic: bool, prototype: bool, t: Type, loc: Loc) -> PR<Type> {
+    fn params(&mut self, params: &[ast::Param], variadic: bool, prototype: bool, t: Type, loc: Loc, definition: bool) -> PR<Type> {
         if t.is_array() || t.is_func() {
             return Err(Msg::error(loc, format!("a function cannot return `{t}`")));
         }
@@ -294,7 +307,12 @@ impl Sema {
                 let before = self.scopes.last().map_or(0, HashMap::len);
                 let b = self.base_type(&p.specs)?;
                 if self.scopes.last().map_or(0, HashMap::len) > before {
-                    self.warn(p.specs.loc, format!("`{b}` declared inside a parameter list is visible only in this declaration (a later `{b}` outside is another type)"));
+                    let msg = if definition {
+                        format!("`{b}` declared inside a parameter list is visible only in this function definition (its parameters and body; a later `{b}` outside is another type)")
+                    } else {
+                        format!("`{b}` declared inside a parameter list is visible only in this declaration (a later `{b}` outside is another type)")
+                    };
+                    self.warn(p.specs.loc, msg);
                 }
                 let pt = self.apply(b, &p.derived, p.loc)?;
                 if pt.is_void() {

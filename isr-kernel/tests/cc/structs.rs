@@ -313,3 +313,31 @@ fn a_tag_declared_in_a_parameter_list_is_local_to_it() {
     let m = run(ok);
     assert_eq!(m.int("_t"), 4);
 }
+
+/// C89 §3.1.2.1: a tag declared in a function *definition*'s parameter list has the block
+/// scope of the body, so the body's `struct T` is the parameter's type (gcc and cl30 accept
+/// it, with a warning that the tag is not visible outside). After the definition the tag is
+/// gone: a file-scope `struct T` is a new type, not a redefinition. `f` gets a pointer to a
+/// layout-compatible struct through `void *`: 41 + 1 = 42 by hand.
+#[test]
+fn a_tag_declared_in_a_definitions_parameter_list_is_visible_in_its_body() {
+    let src = "int f(struct T { int a; } *p) { struct T t; t.a = 1; return p->a + t.a; }\n\
+               struct U { int a; } g = { 41 };\nstruct T { float z; } later;\nint r;\n\
+               void main(void) { r = f((void *)&g); later.z = 0.5; }\n";
+    let mut l = cc::memory_loader(vec![]);
+    let c = cc::compile_full(src, "p.c", &CcOptions::default(), &mut l).unwrap();
+    let w: Vec<String> = c.warnings.iter().map(|d| d.to_string()).collect();
+    assert!(
+        w.iter().any(|m| m.starts_with("p.c:1:7: warning: `struct T` declared inside a parameter list is visible only in this function definition")),
+        "{w:?}"
+    );
+    let m = run(src);
+    assert_eq!(m.int("_r"), 42);
+    // A prototype's list tag stays local to the prototype (as before): the body of a later
+    // definition cannot name it.
+    crate::cc_common::assert_one_error_each(&[(
+        "int h(struct V { int a; } *p);\nint k(void) { struct V v; v.a = 1; return v.a; }\n",
+        "2:",
+        "struct V",
+    )]);
+}

@@ -253,7 +253,13 @@ impl Sema {
     pub(super) fn func_def(&mut self, f: &ast::FuncDef) -> PR<()> {
         let name = f.decl.name.clone().unwrap_or_default();
         let base = self.base_type(&f.specs)?;
-        let ty = self.apply(base, &f.decl.derived, f.decl.loc)?;
+        self.defining = true;
+        self.def_scope = None;
+        let ty = self.apply(base, &f.decl.derived, f.decl.loc);
+        self.defining = false;
+        // the tags of the parameter list, for the body's scope
+        let params_scope = self.def_scope.take().unwrap_or_default();
+        let ty = ty?;
         let Some(sig) = ty.func().cloned() else { return Err(Msg::error(f.decl.loc, format!("`{name}` is not a function"))) };
         if !sig.ret.is_void() && sig.ret.size().is_none() {
             return Err(Msg::error(f.decl.loc, "invalid return type"));
@@ -280,7 +286,7 @@ impl Sema {
         self.labels.clear();
         self.ret = sig.ret.clone();
         self.in_func = true;
-        self.scopes.push(HashMap::new());
+        self.scopes.push(params_scope);
         let r = self.func_body(f, &sig, params);
         self.scopes.pop();
         self.in_func = false;
