@@ -337,7 +337,7 @@ fn a_tag_declared_in_a_definitions_parameter_list_is_visible_in_its_body() {
     // definition cannot name it.
     crate::cc_common::assert_one_error_each(&[(
         "int h(struct V { int a; } *p);\nint k(void) { struct V v; v.a = 1; return v.a; }\n",
-        "2:",
-        "struct V",
+        "2:24",
+        "`v` has the incomplete type `struct V`",
     )]);
 }
