@@ -34,6 +34,10 @@ pub struct Args {
     /// Define a macro: NAME or NAME=VALUE.
     #[arg(short = 'D', long = "define")]
     pub define: Vec<String>,
+    /// cl30 -g's function records: `.func`/`.endfunc`, `.line` per statement, `.sym` of
+    /// each parameter (C_ARG) and local (C_AUTO).
+    #[arg(short = 'g')]
+    pub debug: bool,
 }
 
 fn base(n: &str) -> &str {
@@ -87,7 +91,7 @@ pub fn run(a: Args) -> Result<(), super::Error> {
         }
     }
     let opts = BuildOptions {
-        cc: CcOptions { include_dirs: a.include.clone(), defines: a.define.iter().map(|d| super::cc::parse_define(d)).collect(), listing: false },
+        cc: CcOptions { include_dirs: a.include.clone(), defines: a.define.iter().map(|d| super::cc::parse_define(d)).collect(), listing: false, debug: a.debug },
         libraries,
         objects,
         // (Without --cmd the built-in .cmd's C40SDOF.OUT is not the user's file's name.)

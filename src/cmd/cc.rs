@@ -29,6 +29,10 @@ pub struct Args {
     /// Define a macro: NAME or NAME=VALUE.
     #[arg(short = 'D', long = "define")]
     pub define: Vec<String>,
+    /// cl30 -g's function records: `.func`/`.endfunc`, `.line` per statement, `.sym` of
+    /// each parameter (C_ARG) and local (C_AUTO).
+    #[arg(short = 'g')]
+    pub debug: bool,
 }
 
 /// `NAME=VAL` / `NAME` → (NAME, VAL or 1).
@@ -43,7 +47,7 @@ pub fn run(a: Args) -> Result<(), super::Error> {
     let bytes = c40_loader::input::read_input(&a.file).map_err(|e| format!("cc: {}: {e}", a.file.display()))?;
     let text = String::from_utf8_lossy(&bytes);
     let name = a.file.display().to_string();
-    let opts = CcOptions { include_dirs: a.include.clone(), defines: a.define.iter().map(|d| parse_define(d)).collect(), listing: a.source };
+    let opts = CcOptions { include_dirs: a.include.clone(), defines: a.define.iter().map(|d| parse_define(d)).collect(), listing: a.source, debug: a.debug };
     let out = a.output.clone().unwrap_or_else(|| a.file.with_extension("asm"));
     let to_obj = out.extension().is_some_and(|e| e.eq_ignore_ascii_case("obj") || e.eq_ignore_ascii_case("o"));
     let compiled = match cc::compile_full(&text, &name, &opts, &mut cc::fs_loader(opts.include_dirs.clone())) {

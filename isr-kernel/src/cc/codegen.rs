@@ -94,6 +94,9 @@ pub struct FnGen<'f> {
     pub frame_base: u32,
     /// Source-listing hook: `(line, end_line)` of each statement, in emission order.
     pub listing: Option<&'f dyn Fn(u32, u32, u32) -> Vec<String>>,
+    /// `-g`: (file, the `.func` line) — each statement of that file gets a `.line`
+    /// relative to it (`.line 1` is the `.func` line).
+    pub lines_from: Option<(u32, u32)>,
 }
 
 fn kind_of(t: &Type) -> K {
@@ -142,6 +145,7 @@ impl<'f> FnGen<'f> {
             extra_frame: 0,
             frame_base,
             listing: None,
+            lines_from: None,
         }
     }
 
@@ -193,6 +197,11 @@ impl<'f> FnGen<'f> {
     }
 
     fn show(&mut self, s: &TStmt) {
+        if let Some((file, first)) = self.lines_from {
+            if s.loc.file == file && s.loc.line >= first && s.loc.line - first < 65535 {
+                self.out.push(format!("\t.line\t{}", s.loc.line - first + 1));
+            }
+        }
         if let Some(l) = self.listing {
             let lines = l(s.loc.file, s.loc.line, s.end_line);
             self.out.extend(lines);

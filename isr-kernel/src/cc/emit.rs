@@ -39,13 +39,18 @@ const SCRATCH_OTHER: [&str; 13] = ["AR0", "AR1", "AR2", "AR4", "AR5", "AR6", "AR
 const CALL_SAVED_OTHER: [&str; 9] = ["AR0", "AR1", "AR2", "IR0", "IR1", "BK", "RC", "RS", "RE"];
 
 /// Generate the whole file.
-pub fn program(prog: &Program, listing: Option<&Listing<'_>>, source_name: &str) -> Result<String, Vec<Msg>> {
+/// `debug`: `-g`'s function records ([`function_records`]).
+pub fn program(prog: &Program, listing: Option<&Listing<'_>>, source_name: &str, debug: bool) -> Result<String, Vec<Msg>> {
     let mut fs = FileState::default();
     let mut out: Vec<String> = Vec::new();
     let mut errors = Vec::new();
     out.push(";\tTMS320C40 C compiler (c40emu cc): TI cl30 -v40 conventions, small model, stack parameters".into());
     out.push(format!(";\tsource: {source_name}"));
     out.push("FP\t.set\tAR3".into());
+    if debug && !source_name.contains('"') {
+        // the C file the line entries name, as cl30 -g writes it
+        out.push(format!("\t.file\t\"{source_name}\""));
+    }
     let shown = RefCell::new(BTreeSet::new());
     let show = |file: u32, line: u32, end: u32| -> Vec<String> {
         let mut v = Vec::new();
@@ -68,7 +73,7 @@ pub fn program(prog: &Program, listing: Option<&Listing<'_>>, source_name: &str)
     let mut cinit: Vec<String> = Vec::new();
     let mut has_isr = false;
     // Data first (.bss reservations; TI emits them as it meets the definitions).
-    globals(prog, &show, &mut out, &mut cinit);
+    let tags = globals(prog, &show, &mut out, &mut cinit, debug);
     for it in &prog.items {
         match it {
             Item::Global(_) => {}
@@ -78,7 +83,8 @@ pub fn program(prog: &Program, listing: Option<&Listing<'_>>, source_name: &str)
             }
             Item::Func(f) => {
                 has_isr |= f.interrupt;
-                match function(&mut fs, f, &show) {
+                match function(&mut fs, f, &show, debug) {
+                    Ok(lines) if debug => out.extend(function_records(f, &tags, lines)),
                     Ok(lines) => out.extend(lines),
                     Err(m) => errors.push(Msg::error(f.loc, format!("internal compiler error in `{}`: {m}", f.name))),
                 }
@@ -114,8 +120,8 @@ pub fn program(prog: &Program, listing: Option<&Listing<'_>>, source_name: &str)
 }
 
 /// The `.bss` reservation of each global, and its `.cinit` record if it has an initializer.
-fn globals(prog: &Program, show: &dyn Fn(u32, u32, u32) -> Vec<String>, out: &mut Vec<String>, cinit: &mut Vec<String>) {
-    let tags = super::tags::Tags::for_program(prog);
+fn globals(prog: &Program, show: &dyn Fn(u32, u32, u32) -> Vec<String>, out: &mut Vec<String>, cinit: &mut Vec<String>, debug: bool) -> super::tags::Tags {
+    let tags = super::tags::Tags::for_program(prog, debug);
     out.extend(tags.lines.iter().cloned());
     for it in &prog.items {
         if let Item::Global(g) = it {
@@ -147,6 +153,7 @@ fn globals(prog: &Program, show: &dyn Fn(u32, u32, u32) -> Vec<String>, out: &mu
             }
         }
     }
+    tags
 }
 
 /// A word of the constant table's `.cinit` record.
@@ -160,10 +167,13 @@ fn const_word(e: &Entry) -> String {
     }
 }
 
-fn function(fs: &mut FileState, f: &Func, show: &dyn Fn(u32, u32, u32) -> Vec<String>) -> Result<Vec<String>, String> {
+fn function(fs: &mut FileState, f: &Func, show: &dyn Fn(u32, u32, u32) -> Vec<String>, debug: bool) -> Result<Vec<String>, String> {
     let header = show(f.loc.file, f.loc.line, f.loc.line);
     let mut g = FnGen::new(fs, f.frame);
     g.listing = Some(show);
+    if debug {
+        g.lines_from = Some((f.loc.file, f.loc.line));
+    }
     g.body(&f.body)?;
     let calls = g.calls;
     let frame = f.frame + g.extra_frame;
@@ -250,4 +260,39 @@ fn registers_used(body: &[String]) -> BTreeSet<String> {
         }
     }
     set
+}
+
+/// `-g`'s records around a function's code, as cl30 -g writes them (TMS320C3x/C4x Assembly
+/// Language Tools, "Symbolic Debugging Directives"): `.sym _f,_f,TYPE,C_EXT 2 (C_STAT 3),0`
+/// and `.func LINE` before the label, after the prologue a `.sym` per parameter (C_ARG 9,
+/// value its FP offset: `*-FP(2)` is the first) and per automatic object (C_AUTO 1, `*+FP(k)`),
+/// size in bits (a struct's names its tag), then the body with its `.line`s (relative to
+/// the `.func` line, [`FnGen::lines_from`]) and `.endfunc LINE` after the return.
+fn function_records(f: &Func, tags: &super::tags::Tags, code: Vec<String>) -> Vec<String> {
+    let ret = f.ret.coff_type();
+    // DT_FCN 2 as the outermost derivation over the return type's (COFF keeps the
+    // outermost in bits 4–5)
+    let ftype = (ret & 0xF) | (2 << 4) | ((ret & !0xF) << 2);
+    let class = if f.local { 3 } else { 2 };
+    let label = format!("{}:", f.sym);
+    let mut out = Vec::new();
+    let mut objects = Vec::new();
+    for (name, k, ty) in &f.frame_objects {
+        let bits = 32 * ty.size().unwrap_or(1).max(1);
+        let cls = if *k < 0 { 9 } else { 1 };
+        objects.push(format!("\t.sym\t_{name},{k},{},{cls},{bits}{}", ty.coff_type(), tags.suffix(ty)));
+    }
+    let mut code = code;
+    if let Some(at) = code.iter().position(|l| *l == label) {
+        // after `PUSH FP`, `LDI SP,FP` and the frame's `ADDI N,SP` (when it has one)
+        let mut body = (at + 3).min(code.len());
+        if code.get(body).is_some_and(|l| l.starts_with("\tADDI\t") && l.ends_with(",SP")) {
+            body += 1;
+        }
+        code.splice(body..body, objects);
+        code.splice(at..at, [format!("\t.sym\t{0},{0},{ftype},{class},0", f.sym), format!("\t.func\t{}", f.loc.line.clamp(1, 65535))]);
+    }
+    out.extend(code);
+    out.push(format!("\t.endfunc\t{}", f.end.line.clamp(1, 65535)));
+    out
 }

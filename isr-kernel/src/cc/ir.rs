@@ -227,6 +227,9 @@ pub struct Func {
     pub body: Vec<TStmt>,
     pub loc: Loc,
     pub end: Loc,
+    /// The parameters and block-scope automatic objects by name, FP offset (negative for
+    /// a parameter) and type, in declaration order: what `-g`'s `.sym` lines describe.
+    pub frame_objects: Vec<(String, i32, Type)>,
 }
 
 #[derive(Clone, Debug, PartialEq)]

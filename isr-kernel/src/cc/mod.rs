@@ -45,6 +45,9 @@ pub struct CcOptions {
     pub defines: Vec<(String, String)>,
     /// `-s`: interleave the C source lines, as `;` comments, with the assembly.
     pub listing: bool,
+    /// `-g`: cl30 -g's function records too (`.sym` of the function, `.func`/`.endfunc`,
+    /// `.line` per statement, `.sym` of each parameter, C_ARG 9, and local, C_AUTO 1).
+    pub debug: bool,
 }
 
 /// A successful compilation.
@@ -90,7 +93,7 @@ pub fn compile_full(src: &str, file_name: &str, opts: &CcOptions, loader: &mut p
     };
     warnings.extend(resolve(&w));
     let listing = emit::Listing { texts: &out.texts, main: out.main };
-    match emit::program(&prog, if opts.listing { Some(&listing) } else { None }, file_name) {
+    match emit::program(&prog, if opts.listing { Some(&listing) } else { None }, file_name, opts.debug) {
         Ok(asm) => Ok(Compiled { asm, warnings }),
         Err(e) => Err(resolve(&e)),
     }

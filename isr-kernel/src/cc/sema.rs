@@ -80,6 +80,8 @@ pub struct Sema {
     /// definition's parameters have the block scope of its body).
     defining: bool,
     def_scope: Option<HashMap<String, Sym>>,
+    /// The function's parameters and autos as they are bound ([`Func::frame_objects`]).
+    frame_objects: Vec<(String, i32, Type)>,
 }
 
 fn mk(ty: Type, kind: TE, loc: Loc) -> TExpr {
@@ -137,6 +139,7 @@ impl Sema {
             in_func: false,
             defining: false,
             def_scope: None,
+            frame_objects: Vec::new(),
         }
     }
 
@@ -195,6 +198,9 @@ impl Sema {
                     return Err(Msg::error(loc, format!("`{name}` is already declared in this block")));
                 }
             }
+        }
+        if let Sym::Obj { ty, place: Place::Frame(k) } = &sym {
+            self.frame_objects.push((name.to_string(), *k, ty.clone()));
         }
         scope.insert(name.to_string(), sym);
         Ok(())

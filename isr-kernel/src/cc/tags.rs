@@ -37,12 +37,19 @@ pub struct Tags {
 }
 
 impl Tags {
-    /// The records for the globals of `prog`.
-    pub fn for_program(prog: &Program) -> Tags {
+    /// The records for the globals of `prog` (`locals`: and for the parameters and
+    /// automatic objects of its functions, which `-g` describes too).
+    pub fn for_program(prog: &Program, locals: bool) -> Tags {
         let mut t = Tags::default();
         for it in &prog.items {
-            if let Item::Global(Global { ty: Some(ty), .. }) = it {
-                t.visit(ty);
+            match it {
+                Item::Global(Global { ty: Some(ty), .. }) => t.visit(ty),
+                Item::Func(f) if locals => {
+                    for (_, _, ty) in &f.frame_objects {
+                        t.visit(ty);
+                    }
+                }
+                _ => {}
             }
         }
         t

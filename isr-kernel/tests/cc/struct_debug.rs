@@ -6,6 +6,7 @@
 //! Expected values are laid out by hand: every scalar one word (32 bits), no padding.
 
 use crate::cc_common::*;
+use c40_isr_kernel::cc::{self, BuildOptions, CcOptions};
 use c40_loader::coff::{struct_fields, Aux, Coff, Field, StorageClass, Symbol};
 
 /// struct pt = {float x; int y} (2 words); union num = {int i; float f} (1 word);
@@ -111,4 +112,72 @@ fn self_reference_and_a_second_type_of_one_tag() {
     assert_eq!(b.asm.matches("\t.stag\t_node,64\n").count(), 1, "{}", b.asm);
     assert!(b.asm.contains("\t.member\t_next,32,24,8,32,_node\n"), "{}", b.asm);
     assert!(b.asm.contains("\t.stag\t.fake0,32\n\t.member\t_q,0,6,8,32\n\t.eos\n"), "{}", b.asm);
+}
+
+/// `-g` (`CcOptions::debug`): the function records cl30 -g writes, as in TI's own v4.30
+/// output (tests/fixtures/ti-corpus/fir_v430.asm: `.sym _fir,_fir,38,2,0`, `.func 5`,
+/// `.sym _x,-2,22,9,32`, `.sym _acc,1,6,1,32`, `.line`, `.endfunc`). Types by hand
+/// (reference §1.7): float 6, int 4, struct 8; a pointer adds 1 << 4 (float * = 22,
+/// struct pt * = 24), a function 2 << 4 (float f() = 38, int f() = 36). Parameters are
+/// C_ARG 9 at `*-FP(2+i)`, locals C_AUTO 1 at `*+FP(k)` in declaration order; sizes in bits.
+/// Lines: `.func` names the definition's line (2), `.line N` is line 2 + N − 1.
+#[test]
+fn minus_g_describes_functions_parameters_and_locals() {
+    let src = "struct pt { float x; int y; };\n\
+        float scale(float *v, int n, struct pt *q)\n{\n    float acc = 0.0;\n    int i;\n    struct pt loc;\n    loc.x = 2.0;\n\
+        for (i = 0; i < n; i++)\n        acc += v[i];\n    return acc * loc.x + q->x;\n}\n\
+        float data[3] = { 1.0, 2.0, 3.0 };\nstruct pt g = { 0.5, 1 };\nfloat res;\n\
+        int main(void)\n{\n    res = scale(data, 3, &g);\n    return 0;\n}\n";
+    let opts = CcOptions { debug: true, ..Default::default() };
+    let asm = cc::compile(src, "g.c", &opts).unwrap();
+    let lines: Vec<&str> = asm.lines().collect();
+    let at = lines.iter().position(|l| *l == "_scale:").expect("_scale:");
+    assert_eq!(lines[at - 2..at], ["\t.sym\t_scale,_scale,38,2,0", "\t.func\t2"], "{asm}");
+    assert_eq!(lines[at + 1..at + 4], ["\tPUSH\tFP", "\tLDI\tSP,FP", "\tADDI\t4,SP"], "{asm}");
+    assert_eq!(
+        lines[at + 4..at + 10],
+        [
+            "\t.sym\t_v,-2,22,9,32",
+            "\t.sym\t_n,-3,4,9,32",
+            "\t.sym\t_q,-4,24,9,32,_pt",
+            "\t.sym\t_acc,1,6,1,32",
+            "\t.sym\t_i,2,4,1,32",
+            "\t.sym\t_loc,3,8,1,64,_pt",
+        ],
+        "{asm}"
+    );
+    for l in ["\t.file\t\"g.c\"", "\t.line\t3", "\t.line\t8", "\t.endfunc\t11", "\t.sym\t_main,_main,36,2,0", "\t.func\t15", "\t.endfunc\t19"] {
+        assert!(lines.contains(&l), "missing {l:?}:\n{asm}");
+    }
+    // Without -g the assembly has none of them (as before).
+    let plain = cc::compile(src, "g.c", &CcOptions::default()).unwrap();
+    assert!(!plain.contains(".func") && !plain.contains(",9,32") && !plain.contains(".line"), "{plain}");
+
+    // Linked: .bf/.ef around the function's group, the arguments and locals in it, C lines.
+    let mut loader = cc::memory_loader(headers());
+    let b = cc::build_full(src, "g.c", CMD, "t.cmd", &BuildOptions { cc: opts, ..Default::default() }, &mut loader).unwrap();
+    let c = &b.link.coff;
+    let f = pos(c, "_scale");
+    let group: Vec<(&str, StorageClass, u32, u16)> = c.symbols[f + 1..f + 8].iter().map(|s| (s.name.as_str(), s.class, s.value, s.typ)).collect();
+    assert_eq!(
+        group,
+        [
+            (".bf", StorageClass::C_FCN, c.symbols[f].value, 0),
+            ("_v", StorageClass::C_ARG, (-2i32) as u32, 22),
+            ("_n", StorageClass::C_ARG, (-3i32) as u32, 4),
+            ("_q", StorageClass::C_ARG, (-4i32) as u32, 24),
+            ("_acc", StorageClass::C_AUTO, 1, 6),
+            ("_i", StorageClass::C_AUTO, 2, 4),
+            ("_loc", StorageClass::C_AUTO, 3, 8),
+        ]
+    );
+    assert_eq!(c.symbols[f].typ, 38);
+    assert_eq!(tagndx(&c.symbols[pos(c, "_loc")]), c.symbol_file_indices()[pos(c, "_pt")]);
+    let lt: Vec<(String, u32)> = c40_loader::coff::line_table(c).into_iter().filter(|l| l.func == "_scale").map(|l| (l.file, l.line)).collect();
+    // each statement's line once, in code order (the for loop's test and step are line 8)
+    let first: Vec<u32> = lt.iter().map(|l| l.1).collect();
+    assert!(lt.iter().all(|l| l.0 == "g.c"), "{lt:?}");
+    for n in [4, 7, 8, 9, 10] {
+        assert!(first.contains(&n), "line {n} missing: {lt:?}");
+    }
 }

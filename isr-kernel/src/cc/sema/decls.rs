@@ -280,6 +280,7 @@ impl Sema {
             return Err(Msg::error(f.decl.loc, format!("interrupt function `{name}` cannot take parameters (an interrupt passes none)")));
         }
         self.frame_next = 1;
+        self.frame_objects.clear();
         self.loops = 0;
         self.breakable = 0;
         self.switches.clear();
@@ -297,7 +298,7 @@ impl Sema {
             }
         }
         let frame = (self.frame_next - 1) as u32;
-        self.items.push(Item::Func(Func { name, sym, local, interrupt, ret: sig.ret.clone(), frame, body, loc: f.loc, end: f.end }));
+        self.items.push(Item::Func(Func { name, sym, local, interrupt, ret: sig.ret.clone(), frame, body, loc: f.loc, end: f.end, frame_objects: std::mem::take(&mut self.frame_objects) }));
         Ok(())
     }
 
