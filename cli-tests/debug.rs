@@ -498,3 +498,50 @@ fn members_by_path_in_eval_disp_watch_and_set() {
     assert!(stop.ends_with(&["  [1] dbgs.a.g = 0.5", "  [1] dbgs.a.n = -7", "  [2] pts[1].x = -1.25"]), "{t}");
     let _ = std::fs::remove_dir_all(&d);
 }
+
+/// A `build -g` kernel: the parameters and locals of the function the PC is in, by name
+/// (C_ARG/C_AUTO at AR3 + offset; at the function's first instruction the frame pointer
+/// the prologue is about to set). Values by hand from the C: probe(3, 0.5, &ptv) with
+/// ptv = { 0.75, 4 }: t = 3 × 2 = 6, loc.x = 0.5 + 1.5 = 2, loc.y = ptv.y = 4; q = the
+/// address of `_ptv` in the COFF.
+#[test]
+fn parameters_and_locals_of_a_minus_g_build_by_name() {
+    let d = dir("debug-locals");
+    let (out, src) = (d.join("P.OUT"), d.join("P.C"));
+    let text = std::fs::read_to_string(root().join("isr-kernel/kernels/C40SDOF.C")).unwrap();
+    let defs = "struct dpt { float x; int y; };\nstruct dpt ptv = { 0.75, 4 };\nint probe_out;\n\
+        int probe(int a, float b, struct dpt *q)\n{\n    int t;\n    struct dpt loc;\n    t = a * 2;\n\
+        loc.x = b + 1.5;\n    loc.y = q->y;\n    return t + loc.y;\n}\n";
+    assert!(text.contains("void main(void)\n{") && text.contains("index=0;\n\nasm("));
+    let text = text.replacen("void main(void)\n{", &format!("{defs}void main(void)\n{{"), 1).replacen("index=0;\n\nasm(", "index=0;\nprobe_out = probe(3, 0.5, &ptv);\n\nasm(", 1);
+    let line = text.lines().position(|l| l.trim() == "return t + loc.y;").unwrap() + 1;
+    std::fs::write(&src, &text).unwrap();
+    let cmd = root().join("isr-kernel/cmd/C40SDOF.CMD");
+    ok(&c40emu(&["build", "-g", &src.display().to_string(), "--cmd", &cmd.display().to_string(), "-o", &out.display().to_string()]));
+    let c = c40_loader::coff::parse(&std::fs::read(&out).unwrap()).unwrap();
+    let ptv = c.symbols.iter().find(|s| s.name == "_ptv").expect("_ptv").value;
+    let args: Vec<String> = [out.display().to_string(), "--kernel".into(), "sdof".into(), "--no-plots".into(), "--out".into(), d.join("o").display().to_string()].into();
+    let script = format!("ba probe\nrun\n? a\n? b\n? q,u\nba P.C:{line}\nrun\n? t\n? loc.x\n? loc\nset t = 7\n? t\n? loc.z\nquit\n");
+    let t = debug(&d, "locals", &args, &script);
+    let q = format!("q = {ptv}");
+    let want: [(&str, &[&str]); 8] = [
+        ("? a", &["a = 3"]),
+        ("? b", &["b = 0.5"]),
+        ("? q,u", &[q.as_str()]),
+        ("? t", &["t = 6"]),
+        ("? loc.x", &["loc.x = 2"]),
+        ("? loc", &["loc.x = 2", "loc.y = 4"]),
+        ("set t = 7", &[]),
+        ("? loc.z", &["error: `loc` (struct dpt) has no member `z`"]),
+    ];
+    for (cmd, lines) in want {
+        if !lines.is_empty() {
+            assert_eq!(after(&t, cmd), lines, "{cmd}:\n{t}");
+        }
+    }
+    assert!(after(&t, "set t = 7")[0].ends_with("= 0x00000007 (7)"), "{t}");
+    let second = t.lines().skip_while(|l| *l != "c40> ? t").nth(1);
+    assert_eq!(second, Some("t = 6"), "{t}");
+    assert_eq!(t.lines().filter(|l| *l == "t = 7").count(), 1, "{t}");
+    let _ = std::fs::remove_dir_all(&d);
+}

@@ -200,6 +200,9 @@ impl Env for View<'_> {
     }
 
     fn sym(&self, name: &str) -> Option<(u32, bool)> {
+        if let Some((a, _)) = self.local(name) {
+            return Some((a, false));
+        }
         self.prog.lookup(name).map(|s| (s.addr, s.code))
     }
 
@@ -208,7 +211,28 @@ impl Env for View<'_> {
     }
 
     fn member(&self, name: &str, steps: &[expr::Step]) -> Option<Result<u32, String>> {
+        if let Some((a, l)) = self.local(name) {
+            let layout = l.layout.as_deref()?;
+            return Some(layout.find(name, steps).map(|(off, _)| a.wrapping_add(off)));
+        }
         self.prog.member(name, steps).map(|r| r.map(|(a, _)| a))
+    }
+}
+
+impl View<'_> {
+    /// A parameter or local of the function the PC is in, and its address: the frame
+    /// pointer (AR3) plus its offset. In the prologue (`PUSH FP`, `LDI SP,FP`) the frame
+    /// pointer is the one it is about to set: SP + 1 before the push, SP after it.
+    fn local(&self, name: &str) -> Option<(u32, &super::symbols::Local)> {
+        let pc = self.chip.cpu.pc;
+        let l = self.prog.local(pc, name)?;
+        let sp = self.chip.cpu.r[num::SP as usize];
+        let fp = match pc.wrapping_sub(self.prog.function_start(pc)?) {
+            0 => sp.wrapping_add(1),
+            1 => sp,
+            _ => self.chip.cpu.r[(num::AR0 + 3) as usize],
+        };
+        Some((fp.wrapping_add(l.offset as u32), l))
     }
 }
 
@@ -479,6 +503,9 @@ impl Session {
             return members::coff_fmt(t);
         }
         let e = e.trim().trim_start_matches('&');
+        if let Some((_, l)) = self.view(chip).local(e) {
+            return members::coff_fmt(l.typ);
+        }
         self.prog.lookup(e).filter(|s| !s.code).map_or(Fmt::All, |s| Fmt::for_type(s.basic_type))
     }
 

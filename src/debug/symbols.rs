@@ -22,6 +22,19 @@ pub struct Sym {
     pub layout: Option<std::sync::Arc<Layout>>,
 }
 
+/// A parameter or automatic object of a function (`cl30 -g`'s, or `c40emu cc -g`'s, `.sym`
+/// inside `.func`: the COFF symbols between the function's `.bf` and `.ef`): C_ARG 9 or
+/// C_AUTO 1, `offset` words from the frame pointer (AR3, cl30's FP: `*-FP(2)` is the first
+/// argument, `*+FP(1)` the first local).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Local {
+    pub name: String,
+    pub offset: i32,
+    /// The COFF type (basic type and derivations).
+    pub typ: u16,
+    pub layout: Option<std::sync::Arc<Layout>>,
+}
+
 /// One C line's code starts at `addr`.
 #[derive(Clone, Debug, PartialEq, Eq, PartialOrd, Ord)]
 pub struct Line {
@@ -45,6 +58,8 @@ pub struct Program {
     sources: HashMap<String, Vec<String>>,
     /// Code sections' address ranges.
     text: Vec<(u32, u32)>,
+    /// Function name → its parameters and locals.
+    locals: HashMap<String, Vec<Local>>,
     pub entry: u32,
 }
 
@@ -76,6 +91,7 @@ impl Program {
                 p.syms.push(sym);
             }
         }
+        p.locals = frame_objects(coff);
         p.sorted = (0..p.syms.len()).collect();
         p.sorted.sort_by_key(|&i| (p.syms[i].addr, !p.syms[i].name.starts_with('_'), i));
         p.funcs = crate::lab::observe::coff_functions(coff);
@@ -120,6 +136,19 @@ impl Program {
         let s = self.lookup(name)?;
         let l = s.layout.as_deref()?;
         Some(l.find(name, steps).map(|(off, m)| (s.addr.wrapping_add(off), m)))
+    }
+
+    /// The parameter or local `name` (with or without C's `_`) of the function containing
+    /// `pc`.
+    pub fn local(&self, pc: u32, name: &str) -> Option<&Local> {
+        let (f, _, _) = self.function(pc)?;
+        let alt = format!("_{name}");
+        self.locals.get(f)?.iter().find(|l| l.name == name || l.name == alt)
+    }
+
+    /// The start of the function containing `pc`.
+    pub fn function_start(&self, pc: u32) -> Option<u32> {
+        self.function(pc).map(|f| f.1)
     }
 
     /// True if `addr` is in a code section.
@@ -215,4 +244,30 @@ fn label(name: &str, off: u32) -> String {
 
 fn base_name(f: &str) -> &str {
     f.rsplit(['/', '\\', ':']).next().unwrap_or(f)
+}
+
+/// Each function's C_ARG/C_AUTO symbols: those after its `.bf` and before its `.ef` (the
+/// function symbol is the entry before the `.bf`). Register classes (C_REG 4, C_REGPARM
+/// 17: the value is a register number) are left out.
+fn frame_objects(coff: &Coff) -> HashMap<String, Vec<Local>> {
+    let mut out: HashMap<String, Vec<Local>> = HashMap::new();
+    let mut cur: Option<String> = None;
+    for (pos, s) in coff.symbols.iter().enumerate() {
+        match (s.class, s.name.as_str()) {
+            (StorageClass::C_FCN, ".bf") => cur = pos.checked_sub(1).map(|p| coff.symbols[p].name.clone()),
+            (StorageClass::C_FCN, ".ef") => cur = None,
+            (StorageClass::C_ARG | StorageClass::C_AUTO, _) => {
+                if let Some(f) = &cur {
+                    let layout = c40_loader::coff::layout(coff, pos).map(std::sync::Arc::new);
+                    let l = Local { name: s.name.clone(), offset: s.value as i32, typ: s.typ, layout };
+                    let v = out.entry(f.clone()).or_default();
+                    if v.len() < 4096 {
+                        v.push(l);
+                    }
+                }
+            }
+            _ => {}
+        }
+    }
+    out
 }

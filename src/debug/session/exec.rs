@@ -368,7 +368,9 @@ impl Session {
     fn typed_word(&self, chip: &Chip, t: &str, v: &str, val: Val) -> Result<u32, String> {
         let member = self.member_type(chip, t);
         let name = if member.is_some() { t.trim() } else { t.trim().split('[').next().unwrap_or("").trim() };
-        let basic = member.map(|t| if (t >> 4) & 3 == 0 { t & 0xF } else { 0 }).unwrap_or_else(|| self.prog.lookup(name).filter(|s| !s.code).map_or(0, |s| s.basic_type));
+        let local = self.view(chip).local(name).map(|(_, l)| l.typ);
+        let scalar = |t: u16| if (t >> 4) & 3 == 0 { t & 0xF } else { 0 };
+        let basic = member.or(local).map(scalar).unwrap_or_else(|| self.prog.lookup(name).filter(|s| !s.code).map_or(0, |s| s.basic_type));
         match (basic, &val) {
             (6 | 7, Val::Word { .. }) => {
                 if let Ok(i) = v.trim().parse::<i64>() {

@@ -28,6 +28,10 @@ impl Session {
     pub(super) fn member_at(&self, chip: &Chip, e: &str) -> Result<Option<(u32, Layout)>, String> {
         let view = self.view(chip);
         let Some((base, steps)) = expr::member_path(e.trim(), &view) else { return Ok(None) };
+        if let Some((a, l)) = view.local(&base) {
+            let Some(layout) = l.layout.as_deref() else { return Ok(None) };
+            return layout.find(&base, &steps).map(|(off, m)| Some((a.wrapping_add(off), m.clone())));
+        }
         match self.prog.member(&base, &steps) {
             Some(r) => r.map(|(a, l)| Some((a, l.clone()))),
             None => Ok(None),
@@ -46,6 +50,9 @@ impl Session {
     /// `e` as an object shown member by member: a struct/union global by name, or a member
     /// path to a struct, a union or an array. Its address and fields.
     pub(super) fn aggregate(&self, chip: &Chip, e: &str) -> Result<Option<(u32, Vec<Field>)>, String> {
+        if let Some((a, l)) = self.view(chip).local(e.trim()) {
+            return Ok(l.layout.as_ref().map(|x| (a, x.fields())));
+        }
         if let Some(s) = self.prog.lookup(e.trim()) {
             return Ok(s.fields.clone().map(|f| (s.addr, f)));
         }
