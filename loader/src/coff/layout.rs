@@ -39,6 +39,8 @@ pub enum Step {
 
 /// Deepest nesting of records and arrays (a malformed file's tag may name itself).
 const MAX_DEPTH: u32 = 16;
+/// Most nodes one [`Layout::fields`] visits.
+const MAX_VISITS: u32 = 1 << 20;
 
 /// The layout of the object `coff.symbols[pos]` describes, if its type is a struct or
 /// union (or an array of them) whose tag its aux entry names.
@@ -175,14 +177,18 @@ impl Layout {
     /// at most [`MAX_FIELDS`].
     pub fn fields(&self) -> Vec<Field> {
         let mut out = Vec::new();
-        self.flatten(String::new(), 0, &mut out);
+        let mut budget = MAX_VISITS;
+        self.flatten(String::new(), 0, &mut out, &mut budget);
         out
     }
 
-    fn flatten(&self, path: String, off: u32, out: &mut Vec<Field>) {
-        if out.len() >= MAX_FIELDS {
+    /// `budget`: nodes left to visit, so that a malformed file's array of 65535⁴ empty
+    /// structs ends (it adds no fields to stop at).
+    fn flatten(&self, path: String, off: u32, out: &mut Vec<Field>, budget: &mut u32) {
+        if out.len() >= MAX_FIELDS || *budget == 0 {
             return;
         }
+        *budget -= 1;
         match self {
             Layout::Scalar { typ } => out.push(Field { path, offset: off, typ: *typ, count: 1 }),
             Layout::Array { .. } if self.scalar_type().is_some() => {
@@ -194,13 +200,16 @@ impl Layout {
                     if out.len() >= MAX_FIELDS {
                         return;
                     }
-                    elem.flatten(format!("{path}[{k}]"), off.wrapping_add(k.wrapping_mul(*step)), out);
+                    if *budget == 0 {
+                        return;
+                    }
+                    elem.flatten(format!("{path}[{k}]"), off.wrapping_add(k.wrapping_mul(*step)), out, budget);
                 }
             }
             Layout::Record { members, .. } => {
                 for m in members {
                     let p = if path.is_empty() { m.name.clone() } else { format!("{path}.{}", m.name) };
-                    m.layout.flatten(p, off.wrapping_add(m.offset), out);
+                    m.layout.flatten(p, off.wrapping_add(m.offset), out, budget);
                 }
             }
         }
@@ -213,5 +222,77 @@ impl Layout {
             Layout::Array { elem, .. } => elem.scalar_type(),
             Layout::Record { .. } => None,
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::coff::{Aux, Symbol, N_DEBUG};
+
+    /// An aux entry: tag index, size (bits), dimensions (SysV layout, as `aux_desc` reads).
+    fn aux(tag: u32, size: u16, dims: [u16; 4]) -> Aux {
+        let mut b = [0u8; 18];
+        b[0..4].copy_from_slice(&tag.to_le_bytes());
+        b[6..8].copy_from_slice(&size.to_le_bytes());
+        for (k, d) in dims.iter().enumerate() {
+            b[8 + 2 * k..10 + 2 * k].copy_from_slice(&d.to_le_bytes());
+        }
+        Aux::Raw(b)
+    }
+
+    fn sym(name: &str, value: u32, typ: u16, class: StorageClass, a: Aux) -> Symbol {
+        let mut s = Symbol::new(name, value, N_DEBUG, class);
+        s.typ = typ;
+        s.aux = vec![a];
+        s
+    }
+
+    /// Every symbol has one aux entry, so symbol k is at file index 2k.
+    fn coff(symbols: Vec<Symbol>) -> Coff {
+        Coff { symbols, ..Coff::new_object() }
+    }
+
+    #[test]
+    fn members_by_path_with_word_offsets() {
+        // struct pt { float x; int y; } (64 bits); struct box { int k; struct pt p[2]; }
+        let c = coff(vec![
+            sym("_pt", 0, 8, StorageClass::C_STRTAG, aux(0, 64, [0; 4])),
+            sym("_x", 0, 6, StorageClass::C_MOS, aux(0, 32, [0; 4])),
+            sym("_y", 32, 4, StorageClass::C_MOS, aux(0, 32, [0; 4])),
+            sym(".eos", 64, 0, StorageClass::C_EOS, aux(0, 64, [0; 4])),
+            sym("_box", 0, 8, StorageClass::C_STRTAG, aux(0, 160, [0; 4])),
+            sym("_k", 0, 4, StorageClass::C_MOS, aux(0, 32, [0; 4])),
+            sym("_p", 32, 8 | (3 << 4), StorageClass::C_MOS, aux(0, 128, [2, 0, 0, 0])),
+            sym(".eos", 160, 0, StorageClass::C_EOS, aux(8, 160, [0; 4])),
+            sym("_b", 0, 8, StorageClass::C_EXT, aux(8, 160, [0; 4])),
+        ]);
+        let l = layout(&c, 8).expect("a struct");
+        let step = |s: &str| Step::Member(s.to_string());
+        let (off, m) = l.find("b", &[step("p"), Step::Index(1), step("y")]).unwrap();
+        assert_eq!((off, m), (1 + 2 + 1, &Layout::Scalar { typ: 4 }));
+        assert_eq!(l.find("b", &[step("q")]).unwrap_err(), "`b` (struct box) has no member `q`");
+        assert!(l.find("b", &[step("p"), Step::Index(2)]).unwrap_err().contains("out of bounds"));
+        let paths: Vec<(String, u32)> = l.fields().into_iter().map(|f| (f.path, f.offset)).collect();
+        let want = [("k", 0), ("p[0].x", 1), ("p[0].y", 2), ("p[1].x", 3), ("p[1].y", 4)];
+        assert_eq!(paths, want.map(|(p, o)| (p.to_string(), o)));
+    }
+
+    #[test]
+    fn malformed_records_end() {
+        // a tag whose member is the tag itself, and an array of 65535⁴ of an empty struct
+        let c = coff(vec![
+            sym("_t", 0, 8, StorageClass::C_STRTAG, aux(0, 64, [0; 4])),
+            sym("_me", 0, 8, StorageClass::C_MOS, aux(0, 64, [0; 4])),
+            sym(".eos", 64, 0, StorageClass::C_EOS, aux(0, 64, [0; 4])),
+            sym("_e", 0, 8, StorageClass::C_STRTAG, aux(0, 0, [0; 4])),
+            sym(".eos", 0, 0, StorageClass::C_EOS, aux(6, 0, [0; 4])),
+            sym("_s", 0, 8, StorageClass::C_EXT, aux(0, 64, [0; 4])),
+            sym("_big", 0, 8 | (3 << 4) | (3 << 6) | (3 << 8) | (3 << 10), StorageClass::C_EXT, aux(6, 0xFFFF, [0xFFFF; 4])),
+        ]);
+        let s = layout(&c, 5).expect("a struct");
+        assert_eq!(s.fields().len(), 1);
+        let big = layout(&c, 6).expect("an array");
+        assert!(big.fields().is_empty());
     }
 }
