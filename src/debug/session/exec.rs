@@ -369,7 +369,8 @@ impl Session {
         let member = self.member_type(chip, t);
         let name = if member.is_some() { t.trim() } else { t.trim().split('[').next().unwrap_or("").trim() };
         let local = self.view(chip).local(name).map(|(_, l)| l.typ);
-        let scalar = |t: u16| if (t >> 4) & 3 == 0 { t & 0xF } else { 0 };
+        // a pointer is no float or integer here; an array's element is its basic type
+        let scalar = |t: u16| if (t >> 4) & 3 == 1 { 0 } else { t & 0xF };
         let basic = member.or(local).map(scalar).unwrap_or_else(|| self.prog.lookup(name).filter(|s| !s.code).map_or(0, |s| s.basic_type));
         match (basic, &val) {
             (6 | 7, Val::Word { .. }) => {
