@@ -115,6 +115,7 @@ macro_rules! say {
 
 // the commands (after `say!`, which they use)
 mod exec;
+mod members;
 
 enum After {
     Stay,
@@ -199,11 +200,39 @@ impl Env for View<'_> {
     }
 
     fn sym(&self, name: &str) -> Option<(u32, bool)> {
+        if let Some((a, _)) = self.local(name) {
+            return Some((a, false));
+        }
         self.prog.lookup(name).map(|s| (s.addr, s.code))
     }
 
     fn mem(&self, addr: u32) -> Result<u32, String> {
         self.chip.peek(addr).ok_or_else(|| no_memory(addr))
+    }
+
+    fn member(&self, name: &str, steps: &[expr::Step]) -> Option<Result<u32, String>> {
+        if let Some((a, l)) = self.local(name) {
+            let layout = l.layout.as_deref()?;
+            return Some(layout.find(name, steps).map(|(off, _)| a.wrapping_add(off)));
+        }
+        self.prog.member(name, steps).map(|r| r.map(|(a, _)| a))
+    }
+}
+
+impl View<'_> {
+    /// A parameter or local of the function the PC is in, and its address: the frame
+    /// pointer (AR3) plus its offset. In the prologue (`PUSH FP`, `LDI SP,FP`) the frame
+    /// pointer is the one it is about to set: SP + 1 before the push, SP after it.
+    fn local(&self, name: &str) -> Option<(u32, &super::symbols::Local)> {
+        let pc = self.chip.cpu.pc;
+        let l = self.prog.local(pc, name)?;
+        let sp = self.chip.cpu.r[num::SP as usize];
+        let fp = match pc.wrapping_sub(self.prog.function_start(pc)?) {
+            0 => sp.wrapping_add(1),
+            1 => sp,
+            _ => self.chip.cpu.r[(num::AR0 + 3) as usize],
+        };
+        Some((fp.wrapping_add(l.offset as u32), l))
     }
 }
 
@@ -455,23 +484,28 @@ impl Session {
     }
 
     fn show_watch(&mut self, chip: &Chip) {
-        let lines: Vec<String> = self
-            .watch
-            .iter()
-            .enumerate()
-            .map(|(i, (e, f))| match expr::eval(e, &self.view(chip)) {
-                Ok(v) => format!("  [{}] {e} = {}", i + 1, show::value(v, f.unwrap_or(self.fmt_of(e)))),
-                Err(m) => format!("  [{}] {e}: {m}", i + 1),
-            })
-            .collect();
+        let mut lines = Vec::new();
+        for (i, (e, f)) in self.watch.iter().enumerate() {
+            match self.value_lines(chip, e, *f) {
+                Ok(v) => lines.extend(v.into_iter().map(|l| format!("  [{}] {l}", i + 1))),
+                Err(m) => lines.push(format!("  [{}] {e}: {m}", i + 1)),
+            }
+        }
         for l in lines {
             say!(self, "{l}");
         }
     }
 
-    /// The default format of an expression: its symbol's type when it is one symbol.
-    fn fmt_of(&self, e: &str) -> Fmt {
+    /// The default format of an expression: its symbol's type when it is one symbol, its
+    /// member's when it is a member path (`state.a.x`).
+    fn fmt_of(&self, chip: &Chip, e: &str) -> Fmt {
+        if let Some(t) = self.member_type(chip, e) {
+            return members::coff_fmt(t);
+        }
         let e = e.trim().trim_start_matches('&');
+        if let Some((_, l)) = self.view(chip).local(e) {
+            return members::coff_fmt(l.typ);
+        }
         self.prog.lookup(e).filter(|s| !s.code).map_or(Fmt::All, |s| Fmt::for_type(s.basic_type))
     }
 

@@ -253,7 +253,13 @@ impl Sema {
     pub(super) fn func_def(&mut self, f: &ast::FuncDef) -> PR<()> {
         let name = f.decl.name.clone().unwrap_or_default();
         let base = self.base_type(&f.specs)?;
-        let ty = self.apply(base, &f.decl.derived, f.decl.loc)?;
+        self.defining = true;
+        self.def_scope = None;
+        let ty = self.apply(base, &f.decl.derived, f.decl.loc);
+        self.defining = false;
+        // the tags of the parameter list, for the body's scope
+        let params_scope = self.def_scope.take().unwrap_or_default();
+        let ty = ty?;
         let Some(sig) = ty.func().cloned() else { return Err(Msg::error(f.decl.loc, format!("`{name}` is not a function"))) };
         if !sig.ret.is_void() && sig.ret.size().is_none() {
             return Err(Msg::error(f.decl.loc, "invalid return type"));
@@ -274,13 +280,14 @@ impl Sema {
             return Err(Msg::error(f.decl.loc, format!("interrupt function `{name}` cannot take parameters (an interrupt passes none)")));
         }
         self.frame_next = 1;
+        self.frame_objects.clear();
         self.loops = 0;
         self.breakable = 0;
         self.switches.clear();
         self.labels.clear();
         self.ret = sig.ret.clone();
         self.in_func = true;
-        self.scopes.push(HashMap::new());
+        self.scopes.push(params_scope);
         let r = self.func_body(f, &sig, params);
         self.scopes.pop();
         self.in_func = false;
@@ -291,7 +298,7 @@ impl Sema {
             }
         }
         let frame = (self.frame_next - 1) as u32;
-        self.items.push(Item::Func(Func { name, sym, local, interrupt, ret: sig.ret.clone(), frame, body, loc: f.loc, end: f.end }));
+        self.items.push(Item::Func(Func { name, sym, local, interrupt, ret: sig.ret.clone(), frame, body, loc: f.loc, end: f.end, frame_objects: std::mem::take(&mut self.frame_objects) }));
         Ok(())
     }
 
