@@ -387,6 +387,21 @@ fn dma_shows_send_msgs_transfer_in_flight() {
     assert_eq!(src, temp_w + words as u32, "{line} / {next}");
 }
 
+/// `SYM[i]` where a command wants an address is element i's address, as `&SYM[i]`: `set
+/// WW1[1] = 0.5` writes the word after WW1's first (the float array's second element, 0.5
+/// in the C40's format: exponent −1, 0xFF000000), `mem WW1[1]` starts there.
+#[test]
+fn an_indexed_symbol_is_the_elements_address_where_a_command_wants_one() {
+    let d = dir("debug-set-element");
+    let t = debug(&d, "elem", &lab(&d.join("o")), "ba main\nrun\nset WW1[1] = 0.5\nmem WW1 2 x\nmem WW1[1] 1 x\n? &WW1 x\nquit\n");
+    let base = t.lines().find_map(|l| l.strip_prefix("&WW1 = 0x")).map(|h| u32::from_str_radix(h.trim(), 16).unwrap()).expect(&t);
+    let row = |a: u32| t.lines().find(|l| l.starts_with(&format!("{a:08x}:"))).unwrap_or_else(|| panic!("no row at {a:08x}: {t}")).to_string();
+    let words = |l: &str| l.split(':').nth(1).unwrap().split_whitespace().map(|w| u32::from_str_radix(w.trim_start_matches("0x"), 16).unwrap()).collect::<Vec<_>>();
+    assert!(!t.contains("error"), "{t}");
+    assert_eq!(words(&row(base))[1], 0xFF00_0000, "{t}");
+    assert_eq!(words(&row(base + 1))[0], 0xFF00_0000, "{t}");
+}
+
 /// `set` follows the global's C type, as C's assignment does: a whole number given to the
 /// float `alpha` is that float (the word 0 would read as 1.0 in the C40's format: 0.0 is
 /// 0x80000000, exponent −128), a fraction for the int `counter` is refused, and the echo and

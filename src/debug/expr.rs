@@ -364,8 +364,10 @@ impl Parser<'_> {
                     let k = self.binary(0, depth + 1)?.int()?;
                     self.expect("]")?;
                     let (a, _) = self.symbol(&n)?;
+                    // Element k's address where the command wants one (`set W[1] = …`,
+                    // `mem W[1]`, `wp W[1]`), else its word.
                     let at = a.wrapping_add(k as u32);
-                    return Ok(Val::word(self.env.mem(at)?));
+                    return Ok(Val::word(if self.addr { at } else { self.env.mem(at)? }));
                 }
                 if let Some(r) = self.env.reg(&n) {
                     return r;
@@ -453,6 +455,8 @@ mod tests {
         assert_eq!(w("*AR0"), 0x40);
         assert_eq!(w("main"), 0x80000000);
         assert_eq!(eval_addr("W1+1", &E).unwrap(), 0x300011);
+        // An element where a command wants an address: its address, not its word (9).
+        assert_eq!(eval_addr("W1[1]", &E).unwrap(), 0x300011);
     }
 
     #[test]
