@@ -8,7 +8,7 @@
 use std::collections::HashMap;
 use std::sync::Arc;
 
-use super::tags::{aux_desc, basic, inner, outer, tag_at, tag_members, Field, MAX_FIELDS};
+use super::tags::{aux_desc, basic, inner, outer, tag_at, tag_members, Field, MAX_FIELDS, MAX_VISITS};
 use super::{Coff, StorageClass};
 
 /// What an object is: a scalar word (of COFF type `typ`), an array, or a struct/union.
@@ -39,8 +39,6 @@ pub enum Step {
 
 /// Deepest nesting of records and arrays (a malformed file's tag may name itself).
 const MAX_DEPTH: u32 = 16;
-/// Most nodes one [`Layout::fields`] visits.
-const MAX_VISITS: u32 = 1 << 20;
 
 /// The layout of the object `coff.symbols[pos]` describes, if its type is a struct or
 /// union (or an array of them) whose tag its aux entry names.
@@ -294,5 +292,9 @@ mod tests {
         assert_eq!(s.fields().len(), 1);
         let big = layout(&c, 6).expect("an array");
         assert!(big.fields().is_empty());
+        // `exec --dump`'s flattening (tags.rs) ends on the same records (the self-naming
+        // tag at its depth limit, the huge array at its visit budget).
+        assert!(crate::coff::struct_fields(&c, 5).is_some());
+        assert_eq!(crate::coff::struct_fields(&c, 6), Some(Vec::new()));
     }
 }

@@ -8,6 +8,7 @@
 //! [`struct_fields`] flattens an object of such a type into its scalar (and scalar-array)
 //! fields with word offsets, for `exec --dump` and the debugger.
 
+use std::cell::Cell;
 use std::collections::HashMap;
 
 use super::{Aux, Coff, StorageClass, Symbol};
@@ -27,6 +28,9 @@ pub struct Field {
 /// Most fields one object is flattened into (an array of many structs is cut there).
 pub const MAX_FIELDS: usize = 4096;
 const MAX_DEPTH: u32 = 16;
+/// Most nodes one flattening visits, so that a malformed file's array of 65535⁴ empty
+/// structs (no fields to fill [`MAX_FIELDS`]) ends.
+pub(super) const MAX_VISITS: u32 = 1 << 20;
 
 /// The bits of a symbol's first aux entry as a tag index, size and dimensions.
 pub(super) fn aux_desc(s: &Symbol) -> Option<(u32, u16, [u16; 4])> {
@@ -64,7 +68,7 @@ pub fn struct_fields(coff: &Coff, pos: usize) -> Option<Vec<Field>> {
     let (tag, size, dims) = aux_desc(s)?;
     let tag = tag_at(coff, &at, tag)?;
     let mut out = Vec::new();
-    let w = Walk { coff, at: &at };
+    let w = Walk { coff, at: &at, budget: Cell::new(MAX_VISITS) };
     w.object(s.typ, tag, u32::from(size), &dims, String::new(), 0, &mut out, 0);
     Some(out)
 }
@@ -92,6 +96,8 @@ pub fn tag_members(coff: &Coff, tag: usize) -> (Vec<&Symbol>, u32) {
 struct Walk<'a> {
     coff: &'a Coff,
     at: &'a HashMap<u32, usize>,
+    /// Nodes left to visit ([`MAX_VISITS`]).
+    budget: Cell<u32>,
 }
 
 impl Walk<'_> {
@@ -99,9 +105,10 @@ impl Walk<'_> {
     /// them (`dims`, else `size_bits` over the tag's size).
     #[allow(clippy::too_many_arguments)]
     fn object(&self, typ: u16, tag: usize, size_bits: u32, dims: &[u16; 4], path: String, off: u32, out: &mut Vec<Field>, depth: u32) {
-        if depth > MAX_DEPTH || out.len() >= MAX_FIELDS {
+        if depth > MAX_DEPTH || out.len() >= MAX_FIELDS || self.budget.get() == 0 {
             return;
         }
+        self.budget.set(self.budget.get() - 1);
         let (members, tag_bits) = tag_members(self.coff, tag);
         let elem_words = (tag_bits / 32).max(1);
         if outer(typ) == 3 {
@@ -113,7 +120,10 @@ impl Walk<'_> {
             let elem_bits = if dims[1] != 0 { size_bits / n.max(1) } else { tag_bits };
             let step = (elem_bits / 32).max(1);
             for k in 0..n {
-                self.object(inner(typ), tag, elem_bits, &rest, format!("{path}[{k}]"), off + k * step, out, depth + 1);
+                if self.budget.get() == 0 {
+                    return;
+                }
+                self.object(inner(typ), tag, elem_bits, &rest, format!("{path}[{k}]"), off.wrapping_add(k.wrapping_mul(step)), out, depth + 1);
             }
             return;
         }
@@ -123,7 +133,7 @@ impl Walk<'_> {
             }
             let name = m.name.strip_prefix('_').unwrap_or(&m.name);
             let p = if path.is_empty() { name.to_string() } else { format!("{path}.{name}") };
-            let moff = off + m.value / 32;
+            let moff = off.wrapping_add(m.value / 32);
             let desc = aux_desc(m);
             let bits = desc.map_or(32, |d| u32::from(d.1));
             let sub = desc.filter(|_| matches!(basic(m.typ), 8 | 9) && outer(m.typ) != 1).and_then(|d| tag_at(self.coff, self.at, d.0).map(|t| (t, d.2)));
