@@ -26,7 +26,7 @@
 //! Sinks never return errors per event: a sink keeps its first I/O error and returns it
 //! from [`Sink::finish`] (and stops writing after it).
 
-use crate::event::{Cycle, Event, Kind, KindMask};
+use crate::event::{Cycle, Event, Instr, Kind, KindMask};
 use std::io;
 use std::ops::Range;
 
@@ -53,6 +53,14 @@ pub trait Sink {
     fn instr_fields_only(&self) -> bool {
         false
     }
+    /// Consecutive instruction events, as [`Sink::event`] on each in order: a sink that
+    /// takes a run slice's instructions at once (the chip's logged run) overrides it to
+    /// pay its per-event dispatch once per slice.
+    fn instrs(&mut self, is: &[Instr]) {
+        for i in is {
+            self.event(&Event::Instr(*i));
+        }
+    }
 }
 
 impl<S: Sink + ?Sized> Sink for &mut S {
@@ -69,6 +77,9 @@ impl<S: Sink + ?Sized> Sink for &mut S {
     fn instr_fields_only(&self) -> bool {
         (**self).instr_fields_only()
     }
+    fn instrs(&mut self, is: &[Instr]) {
+        (**self).instrs(is)
+    }
 }
 
 impl<S: Sink + ?Sized> Sink for Box<S> {
@@ -84,6 +95,9 @@ impl<S: Sink + ?Sized> Sink for Box<S> {
     }
     fn instr_fields_only(&self) -> bool {
         (**self).instr_fields_only()
+    }
+    fn instrs(&mut self, is: &[Instr]) {
+        (**self).instrs(is)
     }
 }
 
@@ -117,6 +131,10 @@ impl<S: Sink> Sink for Shared<S> {
     }
     fn instr_fields_only(&self) -> bool {
         self.0.borrow().instr_fields_only()
+    }
+    /// (One borrow for the whole run of instructions.)
+    fn instrs(&mut self, is: &[Instr]) {
+        self.0.borrow_mut().instrs(is)
     }
 }
 
@@ -394,6 +412,23 @@ impl<'a> Tracer<'a> {
         self.events
     }
 
+    /// Deliver consecutive instruction events, as [`Trace::emit`] on each in order. A lone
+    /// sink that takes every event gets them at once ([`Sink::instrs`]); with several
+    /// sinks or a filter each event goes through [`Trace::emit`], so that every sink
+    /// still sees the events interleaved as they were emitted.
+    pub fn emit_instrs(&mut self, is: &[Instr]) {
+        if let [en] = &mut self.entries[..] {
+            if en.all {
+                self.events += is.len() as u64;
+                en.sink.instrs(is);
+                return;
+            }
+        }
+        for i in is {
+            self.emit(&Event::Instr(*i));
+        }
+    }
+
     /// Finish every sink (all are finished even if one fails); returns the first error.
     pub fn finish(&mut self) -> io::Result<()> {
         let mut first = Ok(());
@@ -456,6 +491,9 @@ impl Sink for Tracer<'_> {
     }
     fn finish(&mut self) -> io::Result<()> {
         Tracer::finish(self)
+    }
+    fn instrs(&mut self, is: &[Instr]) {
+        self.emit_instrs(is)
     }
 }
 
@@ -571,5 +609,45 @@ mod tests {
             kinds.0.iter().map(|e| e.cycle()).collect::<Vec<_>>(),
             vec![1, 3, 5, 8]
         );
+    }
+
+    /// Logs what it was handed: `instrs` runs as (name, 1000 + length), then each event
+    /// as (name, cycle).
+    struct Logs(&'static str, std::rc::Rc<std::cell::RefCell<Vec<(&'static str, u64)>>>);
+
+    impl Sink for Logs {
+        fn event(&mut self, e: &Event) {
+            self.1.borrow_mut().push((self.0, e.cycle()));
+        }
+        fn finish(&mut self) -> io::Result<()> {
+            Ok(())
+        }
+        fn instrs(&mut self, is: &[Instr]) {
+            self.1.borrow_mut().push((self.0, 1000 + is.len() as u64));
+            for i in is {
+                self.event(&Event::Instr(*i));
+            }
+        }
+    }
+
+    #[test]
+    fn emit_instrs_hands_a_lone_sink_the_run_and_interleaves_several() {
+        let is: Vec<Instr> = [5, 6].iter().map(|&c| Instr { cycle: c, cycles: 1, ..Default::default() }).collect();
+        let log = std::rc::Rc::new(std::cell::RefCell::new(Vec::new()));
+        let mut t = Tracer::new().with(Logs("a", log.clone()));
+        t.emit_instrs(&is);
+        assert_eq!(t.events(), 2);
+        assert_eq!(*log.borrow(), vec![("a", 1002), ("a", 5), ("a", 6)]);
+        // Two sinks: event by event, each to both in turn.
+        log.borrow_mut().clear();
+        let mut t = Tracer::new().with(Logs("a", log.clone())).with(Logs("b", log.clone()));
+        t.emit_instrs(&is);
+        assert_eq!(t.events(), 2);
+        assert_eq!(*log.borrow(), vec![("a", 5), ("b", 5), ("a", 6), ("b", 6)]);
+        // A filtered sink: through the filter, one event at a time.
+        log.borrow_mut().clear();
+        let mut t = Tracer::new().with_filtered(Logs("a", log.clone()), Filter::all().cycles(6..7));
+        t.emit_instrs(&is);
+        assert_eq!(*log.borrow(), vec![("a", 6)]);
     }
 }

@@ -299,11 +299,14 @@ pub struct ChipTrace {
     pins: Option<u8>,
     /// The logged run may be used ([`C40::attach_trace`]).
     logged: bool,
+    /// A logged slice's instruction events, handed to the tracer at once (at most a step
+    /// log's worth: `cpu/steplog.rs`).
+    instrs: Vec<Instr>,
 }
 
 impl ChipTrace {
     pub fn new(tracer: Tracer<'static>) -> Self {
-        ChipTrace { tracer, keep_fast_forward: false, dsplink: None, stepping: false, pins: None, logged: false }
+        ChipTrace { tracer, keep_fast_forward: false, dsplink: None, stepping: false, pins: None, logged: false, instrs: Vec::new() }
     }
 }
 
@@ -414,14 +417,15 @@ impl<B: Board> C40<B> {
         let r = self.cpu.run_until_logged(&mut self.sys);
         self.sys.log_steps = false;
         if let Some(t) = self.trace.as_deref_mut().filter(|t| t.tracer.on()) {
-            for s in self.cpu.step_log() {
+            t.instrs.clear();
+            t.instrs.extend(self.cpu.step_log().iter().map(|s| {
                 let pipe_stall = s.stall.saturating_sub(s.sys_stall);
                 let cause = if s.sys_stall > 0 && s.sys_stall >= pipe_stall {
                     StallCause::WaitState
                 } else {
                     stall_cause(s.rule as usize)
                 };
-                t.tracer.emit(&Event::Instr(Instr {
+                Instr {
                     cycle: s.c0,
                     pc: s.pc,
                     word: s.word,
@@ -430,8 +434,9 @@ impl<B: Board> C40<B> {
                     cause,
                     rule: s.rule as _,
                     regs: RegWrites::EMPTY,
-                }));
-            }
+                }
+            }));
+            t.tracer.emit_instrs(&t.instrs);
         }
         match r {
             RunStop::Interrupt(_) | RunStop::Idle { .. } | RunStop::Swi { .. } | RunStop::Fault(_) | RunStop::Reti { .. } => {}

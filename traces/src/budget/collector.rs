@@ -167,6 +167,26 @@ impl BudgetCollector {
         }
     }
 
+    /// The instruction's part of [`Sink::event`]: a path hit inside an invocation (an
+    /// instruction never sets a `ValueChanged` baseline), then the profiles.
+    #[inline(always)]
+    fn instr_event(&mut self, i: &Instr) {
+        if !self.stack.is_empty() {
+            let hit = match &mut self.rule {
+                PathRule::None | PathRule::ValueChanged(_) => false,
+                PathRule::Executed(r) => r.iter().any(|r| r.contains(&i.pc)),
+                PathRule::Custom(f) => f(&Event::Instr(*i)),
+            };
+            if hit {
+                if let Some(top) = self.stack.last_mut() {
+                    top.path0 = true;
+                }
+            }
+        }
+        self.instr(i);
+    }
+
+    #[inline(always)]
     fn instr(&mut self, i: &Instr) {
         let in_isr = !self.stack.is_empty();
         self.instructions += 1;
@@ -530,6 +550,10 @@ fn find_from(t: &[(u32, u32)], a: u32, last: &mut usize) -> Option<usize> {
 
 impl Sink for BudgetCollector {
     fn event(&mut self, e: &Event) {
+        if let Event::Instr(i) = e {
+            self.instr_event(i);
+            return;
+        }
         if !self.stack.is_empty() && self.path_hit(e) {
             if let Some(top) = self.stack.last_mut() {
                 top.path0 = true;
@@ -538,7 +562,6 @@ impl Sink for BudgetCollector {
             self.observe(e);
         }
         match e {
-            Event::Instr(i) => self.instr(i),
             Event::IrqTaken(t) => {
                 let counted = self.measured(t.vector);
                 if self.stack.len() < MAX_NEST {
@@ -567,6 +590,12 @@ impl Sink for BudgetCollector {
                 self.lost_idle += u64::from(!self.isr_running_at(l.cycle));
             }
             _ => {}
+        }
+    }
+
+    fn instrs(&mut self, is: &[Instr]) {
+        for i in is {
+            self.instr_event(i);
         }
     }
 
