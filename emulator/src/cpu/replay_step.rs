@@ -101,7 +101,12 @@ impl Cpu {
             let next = self.sequence(p, flow);
             // (A peripheral-bus write in the step may have ended the replay: `post`
             // then takes its general path.)
-            let on = self.pipe.replay_leave(i, tim, flow.kind(), key);
+            // (The step log takes an applied entry's rule counts from the entry.)
+            let (on, applied) = if LOG {
+                self.pipe.replay_leave_applied(i, tim, flow.kind(), key)
+            } else {
+                (self.pipe.replay_leave(i, tim, flow.kind(), key), false)
+            };
             k += 1;
             if flow.kind() >= super::FLOW_IDLE {
                 if flow == Flow::SWI {
@@ -109,7 +114,12 @@ impl Cpu {
                 }
                 self.int_gate = self.interrupt_gate();
             }
-            let full = LOG && self.log.push(c0, self.pipe.cycles(), p, word, &self.pipe.counters);
+            let full = LOG
+                && if applied {
+                    self.log.push_counted(c0, self.pipe.cycles(), p, word, self.pipe.applied_attr(i))
+                } else {
+                    self.log.push(c0, self.pipe.cycles(), p, word, &self.pipe.counters)
+                };
             if next == p {
                 if let Rpts::Active { .. } = self.rpts {
                     if !CHIP {

@@ -78,6 +78,45 @@ impl RuleWatch {
         self.changed(now)
     }
 
+    /// [`RuleWatch::step`] for a step that added exactly `first` and `more` (`n` counts
+    /// in all, in rule order) to the counters: a replayed step that applied its pool
+    /// entry (`Pipe::applied_attr`). The same answer without the compare: the total of
+    /// the counts of rules other than `base`, the rule of the largest, the lowest of
+    /// equals (the first in rule order), as [`stall_rules`] finds from the counters; and
+    /// the watch's counters follow the step's.
+    #[inline(always)]
+    pub(crate) fn counted(&mut self, n: u8, first: (u8, u32), more: &[(u8, u32)]) -> (u64, usize) {
+        self.steps += 1;
+        if n == 0 || (n == 1 && first.0 == 0) {
+            return (0, 0);
+        }
+        self.counted_changed(first, more)
+    }
+
+    #[cold]
+    #[inline(never)]
+    fn counted_changed(&mut self, first: (u8, u32), more: &[(u8, u32)]) -> (u64, usize) {
+        let before = self.prev;
+        let mut total = 0;
+        let mut best = (0u64, 0usize);
+        for &(r, a) in std::iter::once(&first).chain(more) {
+            let (r, a) = (r as usize, a as u64);
+            if r == 0 || r >= N_RULES {
+                continue;
+            }
+            self.prev[r] += a;
+            total += a;
+            if a > best.0 {
+                best = (a, r);
+            }
+        }
+        if total != 0 {
+            self.before_changed = before;
+            self.changed_at = self.steps;
+        }
+        (total, best.1)
+    }
+
     /// (Out of line: inlined, its loads are shared with the compare above and spilled.)
     #[cold]
     #[inline(never)]
@@ -141,7 +180,20 @@ impl StepLog {
     /// `counters`; true when the log is full (the slice ends).
     #[inline(always)]
     pub(crate) fn push(&mut self, c0: u64, end: u64, pc: u32, word: u32, counters: &[u64; N_RULES]) -> bool {
-        let (stall, rule) = self.watch.step(counters);
+        let sr = self.watch.step(counters);
+        self.record(c0, end, pc, word, sr)
+    }
+
+    /// [`StepLog::push`] for a step that added exactly the rule counts `attr` (see
+    /// [`RuleWatch::counted`]).
+    #[inline(always)]
+    pub(crate) fn push_counted(&mut self, c0: u64, end: u64, pc: u32, word: u32, attr: (u8, (u8, u32), &[(u8, u32)])) -> bool {
+        let sr = self.watch.counted(attr.0, attr.1, attr.2);
+        self.record(c0, end, pc, word, sr)
+    }
+
+    #[inline(always)]
+    fn record(&mut self, c0: u64, end: u64, pc: u32, word: u32, (stall, rule): (u64, usize)) -> bool {
         let r = StepRec {
             c0,
             pc,

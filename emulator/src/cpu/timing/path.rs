@@ -72,6 +72,33 @@ impl Pipe {
         self.tr.on
     }
 
+    /// [`Pipe::replay_leave`] for the step log: also whether the step applied entry `i`
+    /// (then `apply` alone changed the rule counters, by the entry's counts:
+    /// [`Pipe::applied_attr`]).
+    #[inline(always)]
+    pub(crate) fn replay_leave_applied(&mut self, i: u32, s: &Static, flow: u64, key: u64) -> (bool, bool) {
+        if self.tr.on {
+            debug_assert_eq!(i, self.tr.i, "the replay moved during execution");
+            if self.fits_post(i, s, flow) {
+                self.apply(i);
+                return (true, true);
+            }
+        }
+        self.post_out_of_line(s, flow, key);
+        (self.tr.on, false)
+    }
+
+    /// The rule counts applying entry `i` adds (`apply`): how many, the first, and those
+    /// after it (the memo copy's, read only when there are some), in rule order (as the
+    /// memo recorded them: `post_record`).
+    #[inline(always)]
+    pub(crate) fn applied_attr(&self, i: u32) -> (u8, (u8, u32), &[(u8, u32)]) {
+        let i = i as usize & (POOL - 1);
+        let e = &self.tr.steps[i];
+        let more: &[(u8, u32)] = if e.n_attr > 1 { &self.tr.memos[i].attr[1..e.n_attr as usize] } else { &[] };
+        (e.n_attr, (e.attr_r, e.attr_n), more)
+    }
+
     #[inline(never)]
     fn post_out_of_line(&mut self, s: &Static, flow: u64, key: u64) {
         self.post(s, flow, key);
