@@ -188,11 +188,50 @@ impl BudgetCollector {
 
     #[inline(always)]
     fn instr(&mut self, i: &Instr) {
-        let in_isr = !self.stack.is_empty();
+        if let Some(top) = self.stack.last_mut() {
+            if top.first.is_none() {
+                top.first = Some(i.cycle);
+            }
+            self.counts::<true>(i);
+        } else {
+            self.counts::<false>(i);
+        }
+    }
+
+    /// [`Sink::instrs`]: no invocation starts or ends within a run of instructions, so
+    /// the one open (if any) is asked once: its path hit (the rule asked of every
+    /// instruction, in order, as [`Sink::event`] would) and its first instruction.
+    fn instr_run(&mut self, is: &[Instr]) {
+        let Some(i0) = is.first() else { return };
+        if self.stack.is_empty() {
+            for i in is {
+                self.counts::<false>(i);
+            }
+            return;
+        }
+        let hit = match &mut self.rule {
+            PathRule::None | PathRule::ValueChanged(_) => false,
+            PathRule::Executed(r) => is.iter().any(|i| r.iter().any(|r| r.contains(&i.pc))),
+            PathRule::Custom(f) => is.iter().fold(false, |h, i| f(&Event::Instr(*i)) | h),
+        };
+        for i in is {
+            self.counts::<true>(i);
+        }
+        if let Some(top) = self.stack.last_mut() {
+            top.path0 |= hit;
+            if top.first.is_none() {
+                top.first = Some(i0.cycle);
+            }
+        }
+    }
+
+    /// An instruction's counts and profiles (`ISR`: an invocation is open).
+    #[inline(always)]
+    fn counts<const ISR: bool>(&mut self, i: &Instr) {
         self.instructions += 1;
         let c = i.cycles as u64;
         self.icycles += c;
-        if in_isr {
+        if ISR {
             self.isr_icycles += c;
         }
         let f = find_from(&self.funcs, i.pc, &mut self.last_at.0);
@@ -200,7 +239,7 @@ impl BudgetCollector {
             let p = &mut self.fprof[f];
             p.cycles += c;
             p.n += 1;
-            if in_isr {
+            if ISR {
                 p.isr += c;
             }
         }
@@ -208,11 +247,11 @@ impl BudgetCollector {
             let p = &mut self.lprof[l];
             p.cycles += c;
             p.n += 1;
-            if in_isr {
+            if ISR {
                 p.isr += c;
             }
         }
-        if in_isr {
+        if ISR {
             let k = f.unwrap_or(self.funcs.len());
             self.cur[k] += c;
         }
@@ -225,14 +264,9 @@ impl BudgetCollector {
             let r = &mut self.rules[id];
             r.hits += 1;
             r.cycles += i.stall as u64;
-            if in_isr {
+            if ISR {
                 r.isr_hits += 1;
                 r.isr_cycles += i.stall as u64;
-            }
-        }
-        if let Some(top) = self.stack.last_mut() {
-            if top.first.is_none() {
-                top.first = Some(i.cycle);
             }
         }
     }
@@ -594,9 +628,7 @@ impl Sink for BudgetCollector {
     }
 
     fn instrs(&mut self, is: &[Instr]) {
-        for i in is {
-            self.instr_event(i);
-        }
+        self.instr_run(is);
     }
 
     fn finish(&mut self) -> io::Result<()> {
