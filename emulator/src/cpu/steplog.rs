@@ -83,7 +83,7 @@ impl RuleWatch {
     /// entry (`Pipe::applied_attr`). The same answer without the compare: the total of
     /// the counts of rules other than `base`, the rule of the largest, the lowest of
     /// equals (the first in rule order), as [`stall_rules`] finds from the counters; and
-    /// the watch's counters follow the step's.
+    /// the watch's counters follow the step's (all but `base`'s, which no answer reads).
     #[inline(always)]
     pub(crate) fn counted(&mut self, n: u8, first: (u8, u32), more: &[(u8, u32)]) -> (u64, usize) {
         self.steps += 1;
@@ -220,5 +220,35 @@ impl StepLog {
         r.sys_stall = stall.min(u32::MAX as u64) as u32;
         r.rule = rule as u8;
         self.watch.prev = *counters;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn counted_answers_as_the_counter_compare_and_the_watch_follows() {
+        let mut now = [0u64; N_RULES];
+        let mut w = RuleWatch::new(&now);
+        // base 4, rules 2 and 5 three each: 6 stall cycles, rule 2 (the lower of equals)
+        assert_eq!(w.counted(3, (0, 4), &[(2, 3), (5, 3)]), (6, 2));
+        now[0] += 4;
+        now[2] += 3;
+        now[5] += 3;
+        assert_eq!(stall_rules(&[0; N_RULES], &now), (6, 2));
+        // the watch holds the counters after the step: an unchanged step compares equal
+        assert_eq!(w.step(&now), (0, 0));
+        // base alone: no stall, no rule
+        assert_eq!(w.counted(1, (0, 1), &[]), (0, 0));
+        // one rule, then the compare sees only what came after it
+        assert_eq!(w.counted(2, (0, 1), &[(7, 2)]), (2, 7));
+        now[7] += 2;
+        let before = now;
+        now[9] += 1;
+        assert_eq!(w.step(&now), (1, 9));
+        // and the counters before the last step are those before rule 9's cycle (but
+        // `base`'s, which `counted` leaves behind: nothing reads it)
+        assert_eq!(w.before_last()[1..], before[1..]);
     }
 }
