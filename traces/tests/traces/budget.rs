@@ -628,3 +628,55 @@ fn a_budget_alone_needs_no_registers() {
     assert!(Tracer::new().with(shared).with(CountSink::default()).wants_registers());
     assert!(!Tracer::new().wants_registers());
 }
+
+/// The same stream with its instructions handed over in runs (`Tracer::emit_instrs`, as
+/// the chip's logged run does, through a `Shared` collector): runs of at most 7, so some
+/// end inside an invocation and some inside the identification code.
+#[test]
+fn numbers_by_hand_from_instruction_runs() {
+    let b = Shared::new(BudgetCollector::new(config(), PathRule::executed_in(0x180..0x1A0)));
+    let mut t = Tracer::new();
+    t.add(b.clone());
+    let mut run: Vec<Instr> = Vec::new();
+    let events = stream();
+    for e in &events {
+        if let Event::Instr(i) = e {
+            run.push(*i);
+            if run.len() < 7 {
+                continue;
+            }
+        }
+        t.emit_instrs(&run);
+        run.clear();
+        if !matches!(e, Event::Instr(_)) {
+            t.emit(e);
+        }
+    }
+    t.emit_instrs(&run);
+    assert_eq!(t.events(), events.len() as u64);
+    t.finish().unwrap();
+    drop(t);
+    let r = b.0.borrow().report(None);
+    assert_eq!(r.invocations, 5);
+    assert_eq!(r.service, stats(5, 2000, 2960.0, 2000, 6300, 6300));
+    assert_eq!(r.response, stats(5, 2010, 2983.2, 2070, 6314, 6314));
+    assert_eq!((r.paths[0].invocations, r.paths[1].invocations), (2, 3));
+    assert_eq!(r.paths[0].service, stats(2, 2500, 4400.0, 2500, 6300, 6300));
+    let w = r.worst.as_ref().unwrap();
+    assert_eq!((w.n, w.asserted, w.first, w.reti), (3, 19750, 19764, 26064));
+    assert_eq!(w.path, "identification");
+    let f: Vec<(&str, u64)> = w.functions.iter().map(|s| (s.name.as_str(), s.cycles)).collect();
+    assert_eq!(f, vec![("c_int04", 3500), ("DIV_F40", 2000), ("_sqrt", 800)]);
+    let fp: Vec<(&str, u64, u64)> = r.functions.iter().map(|f| (f.name.as_str(), f.cycles, f.isr_cycles)).collect();
+    assert_eq!(
+        fp,
+        vec![
+            ("_main", 100 + 3 + 500 + 10 + 10, 0),
+            ("c_int04", 3 * 2000 + 2500 + 3500, 12000),
+            ("DIV_F40", 2000, 2000),
+            ("_sqrt", 800, 800),
+        ]
+    );
+    assert_eq!(r.instruction_cycles, 623 + 12000 + 2800);
+    assert_eq!(r.isr_instruction_cycles, 14800);
+}
