@@ -37,13 +37,14 @@ impl Cpu {
     /// `run_loop`'s. (One body, in `run_loop`'s order, so that the two read side by
     /// side: every test and stop here is one of the general body's.)
     #[inline(never)]
-    pub(super) fn replay_steps<B: Bus, const CHIP: bool, const LOG: bool>(
+    pub(super) fn replay_steps<B: Bus, const CHIP: bool>(
         &mut self,
         cache: &mut Table<'_>,
         bus: &mut B,
         l: &mut Locals,
         max_instructions: u64,
         limit_t: u64,
+        log: bool,
     ) -> Option<Exit> {
         let mut rec = NoRecord;
         let mut p = l.pc;
@@ -102,11 +103,7 @@ impl Cpu {
             // (A peripheral-bus write in the step may have ended the replay: `post`
             // then takes its general path.)
             // (The step log takes an applied entry's rule counts from the entry.)
-            let (on, applied) = if LOG {
-                self.pipe.replay_leave_applied(i, tim, flow.kind(), key)
-            } else {
-                (self.pipe.replay_leave(i, tim, flow.kind(), key), false)
-            };
+            let (on, applied) = self.pipe.replay_leave_applied(i, tim, flow.kind(), key);
             k += 1;
             if flow.kind() >= super::FLOW_IDLE {
                 if flow == Flow::SWI {
@@ -114,7 +111,7 @@ impl Cpu {
                 }
                 self.int_gate = self.interrupt_gate();
             }
-            let full = LOG
+            let full = log
                 && if applied {
                     self.log.push_counted(c0, self.pipe.cycles(), p, word, self.pipe.applied_attr(i))
                 } else {

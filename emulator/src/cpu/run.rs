@@ -77,7 +77,7 @@ impl Cpu {
     /// the same instructions with the same cycle counts as one `run` (slicing never
     /// changes timing).
     pub fn run_cycles<B: Bus>(&mut self, bus: &mut B, cycle_limit: u64, max_instructions: u64) -> StopReason {
-        match self.run_lent::<B, false, false>(bus, max_instructions, cycle_limit) {
+        match self.run_lent::<B, false>(bus, max_instructions, cycle_limit, false) {
             Exit::Limit => StopReason::Limit,
             Exit::Halt { pc } => StopReason::Halt { pc },
             Exit::Idle { pc } => StopReason::Idle { pc },
@@ -90,21 +90,21 @@ impl Cpu {
 
     /// The chip's run: no step limit, the bus's deadline and the chip's stop reasons.
     pub(crate) fn run_slice<B: Bus>(&mut self, bus: &mut B) -> Exit {
-        self.run_lent::<B, true, false>(bus, u64::MAX, u64::MAX)
+        self.run_lent::<B, true>(bus, u64::MAX, u64::MAX, false)
     }
 
     /// [`Cpu::run_slice`] keeping the step log (`cpu/steplog.rs`): a record per
     /// instruction, the slice ending when the log is full.
     pub(crate) fn run_slice_logged<B: Bus>(&mut self, bus: &mut B) -> Exit {
-        self.run_lent::<B, true, true>(bus, u64::MAX, u64::MAX)
+        self.run_lent::<B, true>(bus, u64::MAX, u64::MAX, true)
     }
 
     /// The decode cache is lent to the loop for its whole duration, so instructions
     /// execute in place from their cache entries (no copies).
     #[inline(always)]
-    fn run_lent<B: Bus, const CHIP: bool, const LOG: bool>(&mut self, bus: &mut B, max_instructions: u64, cycle_limit: u64) -> Exit {
+    fn run_lent<B: Bus, const CHIP: bool>(&mut self, bus: &mut B, max_instructions: u64, cycle_limit: u64, log: bool) -> Exit {
         let mut cache = std::mem::take(&mut self.cache);
-        let r = self.run_loop::<B, CHIP, LOG>(&mut cache, bus, max_instructions, cycle_limit);
+        let r = self.run_loop::<B, CHIP>(&mut cache, bus, max_instructions, cycle_limit, log);
         self.cache = cache;
         r
     }
@@ -160,15 +160,16 @@ impl Cpu {
     /// anything that reads them: interrupt entry), so the per-instruction path stores
     /// nothing but the machine state the instruction itself changes.
     #[inline(always)]
-    fn run_loop<B: Bus, const CHIP: bool, const LOG: bool>(
+    fn run_loop<B: Bus, const CHIP: bool>(
         &mut self,
         cache: &mut DecodeCache,
         bus: &mut B,
         max_instructions: u64,
         cycle_limit: u64,
+        log: bool,
     ) -> Exit {
         debug_assert!(!CHIP || (max_instructions == u64::MAX && cycle_limit == u64::MAX));
-        debug_assert!(CHIP || !LOG);
+        debug_assert!(CHIP || !log);
         let mut rec = NoRecord;
         let mut cache = cache.table_mut();
         self.sync_time();
@@ -184,7 +185,7 @@ impl Cpu {
         // Breakpoints are not checked at the step the run starts with (resuming from one).
         let mut armed = false;
         self.int_gate = self.interrupt_gate();
-        if LOG {
+        if log {
             self.log.begin(&self.pipe.counters);
         }
         let stop = 'run: loop {
@@ -192,7 +193,7 @@ impl Cpu {
             // until one needs this general body.
             if self.pipe.replaying() {
                 let mut l = Locals { pc, executed, n, armed };
-                let e = self.replay_steps::<B, CHIP, LOG>(&mut cache, bus, &mut l, max_instructions, limit_t);
+                let e = self.replay_steps::<B, CHIP>(&mut cache, bus, &mut l, max_instructions, limit_t, log);
                 Locals { pc, executed, n, armed } = l;
                 if let Some(e) = e {
                     break e;
@@ -274,7 +275,7 @@ impl Cpu {
                 self.int_gate = self.interrupt_gate();
             }
             // (a full log ends the slice after the step's own stops)
-            let full = LOG && self.log.push(c0, self.pipe.cycles(), pc, word, &self.pipe.counters);
+            let full = log && self.log.push(c0, self.pipe.cycles(), pc, word, &self.pipe.counters);
             if next == pc {
                 if let Rpts::Active { .. } = self.rpts {
                     // The chip runs each repetition as a step of its own (below), so the
@@ -331,7 +332,7 @@ impl Cpu {
                 self.advance_to(self.cycles + stall);
                 // (the stall is the last step's when that was a logged instruction)
                 let logged = matches!(stop, Exit::Deadline | Exit::FlagWrite | Exit::Reti { .. } | Exit::Halt { .. });
-                if LOG && logged {
+                if log && logged {
                     self.log.stalled(stall, self.cycles, &self.pipe.counters);
                 }
             }

@@ -37,7 +37,7 @@ impl Pipe {
     /// case of [`Pipe::replay_pre`], for the replayed step: `cpu/replay_step.rs`): opens
     /// its access record and returns true; else changes nothing (the general step then
     /// tries the alternative or ends the replay). Returns the entry's index for
-    /// [`Pipe::replay_leave`].
+    /// [`Pipe::replay_leave_applied`].
     #[inline(always)]
     pub(crate) fn replay_enter(&mut self, key: u64, st: u32, s: &Static) -> Option<u32> {
         let i = self.tr.i;
@@ -55,26 +55,12 @@ impl Pipe {
     /// `post` of a replayed step (`cpu/replay_step.rs`): the replay's check and apply
     /// inline, the rest of [`Pipe::post`] (the entry's alternative, the end of the
     /// replay, the general path after a peripheral-bus write ended it) out of line.
-    /// Returns whether the replay goes on. `i` is `replay_enter`'s entry: while the
+    /// Returns whether the replay goes on, and whether the step applied entry `i` (then `apply`
+    /// alone changed the rule counters, by the entry's counts: [`Pipe::applied_attr`], which
+    /// the step log reads). `i` is `replay_enter`'s entry: while the
     /// replay is on, execution leaves `tr.i` alone (only `pre`/`post` and a replay's
     /// end move it, and a peripheral-bus write in the step ends the replay), so it need
     /// not be read again.
-    #[inline(always)]
-    pub(crate) fn replay_leave(&mut self, i: u32, s: &Static, flow: u64, key: u64) -> bool {
-        if self.tr.on {
-            debug_assert_eq!(i, self.tr.i, "the replay moved during execution");
-            if self.fits_post(i, s, flow) {
-                self.apply(i);
-                return true;
-            }
-        }
-        self.post_out_of_line(s, flow, key);
-        self.tr.on
-    }
-
-    /// [`Pipe::replay_leave`] for the step log: also whether the step applied entry `i`
-    /// (then `apply` alone changed the rule counters, by the entry's counts:
-    /// [`Pipe::applied_attr`]).
     #[inline(always)]
     pub(crate) fn replay_leave_applied(&mut self, i: u32, s: &Static, flow: u64, key: u64) -> (bool, bool) {
         if self.tr.on {
