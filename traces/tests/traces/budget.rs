@@ -272,22 +272,7 @@ fn numbers_by_hand() {
     assert!(!w.named[2].known && w.named[2].cycles == 0);
 
     // whole-run function profile
-    let fp: Vec<(&str, u64, u64)> = r
-        .functions
-        .iter()
-        .map(|f| (f.name.as_str(), f.cycles, f.isr_cycles))
-        .collect();
-    assert_eq!(
-        fp,
-        vec![
-            ("_main", 100 + 3 + 500 + 10 + 10, 0),
-            ("c_int04", 3 * 2000 + 2500 + 3500, 12000),
-            ("DIV_F40", 2000, 2000),
-            ("_sqrt", 800, 800),
-        ]
-    );
-    assert_eq!(r.instruction_cycles, 623 + 12000 + 2800);
-    assert_eq!(r.isr_instruction_cycles, 14800);
+    assert_hand_function_profile(&r);
 
     // source lines: 100 = [0x100,0x180), 120 = [0x180,0x1FF), 130 = [0x1FF,0x200), div.asm:1
     let lp: Vec<(&str, u32, u64)> = r
@@ -667,6 +652,11 @@ fn numbers_by_hand_from_instruction_runs() {
     assert_eq!(w.path, "identification");
     let f: Vec<(&str, u64)> = w.functions.iter().map(|s| (s.name.as_str(), s.cycles)).collect();
     assert_eq!(f, vec![("c_int04", 3500), ("DIV_F40", 2000), ("_sqrt", 800)]);
+    assert_hand_function_profile(&r);
+}
+
+/// The hand-worked stream's whole-run function profile and instruction cycles.
+fn assert_hand_function_profile(r: &BudgetReport) {
     let fp: Vec<(&str, u64, u64)> = r.functions.iter().map(|f| (f.name.as_str(), f.cycles, f.isr_cycles)).collect();
     assert_eq!(
         fp,
